@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because PCL/VTK and Cyclone's generated code need it (see ../shared/DEPENDENCIES.md).
+project(hrc VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(HrcOptions)
+include(HrcTesting)
+include(HrcService)
+
+if(HRC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+if(HRC_BUILD_COMM)
+  add_subdirectory(idl)
+endif()
+add_subdirectory(common)
+add_subdirectory(services)
+if(HRC_BUILD_COMM)
+  add_subdirectory(tools)
+  if(HRC_BUILD_TESTS)
+    add_subdirectory(tests)
+  endif()
+endif()
+
+include(FeatureSummary)
+feature_summary(WHAT ENABLED_FEATURES DISABLED_FEATURES)
