@@ -13,6 +13,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(HrcOptions)
 include(HrcTesting)
 include(HrcService)
+include(HrcIdl)
 
 if(HRC_BUILD_TESTS)
   enable_testing()
