@@ -1,0 +1,24 @@
+#pragma once
+/// @file authored_task.hpp
+/// Everything authored for one HRC task: the shared human clip and one TaskSequence per robot.
+
+#include <string>
+#include <vector>
+
+#include "core/motion_clip.hpp"
+#include "core/task_sequence.hpp"
+
+namespace hrc::collaboration {
+
+/// An authored task plus the acting progress (for resuming after a restart).
+struct AuthoredTask {
+  std::string name;
+  MotionClip clip;
+  std::vector<TaskSequence> robots;       ///< each robot shares the clip with its own sequence
+  std::vector<std::size_t> current_group; ///< per robot: index into full_sequence(); may be empty
+};
+
+/// Finds the robot's sequence by name.
+Result<std::size_t> find_robot(const AuthoredTask& task, const std::string& robot);
+
+}  // namespace hrc::collaboration

@@ -1,0 +1,198 @@
+#include "core/collaboration_model.hpp"
+
+#include <optional>
+
+#include "core/stream_resampler.hpp"
+
+namespace hrc::collaboration {
+
+Result<std::size_t> find_robot(const AuthoredTask& task, const std::string& robot) {
+  for (std::size_t i = 0; i < task.robots.size(); ++i)
+    if (task.robots[i].robot() == robot) return i;
+  return make_error(ErrorCode::NotFound, "no robot named '" + robot + "'");
+}
+
+Status validate(const ModelConfig& cfg) {
+  if (auto st = validate(cfg.trigger); !st) return st;
+  if (auto st = validate(cfg.progress); !st) return st;
+  if (!(cfg.sync_complete > 0.0) || cfg.sync_complete > 1.0)
+    return make_error(ErrorCode::InvalidArgument, "sync_complete must be in (0, 1]");
+  return {};
+}
+
+namespace {
+
+struct CompiledGroup {
+  Group group;
+  std::optional<TriggerDetector> trigger;
+  std::optional<ProgressEstimator> progress;
+  std::optional<RobotClip> action;
+};
+
+struct Runner {
+  std::string robot;
+  std::vector<Group> seq;
+  std::vector<CompiledGroup> groups;
+  std::size_t current{0};
+  bool lookahead_armed{false};
+  bool done_reported{false};
+};
+
+}  // namespace
+
+struct CollaborationModel::Impl {
+  ModelConfig cfg;
+  double rate_hz{kDefaultClipRateHz};
+  std::vector<Runner> runners;
+  StreamResampler resampler{kDefaultClipRateHz};
+
+  void activate(Runner& r, std::size_t idx, double t, std::vector<Event>& ev, bool keep_trigger);
+  void step(Runner& r, const MotionFrame& f, std::vector<Event>& ev);
+  void complete(Runner& r, double t, std::vector<Event>& ev);
+  bool next_is_trigger(const Runner& r) const {
+    return r.current + 1 < r.groups.size() && r.groups[r.current + 1].trigger.has_value();
+  }
+};
+
+void CollaborationModel::Impl::activate(Runner& r, std::size_t idx, double t, std::vector<Event>& ev,
+                                        bool keep_trigger) {
+  r.current = idx;
+  r.lookahead_armed = false;
+  if (idx >= r.groups.size()) {
+    if (!r.done_reported) ev.push_back(TaskCompleted{r.robot, t});
+    r.done_reported = true;
+    return;
+  }
+  auto& g = r.groups[idx];
+  if (g.trigger && !keep_trigger) g.trigger->reset();
+  if (g.progress) g.progress->reset();
+  ev.push_back(GroupActivated{r.robot, idx, g.group.name, g.group.type, t});
+  if (!g.trigger && cfg.lookahead_trigger && next_is_trigger(r)) {
+    r.groups[idx + 1].trigger->reset();
+    r.lookahead_armed = true;
+  }
+}
+
+void CollaborationModel::Impl::complete(Runner& r, double t, std::vector<Event>& ev) {
+  const bool keep = r.lookahead_armed;
+  activate(r, r.current + 1, t, ev, keep);
+}
+
+void CollaborationModel::Impl::step(Runner& r, const MotionFrame& f, std::vector<Event>& ev) {
+  if (r.current >= r.groups.size()) return;
+  auto& g = r.groups[r.current];
+  auto fire = [&](CompiledGroup& tg, std::size_t idx, const Detection& d) {
+    ev.push_back(TriggerFired{r.robot, idx, tg.group.name, f.t, d.distance});
+    if (tg.action)
+      ev.push_back(RobotCommand{r.robot, idx, RobotCommand::Kind::StartAction, tg.action->command,
+                                tg.action->q.empty() ? Eigen::VectorXd{} : tg.action->q.front(), f.t});
+  };
+  if (g.trigger) {
+    if (auto d = g.trigger->push(f.t, f.v)) {
+      fire(g, r.current, *d);
+      activate(r, r.current + 1, f.t, ev, false);
+    }
+    return;
+  }
+  const double p = g.progress->push(f.v);
+  ev.push_back(SyncProgress{r.robot, r.current, g.group.name, g.group.type, p, f.t});
+  if (g.action)
+    ev.push_back(RobotCommand{r.robot, r.current, RobotCommand::Kind::Setpoint, g.action->command,
+                              g.action->sample(p), f.t});
+  if (r.lookahead_armed) {
+    auto& next = r.groups[r.current + 1];
+    if (auto d = next.trigger->push(f.t, f.v)) {
+      ev.push_back(SyncProgress{r.robot, r.current, g.group.name, g.group.type, 1.0, f.t});
+      fire(next, r.current + 1, *d);
+      activate(r, r.current + 2, f.t, ev, false);
+      return;
+    }
+  }
+  if (p >= cfg.sync_complete) complete(r, f.t, ev);
+}
+
+CollaborationModel::CollaborationModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+CollaborationModel::CollaborationModel(CollaborationModel&&) noexcept = default;
+CollaborationModel& CollaborationModel::operator=(CollaborationModel&&) noexcept = default;
+CollaborationModel::~CollaborationModel() = default;
+
+Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, ModelConfig cfg) {
+  if (auto st = validate(cfg); !st) return st.error();
+  if (task.clip.size() < 2) return make_error(ErrorCode::EmptyClip, "task '" + task.name + "' has no clip");
+  if (task.robots.empty()) return make_error(ErrorCode::InvalidArgument, "task has no robot");
+  auto impl = std::make_unique<Impl>();
+  impl->cfg = cfg;
+  impl->rate_hz = task.clip.rate_hz;
+  impl->resampler = StreamResampler(task.clip.rate_hz);
+  for (std::size_t ri = 0; ri < task.robots.size(); ++ri) {
+    const auto& ts = task.robots[ri];
+    Runner r;
+    r.robot = ts.robot();
+    r.seq = ts.full_sequence(task.clip.size());
+    for (const auto& g : r.seq) {
+      auto pg = pca_project(task.clip, g.begin, g.end);
+      if (!pg) return pg.error();
+      CompiledGroup cg{g, std::nullopt, std::nullopt, std::nullopt};
+      if (g.type == GroupType::Trigger)
+        cg.trigger.emplace(pg->projection, pg->curve, cfg.trigger, task.clip.rate_hz);
+      else
+        cg.progress.emplace(pg->projection, pg->curve, cfg.progress);
+      const long ui = ts.user_index(g);
+      if (ui >= 0)
+        if (auto it = ts.actions().find(static_cast<std::size_t>(ui)); it != ts.actions().end())
+          cg.action = it->second;
+      r.groups.push_back(std::move(cg));
+    }
+    impl->runners.push_back(std::move(r));
+  }
+  CollaborationModel model(std::move(impl));
+  for (std::size_t ri = 0; ri < task.robots.size(); ++ri) {
+    const std::size_t start = ri < task.current_group.size() ? task.current_group[ri] : 0;
+    if (auto st = model.set_current_group(task.robots[ri].robot(), start); !st) return st.error();
+  }
+  return model;
+}
+
+void CollaborationModel::push(const MotionFrame& frame, std::vector<Event>& events) {
+  auto run = [&](const MotionFrame& f) {
+    for (auto& r : impl_->runners) impl_->step(r, f, events);
+  };
+  if (impl_->cfg.resample_stream)
+    impl_->resampler.push(frame, run);
+  else
+    run(frame);
+}
+
+std::vector<Event> CollaborationModel::push(const MotionFrame& frame) {
+  std::vector<Event> ev;
+  push(frame, ev);
+  return ev;
+}
+
+std::vector<std::size_t> CollaborationModel::current_groups() const {
+  std::vector<std::size_t> out;
+  for (const auto& r : impl_->runners) out.push_back(r.current);
+  return out;
+}
+
+Status CollaborationModel::set_current_group(const std::string& robot, std::size_t group) {
+  for (auto& r : impl_->runners) {
+    if (r.robot != robot) continue;
+    if (group > r.groups.size())
+      return make_error(ErrorCode::OutOfRange, "group " + std::to_string(group) + " > " +
+                                                   std::to_string(r.groups.size()) + " groups of robot '" + robot + "'");
+    std::vector<Event> ignored;
+    r.done_reported = false;
+    impl_->activate(r, group, 0.0, ignored, false);
+    return {};
+  }
+  return make_error(ErrorCode::NotFound, "no robot named '" + robot + "'");
+}
+
+const std::vector<Group>& CollaborationModel::sequence(std::size_t robot) const {
+  return impl_->runners.at(robot).seq;
+}
+
+std::size_t CollaborationModel::robot_count() const { return impl_->runners.size(); }
+
+}  // namespace hrc::collaboration

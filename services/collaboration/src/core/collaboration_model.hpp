@@ -1,0 +1,82 @@
+#pragma once
+/// @file collaboration_model.hpp
+/// The GhostAR collaboration model in Action mode: push live frames, get robot events.
+///
+/// Each robot walks its own full TaskSequence (user groups + Empty fillers). The active group is
+/// a Trigger (SPRING detector, fires once) or a Synchronize/Empty group (Algorithm 3 progress).
+/// A group completes when its trigger fires or its progress reaches sync_complete; then the next
+/// one is activated. While a Synchronize/Empty group is active, the following Trigger group is
+/// already watched (look-ahead), so a user who finishes early or pauses long does not miss it.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "core/authored_task.hpp"
+#include "core/progress_estimator.hpp"
+#include "core/trigger_detector.hpp"
+
+namespace hrc::collaboration {
+
+/// Model parameters.
+struct ModelConfig {
+  TriggerConfig trigger;
+  ProgressConfig progress;
+  double sync_complete{0.95};    ///< progress at which a Synchronize/Empty group completes, (0, 1]
+  bool lookahead_trigger{true};  ///< watch the next Trigger group during Synchronize/Empty groups
+  bool resample_stream{true};    ///< resample live frames to the clip rate
+};
+
+Status validate(const ModelConfig& cfg);
+
+/// A group became active.
+struct GroupActivated { std::string robot; std::size_t group{0}; std::string name; GroupType type{}; double time{0}; };
+/// A Trigger group was detected as completed (the robot action starts now).
+struct TriggerFired { std::string robot; std::size_t group{0}; std::string name; double time{0}; double distance{0}; };
+/// Progress of the active Synchronize/Empty group.
+struct SyncProgress { std::string robot; std::size_t group{0}; std::string name; GroupType type{}; double progress{0}; double time{0}; };
+/// A command for the robot: start an authored action, or follow a joint set-point.
+struct RobotCommand {
+  enum class Kind { StartAction, Setpoint };
+  std::string robot;
+  std::size_t group{0};
+  Kind kind{Kind::StartAction};
+  std::string command;
+  Eigen::VectorXd q;
+  double time{0};
+};
+/// All groups of a robot's sequence are completed.
+struct TaskCompleted { std::string robot; double time{0}; };
+
+using Event = std::variant<GroupActivated, TriggerFired, SyncProgress, RobotCommand, TaskCompleted>;
+
+/// Online collaboration model for all robots of a task.
+class CollaborationModel {
+ public:
+  /// Compiles the task (PCA per group, detectors). Starts each robot at task.current_group.
+  static Result<CollaborationModel> create(const AuthoredTask& task, ModelConfig cfg);
+  CollaborationModel(CollaborationModel&&) noexcept;
+  CollaborationModel& operator=(CollaborationModel&&) noexcept;
+  ~CollaborationModel();
+
+  /// Feeds one live frame and appends the resulting events.
+  void push(const MotionFrame& frame, std::vector<Event>& events);
+  std::vector<Event> push(const MotionFrame& frame);
+
+  /// Current full-sequence group index per robot (persist it to resume).
+  std::vector<std::size_t> current_groups() const;
+  /// Jumps a robot to a group (resume after restart); resets detectors.
+  Status set_current_group(const std::string& robot, std::size_t group);
+  /// Full sequence of a robot (user groups + Empty fillers).
+  const std::vector<Group>& sequence(std::size_t robot) const;
+  std::size_t robot_count() const;
+
+ private:
+  struct Impl;
+  explicit CollaborationModel(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hrc::collaboration

@@ -1,0 +1,39 @@
+#pragma once
+/// @file pca_projection.hpp
+/// Algorithm 1 of GhostAR: project a 9-D group curve onto its two principal axes.
+///
+/// @par External documentation
+/// P. Cao et al., "GhostAR: A Time-space Editor for Embodied Authoring of Human-Robot
+/// Collaborative Task with Augmented Reality", UIST 2019, doi:10.1145/3332165.3347902 (Alg. 1).
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/motion_clip.hpp"
+
+namespace hrc::collaboration {
+
+/// Projection P (2 x 9) and mean of a group; project(v) = P (v - mean).
+struct PcaProjection {
+  Eigen::Matrix<double, 2, 9> p{Eigen::Matrix<double, 2, 9>::Zero()};
+  Vec9 mean{Vec9::Zero()};
+  Eigen::Vector2d eigenvalues{Eigen::Vector2d::Zero()};  ///< two largest, descending
+
+  Vec2 project(const Vec9& v) const { return p * (v - mean); }
+  /// RMS spread of the projected curve: sqrt((lambda1 + lambda2) / n) of the group it was fitted on.
+  double spread{0.0};
+};
+
+/// Fits the projection on frames [begin, end) of the clip and returns the projected curve.
+/// The paper's line 2 divides the sum by 9n; we use the per-coordinate mean (the usual PCA),
+/// which is what centring the covariance needs.
+struct ProjectedGroup {
+  PcaProjection projection;
+  std::vector<Vec2> curve;
+};
+Result<ProjectedGroup> pca_project(const MotionClip& clip, std::size_t begin, std::size_t end);
+
+/// Same on a 9 x n matrix (one frame per column).
+ProjectedGroup pca_project(const Eigen::Matrix<double, 9, Eigen::Dynamic>& l);
+
+}  // namespace hrc::collaboration

@@ -1,0 +1,50 @@
+#include "core/progress_estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/dtw.hpp"
+
+namespace hrc::collaboration {
+
+Status validate(const ProgressConfig& cfg) {
+  if (cfg.sqrt_exponent < 0.0 || cfg.sqrt_exponent > 1.0)
+    return make_error(ErrorCode::InvalidArgument, "progress.sqrt_exponent must be in [0, 1]");
+  return {};
+}
+
+ProgressEstimator::ProgressEstimator(PcaProjection projection, std::vector<Vec2> curve,
+                                     ProgressConfig cfg)
+    : proj_(std::move(projection)), curve_(std::move(curve)), cfg_(cfg) {
+  norm_.resize(curve_.size() + 1, 1.0);
+  for (std::size_t i = 1; i <= curve_.size(); ++i)
+    norm_[i] = 1.0 / std::pow(static_cast<double>(i), cfg_.sqrt_exponent);
+  reset();
+}
+
+void ProgressEstimator::reset() {
+  prev_.assign(curve_.size() + 1, kInf);
+  cur_.assign(curve_.size() + 1, kInf);
+  prev_[0] = 0.0;  // D[0][0] = 0: the first live frame aligns with the group start
+  progress_ = 0.0;
+}
+
+double ProgressEstimator::push(const Vec9& v) {
+  const std::size_t n = curve_.size();
+  if (n == 0) return progress_ = 1.0;
+  const Vec2 f = proj_.project(v);
+  cur_[0] = kInf;
+  double best = kInf;
+  std::size_t arg = 1;
+  for (std::size_t i = 1; i <= n; ++i) {
+    cur_[i] = (curve_[i - 1] - f).norm() + std::min({prev_[i], prev_[i - 1], cur_[i - 1]});
+    const double score = cur_[i] * norm_[i];
+    if (score < best) { best = score; arg = i; }
+  }
+  std::swap(prev_, cur_);
+  const double p = static_cast<double>(arg) / static_cast<double>(n);
+  progress_ = cfg_.monotonic ? std::max(progress_, p) : p;
+  return progress_;
+}
+
+}  // namespace hrc::collaboration

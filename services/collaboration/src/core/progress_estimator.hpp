@@ -1,0 +1,43 @@
+#pragma once
+/// @file progress_estimator.hpp
+/// Algorithm 3 of GhostAR: online progress of a Synchronize group.
+///
+/// The live stream since activation is aligned by DTW (anchored at the group start, open end) to
+/// every prefix f[1..i] of the projected group; progress = argmin_i d_i / sqrt(i) / n.
+/// O(n) per frame. Optional monotonic output (a robot should not be driven backwards by noise).
+///
+/// @par External documentation
+/// GhostAR, UIST 2019, doi:10.1145/3332165.3347902 (Alg. 3).
+
+#include <vector>
+
+#include "core/pca_projection.hpp"
+
+namespace hrc::collaboration {
+
+/// Progress estimation parameters.
+struct ProgressConfig {
+  bool monotonic{true};      ///< never report a lower progress than before
+  double sqrt_exponent{0.5}; ///< normalisation d_i / i^e; the paper uses e = 0.5, [0, 1]
+};
+
+Status validate(const ProgressConfig& cfg);
+
+/// Online progress of one group.
+class ProgressEstimator {
+ public:
+  ProgressEstimator(PcaProjection projection, std::vector<Vec2> curve, ProgressConfig cfg);
+  void reset();
+  /// Feeds one frame; returns progress in (0, 1].
+  double push(const Vec9& v);
+  double progress() const { return progress_; }
+
+ private:
+  PcaProjection proj_;
+  std::vector<Vec2> curve_;
+  ProgressConfig cfg_;
+  std::vector<double> prev_, cur_, norm_;
+  double progress_{0.0};
+};
+
+}  // namespace hrc::collaboration

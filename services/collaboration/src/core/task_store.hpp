@@ -1,0 +1,43 @@
+#pragma once
+/// @file task_store.hpp
+/// SQLite store of authored tasks by name, plus the acting progress (current group per robot)
+/// so a service can resume after a restart.
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/authored_task.hpp"
+
+namespace hrc::collaboration {
+
+/// A small SQLite-backed store. One file, tables `tasks(name, json, updated)` and
+/// `progress(task, robot, group_index)`. Not thread-safe; use one per thread.
+class TaskStore {
+ public:
+  /// Opens (creates) the database file; ":memory:" works too.
+  static Result<TaskStore> open(const std::filesystem::path& file);
+  TaskStore(TaskStore&&) noexcept;
+  TaskStore& operator=(TaskStore&&) noexcept;
+  ~TaskStore();
+
+  /// Inserts or replaces the task (its JSON, including current_group).
+  Status save(const AuthoredTask& task);
+  /// Loads a task by name; its current_group is taken from the progress table when present.
+  Result<AuthoredTask> load(const std::string& name) const;
+  /// Names of all stored tasks, sorted.
+  Result<std::vector<std::string>> list() const;
+  Status remove(const std::string& name);
+  /// Records the current group of one robot (called on each GroupActivated event).
+  Status save_progress(const std::string& task, const std::string& robot, std::size_t group);
+  /// Current group of a robot, NotFound if none recorded.
+  Result<std::size_t> load_progress(const std::string& task, const std::string& robot) const;
+
+ private:
+  struct Impl;
+  explicit TaskStore(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hrc::collaboration

@@ -1,0 +1,105 @@
+#pragma once
+/// @file trigger_detector.hpp
+/// Trigger detection: has the user just finished the group's gesture?
+///
+/// The paper compares the latest n frames with the group by full DTW at every frame (O(n^2) per
+/// frame) and fires at a local minimum of the distance below eps = a * n. We keep the decision rule
+/// but compute the distance with SPRING (streaming subsequence DTW, O(n) per frame), which also
+/// lets the matched stretch be shorter or longer than n frames (speed changes, pauses).
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/pca_projection.hpp"
+#include "core/spring.hpp"
+
+namespace hrc::collaboration {
+
+/// How eps scales with the group.
+enum class ThresholdMode {
+  Absolute,          ///< eps = a * n (paper; a in metres per frame)
+  RelativeToSpread,  ///< eps = a * n * spread (a is dimensionless; spread = RMS of the projected group)
+};
+
+/// When a candidate minimum is accepted.
+enum class ConfirmMode {
+  LocalMin,  ///< distance did not improve for confirm_s seconds (paper's local minimum)
+  Spring,    ///< SPRING's rule: no live path can still beat the candidate (may wait longer)
+};
+
+/// Trigger detection parameters (see README for how they were chosen).
+struct TriggerConfig {
+  double a{0.6};                                           ///< threshold coefficient
+  ThresholdMode threshold{ThresholdMode::RelativeToSpread};  ///< meaning of a
+  ConfirmMode confirm{ConfirmMode::LocalMin};              ///< candidate confirmation rule
+  double confirm_s{0.1};   ///< LocalMin: seconds without improvement before firing, [0, 2]
+  double min_duration_ratio{0.4};  ///< reject matches shorter than this x group duration, [0, 1]
+  double max_duration_ratio{3.0};  ///< reject matches longer than this x group duration, >= 1
+};
+
+Status validate(const TriggerConfig& cfg);
+
+/// A fired trigger.
+struct Detection {
+  double time{0.0};        ///< when the detector fired (stream time)
+  double match_end{0.0};   ///< stream time of the best match end (the local minimum)
+  double match_start{0.0}; ///< stream time of the best match start
+  double distance{0.0};    ///< DTW distance at the minimum
+};
+
+/// Streaming trigger detector for one group (O(n) per frame).
+class TriggerDetector {
+ public:
+  TriggerDetector(PcaProjection projection, std::vector<Vec2> curve, TriggerConfig cfg,
+                  double rate_hz);
+  /// Re-arms: forgets the stream and any candidate.
+  void reset();
+  /// Feeds one frame; returns a detection when the trigger fires (then the detector re-arms).
+  std::optional<Detection> push(double t, const Vec9& v);
+  double threshold() const { return eps_; }
+  double last_distance() const { return last_d_; }
+  std::size_t template_size() const { return spring_.size(); }
+
+ private:
+  std::optional<Detection> decide(double t, double d);
+
+  PcaProjection proj_;
+  Spring spring_;
+  TriggerConfig cfg_;
+  double rate_hz_;
+  double eps_;
+  double templ_duration_;
+  std::vector<double> times_;  // stream time of each push since reset
+  double last_d_{0.0};
+  std::optional<Detection> cand_;
+  std::int64_t cand_end_{0};
+};
+
+/// The paper's detector: full DTW of the last n frames against the group at each frame (O(n^2)).
+/// Kept as the baseline for the benchmark and for comparisons in the evaluation.
+class NaiveTriggerDetector {
+ public:
+  NaiveTriggerDetector(PcaProjection projection, std::vector<Vec2> curve, TriggerConfig cfg,
+                       double rate_hz);
+  void reset();
+  std::optional<Detection> push(double t, const Vec9& v);
+  double last_distance() const { return last_d_; }
+
+ private:
+  PcaProjection proj_;
+  std::vector<Vec2> curve_;
+  TriggerConfig cfg_;
+  double eps_;
+  std::vector<Vec2> window_;  // ring buffer of the last n projected frames
+  std::vector<Vec2> ordered_;
+  std::vector<double> row_a_, row_b_;
+  std::size_t count_{0};
+  double last_d_{0.0};
+  std::optional<Detection> cand_;
+};
+
+/// eps for a group of n frames.
+double trigger_threshold(const TriggerConfig& cfg, std::size_t n, double spread);
+
+}  // namespace hrc::collaboration
