@@ -1,0 +1,118 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "contact/contact_model.hpp"
+#include "hrc/ml/metrics.hpp"
+
+namespace fs = std::filesystem;
+namespace ft = hrc::force_torque;
+
+namespace {
+
+struct ContactModelTest : testing::Test {
+  fs::path dir = fs::temp_directory_path() / ("test_contact_model_" + std::to_string(::getpid()));
+  void SetUp() override { ft::set_torch_threads(1); }
+  void TearDown() override { fs::remove_all(dir); }
+
+  static std::vector<float> ramp_window(std::size_t steps) {
+    std::vector<float> w(steps * ft::kChannels);
+    for (std::size_t i = 0; i < w.size(); ++i) w[i] = static_cast<float>(i % 17) * 0.1f;
+    return w;
+  }
+  static void rewrite_meta(const fs::path& file, const std::string& from, const std::string& to) {
+    std::ifstream in(file);
+    std::string s((std::istreambuf_iterator<char>(in)), {});
+    s.replace(s.find(from), from.size(), to);
+    std::ofstream(file) << s;
+  }
+};
+
+}  // namespace
+
+TEST_F(ContactModelTest, PaperNetworkShape) {
+  const auto m = ft::ContactModel::create(ft::ModelSpec{});
+  EXPECT_EQ(m.output_shape(3), (std::vector<std::int64_t>{3, 4}));
+  // 260*64+64 + 64*32+32 + 32*32+32 + 32*4+4
+  EXPECT_EQ(m.parameter_count(), 19972u);
+}
+
+TEST_F(ContactModelTest, CnnShape) {
+  ft::ModelSpec s;
+  s.arch = "cnn";
+  s.window = 50;
+  const auto m = ft::ContactModel::create(s);
+  EXPECT_EQ(m.output_shape(2), (std::vector<std::int64_t>{2, 4}));
+  const auto p = m.predict({ramp_window(50)});
+  ASSERT_EQ(p.size(), 1u);
+  float sum = 0;
+  for (float v : p[0]) sum += v;
+  EXPECT_NEAR(sum, 1.0f, 1e-5);
+}
+
+TEST_F(ContactModelTest, SaveLoadRoundTrip) {
+  const auto m = ft::ContactModel::create(ft::ModelSpec{}, 42);
+  m.save(dir);
+  const auto back = ft::ContactModel::load(dir);
+  EXPECT_EQ(back.spec().arch, "paper");
+  EXPECT_EQ(back.spec().window, 20u);
+  EXPECT_EQ(back.spec().classes, ft::contact_class_names());
+  const auto a = m.predict({ramp_window(20)});
+  const auto b = back.predict({ramp_window(20)});
+  for (std::size_t c = 0; c < 4; ++c) EXPECT_FLOAT_EQ(a[0][c], b[0][c]);
+}
+
+TEST_F(ContactModelTest, MissingModelNamesPath) {
+  try {
+    (void)ft::ContactModel::load(dir / "nope");
+    FAIL();
+  } catch (const ft::ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("nope"), std::string::npos) << e.what();
+  }
+  fs::create_directories(dir);
+  EXPECT_THROW((void)ft::ContactModel::load(dir), ft::ModelError);  // no meta.json
+}
+
+TEST_F(ContactModelTest, IncompatibleWindowIsReported) {
+  ft::ContactModel::create(ft::ModelSpec{}).save(dir);
+  rewrite_meta(dir / "meta.json", "\"window\": 20", "\"window\": 30");
+  try {
+    (void)ft::ContactModel::load(dir);
+    FAIL();
+  } catch (const ft::ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("weights.pt"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("13x30"), std::string::npos) << msg;
+  }
+}
+
+TEST_F(ContactModelTest, WrongFieldIsReported) {
+  ft::ContactModel::create(ft::ModelSpec{}).save(dir);
+  rewrite_meta(dir / "meta.json", "\"arch\": \"paper\"", "\"arch\": \"lstm\"");
+  try {
+    (void)ft::ContactModel::load(dir);
+    FAIL();
+  } catch (const ft::ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("meta.json"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'arch'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("lstm"), std::string::npos) << msg;
+  }
+}
+
+TEST_F(ContactModelTest, TinyTrainingBeatsChanceOnUnseenUser) {
+  const auto all = ft::load_windows_csv(HRC_SHARED_DATA_DIR "/contact-primitives/Mar.csv");
+  std::vector<ft::LabelledWindow> train;
+  for (std::size_t i = 0; i < all.size(); i += 2) train.push_back(all[i]);
+  const auto test = ft::load_windows_csv(HRC_SHARED_DATA_DIR "/contact-primitives/Ru.csv");
+  ft::TrainConfig cfg;
+  cfg.epochs = 15;
+  cfg.threads = 1;
+  const auto m = ft::ContactModel::train(ft::ModelSpec{}, train, cfg);
+  hrc::ml::ConfusionMatrix cm(m.spec().classes);
+  const auto p = m.predict(test);
+  for (std::size_t i = 0; i < test.size(); ++i) cm.add_probs(test[i].label, p[i]);
+  EXPECT_GT(cm.report().accuracy, 0.5);  // chance is 0.25
+}
