@@ -447,7 +447,7 @@ class Parser:
             dims = []
             while self.is_("["):
                 self.next()
-                dims.append(self._const_expr(scope, "an array dimension"))
+                dims.append(self._const_expr(scope, "an array dimension", literal_only=True))
                 self.expect("]", "to close the array dimension")
             mtype = Arr(typ, dims) if dims else typ
             out.append(Member(name.text, mtype, key, name))
@@ -497,7 +497,7 @@ class Parser:
             bound = None
             if self.is_("<"):
                 self.next()
-                bound = self._const_expr(scope, "a string bound")
+                bound = self._const_expr(scope, "a string bound", literal_only=True)
                 self.expect(">", "to close string<")
             return Str(bound)
         if t.text == "sequence":
@@ -549,8 +549,12 @@ class Parser:
                        f"const of that name is visible from '{'::'.join(scope) or '<global>'}'; "
                        f"missing #include?)")
 
-    def _const_expr(self, scope: list[str], what: str) -> int:
+    def _const_expr(self, scope: list[str], what: str, literal_only: bool = False) -> int:
         t = self.peek()
+        if literal_only and t.kind != "int":
+            raise IdlError(f"{t.where()}: error: {what} must be an integer literal, got '{t.text}' (fastddsgen "
+                           f"2.3.0 emits uncompilable C++ for named constants there; constants are fine in "
+                           f"sequence bounds)")
         if t.kind == "int":
             self.next()
             v = int(t.text, 0)
