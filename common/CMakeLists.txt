@@ -4,7 +4,7 @@
 #   ml/      hrc::ml      metrics and report helpers for learning components (no DDS)
 #   comm/    hrc::comm    vendor-neutral DDS API; the only place that includes vendor headers
 # Libraries without DDS are always built so that service cores and their tests build without it.
-foreach(dir log config ml report)
+foreach(dir log config ml report launch)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
