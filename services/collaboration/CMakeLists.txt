@@ -18,5 +18,16 @@ hrc_add_core(collaboration
     src/core/take_io.cpp
     src/core/task_json.cpp
     src/core/task_store.cpp
+    src/core/take_generator.cpp
+    src/core/eval_metrics.cpp
+    src/core/msrc12.cpp
   LINK Eigen3::Eigen)
-target_link_libraries(hrc_collaboration_core PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
+target_link_libraries(hrc_collaboration_core PUBLIC nlohmann_json::nlohmann_json PRIVATE SQLite::SQLite3)
+
+hrc_add_tool(hrc-collab
+  SOURCES
+    src/tools/main.cpp
+    src/tools/cli_common.cpp
+    src/tools/cmd_eval.cpp
+    src/tools/cmd_msrc12.cpp
+  LINK hrc::collaboration_core)

@@ -1,0 +1,58 @@
+#pragma once
+/// @file msrc12.hpp
+/// MSRC-12 head+hands (real Kinect, 30 Hz) loader and the trigger/progress protocol on it.
+///
+/// Protocol (see README): for each person and gesture with two sequences A and B, author a
+/// Trigger group from repetition k of A, ending at its action point and starting a fraction f of
+/// the preceding action-point interval earlier; act with all of B (the detector re-arms after each
+/// firing). A detection within window_s of an action point of B matches it (one-to-one, nearest
+/// first); other detections are false detections. Progress: author the cycle between action
+/// points k and k+1 of A as a Synchronize group and estimate it over every cycle of B, starting
+/// the estimator at the cycle's first action point; actual progress is linear in time.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/progress_estimator.hpp"
+#include "core/trigger_detector.hpp"
+
+namespace hrc::collaboration {
+
+struct Msrc12Sequence {
+  std::string id;
+  int gesture{0};
+  std::string person;
+  MotionClip clip;                    ///< untracked all-zero rows removed; t in s from file start
+  std::vector<double> action_points;  ///< seconds, same clock as clip
+};
+
+/// Loads sequences.csv, action_points.csv and sequences/<id>.csv. progress(i, n) is called per file.
+Result<std::vector<Msrc12Sequence>> load_msrc12(const std::filesystem::path& dir,
+                                                const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+struct Msrc12Protocol {
+  TriggerConfig trigger;
+  ProgressConfig progress;
+  double template_fraction{0.6};  ///< f: template length as a fraction of the previous AP interval, (0, 1]
+  std::size_t author_rep{1};      ///< k: which action point of A is authored (>= 1)
+  double window_s{1.0};           ///< a detection within this of an AP matches it
+};
+
+struct Msrc12PairResult {
+  std::string author, act;
+  int gesture{0};
+  std::string person;
+  std::size_t action_points{0}, matched{0}, false_detections{0};
+  std::vector<double> errors_s;         ///< |detection - AP| of matched detections
+  std::vector<double> progress_errors;  ///< |est - actual| fractions, 100 per cycle
+  std::size_t frames{0};
+  double update_seconds{0};
+};
+
+/// Evaluates one ordered (author, act) pair. Fails if author has too few action points.
+Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author, const Msrc12Sequence& act,
+                                              const Msrc12Protocol& protocol);
+
+}  // namespace hrc::collaboration

@@ -1,0 +1,154 @@
+#include "tools/cli_common.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "core/take_io.hpp"
+
+namespace hrc::collaboration::cli {
+
+const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete"};
+const std::vector<std::string> kModelSwitchFlags = {"--no-monotonic", "--spring-confirm", "--no-lookahead"};
+const char* kModelFlagsHelp =
+    "  --a X               trigger threshold coefficient, eps = a*n*spread (default see README), (0, 100]\n"
+    "  --threshold M       rel (eps = a*n*spread, default) | abs (paper: eps = a*n, a in m/frame)\n"
+    "  --confirm S         seconds without improvement before a trigger fires, [0, 2]\n"
+    "  --spring-confirm    use SPRING's report rule instead of the local-minimum rule\n"
+    "  --sync-complete P   progress at which a synchronize group completes, (0, 1]\n"
+    "  --no-monotonic      allow the progress estimate to go backwards\n"
+    "  --no-lookahead      do not watch the next trigger during synchronize/empty groups\n";
+
+bool Args::has(const std::string& s) const { return std::find(switches.begin(), switches.end(), s) != switches.end(); }
+
+std::optional<std::string> Args::get(const std::string& k) const {
+  auto it = values.find(k);
+  if (it == values.end()) return std::nullopt;
+  return it->second;
+}
+
+Result<Args> parse_args(int argc, char** argv, int first, const std::vector<std::string>& value_flags,
+                        const std::vector<std::string>& switch_flags) {
+  Args a;
+  for (int i = first; i < argc; ++i) {
+    const std::string s = argv[i];
+    if (std::find(value_flags.begin(), value_flags.end(), s) != value_flags.end()) {
+      if (i + 1 >= argc) return make_error(ErrorCode::InvalidArgument, "option " + s + " needs a value");
+      a.values[s] = argv[++i];
+    } else if (std::find(switch_flags.begin(), switch_flags.end(), s) != switch_flags.end()) {
+      a.switches.push_back(s);
+    } else if (s.rfind("--", 0) == 0) {
+      return make_error(ErrorCode::InvalidArgument, "unknown option " + s + " (see --help)");
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+Result<double> number_flag(const Args& a, const std::string& flag, double def, double lo, double hi) {
+  auto v = a.get(flag);
+  if (!v) return def;
+  char* end = nullptr;
+  const double x = std::strtod(v->c_str(), &end);
+  if (end == v->c_str() || *end != '\0' || !(x >= lo && x <= hi)) {
+    std::ostringstream ss;
+    ss << "option " << flag << " = '" << *v << "' must be a number in [" << lo << ", " << hi << "]";
+    return make_error(ErrorCode::InvalidArgument, ss.str());
+  }
+  return x;
+}
+
+Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
+  auto av = number_flag(a, "--a", cfg.trigger.a, 1e-6, 100.0);
+  if (!av) return av.error();
+  cfg.trigger.a = *av;
+  auto cf = number_flag(a, "--confirm", cfg.trigger.confirm_s, 0.0, 2.0);
+  if (!cf) return cf.error();
+  cfg.trigger.confirm_s = *cf;
+  auto sc = number_flag(a, "--sync-complete", cfg.sync_complete, 0.01, 1.0);
+  if (!sc) return sc.error();
+  cfg.sync_complete = *sc;
+  if (auto th = a.get("--threshold")) {
+    if (*th == "rel") cfg.trigger.threshold = ThresholdMode::RelativeToSpread;
+    else if (*th == "abs") cfg.trigger.threshold = ThresholdMode::Absolute;
+    else return make_error(ErrorCode::InvalidArgument, "option --threshold = '" + *th + "' (allowed: rel, abs)");
+  }
+  if (a.has("--spring-confirm")) cfg.trigger.confirm = ConfirmMode::Spring;
+  if (a.has("--no-monotonic")) cfg.progress.monotonic = false;
+  if (a.has("--no-lookahead")) cfg.lookahead_trigger = false;
+  return cfg;
+}
+
+nlohmann::json to_json(const ModelConfig& c) {
+  return {{"a", c.trigger.a},
+          {"threshold", c.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
+          {"confirm", c.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
+          {"confirm_s", c.trigger.confirm_s},
+          {"min_duration_ratio", c.trigger.min_duration_ratio},
+          {"max_duration_ratio", c.trigger.max_duration_ratio},
+          {"sync_complete", c.sync_complete},
+          {"monotonic_progress", c.progress.monotonic},
+          {"lookahead_trigger", c.lookahead_trigger}};
+}
+
+namespace {
+
+bool python_has_matplotlib(const std::string& py) {
+  const std::string cmd = py + " -c \"import matplotlib\" >/dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+void write_png(const std::string& report, const std::string& png) {
+  const std::string script = std::string(HRC_SOURCE_DIR) + "/tools/plot/collab_eval.py";
+  std::string py;
+  for (const char* cand : {"python3", "/usr/bin/python3"})
+    if (python_has_matplotlib(cand)) { py = cand; break; }
+  if (py.empty()) {
+    std::cerr << "warning: python3 with matplotlib not found; wrote only the JSON report " << report << "\n";
+    return;
+  }
+  const std::string cmd = py + " '" + script + "' '" + report + "' '" + png + "'";
+  if (std::system(cmd.c_str()) != 0) std::cerr << "warning: plotting failed (" << cmd << "); JSON report kept\n";
+}
+
+}  // namespace
+
+int finish_report(const Args& a, const nlohmann::json& report, const std::string& text) {
+  std::string report_path = a.get("--report").value_or("");
+  const auto png = a.get("--png");
+  if (png && report_path.empty()) report_path = std::filesystem::path(*png).replace_extension(".json").string();
+  if (!report_path.empty()) {
+    if (auto st = write_text_file(report_path, report.dump(1)); !st) {
+      std::cerr << "error: " << st.error().message << "\n";
+      return kExitFail;
+    }
+  }
+  if (png) write_png(report_path, *png);
+  nlohmann::json brief = report;
+  brief.erase("samples");
+  if (a.has("--json")) std::cout << brief.dump(1) << "\n";
+  else std::cout << text;
+  return kExitOk;
+}
+
+std::string describe(const nlohmann::json& b) {
+  std::ostringstream ss;
+  ss.setf(std::ios::fixed);
+  ss.precision(2);
+  const auto& t = b["triggers"];
+  ss << "  triggers detected " << t["detected"] << "/" << t["total"] << " (" << t["detected_pct"].get<double>() << " %)"
+     << ", false detections " << t["false_detections"] << "\n"
+     << "  detection error ms: mean " << t["error_ms"]["mean"].get<double>() << " sd " << t["error_ms"]["sd"].get<double>()
+     << " q80 " << t["error_ms"]["q80"].get<double>() << "\n";
+  if (b.contains("progress"))
+    ss << "  progress error %: mean " << b["progress"]["error_pct"]["mean"].get<double>() << " sd "
+       << b["progress"]["error_pct"]["sd"].get<double>() << " q80 " << b["progress"]["error_pct"]["q80"].get<double>() << "\n";
+  if (b.contains("update")) ss << "  update us/frame: " << b["update"]["us_per_frame"].get<double>() << "\n";
+  return ss.str();
+}
+
+}  // namespace hrc::collaboration::cli

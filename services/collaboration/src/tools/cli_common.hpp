@@ -1,0 +1,52 @@
+#pragma once
+/// @file cli_common.hpp
+/// Small helpers shared by the hrc-collab subcommands: flags, parameters, reports.
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/collaboration_model.hpp"
+
+namespace hrc::collaboration::cli {
+
+/// Exit codes: 0 ok, 1 internal failure, 2 bad input or usage.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFail = 1;
+inline constexpr int kExitUsage = 2;
+
+/// Parsed "--flag value" / "--switch" arguments plus positionals.
+struct Args {
+  std::map<std::string, std::string> values;
+  std::vector<std::string> switches;
+  std::vector<std::string> positional;
+  bool has(const std::string& s) const;
+  std::optional<std::string> get(const std::string& k) const;
+};
+
+/// Parses argv; `value_flags` take a value, the others listed in `switch_flags` do not.
+Result<Args> parse_args(int argc, char** argv, int first, const std::vector<std::string>& value_flags,
+                        const std::vector<std::string>& switch_flags);
+
+/// Reads a number flag with a range check; error names the flag and the range.
+Result<double> number_flag(const Args& a, const std::string& flag, double def, double lo, double hi);
+
+/// Model parameters from flags (--a, --confirm, --threshold, --sync-complete, --no-monotonic, --spring-confirm).
+Result<ModelConfig> model_config_from(const Args& a, ModelConfig def);
+nlohmann::json to_json(const ModelConfig& cfg);
+
+/// Model flags shared by all evaluation commands (help text and names).
+extern const std::vector<std::string> kModelValueFlags;
+extern const std::vector<std::string> kModelSwitchFlags;
+extern const char* kModelFlagsHelp;
+
+/// Writes the report (--report) and the plot (--png via tools/plot/collab_eval.py); prints JSON
+/// to stdout with --json, else `text`. Returns the exit code.
+int finish_report(const Args& a, const nlohmann::json& report, const std::string& text);
+
+/// Human-readable summary lines of a summarize()-style block.
+std::string describe(const nlohmann::json& block);
+
+}  // namespace hrc::collaboration::cli

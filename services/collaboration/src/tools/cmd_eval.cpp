@@ -1,0 +1,192 @@
+/// hrc-collab eval / generate / eval-generated.
+#include <iostream>
+#include <sstream>
+
+#include "core/eval_metrics.hpp"
+#include "core/take_generator.hpp"
+#include "tools/cli_common.hpp"
+#include "tools/commands.hpp"
+#include "tools/defaults.hpp"
+
+namespace hrc::collaboration::cli {
+
+namespace {
+
+std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+int usage_error(const std::string& msg) {
+  std::cerr << "error: " << msg << "\n";
+  return kExitUsage;
+}
+
+nlohmann::json samples(const std::vector<PairEval>& pairs) {
+  std::vector<double> err, perr;
+  for (const auto& p : pairs) {
+    for (const auto& t : p.triggers)
+      if (t.detected) err.push_back(1000.0 * (*t.detected - t.labelled_end));
+    for (const auto& g : p.progress)
+      for (std::size_t k = 0; k < g.errors.size(); k += 4) perr.push_back(100.0 * g.errors[k]);
+  }
+  return {{"trigger_signed_error_ms", err}, {"progress_error_pct_every_4th", perr}};
+}
+
+/// All ordered pairs (i != j) of the takes of each user.
+Result<std::vector<PairEval>> evaluate_users(const std::vector<std::vector<Take>>& users, const ModelConfig& cfg) {
+  std::vector<PairEval> out;
+  for (std::size_t u = 0; u < users.size(); ++u) {
+    for (std::size_t i = 0; i < users[u].size(); ++i)
+      for (std::size_t j = 0; j < users[u].size(); ++j) {
+        if (i == j) continue;
+        auto r = evaluate_pair(users[u][i], users[u][j], cfg);
+        if (!r) return r.error();
+        out.push_back(std::move(*r));
+      }
+    std::cerr << "\revaluated user " << (u + 1) << "/" << users.size() << std::flush;
+  }
+  std::cerr << "\n";
+  return out;
+}
+
+Result<GeneratorConfig> generator_from(const Args& a) {
+  GeneratorConfig g;
+  auto users = number_flag(a, "--users", 12, 1, 1000);
+  if (!users) return users.error();
+  auto seed = number_flag(a, "--seed", 1, 0, 1e15);
+  if (!seed) return seed.error();
+  auto takes = number_flag(a, "--takes", 4, 2, 20);
+  if (!takes) return takes.error();
+  g.users = static_cast<std::size_t>(*users);
+  g.seed = static_cast<std::uint64_t>(*seed);
+  g.takes_per_user = static_cast<std::size_t>(*takes);
+  return g;
+}
+
+}  // namespace
+
+int cmd_eval(int argc, char** argv) {
+  const std::vector<std::string> vf = with({"--author", "--author-labels", "--act", "--act-labels", "--report", "--png"}, kModelValueFlags);
+  const std::vector<std::string> sf = with({"--json", "--help"}, kModelSwitchFlags);
+  auto a = parse_args(argc, argv, 2, vf, sf);
+  if (!a) return usage_error(a.error().message);
+  if (a->has("--help")) {
+    std::cout << "usage: hrc-collab eval --author A.csv --author-labels A.json --act B.csv --act-labels B.json\n"
+                 "                       [--json] [--report out.json] [--png out.png] [model options]\n"
+                 "Authors the task from take A (its labelled groups) and acts with take B.\n"
+                 "CSV header: t,head_x,head_y,head_z,left_x,left_y,left_z,right_x,right_y,right_z (s, m)\n"
+                 "Labels: {\"groups\":[{\"name\":\"wave\",\"type\":\"trigger\",\"start\":1.2,\"end\":2.9}, ...]}\n"
+              << kModelFlagsHelp << "Exit codes: 0 ok, 2 bad input or usage, 1 other failure.\n";
+    return kExitOk;
+  }
+  for (const char* req : {"--author", "--author-labels", "--act", "--act-labels"})
+    if (!a->get(req)) return usage_error(std::string("missing ") + req + " (see --help)");
+  auto cfg = model_config_from(*a, generated_defaults());
+  if (!cfg) return usage_error(cfg.error().message);
+  auto author = read_take(*a->get("--author"), *a->get("--author-labels"));
+  if (!author) return usage_error(author.error().message);
+  auto act = read_take(*a->get("--act"), *a->get("--act-labels"));
+  if (!act) return usage_error(act.error().message);
+  auto r = evaluate_pair(*author, *act, *cfg);
+  if (!r) return usage_error(r.error().message);
+  std::vector<PairEval> pairs{*r};
+  nlohmann::json report = summarize(pairs);
+  report["command"] = "eval";
+  report["params"] = to_json(*cfg);
+  nlohmann::json per = nlohmann::json::array();
+  for (const auto& t : r->triggers)
+    per.push_back({{"group", t.group}, {"labelled_end", t.labelled_end},
+                   {"detected", t.detected ? nlohmann::json(*t.detected) : nlohmann::json(nullptr)}});
+  report["trigger_list"] = per;
+  report["samples"] = samples(pairs);
+  return finish_report(*a, report, "eval " + author->name + " -> " + act->name + "\n" + describe(report));
+}
+
+int cmd_generate(int argc, char** argv) {
+  auto a = parse_args(argc, argv, 2, {"--out", "--users", "--seed", "--takes"}, {"--help"});
+  if (!a) return usage_error(a.error().message);
+  if (a->has("--help")) {
+    std::cout << "usage: hrc-collab generate --out DIR [--users N=12] [--seed S=1] [--takes K=4]\n"
+                 "Writes DIR/uNN_tK.csv and .json: six trigger gestures G1-G6 and synchronize S1, S2\n"
+                 "(GhostAR Session 1 protocol) with speed changes, pauses, amplitude changes, noise.\n";
+    return kExitOk;
+  }
+  if (!a->get("--out")) return usage_error("missing --out DIR");
+  auto g = generator_from(*a);
+  if (!g) return usage_error(g.error().message);
+  auto users = generate_takes(*g);
+  if (!users) return usage_error(users.error().message);
+  std::size_t n = 0;
+  for (const auto& u : *users)
+    for (const auto& t : u) {
+      if (auto st = write_take(t, *a->get("--out")); !st) {
+        std::cerr << "error: " << st.error().message << "\n";
+        return kExitFail;
+      }
+      ++n;
+    }
+  std::cout << "wrote " << n << " takes to " << *a->get("--out") << "\n";
+  return kExitOk;
+}
+
+int cmd_eval_generated(int argc, char** argv) {
+  const std::vector<std::string> vf = with({"--users", "--seed", "--takes", "--report", "--png"}, kModelValueFlags);
+  const std::vector<std::string> sf = with({"--json", "--help", "--tune"}, kModelSwitchFlags);
+  auto a = parse_args(argc, argv, 2, vf, sf);
+  if (!a) return usage_error(a.error().message);
+  if (a->has("--help")) {
+    std::cout << "usage: hrc-collab eval-generated [--users N=12] [--seed S=1] [--takes K=4] [--tune]\n"
+                 "                                 [--json] [--report out.json] [--png out.png] [model options]\n"
+                 "Generates takes and evaluates every ordered (author, act) pair of each user.\n"
+                 "--tune: grid-search a and confirm on 6 users of seed S+1000 (train), report on seed S.\n"
+              << kModelFlagsHelp;
+    return kExitOk;
+  }
+  auto g = generator_from(*a);
+  if (!g) return usage_error(g.error().message);
+  auto cfg = model_config_from(*a, generated_defaults());
+  if (!cfg) return usage_error(cfg.error().message);
+  nlohmann::json tuning = nlohmann::json::array();
+  if (a->has("--tune")) {
+    GeneratorConfig tg = *g;
+    tg.seed = g->seed + 1000;
+    tg.users = 6;
+    auto train = generate_takes(tg);
+    if (!train) return usage_error(train.error().message);
+    double best = -1e9;
+    ModelConfig best_cfg = *cfg;
+    for (double av : {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0, 1.2})
+      for (double cs : {0.0, 0.05, 0.1, 0.2}) {
+        ModelConfig c = *cfg;
+        c.trigger.a = av;
+        c.trigger.confirm_s = cs;
+        auto r = evaluate_users(*train, c);
+        if (!r) return usage_error(r.error().message);
+        auto s = summarize(*r);
+        const double score = s["triggers"]["within_window_pct"].get<double>() - 0.01 * s["triggers"]["error_ms"]["mean"].get<double>() -
+                             0.2 * s["progress"]["error_pct"]["mean"].get<double>();
+        tuning.push_back({{"a", av}, {"confirm_s", cs}, {"score", score}, {"train", s}});
+        std::cerr << "tune a=" << av << " confirm=" << cs << " score=" << score << "\n";
+        if (score > best) { best = score; best_cfg = c; }
+      }
+    *cfg = best_cfg;
+  }
+  auto users = generate_takes(*g);
+  if (!users) return usage_error(users.error().message);
+  auto pairs = evaluate_users(*users, *cfg);
+  if (!pairs) return usage_error(pairs.error().message);
+  nlohmann::json report = summarize(*pairs);
+  report["command"] = "eval-generated";
+  report["users"] = g->users;
+  report["seed"] = g->seed;
+  report["params"] = to_json(*cfg);
+  if (!tuning.empty()) report["tuning"] = tuning;
+  report["samples"] = samples(*pairs);
+  std::ostringstream text;
+  text << "eval-generated users=" << g->users << " seed=" << g->seed << " a=" << cfg->trigger.a
+       << " confirm_s=" << cfg->trigger.confirm_s << "\n" << describe(report);
+  return finish_report(*a, report, text.str());
+}
+
+}  // namespace hrc::collaboration::cli

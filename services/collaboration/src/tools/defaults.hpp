@@ -1,0 +1,27 @@
+#pragma once
+/// @file defaults.hpp
+/// Parameters chosen on training splits (see README "Parameters"); reported on held-out data.
+
+#include "core/collaboration_model.hpp"
+#include "core/msrc12.hpp"
+
+namespace hrc::collaboration::cli {
+
+/// GhostAR-protocol takes (90 Hz), tuned on generated users with seed 1001.
+inline ModelConfig generated_defaults() {
+  ModelConfig c;
+  c.trigger.a = 0.6;
+  c.trigger.confirm_s = 0.1;
+  return c;
+}
+
+/// MSRC-12 (30 Hz Kinect), tuned on the odd-indexed persons.
+inline Msrc12Protocol msrc12_defaults() {
+  Msrc12Protocol p;
+  p.trigger.a = 0.6;
+  p.trigger.confirm_s = 0.1;
+  p.template_fraction = 0.6;
+  return p;
+}
+
+}  // namespace hrc::collaboration::cli

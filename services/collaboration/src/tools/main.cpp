@@ -1,0 +1,35 @@
+/// hrc-collab: evaluation tool of the GhostAR collaboration model (no DDS).
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "tools/cli_common.hpp"
+#include "tools/commands.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: hrc-collab <command> [options]\n"
+    "commands:\n"
+    "  eval            author from take A, act with take B, report trigger/progress metrics\n"
+    "  eval-msrc12     same metrics on the MSRC-12 head+hands data set (real Kinect)\n"
+    "  generate        write generated GhostAR-protocol takes (CSV + labels JSON)\n"
+    "  eval-generated  generate takes, then evaluate all author/act pairs per user\n"
+    "Run 'hrc-collab <command> --help' for the options of a command.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace hrc::collaboration::cli;
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    (argc < 2 ? std::cerr : std::cout) << kUsage;
+    return argc < 2 ? kExitUsage : kExitOk;
+  }
+  const std::string cmd = argv[1];
+  if (cmd == "eval") return cmd_eval(argc, argv);
+  if (cmd == "eval-msrc12") return cmd_eval_msrc12(argc, argv);
+  if (cmd == "generate") return cmd_generate(argc, argv);
+  if (cmd == "eval-generated") return cmd_eval_generated(argc, argv);
+  std::cerr << "error: unknown command '" << cmd << "'\n" << kUsage;
+  return kExitUsage;
+}
