@@ -1,0 +1,3 @@
+# tools/: command-line programs (bin/hrc-*). Tools without DDS are always built;
+# DDS-dependent tools are guarded with if(TARGET hrc::comm).
+add_subdirectory(launch)

@@ -1,0 +1,67 @@
+#pragma once
+/// @file supervisor.hpp
+/// The event loop of hrc-launch: starts the planned processes in order, prefixes their output,
+/// restarts them per policy, and stops them in reverse order on SIGINT/SIGTERM.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hrc/launch/deployment.hpp"
+#include "hrc/launch/plan.hpp"
+#include "hrc/launch/state_file.hpp"
+
+namespace hrc::launch::tool {
+
+/// Run-time settings of the supervisor.
+struct SupervisorOptions {
+  Millis grace{5000};                     ///< SIGTERM -> SIGKILL delay per service when stopping
+  std::filesystem::path state_file;       ///< written on every change
+  bool color{false};                      ///< colour the [name] prefixes
+};
+
+/// One supervised service.
+struct Supervised {
+  enum class Phase { Running, Backoff, Stopping, Stopped, Exited, Failed, GaveUp };
+  explicit Supervised(ProcessSpec process) : spec(std::move(process)), tracker(spec.restart) {}
+  ProcessSpec spec;
+  RestartTracker tracker;
+  Phase phase{Phase::Stopped};
+  pid_t pid{0};
+  int out_fd{-1};
+  std::string partial;          ///< output after the last newline
+  TimePoint started{};
+  TimePoint deadline{};         ///< restart time (Backoff) or SIGKILL time (Stopping)
+  bool stop_requested{false};
+  bool killed{false};
+};
+
+/// Supervises the processes of one deployment until they are all done or a stop is requested.
+class Supervisor {
+ public:
+  Supervisor(const Deployment& deployment, std::vector<ProcessSpec> plan, SupervisorOptions options);
+  /// Runs to the end; returns the launcher's exit code (0, or 1 when a service failed or gave up).
+  int run();
+
+ private:
+  void start(Supervised& s);
+  void on_exit(Supervised& s, int wait_status);
+  void reap();
+  void read_output(Supervised& s, bool drain);
+  void emit_lines(Supervised& s, bool flush_partial);
+  void handle_signal(int sig);
+  void advance_timers();
+  void advance_shutdown();
+  bool finished() const;
+  int poll_timeout_ms() const;
+  void write_state(bool active = true);
+  void log(const std::string& line);
+
+  std::string deployment_name_;
+  SupervisorOptions options_;
+  std::vector<Supervised> services_;
+  bool shutting_down_{false};
+  int interrupts_{0};
+};
+
+}  // namespace hrc::launch::tool
