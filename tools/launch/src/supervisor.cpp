@@ -163,7 +163,8 @@ void Supervisor::handle_signal(int sig) {
   if (sig == SIGCHLD) return reap();
   ++interrupts_;
   if (!shutting_down_) {
-    log(fmt::format("received {}; stopping {} service(s) in reverse order", signal_name(sig), services_.size()));
+    auto running = std::count_if(services_.begin(), services_.end(), alive);
+    log(fmt::format("received {}; stopping {} running service(s) in reverse order", signal_name(sig), running));
     shutting_down_ = true;
     for (auto& s : services_)
       if (s.phase == Phase::Backoff) s.phase = Phase::Stopped;
