@@ -1,0 +1,32 @@
+#include "hoi/grasp_classifier.hpp"
+
+#include "hrc/ml/metrics.hpp"
+#include "hrc/ml/thresholds.hpp"
+
+namespace hrc::vision {
+
+GraspClassifier GraspClassifier::load(const std::filesystem::path& dir) {
+  return GraspClassifier(LandmarkNet::load(dir, kGraspModelFormat));
+}
+
+GraspResult GraspClassifier::decide(const std::vector<float>& logits) const {
+  GraspResult r;
+  const std::size_t k = hrc::ml::argmax(logits);
+  r.logit = logits.empty() ? 0.0f : logits[k];
+  r.confidence = logits.empty() ? 0.0 : softmax(logits)[k];
+  r.object = hrc::ml::apply_thresholds(logits, net_.spec().thresholds);
+  if (r.object) r.name = net_.spec().classes[*r.object];
+  return r;
+}
+
+GraspResult GraspClassifier::classify(const HandLandmarks& normalised) const {
+  return decide(net_.logits({normalised}).front());
+}
+
+std::optional<GraspResult> GraspClassifier::classify(const RawFrame& frame) const {
+  const auto h = select_right_hand(frame);
+  if (!h) return std::nullopt;
+  return classify(normalise_hand(frame.hands[*h].image));
+}
+
+}  // namespace hrc::vision

@@ -1,0 +1,46 @@
+#pragma once
+/// @file grasp_classifier.hpp
+/// Grasped-object anticipation (Baptista et al. 2024, §4.2): 21 hand keypoints -> held object,
+/// with per-object logit thresholds; below threshold the answer is "none / unsure".
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "hoi/hand_preprocess.hpp"
+#include "landmark_net.hpp"
+
+namespace hrc::vision {
+
+/// Classification of one hand.
+struct GraspResult {
+  std::optional<std::size_t> object;  ///< class index, nullopt = no object / unsure
+  std::string name{"none"};           ///< class name or "none"
+  double confidence{0.0};             ///< softmax of the arg-max class
+  float logit{0.0f};                  ///< logit of the arg-max class
+};
+
+/// Model format tag of grasp models.
+inline constexpr const char* kGraspModelFormat = "hrc-hoi-model";
+
+/// Wraps a trained LandmarkNet; the node calls classify() per frame.
+class GraspClassifier {
+ public:
+  explicit GraspClassifier(LandmarkNet net) : net_(std::move(net)) {}
+  /// Loads a model directory written by `hrc-hoi train`. Throws ModelError.
+  [[nodiscard]] static GraspClassifier load(const std::filesystem::path& dir);
+
+  /// Classifies preprocessed (normalised) landmarks.
+  [[nodiscard]] GraspResult classify(const HandLandmarks& normalised) const;
+  /// Selects the right hand of a raw frame, preprocesses and classifies it (nullopt: no hand).
+  [[nodiscard]] std::optional<GraspResult> classify(const RawFrame& frame) const;
+  /// Applies the model thresholds to a logit row.
+  [[nodiscard]] GraspResult decide(const std::vector<float>& logits) const;
+
+  [[nodiscard]] const LandmarkNet& net() const { return net_; }
+
+ private:
+  LandmarkNet net_;
+};
+
+}  // namespace hrc::vision

@@ -1,0 +1,194 @@
+// hrc-hoi: train and evaluate the grasped-object classifier (hand keypoints -> object).
+#include <cstdio>
+#include <iostream>
+
+#include "calibration.hpp"
+#include "hoi/grasp_classifier.hpp"
+#include "hoi/grasp_dataset.hpp"
+#include "hrc/ml/cli.hpp"
+#include "hrc/ml/plot.hpp"
+#include "hrc/ml/report.hpp"
+#include "hrc/ml/split.hpp"
+
+namespace fs = std::filesystem;
+namespace hv = hrc::vision;
+using hrc::ml::CommandLine;
+
+namespace {
+
+constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 MediaPipe hand keypoints
+
+  hrc-hoi train --data <dir> --classes bottle,cube,plier,screwdriver --out <model-dir>
+                [--sessions 1,2] [--negatives ball,phone,woodblock] [--arch cnn|mlp] [--epochs N]
+                [--min-recall 0.9] [--calib 0.1] [--holdout F --report r.json] [--threads N] [--seed S]
+  hrc-hoi eval  --model <model-dir> --test <dir> [--sessions 3] [--unknown ball,phone,woodblock]
+                [--json] [--report r.json] [--png cm.png]
+
+train keeps a stratified `--calib` fraction of the training frames (plus every frame of the
+--negatives objects) to choose per-class logit thresholds maximising precision with recall >=
+--min-recall. --holdout F reproduces the paper protocol (random stratified F hold-out of all frames
+of the selected sessions) and evaluates it. eval reports arg-max metrics and, with thresholds, a
+confusion matrix with a "none" column; frames of --unknown objects must come out as "none".
+)";
+
+std::vector<int> sessions(const CommandLine& cl, const std::string& def) {
+  std::vector<int> s;
+  for (const auto& v : hv::split_list(cl.get("sessions", def))) s.push_back(std::stoi(v));
+  return s;
+}
+
+template <typename T>
+std::vector<T> pick(const std::vector<T>& v, const std::vector<std::size_t>& idx) {
+  std::vector<T> out;
+  for (auto i : idx) out.push_back(v[i]);
+  return out;
+}
+
+/// Evaluates frames (label -1 = unknown object) into {argmax, thresholded} JSON reports.
+nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::HandLandmarks>& x,
+                        const std::vector<int>& label, const std::string& title) {
+  const auto& classes = clf.net().spec().classes;
+  auto with_none = classes;
+  with_none.push_back("none");
+  hrc::ml::ConfusionMatrix argmax(classes), thresh(with_none);
+  const auto logits = clf.net().logits(x);
+  std::size_t known = 0, accepted = 0, unknown = 0, rejected = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const auto probs = hv::softmax(logits[i]);
+    const auto r = clf.decide(logits[i]);
+    const std::size_t pred = r.object ? *r.object : classes.size();
+    const std::size_t truth = label[i] >= 0 ? static_cast<std::size_t>(label[i]) : classes.size();
+    if (label[i] >= 0) {
+      argmax.add_probs(truth, probs);
+      ++known;
+      accepted += r.object ? 1 : 0;
+    } else {
+      ++unknown;
+      rejected += r.object ? 0 : 1;
+    }
+    thresh.add(truth, pred, r.confidence, truth < classes.size() ? probs[truth] : 0.0);
+  }
+  auto a = hrc::ml::to_json(argmax.report());
+  a["title"] = title + " (arg-max)";
+  auto t = hrc::ml::to_json(thresh.report());
+  t["title"] = title + " (thresholds)";
+  return {{"argmax", a}, {"thresholded", t},
+          {"known_frames", known}, {"known_accepted_fraction", known ? double(accepted) / double(known) : 0.0},
+          {"unknown_frames", unknown}, {"unknown_rejected_fraction", unknown ? double(rejected) / double(unknown) : 0.0},
+          {"thresholds", clf.net().spec().thresholds}};
+}
+
+void print_summary(const nlohmann::json& j) {
+  std::printf("arg-max: accuracy %.4f  macro F1 %.4f on %zu frames\n", j["argmax"]["accuracy"].get<double>(),
+              j["argmax"]["macro"]["f1"].get<double>(), j["known_frames"].get<std::size_t>());
+  const auto& t = j["thresholded"];
+  std::printf("thresholds: known frames accepted %.3f, accuracy over all frames %.4f, precision of accepted:",
+              j["known_accepted_fraction"].get<double>(), t["accuracy"].get<double>());
+  for (const auto& c : t["per_class"]) {
+    if (c["name"] != "none") std::printf(" %s %.3f", c["name"].get<std::string>().c_str(), c["precision"].get<double>());
+  }
+  std::printf("\n");
+  if (j["unknown_frames"].get<std::size_t>() > 0) {
+    std::printf("unknown-object frames rejected as none: %.3f of %zu\n", j["unknown_rejected_fraction"].get<double>(),
+                j["unknown_frames"].get<std::size_t>());
+  }
+}
+
+void write_outputs(const CommandLine& cl, const nlohmann::json& j) {
+  if (cl.has("report")) hrc::ml::write_json(cl.get("report"), j);
+  if (cl.has("png")) {
+    const fs::path rj = cl.get("png") + ".json";
+    hrc::ml::write_json(rj, j["thresholded"]);
+    const auto out = hrc::ml::plot_confusion_matrix(rj, cl.get("png"));
+    if (!out.written) std::fprintf(stderr, "warning: no PNG written: %s\n", out.message.c_str());
+    hrc::ml::write_json(rj, j["argmax"]);
+    const auto out2 = hrc::ml::plot_confusion_matrix(rj, fs::path(cl.get("png")).replace_extension(".argmax.png"));
+    (void)out2;
+  }
+}
+
+int train(const CommandLine& cl) {
+  hv::LandmarkNetSpec spec;
+  spec.format = hv::kGraspModelFormat;
+  spec.arch = cl.get("arch", "cnn");
+  spec.classes = hv::split_list(cl.require("classes"));
+  const auto negatives = hv::split_list(cl.get("negatives", ""));
+  const auto data = hv::load_grasp_dir(cl.require("data"), spec.classes, negatives, sessions(cl, "1,2"));
+  hv::LandmarkTrainConfig cfg;
+  cfg.epochs = static_cast<int>(cl.number("epochs", 40));
+  cfg.seed = static_cast<std::uint64_t>(cl.number("seed", 1));
+  cfg.threads = static_cast<int>(cl.number("threads", 2));
+  cfg.verbose = true;
+  std::vector<std::size_t> pos_idx, neg_idx, labels;
+  for (std::size_t i = 0; i < data.x.size(); ++i) (data.label[i] >= 0 ? pos_idx : neg_idx).push_back(i);
+  for (auto i : pos_idx) labels.push_back(static_cast<std::size_t>(data.label[i]));
+  const double holdout = cl.number("holdout", 0.0);
+  std::vector<std::size_t> train_idx = pos_idx, test_idx;
+  if (holdout > 0) {
+    const auto s = hrc::ml::stratified_split(labels, holdout, cfg.seed);
+    train_idx = pick(pos_idx, s.train);
+    test_idx = pick(pos_idx, s.test);
+  }
+  std::vector<std::size_t> train_labels;
+  for (auto i : train_idx) train_labels.push_back(static_cast<std::size_t>(data.label[i]));
+  const auto cal = hrc::ml::stratified_split(train_labels, cl.number("calib", 0.1), cfg.seed + 1);
+  std::vector<std::size_t> fit = pick(train_idx, cal.train), calib = pick(train_idx, cal.test);
+  std::vector<std::size_t> y_fit;
+  for (auto i : fit) y_fit.push_back(static_cast<std::size_t>(data.label[i]));
+  auto net = hv::LandmarkNet::train(spec, pick(data.x, fit), y_fit, cfg);
+  calib.insert(calib.end(), neg_idx.begin(), neg_idx.end());
+  const auto choices = hv::calibrate_thresholds(net.logits(pick(data.x, calib)), pick(data.label, calib),
+                                                spec.classes.size(), cl.number("min-recall", 0.9));
+  net.spec().thresholds = hv::threshold_values(choices);
+  net.spec().extra = {{"train_sessions", sessions(cl, "1,2")}, {"negatives", negatives},
+                      {"train_frames", fit.size()}, {"calib_frames", calib.size()}};
+  net.save(cl.require("out"));
+  std::printf("trained %s (%zu parameters) on %zu frames; thresholds:", spec.arch.c_str(), net.parameter_count(), fit.size());
+  for (std::size_t c = 0; c < choices.size(); ++c) {
+    std::printf(" %s %.2f (P %.3f R %.3f)", spec.classes[c].c_str(), choices[c].threshold, choices[c].precision,
+                choices[c].recall);
+  }
+  std::printf("\n");
+  if (!test_idx.empty()) {
+    const hv::GraspClassifier clf(std::move(net));
+    const auto j = evaluate(clf, pick(data.x, test_idx), pick(data.label, test_idx), "hoi random hold-out");
+    print_summary(j);
+    write_outputs(cl, j);
+  }
+  return 0;
+}
+
+int eval(const CommandLine& cl) {
+  hv::set_torch_threads(static_cast<int>(cl.number("threads", 2)));
+  const auto clf = hv::GraspClassifier::load(cl.require("model"));
+  const auto& classes = clf.net().spec().classes;
+  const auto data = hv::load_grasp_dir(cl.require("test"), classes, hv::split_list(cl.get("unknown", "")),
+                                       sessions(cl, "3"));
+  const auto j = evaluate(clf, data.x, data.label, "hoi " + std::to_string(classes.size()) + " classes");
+  write_outputs(cl, j);
+  if (cl.has("json")) {
+    std::cout << j.dump(2) << '\n';
+  } else {
+    print_summary(j);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const CommandLine cl(argc, argv);
+    if (cl.command().empty() || cl.command() == "help" || cl.has("help")) {
+      std::cout << kHelp;
+      return cl.command().empty() && !cl.has("help") ? 2 : 0;
+    }
+    if (cl.command() == "train") return train(cl);
+    if (cl.command() == "eval") return eval(cl);
+    std::cerr << "unknown command '" << cl.command() << "'\n" << kHelp;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "hrc-hoi: error: " << e.what() << '\n';
+    return 1;
+  }
+}

@@ -1,0 +1,114 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "calibration.hpp"
+#include "hoi/grasp_classifier.hpp"
+#include "hoi/grasp_dataset.hpp"
+#include "hrc/ml/metrics.hpp"
+
+namespace fs = std::filesystem;
+namespace hv = hrc::vision;
+
+namespace {
+
+struct HoiModelTest : testing::Test {
+  fs::path dir = fs::temp_directory_path() / ("test_hoi_model_" + std::to_string(::getpid()));
+  hv::LandmarkNetSpec spec = [] {
+    hv::LandmarkNetSpec s;
+    s.format = hv::kGraspModelFormat;
+    s.classes = {"bottle", "cube", "plier", "screwdriver"};
+    return s;
+  }();
+  void SetUp() override { hv::set_torch_threads(1); }
+  void TearDown() override { fs::remove_all(dir); }
+  static hv::HandLandmarks sample() {
+    hv::HandLandmarks h{};
+    for (std::size_t i = 0; i < 21; ++i) h[i] = {0.03f * float(i), 0.5f, 0.1f * float(i % 3)};
+    return h;
+  }
+};
+
+}  // namespace
+
+TEST_F(HoiModelTest, Shapes) {
+  EXPECT_EQ(hv::LandmarkNet::create(spec).output_shape(5), (std::vector<std::int64_t>{5, 4}));
+  spec.arch = "mlp";
+  EXPECT_EQ(hv::LandmarkNet::create(spec).output_shape(2), (std::vector<std::int64_t>{2, 4}));
+}
+
+TEST_F(HoiModelTest, SaveLoadRoundTripKeepsThresholds) {
+  spec.thresholds = {1.f, 2.f, 3.f, 4.f};
+  const auto net = hv::LandmarkNet::create(spec, 3);
+  net.save(dir);
+  const auto clf = hv::GraspClassifier::load(dir);
+  EXPECT_EQ(clf.net().spec().thresholds, spec.thresholds);
+  EXPECT_EQ(clf.net().spec().classes, spec.classes);
+  const auto a = net.logits({sample()})[0];
+  const auto b = clf.net().logits({sample()})[0];
+  for (std::size_t c = 0; c < 4; ++c) EXPECT_FLOAT_EQ(a[c], b[c]);
+}
+
+TEST_F(HoiModelTest, ThresholdDecision) {
+  spec.thresholds = {1e9f, 1e9f, 1e9f, 1e9f};
+  const hv::GraspClassifier clf(hv::LandmarkNet::create(spec));
+  const auto r = clf.decide({0.f, 5.f, 1.f, 2.f});
+  EXPECT_FALSE(r.object);
+  EXPECT_EQ(r.name, "none");
+  EXPECT_FLOAT_EQ(r.logit, 5.f);
+  spec.thresholds = {0.f, 4.f, 0.f, 0.f};
+  const hv::GraspClassifier clf2(hv::LandmarkNet::create(spec));
+  EXPECT_EQ(clf2.decide({0.f, 5.f, 1.f, 2.f}).name, "cube");
+}
+
+TEST_F(HoiModelTest, LoadErrors) {
+  EXPECT_THROW((void)hv::GraspClassifier::load(dir / "missing"), hv::ModelError);
+  hv::LandmarkNet::create(spec).save(dir);
+  try {
+    (void)hv::LandmarkNet::load(dir, "hrc-gesture-model");  // wrong kind of model
+    FAIL();
+  } catch (const hv::ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("'format'"), std::string::npos) << e.what();
+  }
+  // incompatible: meta says 7 classes, weights have 4
+  auto seven = spec;
+  seven.classes = {"a", "b", "c", "d", "e", "f", "g"};
+  const fs::path other = dir / "seven";
+  hv::LandmarkNet::create(seven).save(other);
+  fs::copy_file(dir / "weights.pt", other / "weights.pt", fs::copy_options::overwrite_existing);
+  try {
+    (void)hv::GraspClassifier::load(other);
+    FAIL();
+  } catch (const hv::ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("expected shape [7"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("found [4"), std::string::npos) << msg;
+  }
+}
+
+TEST_F(HoiModelTest, TinyTrainingOnOneSessionBeatsChanceOnAnother) {
+  const auto train = hv::load_grasp_dir(HRC_SHARED_DATA_DIR "/grasping-patterns", spec.classes, {}, {1});
+  const auto test = hv::load_grasp_dir(HRC_SHARED_DATA_DIR "/grasping-patterns", spec.classes, {}, {2});
+  std::vector<hv::HandLandmarks> x;
+  std::vector<std::size_t> y;
+  for (std::size_t i = 0; i < train.x.size(); i += 3) { x.push_back(train.x[i]); y.push_back(std::size_t(train.label[i])); }
+  hv::LandmarkTrainConfig cfg;
+  cfg.epochs = 8;
+  cfg.threads = 1;
+  const auto net = hv::LandmarkNet::train(spec, x, y, cfg);
+  hrc::ml::ConfusionMatrix cm(spec.classes);
+  const auto logits = net.logits(test.x);
+  for (std::size_t i = 0; i < test.x.size(); ++i) cm.add_probs(std::size_t(test.label[i]), hv::softmax(logits[i]));
+  EXPECT_GT(cm.report().accuracy, 0.45);  // chance is 0.25
+}
+
+TEST(CalibrationTest, HandComputed) {
+  // class 0: positives logit 3, 5; a negative (truth -1) assigned to 0 with logit 4.
+  const std::vector<std::vector<float>> logits{{3, 0}, {5, 0}, {4, 0}, {0, 2}};
+  const auto c = hv::calibrate_thresholds(logits, {0, 0, -1, 1}, 2, 0.5);
+  EXPECT_FLOAT_EQ(c[0].threshold, 5.f);   // precision 1.0 at recall 0.5
+  EXPECT_DOUBLE_EQ(c[0].precision, 1.0);
+  EXPECT_FLOAT_EQ(c[1].threshold, 2.f);
+}
