@@ -107,6 +107,7 @@ function(hrc_vendor_types)
       target_link_libraries(${ARG_FASTDDS_TARGET} PUBLIC fastrtps fastcdr)
       # Vendor code: no project warnings.
       target_compile_options(${ARG_FASTDDS_TARGET} PRIVATE -w)
+      set_target_properties(${ARG_FASTDDS_TARGET} PROPERTIES HRC_VENDOR_DIR "${fast_dir}")
       message(STATUS "hrc_vendor_types: ${ARG_FASTDDS_TARGET} (fastddsgen ${HRC_FASTDDSGEN})")
     else()
       message(STATUS "hrc_vendor_types: fastddsgen/Fast DDS not found, ${ARG_FASTDDS_TARGET} not built")
