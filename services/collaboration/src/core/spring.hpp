@@ -19,7 +19,9 @@ namespace hrc::collaboration {
 class Spring {
  public:
   Spring() = default;
-  explicit Spring(std::vector<Vec2> templ);
+  /// tail_fraction > 0 also tracks the cost of the best path over the last tail_fraction of the
+  /// template (tail_cost() / tail_length()), so a detector can demand that the gesture's end matches.
+  explicit Spring(std::vector<Vec2> templ, double tail_fraction = 0.0);
 
   /// Forgets the stream; the next push starts a fresh match.
   void reset();
@@ -35,11 +37,16 @@ class Spring {
   /// dmin that overlaps a candidate ending at stream index te.
   bool can_improve(double dmin, std::int64_t te) const;
   std::size_t size() const { return y_.size(); }
+  /// Mean local cost of the best path ending now over the template tail (0 if no tail tracked).
+  double tail_mean_cost() const { return tn_.empty() || tn_.back() == 0 ? 0.0 : tc_.back() / tn_.back(); }
 
  private:
+  double push_with_tail(const Vec2& x);
   std::vector<Vec2> y_;
   std::vector<double> d_;        // d(t, i), i = 1..m (index i-1)
   std::vector<std::int64_t> s_;  // start index of the path reaching (t, i)
+  std::size_t tail_begin_{0};    // first template index of the tail
+  std::vector<double> tc_, tn_;  // tail cost and tail cell count along the path reaching (t, i)
   std::int64_t t_{0};
 };
 

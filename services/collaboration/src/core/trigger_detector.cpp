@@ -12,6 +12,10 @@ Status validate(const TriggerConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "trigger.confirm_s must be in [0, 2]");
   if (cfg.min_duration_ratio < 0.0 || cfg.min_duration_ratio > 1.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.min_duration_ratio must be in [0, 1]");
+  if (cfg.tail_fraction < 0.0 || cfg.tail_fraction > 1.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.tail_fraction must be in [0, 1]");
+  if (!(cfg.tail_factor > 0.0) || cfg.tail_factor > 10.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.tail_factor must be in (0, 10]");
   if (cfg.max_duration_ratio < 1.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.max_duration_ratio must be >= 1");
   return {};
@@ -25,11 +29,12 @@ double trigger_threshold(const TriggerConfig& cfg, std::size_t n, double spread)
 TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<Vec2> curve,
                                  TriggerConfig cfg, double rate_hz)
     : proj_(std::move(projection)),
-      spring_(curve),
+      spring_(curve, cfg.tail_fraction),
       cfg_(cfg),
       rate_hz_(rate_hz),
       eps_(trigger_threshold(cfg, curve.size(), proj_.spread)),
-      templ_duration_(static_cast<double>(curve.size()) / rate_hz) {}
+      templ_duration_(static_cast<double>(curve.size()) / rate_hz),
+      tail_limit_(cfg.tail_factor * eps_ / static_cast<double>(std::max<std::size_t>(curve.size(), 1))) {}
 
 void TriggerDetector::reset() {
   spring_.reset();
@@ -48,7 +53,8 @@ std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
 }
 
 std::optional<Detection> TriggerDetector::decide(double t, double d) {
-  if (d < eps_ && (!cand_ || d < cand_->distance)) {
+  const bool tail_ok = cfg_.tail_fraction <= 0.0 || spring_.tail_mean_cost() <= tail_limit_;
+  if (d < eps_ && tail_ok && (!cand_ || d < cand_->distance)) {
     const auto s = static_cast<std::size_t>(spring_.match_start());
     const double start = times_[s];
     const double len = t - start + 1.0 / rate_hz_;

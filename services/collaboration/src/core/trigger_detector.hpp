@@ -36,6 +36,10 @@ struct TriggerConfig {
   double confirm_s{0.1};   ///< LocalMin: seconds without improvement before firing, [0, 2]
   double min_duration_ratio{0.4};  ///< reject matches shorter than this x group duration, [0, 1]
   double max_duration_ratio{3.0};  ///< reject matches longer than this x group duration, >= 1
+  /// End gate: the last tail_fraction of the group must match with a mean local cost below
+  /// tail_factor * (eps / n). Stops early firing when only the gesture's end is missing. 0 = off.
+  double tail_fraction{0.2};  ///< [0, 1]
+  double tail_factor{1.0};    ///< (0, 10]
 };
 
 Status validate(const TriggerConfig& cfg);
@@ -70,6 +74,7 @@ class TriggerDetector {
   double rate_hz_;
   double eps_;
   double templ_duration_;
+  double tail_limit_;
   std::vector<double> times_;  // stream time of each push since reset
   double last_d_{0.0};
   std::optional<Detection> cand_;
