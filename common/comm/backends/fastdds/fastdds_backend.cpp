@@ -1,0 +1,238 @@
+// Fast DDS 2.9 backend: one DomainParticipant, one Publisher and one Subscriber entity, topics shared
+// by the writers and readers of this participant.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "../../src/backend_factory.hpp"
+#include "fastdds_qos.hpp"
+#include "fastdds_type.hpp"
+
+namespace hrc::comm::detail {
+namespace fastdds {
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+Guid to_guid(const eprosima::fastrtps::rtps::GUID_t& g) {
+  Guid out{};
+  std::copy(std::begin(g.guidPrefix.value), std::end(g.guidPrefix.value), out.begin());
+  std::copy(std::begin(g.entityId.value), std::end(g.entityId.value), out.begin() + 12);
+  return out;
+}
+
+SampleInfo to_info(const dds::SampleInfo& si) {
+  SampleInfo out;
+  out.source_timestamp_ns = static_cast<std::int64_t>(si.source_timestamp.seconds()) * 1'000'000'000 +
+                            si.source_timestamp.nanosec();
+  for (std::size_t i = 0; i < 16; ++i) out.publication[i] = si.publication_handle.value[i];
+  return out;
+}
+
+Error vendor_error(const std::string& what) { return make_error(ErrorCode::VendorError, "Fast DDS: " + what); }
+
+class FastWriter final : public Writer, public dds::DataWriterListener {
+ public:
+  FastWriter(dds::Publisher* pub, PublisherListener l) : pub_(pub), listener_(std::move(l)) {}
+  ~FastWriter() override {
+    if (writer_) {
+      writer_->set_listener(nullptr);
+      pub_->delete_datawriter(writer_);
+    }
+  }
+  void attach(dds::DataWriter* w) { writer_ = w; }
+  Status write(const void* sample) override {
+    if (!writer_->write(const_cast<void*>(sample))) return vendor_error("DataWriter::write failed");
+    return {};
+  }
+  Status dispose(const void* sample) override {
+    const auto rc = writer_->dispose(const_cast<void*>(sample), eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+    if (rc != ReturnCode_t::RETCODE_OK) return vendor_error("DataWriter::dispose failed");
+    return {};
+  }
+  std::int32_t matched_count() const override { return matched_.load(); }
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+    matched_.store(s.current_count);
+    if (listener_.on_matched) listener_.on_matched({s.current_count, s.current_count_change});
+  }
+
+ private:
+  dds::Publisher* pub_;
+  dds::DataWriter* writer_{nullptr};
+  PublisherListener listener_;
+  std::atomic<std::int32_t> matched_{0};
+};
+
+class FastReader final : public Reader, public dds::DataReaderListener {
+ public:
+  FastReader(dds::Subscriber* sub, const TypeOps& ops, DataCallback cb, SubscriberListener l)
+      : sub_(sub), ops_(ops), on_data_(std::move(cb)), listener_(std::move(l)), scratch_(ops.create()) {}
+  ~FastReader() override {
+    if (reader_) {
+      reader_->set_listener(nullptr);
+      sub_->delete_datareader(reader_);
+    }
+    ops_.destroy(scratch_);
+  }
+  void attach(dds::DataReader* r) { reader_ = r; }
+
+  bool take(void* sample, SampleInfo& info) override {
+    dds::SampleInfo si;
+    while (reader_->take_next_sample(sample, &si) == ReturnCode_t::RETCODE_OK) {
+      if (si.valid_data) {
+        info = to_info(si);
+        return true;
+      }
+    }
+    return false;
+  }
+  std::int32_t matched_count() const override { return matched_.load(); }
+
+  void on_data_available(dds::DataReader* r) override {
+    if (!on_data_) return;
+    std::lock_guard<std::mutex> lock(take_mutex_);
+    dds::SampleInfo si;
+    while (r->take_next_sample(scratch_, &si) == ReturnCode_t::RETCODE_OK) {
+      if (si.valid_data) on_data_(scratch_, to_info(si));
+    }
+  }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    matched_.store(s.current_count);
+    if (listener_.on_matched) listener_.on_matched({s.current_count, s.current_count_change});
+  }
+  void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
+    const LivelinessStatus st{s.alive_count, s.not_alive_count, s.alive_count_change, s.not_alive_count_change};
+    if (listener_.on_liveliness_changed) listener_.on_liveliness_changed(st);
+    if (st.alive_count_change < 0 && listener_.on_writer_lost) listener_.on_writer_lost(st);
+  }
+  void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus& s) override {
+    if (listener_.on_deadline_missed) listener_.on_deadline_missed(
+          {static_cast<std::int32_t>(s.total_count), static_cast<std::int32_t>(s.total_count_change)});
+  }
+
+ private:
+  dds::Subscriber* sub_;
+  const TypeOps& ops_;
+  DataCallback on_data_;
+  SubscriberListener listener_;
+  void* scratch_;
+  std::mutex take_mutex_;
+  dds::DataReader* reader_{nullptr};
+  std::atomic<std::int32_t> matched_{0};
+};
+
+class FastBackend final : public Backend {
+ public:
+  ~FastBackend() override {
+    if (participant_) {
+      participant_->delete_contained_entities();
+      dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    }
+  }
+
+  Status init(const ParticipantConfig& cfg, const std::string& xml) {
+    auto* factory = dds::DomainParticipantFactory::get_instance();
+    {
+      static std::mutex m;
+      static std::set<std::string> loaded;
+      std::lock_guard<std::mutex> lock(m);
+      if (!loaded.count(xml)) {
+        if (factory->load_XML_profiles_string(xml.c_str(), xml.size()) != ReturnCode_t::RETCODE_OK) {
+          return vendor_error("the DDS profile '" + cfg.profile + "' is not valid Fast DDS XML");
+        }
+        loaded.insert(xml);
+      }
+    }
+    dds::DomainParticipantQos pqos;
+    if (factory->get_participant_qos_from_profile("hrc_participant", pqos) != ReturnCode_t::RETCODE_OK) {
+      return vendor_error("profile '" + cfg.profile + "' has no <participant profile_name=\"hrc_participant\">");
+    }
+    pqos.name(cfg.name);
+    participant_ = factory->create_participant(static_cast<dds::DomainId_t>(cfg.domain_id), pqos);
+    if (!participant_) return vendor_error("create_participant failed for domain " + std::to_string(cfg.domain_id));
+    publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+    subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+    if (!publisher_ || !subscriber_) return vendor_error("create_publisher/create_subscriber failed");
+    return {};
+  }
+
+  Result<std::unique_ptr<Writer>> create_writer(const std::string& topic, const TypeOps& type, const Qos& qos,
+                                                PublisherListener listener) override {
+    auto t = topic_for(topic, type);
+    if (!t) return t.error();
+    auto w = std::make_unique<FastWriter>(publisher_, std::move(listener));
+    auto* dw = publisher_->create_datawriter(*t, to_writer_qos(qos, publisher_->get_default_datawriter_qos()),
+                                             w.get(), dds::StatusMask::publication_matched());
+    if (!dw) return vendor_error("create_datawriter failed on " + topic + " (inconsistent QoS?)");
+    w->attach(dw);
+    return std::unique_ptr<Writer>(std::move(w));
+  }
+
+  Result<std::unique_ptr<Reader>> create_reader(const std::string& topic, const TypeOps& type, const Qos& qos,
+                                                DataCallback on_data, SubscriberListener listener) override {
+    auto t = topic_for(topic, type);
+    if (!t) return t.error();
+    auto r = std::make_unique<FastReader>(subscriber_, type, std::move(on_data), std::move(listener));
+    const auto mask = dds::StatusMask::data_available() << dds::StatusMask::subscription_matched()
+                      << dds::StatusMask::liveliness_changed() << dds::StatusMask::requested_deadline_missed();
+    auto* dr = subscriber_->create_datareader(*t, to_reader_qos(qos, subscriber_->get_default_datareader_qos()),
+                                              r.get(), mask);
+    if (!dr) return vendor_error("create_datareader failed on " + topic + " (inconsistent QoS?)");
+    r->attach(dr);
+    return std::unique_ptr<Reader>(std::move(r));
+  }
+
+  Guid guid() const override { return to_guid(participant_->guid()); }
+
+ private:
+  Result<dds::Topic*> topic_for(const std::string& name, const TypeOps& type) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string type_name(type.type_name);
+    if (!participant_->find_type(type_name).get()) {
+      dds::TypeSupport ts(new fastdds::HrcTopicDataType(type));
+      if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+        return vendor_error("register_type failed for " + type_name);
+      }
+    }
+    auto it = topics_.find(name);
+    if (it != topics_.end()) {
+      if (it->second->get_type_name() != type_name) {
+        return make_error(ErrorCode::InvalidArgument, "topic " + name + " already has type " +
+                                                          it->second->get_type_name() + ", not " + type_name);
+      }
+      return it->second;
+    }
+    auto* t = participant_->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+    if (!t) return vendor_error("create_topic failed for " + name);
+    topics_[name] = t;
+    return t;
+  }
+
+  dds::DomainParticipant* participant_{nullptr};
+  dds::Publisher* publisher_{nullptr};
+  dds::Subscriber* subscriber_{nullptr};
+  std::mutex mutex_;
+  std::map<std::string, dds::Topic*> topics_;
+};
+
+}  // namespace fastdds
+
+Result<std::unique_ptr<Backend>> make_fastdds_backend(const ParticipantConfig& cfg, const std::string& xml) {
+  auto b = std::make_unique<fastdds::FastBackend>();
+  if (auto st = b->init(cfg, xml); !st) return st.error();
+  return std::unique_ptr<Backend>(std::move(b));
+}
+
+}  // namespace hrc::comm::detail

@@ -1,0 +1,87 @@
+#include "fastdds_type.hpp"
+
+#include <cstring>
+#include <fastrtps/utils/md5.h>
+
+namespace hrc::comm::detail::fastdds {
+namespace {
+
+// Fast DDS asks for the size and then serializes, on the same thread, for the same sample:
+// serialize once into this buffer and copy it into the payload.
+struct SerializeCache {
+  const void* sample{nullptr};
+  std::vector<std::uint8_t> bytes;
+};
+thread_local SerializeCache t_cache;
+
+const std::vector<std::uint8_t>& serialized(const TypeOps& ops, const void* sample, bool refresh) {
+  if (refresh || t_cache.sample != sample) {
+    t_cache.bytes.clear();
+    ops.serialize(sample, t_cache.bytes);
+    t_cache.sample = sample;
+  }
+  return t_cache.bytes;
+}
+
+}  // namespace
+
+HrcTopicDataType::HrcTopicDataType(const TypeOps& ops) : ops_(ops) {
+  setName(std::string(ops.type_name).c_str());
+  m_typeSize = 4096;  // initial payload size; payloads grow on demand (PREALLOCATED_WITH_REALLOC)
+  m_isGetKeyDefined = ops.keyed;
+  auto_fill_type_object(false);       // no TypeObject / TypeInformation: breaks Cyclone 0.10 (DDS-INTEROP §1.3)
+  auto_fill_type_information(false);
+}
+
+bool HrcTopicDataType::serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) {
+  try {
+    const auto& bytes = serialized(ops_, data, false);
+    t_cache.sample = nullptr;  // the next write may reuse the same object with new contents
+    if (payload->max_size < bytes.size()) payload->reserve(static_cast<uint32_t>(bytes.size()));
+    std::memcpy(payload->data, bytes.data(), bytes.size());
+    payload->length = static_cast<uint32_t>(bytes.size());
+    payload->encapsulation = CDR_LE;
+    return true;
+  } catch (const std::exception&) {
+    t_cache.sample = nullptr;
+    return false;
+  }
+}
+
+bool HrcTopicDataType::deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) {
+  try {
+    ops_.deserialize(data, payload->data, payload->length);
+    return true;
+  } catch (const std::exception&) {
+    return false;  // malformed sample: Fast DDS drops it
+  }
+}
+
+std::function<uint32_t()> HrcTopicDataType::getSerializedSizeProvider(void* data) {
+  return [this, data]() -> uint32_t {
+    try {
+      return static_cast<uint32_t>(serialized(ops_, data, true).size());
+    } catch (const std::exception&) {
+      return 4;
+    }
+  };
+}
+
+void* HrcTopicDataType::createData() { return ops_.create(); }
+void HrcTopicDataType::deleteData(void* data) { ops_.destroy(data); }
+
+bool HrcTopicDataType::getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle, bool force_md5) {
+  if (!ops_.keyed) return false;
+  const auto key = ops_.key_hash(data);
+  if (force_md5 || ops_.max_key_size > 16) {
+    ::MD5 md5;
+    md5.update(key.data(), static_cast<unsigned int>(ops_.max_key_size));
+    md5.finalize();
+    for (std::size_t i = 0; i < 16; ++i) handle->value[i] = md5.digest[i];
+  } else {
+    for (std::size_t i = 0; i < 16; ++i) handle->value[i] = key[i];
+  }
+  return true;
+}
+
+}  // namespace hrc::comm::detail::fastdds

@@ -1,0 +1,6 @@
+find_package(fmt REQUIRED)
+add_library(hrc_log STATIC src/logger.cpp)
+add_library(hrc::log ALIAS hrc_log)
+target_include_directories(hrc_log PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hrc_log PUBLIC fmt::fmt PRIVATE hrc_warnings)
+hrc_add_test(test_log SOURCES tests/test_logger.cpp LINK hrc::log)

@@ -1,0 +1,18 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- hrc default Cyclone DDS profile: loopback only, no multicast, unicast discovery on 127.0.0.1.
+     GenerateKeyhash lets Fast DDS see Cyclone disposes (../../../shared/DDS-INTEROP.md §1.6). -->
+<CycloneDDS xmlns="https://cdds.io/config">
+  <Domain Id="any">
+    <General>
+      <Interfaces><NetworkInterface name="lo"/></Interfaces>
+      <AllowMulticast>false</AllowMulticast>
+    </General>
+    <Discovery>
+      <ParticipantIndex>auto</ParticipantIndex>
+      <MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>
+      <Peers><Peer Address="127.0.0.1"/></Peers>
+      <LeaseDuration>4s</LeaseDuration>
+    </Discovery>
+    <Internal><GenerateKeyhash>true</GenerateKeyhash></Internal>
+  </Domain>
+</CycloneDDS>

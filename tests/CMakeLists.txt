@@ -1,0 +1,1 @@
+# Cross-service tests: multi-host (network namespaces), launcher + services end to end.
