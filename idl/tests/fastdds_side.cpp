@@ -9,6 +9,10 @@
 
 #include "bench.h"
 #include "benchPubSubTypes.h"
+#include "collaboration.h"
+#include "collaborationPubSubTypes.h"
+#include "common.h"
+#include "commonPubSubTypes.h"
 #include "perception.h"
 #include "perceptionPubSubTypes.h"
 #include "planning.h"
@@ -17,6 +21,7 @@
 #include "robotPubSubTypes.h"
 #include "system.h"
 #include "systemPubSubTypes.h"
+#include "hrc_idl/type_list.hpp"  // names only, no types
 #include "wire_values.hpp"
 
 namespace wire {
@@ -51,7 +56,35 @@ void fill_header(fastgen_hrc_common::msg::Header& h) {
   h.source(std::string(kSource).c_str());
 }
 
+template <class PubSub, class T>
+bool reserialize(const std::vector<std::uint8_t>& ours, std::vector<std::uint8_t>& out,
+                 std::array<std::uint8_t, 16>& key) {
+  PubSub type;
+  eprosima::fastrtps::rtps::SerializedPayload_t in(static_cast<std::uint32_t>(ours.size()));
+  std::memcpy(in.data, ours.data(), ours.size());
+  in.length = static_cast<std::uint32_t>(ours.size());
+  T obj;
+  if (!type.deserialize(&in, &obj)) return false;
+  eprosima::fastrtps::rtps::SerializedPayload_t again(type.getSerializedSizeProvider(&obj)());
+  if (!type.serialize(&obj, &again)) return false;
+  out.assign(again.data, again.data + again.length);
+  eprosima::fastrtps::rtps::InstanceHandle_t handle;
+  key.fill(0);
+  if (type.getKey(&obj, &handle, false)) std::memcpy(key.data(), handle.value, 16);
+  return true;
+}
+
 }  // namespace
+
+bool fast_reserialize(std::string_view idl_name, const std::vector<std::uint8_t>& ours,
+                      std::vector<std::uint8_t>& out, std::array<std::uint8_t, 16>& key) {
+  // #NS is stringized before the module rename applies, so the names are the real IDL names.
+#define HRC_FAST_ENTRY(T, NS, NAME, C) \
+  if (idl_name == #NS "::" #NAME) return reserialize<::NS::NAME##PubSubType, ::NS::NAME>(ours, out, key);
+  HRC_IDL_FOR_EACH_TOPIC_TYPE_EX(HRC_FAST_ENTRY)
+#undef HRC_FAST_ENTRY
+  return false;
+}
 
 FastResult fast_joint_state(const std::vector<std::uint8_t>& ours) {
   fastgen_hrc_robot::msg::JointState js;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "hrc/comm/type_support.hpp"
+#include "hrc_idl/all_samples.hpp"
 #include "hrc_idl/all_types.hpp"
 #include "wire_values.hpp"
 
@@ -125,4 +126,30 @@ TEST(FastDdsWire, PlanResultDeepNesting) {
   pr.trajectory.points[2].positions = wire::kPositions;
   pr.trajectory.points[2].time_from_start.sec = 2;
   expect_same(pr, wire::fast_plan_result(to_cdr(pr)));
+}
+
+namespace {
+
+template <class T>
+void check_fast_reads_ours() {
+  using hrc::idl::testing::SampleShape;
+  SCOPED_TRACE(std::string(TypeSupport<T>::idl_name));
+  for (auto shape : {SampleShape::Empty, SampleShape::Typical, SampleShape::MaxBound}) {
+    SCOPED_TRACE(static_cast<int>(shape));
+    const T sample = hrc::idl::testing::make_sample<T>(shape);
+    const Bytes ours = to_cdr(sample);
+    Bytes back;
+    std::array<std::uint8_t, 16> key{};
+    ASSERT_TRUE(wire::fast_reserialize(TypeSupport<T>::idl_name, ours, back, key));
+    EXPECT_EQ(back, ours);
+    EXPECT_EQ(key, key_hash(sample));
+  }
+}
+
+}  // namespace
+
+TEST(FastDdsWire, FastDdsReadsEveryTopicTypeInEveryShape) {
+#define HRC_CHECK_FAST(T, NS, NAME, C) check_fast_reads_ours<T>();
+  HRC_IDL_FOR_EACH_TOPIC_TYPE_EX(HRC_CHECK_FAST)
+#undef HRC_CHECK_FAST
 }

@@ -46,4 +46,10 @@ FastResult fast_finger_angles(const std::vector<std::uint8_t>& ours);
 FastResult fast_blob(const std::vector<std::uint8_t>& ours);
 FastResult fast_plan_result(const std::vector<std::uint8_t>& ours);
 
+/// Fast DDS deserializes `ours` as the topic type named `idl_name` (TypeSupport<T>::idl_name) with its
+/// PubSubType and serializes it again into `out`; `key` is its getKey. False if the name is unknown or
+/// Fast DDS rejects the bytes.
+bool fast_reserialize(std::string_view idl_name, const std::vector<std::uint8_t>& ours,
+                      std::vector<std::uint8_t>& out, std::array<std::uint8_t, 16>& key);
+
 }  // namespace wire
