@@ -112,8 +112,34 @@ void match_detections(const std::vector<double>& det, const std::vector<double>&
 
 }  // namespace
 
-Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author, const Msrc12Sequence& act,
+MotionClip body_centred(const MotionClip& clip, double tau_s) {
+  MotionClip out = clip;
+  if (clip.empty()) return out;
+  Eigen::Vector3d ema = clip.frames.front().v.head<3>();
+  for (std::size_t i = 0; i < clip.size(); ++i) {
+    const Eigen::Vector3d head = clip.frames[i].v.head<3>();
+    const double dt = i == 0 ? 0.0 : clip.frames[i].t - clip.frames[i - 1].t;
+    const double w = 1.0 - std::exp(-dt / tau_s);
+    ema += w * (head - ema);
+    auto& v = out.frames[i].v;
+    v.segment<3>(3) -= head;
+    v.segment<3>(6) -= head;
+    v.head<3>() = head - ema;
+  }
+  return out;
+}
+
+Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, const Msrc12Sequence& act_in,
                                               const Msrc12Protocol& pr) {
+  Msrc12Sequence centred_a, centred_b;
+  if (pr.centre_tau_s > 0.0) {
+    centred_a = author_in;
+    centred_a.clip = body_centred(author_in.clip, pr.centre_tau_s);
+    centred_b = act_in;
+    centred_b.clip = body_centred(act_in.clip, pr.centre_tau_s);
+  }
+  const auto& author = pr.centre_tau_s > 0.0 ? centred_a : author_in;
+  const auto& act = pr.centre_tau_s > 0.0 ? centred_b : act_in;
   const auto& ap = author.action_points;
   const std::size_t k = pr.author_rep;
   if (k < 1 || k + 1 >= ap.size()) return make_error(ErrorCode::OutOfRange, author.id + ": too few action points");

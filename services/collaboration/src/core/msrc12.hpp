@@ -38,7 +38,13 @@ struct Msrc12Protocol {
   double template_fraction{0.6};  ///< f: template length as a fraction of the previous AP interval, (0, 1]
   std::size_t author_rep{1};      ///< k: which action point of A is authored (>= 1)
   double window_s{1.0};           ///< a detection within this of an AP matches it
+  /// > 0: body-centred features: hands relative to the head, head relative to its exponential
+  /// moving average with this time constant (s). Online (causal); removes where the person stands.
+  double centre_tau_s{0.0};
 };
+
+/// Causal body-centring of a clip (see Msrc12Protocol::centre_tau_s).
+MotionClip body_centred(const MotionClip& clip, double tau_s);
 
 struct Msrc12PairResult {
   std::string author, act;

@@ -66,20 +66,21 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
           {"confirm_s", p.trigger.confirm_s}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"author_rep", p.author_rep}, {"window_s", p.window_s},
-          {"monotonic_progress", p.progress.monotonic}};
+          {"monotonic_progress", p.progress.monotonic}, {"centre_tau_s", p.centre_tau_s}};
 }
 
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--spring-confirm", "--no-monotonic"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
         << "usage: hrc-collab eval-msrc12 <dir> [--json] [--report out.json] [--png out.png] [--tune]\n"
            "  [--a X] [--threshold rel|abs] [--confirm S] [--spring-confirm] [--fraction F] [--rep K]\n"
-           "  [--window S] [--max-pairs N] [--no-monotonic]\n"
+           "  [--window S] [--max-pairs N] [--no-monotonic] [--centre-tau S]\n"
+           "  --centre-tau S: body-centred features (hands - head, head - EMA(head, S)); 0 = raw\n"
            "Protocol: for each person and gesture with two sequences A, B: author a trigger from\n"
            "repetition K of A (ending at its action point, starting F x the previous action-point\n"
            "interval earlier) and act with all of B; a detection within --window s (default 1) of\n"
@@ -94,7 +95,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double max_pairs = 1e9;
   for (auto nf : {NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
                   NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--rep", &rep, 1, 8},
-                  NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}}) {
+                  NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600}}) {
     auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
     if (!v) { std::cerr << "error: " << v.error().message << "\n"; return kExitUsage; }
     *nf.dst = *v;
@@ -134,14 +135,15 @@ int cmd_eval_msrc12(int argc, char** argv) {
   if (a->has("--tune")) {
     double best = -1e9;
     Msrc12Protocol best_p = proto;
-    for (double av : {0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2})
+    for (double tau : {0.0, 3.0})
+    for (double av : {0.6, 0.8, 1.0, 1.2, 1.5})
       for (double fr : {0.4, 0.6, 0.8})
-        for (double cs : {0.0, 0.1, 0.2}) {
+        for (double cs : {0.1, 0.2, 0.3}) {
           Msrc12Protocol p = proto;
-          p.trigger.a = av; p.template_fraction = fr; p.trigger.confirm_s = cs;
+          p.trigger.a = av; p.template_fraction = fr; p.trigger.confirm_s = cs; p.centre_tau_s = tau;
           auto s = summarize_msrc(run(train, p, false), p.window_s);
           const double sc = score(s);
-          tuning.push_back({{"a", av}, {"fraction", fr}, {"confirm_s", cs}, {"score", sc},
+          tuning.push_back({{"a", av}, {"centre_tau_s", tau}, {"fraction", fr}, {"confirm_s", cs}, {"score", sc},
                             {"detected_pct", s["triggers"]["detected_pct"]}, {"false_per_100", s["triggers"]["false_per_100_action_points"]},
                             {"mean_error_ms", s["triggers"]["error_ms"]["mean"]}});
           std::cerr << "tune a=" << av << " f=" << fr << " confirm=" << cs << " score=" << sc << "\n";

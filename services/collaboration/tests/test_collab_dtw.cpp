@@ -1,0 +1,98 @@
+// DTW (Algorithm 2) against a hand-computed matrix, SPRING against brute force, PCA (Algorithm 1).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/dtw.hpp"
+#include "core/pca_projection.hpp"
+#include "core/spring.hpp"
+
+namespace hc = hrc::collaboration;
+using P1 = Eigen::Matrix<double, 1, 1>;
+
+namespace {
+std::vector<P1> seq(std::initializer_list<double> v) {
+  std::vector<P1> out;
+  for (double x : v) out.push_back(P1::Constant(x));
+  return out;
+}
+}  // namespace
+
+TEST(DtwTest, MatchesHandComputedMatrix) {
+  // s = [1, 2, 3], t = [1, 3]; local cost |s_i - t_j|.
+  const auto d = hc::dtw_matrix(seq({1, 2, 3}), seq({1, 3}));
+  ASSERT_EQ(d.rows(), 4);
+  ASSERT_EQ(d.cols(), 3);
+  EXPECT_EQ(d(0, 0), 0.0);
+  EXPECT_TRUE(std::isinf(d(0, 1)) && std::isinf(d(1, 0)));
+  const double want[3][2] = {{0, 2}, {1, 1}, {3, 1}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 2; ++j) EXPECT_DOUBLE_EQ(d(i + 1, j + 1), want[i][j]) << i << "," << j;
+  EXPECT_DOUBLE_EQ(hc::dtw_distance(seq({1, 2, 3}), seq({1, 3})), 1.0);
+}
+
+TEST(DtwTest, IdenticalAndStretchedSequencesHaveZeroDistance) {
+  EXPECT_DOUBLE_EQ(hc::dtw_distance(seq({0, 1, 2, 1}), seq({0, 1, 2, 1})), 0.0);
+  EXPECT_DOUBLE_EQ(hc::dtw_distance(seq({0, 0, 1, 1, 2, 2}), seq({0, 1, 2})), 0.0);
+}
+
+TEST(SpringTest, EqualsBruteForceSubsequenceDtwOnRandomData) {
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<hc::Vec2> x(40), y(3 + trial % 9);
+    for (auto& p : x) p = {n(rng), n(rng)};
+    for (auto& p : y) p = {n(rng), n(rng)};
+    const auto want = hc::subsequence_dtw_bruteforce(x, y);
+    hc::Spring s(y);
+    hc::Spring tail(y, 0.3);  // the tail bookkeeping must not change the distance
+    for (std::size_t t = 0; t < x.size(); ++t) {
+      ASSERT_NEAR(s.push(x[t]), want[t], 1e-9) << "trial " << trial << " t " << t;
+      ASSERT_NEAR(tail.push(x[t]), want[t], 1e-9);
+      // The reported start reproduces the distance with plain DTW.
+      const auto b = static_cast<std::size_t>(s.match_start());
+      std::vector<hc::Vec2> sub(x.begin() + static_cast<std::ptrdiff_t>(b), x.begin() + static_cast<std::ptrdiff_t>(t + 1));
+      ASSERT_NEAR(hc::dtw_distance(sub, y), want[t], 1e-9);
+    }
+  }
+}
+
+TEST(SpringTest, FindsEmbeddedTemplateWithZeroDistance) {
+  std::vector<hc::Vec2> y{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  hc::Spring s(y);
+  std::vector<hc::Vec2> stream{{5, 5}, {4, 4}, {0, 0}, {1, 0}, {1, 0}, {1, 1}, {0, 1}, {3, 3}};
+  double at6 = -1;
+  for (std::size_t t = 0; t < stream.size(); ++t) {
+    const double d = s.push(stream[t]);
+    if (t == 6) { at6 = d; EXPECT_EQ(s.match_start(), 2); }
+  }
+  EXPECT_DOUBLE_EQ(at6, 0.0);
+}
+
+TEST(PcaTest, RecoversKnownCovarianceAxes) {
+  hc::Vec9 a = hc::Vec9::Zero(), b = hc::Vec9::Zero();
+  a(0) = a(4) = std::sqrt(0.5);
+  b(2) = b(7) = std::sqrt(0.5);
+  hc::Vec9 mean = hc::Vec9::Constant(0.3);
+  Eigen::Matrix<double, 9, Eigen::Dynamic> l(9, 4);
+  l.col(0) = mean + 2 * a;
+  l.col(1) = mean - 2 * a;
+  l.col(2) = mean + b;
+  l.col(3) = mean - b;
+  const auto pg = hc::pca_project(l);  // V = 8 a a^T + 2 b b^T
+  EXPECT_NEAR(pg.projection.eigenvalues(0), 8.0, 1e-9);
+  EXPECT_NEAR(pg.projection.eigenvalues(1), 2.0, 1e-9);
+  EXPECT_NEAR(std::abs(pg.projection.p.row(0).dot(a)), 1.0, 1e-9);
+  EXPECT_NEAR(std::abs(pg.projection.p.row(1).dot(b)), 1.0, 1e-9);
+  EXPECT_TRUE(pg.projection.mean.isApprox(mean));
+  ASSERT_EQ(pg.curve.size(), 4u);
+  EXPECT_NEAR(pg.curve[0].norm(), 2.0, 1e-9);
+  EXPECT_NEAR(pg.projection.spread, std::sqrt(10.0 / 4.0), 1e-9);
+}
+
+TEST(PcaTest, RejectsEmptyOrOutOfRangeGroup) {
+  hc::MotionClip clip;
+  EXPECT_EQ(hc::pca_project(clip, 0, 1).error().code, hc::ErrorCode::EmptyClip);
+  clip.frames = {{0.0, hc::Vec9::Zero()}, {0.1, hc::Vec9::Ones()}};
+  EXPECT_EQ(hc::pca_project(clip, 1, 5).error().code, hc::ErrorCode::OutOfRange);
+}

@@ -1,0 +1,176 @@
+// JSON and SQLite persistence of authored tasks (round trip, resume) and take file parsing errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "core/collaboration_model.hpp"
+#include "core/task_json.hpp"
+#include "core/task_store.hpp"
+#include "core/take_generator.hpp"
+#include "core/take_io.hpp"
+
+namespace hc = hrc::collaboration;
+namespace fs = std::filesystem;
+
+namespace {
+
+hc::AuthoredTask make_task() {
+  hc::GeneratorConfig g;
+  g.users = 1;
+  g.takes_per_user = 2;
+  auto take = hc::generate_takes(g).value()[0][0];
+  hc::AuthoredTask t;
+  t.name = "assembly";
+  t.clip = take.clip;
+  t.robots.push_back(hc::sequence_from_labels(t.clip, take.labels, "arm").value());
+  t.robots.push_back(hc::sequence_from_labels(t.clip, take.labels, "cam").value());
+  hc::RobotClip rc;
+  rc.command = "pick_red";
+  rc.t = {0.0, 0.5, 1.0};
+  rc.q = {Eigen::VectorXd::Zero(3), Eigen::VectorXd::Ones(3), Eigen::VectorXd::Constant(3, 2.0)};
+  EXPECT_TRUE(t.robots[0].assign_action(0, rc, t.clip.rate_hz));
+  t.current_group = {3, 0};
+  return t;
+}
+
+struct TempDb {
+  fs::path path = fs::temp_directory_path() / ("test_collab_" + std::to_string(std::random_device{}()) + ".db");
+  ~TempDb() { fs::remove(path); }
+};
+
+}  // namespace
+
+TEST(TaskJsonTest, RoundTripKeepsEverything) {
+  const auto t = make_task();
+  auto back = hc::task_from_json(hc::task_to_json(t));
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->name, t.name);
+  ASSERT_EQ(back->clip.size(), t.clip.size());
+  EXPECT_TRUE(back->clip.frames[123].v.isApprox(t.clip.frames[123].v));
+  ASSERT_EQ(back->robots.size(), 2u);
+  EXPECT_EQ(back->robots[1].robot(), "cam");
+  ASSERT_EQ(back->robots[0].groups().size(), t.robots[0].groups().size());
+  EXPECT_EQ(back->robots[0].groups()[4].begin, t.robots[0].groups()[4].begin);
+  EXPECT_EQ(back->robots[0].groups()[4].type, t.robots[0].groups()[4].type);
+  ASSERT_EQ(back->robots[0].actions().count(0), 1u);
+  EXPECT_EQ(back->robots[0].actions().at(0).command, "pick_red");
+  EXPECT_EQ(back->current_group, t.current_group);
+}
+
+TEST(TaskJsonTest, ErrorsNameTheField) {
+  EXPECT_EQ(hc::task_from_json("{").error().code, hc::ErrorCode::Parse);
+  EXPECT_NE(hc::task_from_json("{\"schema\":\"x\"}").error().message.find("schema"), std::string::npos);
+  auto j = nlohmann::json::parse(hc::task_to_json(make_task()));
+  j["robots"][0]["groups"][0]["end"] = 999999;
+  auto r = hc::task_from_json(j.dump());
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("robots[0].groups"), std::string::npos) << r.error().message;
+  j = nlohmann::json::parse(hc::task_to_json(make_task()));
+  j["clip"]["frames"][2] = {1, 2};
+  EXPECT_NE(hc::task_from_json(j.dump()).error().message.find("clip.frames[2]"), std::string::npos);
+}
+
+TEST(TaskStoreTest, SaveLoadListRemove) {
+  TempDb db;
+  {
+    auto store = hc::TaskStore::open(db.path);
+    ASSERT_TRUE(store) << store.error().message;
+    ASSERT_TRUE(store->save(make_task()));
+    EXPECT_EQ(store->load("missing").error().code, hc::ErrorCode::NotFound);
+  }
+  auto store = hc::TaskStore::open(db.path);  // reopen: data is on disk
+  ASSERT_TRUE(store);
+  auto names = store->list();
+  ASSERT_TRUE(names);
+  EXPECT_EQ(*names, std::vector<std::string>{"assembly"});
+  auto t = store->load("assembly");
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->current_group, (std::vector<std::size_t>{3, 0}));
+  ASSERT_TRUE(store->remove("assembly"));
+  EXPECT_TRUE(store->list()->empty());
+}
+
+TEST(TaskStoreTest, ResumeAfterRestartFromSavedProgress) {
+  TempDb db;
+  auto task = make_task();
+  task.current_group.clear();
+  std::vector<std::size_t> before;
+  {
+    auto store = hc::TaskStore::open(db.path).value();
+    ASSERT_TRUE(store.save(task));
+    auto model = hc::CollaborationModel::create(task, {}).value();
+    // Act with the authored clip itself up to 14 s, persisting each activation like a node would.
+    for (const auto& f : task.clip.frames) {
+      if (f.t > 14.0) break;
+      for (const auto& e : model.push(f)) {
+        if (auto* a = std::get_if<hc::GroupActivated>(&e)) {
+          ASSERT_TRUE(store.save_progress(task.name, a->robot, a->group));
+        }
+      }
+    }
+    before = model.current_groups();
+    ASSERT_GT(before[0], 2u);
+  }
+  auto store = hc::TaskStore::open(db.path).value();  // "restart"
+  auto loaded = store.load(task.name).value();
+  EXPECT_EQ(loaded.current_group, before);
+  auto model = hc::CollaborationModel::create(loaded, {}).value();
+  EXPECT_EQ(model.current_groups(), before);
+}
+
+TEST(TaskStoreTest, OpenFailsClearly) {
+  auto r = hc::TaskStore::open("/nonexistent-dir/x/y.db");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, hc::ErrorCode::Io);
+}
+
+TEST(TakeIoTest, CsvErrorsNameLineAndField) {
+  const std::string h = std::string(hc::kTakeCsvHeader) + "\n";
+  EXPECT_NE(hc::parse_take_csv("a,b\n1,2\n", "x.csv").error().message.find("x.csv:1: bad header"), std::string::npos);
+  auto r = hc::parse_take_csv(h + "0,0,0,0,0,0,0,0,0,0\n0.1,0,zz,0,0,0,0,0,0,0\n", "x.csv");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("x.csv:3: field 'head_y'"), std::string::npos) << r.error().message;
+  r = hc::parse_take_csv(h + "0,0,0,0,0,0,0,0,0,0\n0.1,0,0,0\n", "x.csv");
+  EXPECT_NE(r.error().message.find("x.csv:3: field 'left_x' missing"), std::string::npos) << r.error().message;
+  r = hc::parse_take_csv(h + "0.2,0,0,0,0,0,0,0,0,0\n0.1,0,0,0,0,0,0,0,0,0\n", "x.csv");
+  EXPECT_NE(r.error().message.find("field 't'"), std::string::npos);
+  r = hc::parse_take_csv(h + "0,0,0,0,0,0,0,0,0,0\n0.1,0,0,0,0,0,0,0,0,500\n", "x.csv");
+  EXPECT_NE(r.error().message.find("outside [-100, 100]"), std::string::npos);
+  auto ok = hc::parse_take_csv(h + "0,0,0,0,0,0,0,0,0,0\n0.1,1,2,3,4,5,6,7,8,9\n");
+  ASSERT_TRUE(ok);
+  EXPECT_DOUBLE_EQ(ok->frames[1].v(8), 9.0);
+}
+
+TEST(TakeIoTest, LabelErrorsNameFieldAndRange) {
+  const auto span = std::make_optional(std::make_pair(0.0, 10.0));
+  auto r = hc::parse_labels_json(R"({"groups":[{"name":"w","start":1,"end":2}]})", "l.json", span);
+  EXPECT_NE(r.error().message.find("l.json: groups[0].type"), std::string::npos);
+  r = hc::parse_labels_json(R"({"groups":[{"name":"w","type":"jump","start":1,"end":2}]})", "l.json", span);
+  EXPECT_NE(r.error().message.find("allowed: trigger, synchronize"), std::string::npos);
+  r = hc::parse_labels_json(R"({"groups":[{"name":"w","type":"trigger","start":1,"end":12}]})", "l.json", span);
+  EXPECT_NE(r.error().message.find("groups[0].end = 12"), std::string::npos) << r.error().message;
+  r = hc::parse_labels_json(R"({"groups":[{"name":"a","type":"trigger","start":1,"end":3},{"name":"b","type":"synchronize","start":2,"end":4}]})", "l.json", span);
+  EXPECT_NE(r.error().message.find("overlaps"), std::string::npos);
+  EXPECT_FALSE(hc::parse_labels_json("[1,2]", "l.json"));
+  auto ok = hc::parse_labels_json(R"({"groups":[{"name":"wave","type":"trigger","start":1.2,"end":2.9},{"name":"carry","type":"synchronize","start":3.0,"end":8.1}]})");
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->groups[1].type, hc::GroupType::Synchronize);
+  EXPECT_NEAR(ok->groups[1].progress_at(5.55), 0.5, 1e-9);
+}
+
+TEST(TakeIoTest, WriteReadRoundTrip) {
+  hc::GeneratorConfig g;
+  g.users = 1;
+  g.takes_per_user = 2;
+  auto take = hc::generate_takes(g).value()[0][1];
+  const fs::path dir = fs::temp_directory_path() / ("test_collab_takes_" + std::to_string(std::random_device{}()));
+  ASSERT_TRUE(hc::write_take(take, dir));
+  auto back = hc::read_take(dir / (take.name + ".csv"), dir / (take.name + ".json"));
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->clip.size(), take.clip.size());
+  EXPECT_NEAR(back->clip.rate_hz, 90.0, 0.01);
+  EXPECT_EQ(back->labels.groups.size(), take.labels.groups.size());
+  fs::remove_all(dir);
+}
