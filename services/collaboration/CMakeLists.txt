@@ -35,3 +35,8 @@ hrc_add_tool(hrc-collab
 foreach(t dtw detection authoring persistence msrc12)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
+
+if(HRC_BUILD_BENCHMARKS)
+  add_executable(bench_collab_update bench/bench_collab_update.cpp)
+  target_link_libraries(bench_collab_update PRIVATE hrc::collaboration_core hrc_warnings)
+endif()

@@ -1,0 +1,98 @@
+// Per-frame update cost of trigger detection: streaming SPRING (ours) vs the paper's naive
+// recompute (full DTW of the last n frames at every frame), with 1 and 20 active groups, n = 600.
+// Prints JSON. Usage: bench_collab_update [--n 600] [--frames 3000] [--naive-frames 60]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/progress_estimator.hpp"
+#include "core/trigger_detector.hpp"
+
+namespace hc = hrc::collaboration;
+
+namespace {
+
+std::vector<hc::Vec9> random_walk(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> step(0.0, 0.01);
+  std::vector<hc::Vec9> out(n);
+  hc::Vec9 v = hc::Vec9::Zero();
+  for (auto& f : out) {
+    for (int k = 0; k < 9; ++k) v(k) += step(rng);
+    f = v;
+  }
+  return out;
+}
+
+template <class Detector>
+double us_per_frame_per_group(std::size_t groups, std::size_t n, std::size_t warm, std::size_t frames,
+                              const std::vector<hc::Vec9>& stream, std::size_t& fired) {
+  std::vector<Detector> dets;
+  for (std::size_t g = 0; g < groups; ++g) {
+    auto templ = random_walk(n, 100 + g);
+    Eigen::Matrix<double, 9, Eigen::Dynamic> m(9, static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i) m.col(static_cast<Eigen::Index>(i)) = templ[i];
+    auto pg = hc::pca_project(m);
+    hc::TriggerConfig cfg;
+    cfg.a = 1e-6;  // never fire: measure the steady-state update
+    dets.emplace_back(pg.projection, pg.curve, cfg, 90.0);
+  }
+  std::size_t k = 0;
+  for (; k < warm; ++k)
+    for (auto& d : dets) fired += d.push(static_cast<double>(k) / 90.0, stream[k % stream.size()]).has_value();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t e = k + frames; k < e; ++k)
+    for (auto& d : dets) fired += d.push(static_cast<double>(k) / 90.0, stream[k % stream.size()]).has_value();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return 1e6 * s / static_cast<double>(frames * groups);
+}
+
+double progress_us(std::size_t n, std::size_t frames, const std::vector<hc::Vec9>& stream) {
+  auto templ = random_walk(n, 7);
+  Eigen::Matrix<double, 9, Eigen::Dynamic> m(9, static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) m.col(static_cast<Eigen::Index>(i)) = templ[i];
+  auto pg = hc::pca_project(m);
+  hc::ProgressEstimator est(pg.projection, pg.curve, {});
+  double sink = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t k = 0; k < frames; ++k) sink += est.push(stream[k % stream.size()]);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (sink < 0) std::puts("");
+  return 1e6 * s / static_cast<double>(frames);
+}
+
+std::size_t arg(int argc, char** argv, const char* name, std::size_t def) {
+  for (int i = 1; i + 1 < argc; ++i)
+    if (!std::strcmp(argv[i], name)) return static_cast<std::size_t>(std::strtoul(argv[i + 1], nullptr, 10));
+  return def;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::size_t n = arg(argc, argv, "--n", 600);
+  const std::size_t frames = arg(argc, argv, "--frames", 3000);
+  const std::size_t naive_frames = arg(argc, argv, "--naive-frames", 60);
+  const auto stream = random_walk(5000, 1);
+  std::size_t fired = 0;
+  std::string rows;
+  for (std::size_t groups : {std::size_t{1}, std::size_t{20}}) {
+    const double s = us_per_frame_per_group<hc::TriggerDetector>(groups, n, n, frames, stream, fired);
+    const double nv = us_per_frame_per_group<hc::NaiveTriggerDetector>(groups, n, n, naive_frames, stream, fired);
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "%s    {\"active_groups\": %zu, \"n\": %zu, \"streaming_us_per_frame_per_group\": %.3f, "
+                  "\"naive_us_per_frame_per_group\": %.1f, \"speedup\": %.1f, \"streaming_us_per_frame\": %.2f}",
+                  rows.empty() ? "" : ",\n", groups, n, s, nv, nv / s, s * static_cast<double>(groups));
+    rows += buf;
+  }
+  std::printf("{\n  \"benchmark\": \"bench_collab_update\",\n  \"detector\": \"SPRING with end gate (tail 0.2) vs full DTW of last n frames\",\n"
+              "  \"frames_streaming\": %zu, \"frames_naive\": %zu,\n  \"results\": [\n%s\n  ],\n"
+              "  \"progress_estimator_us_per_frame\": %.3f,\n  \"fired\": %zu\n}\n",
+              frames, naive_frames, rows.c_str(), progress_us(n, frames, stream), fired);
+  return 0;
+}
