@@ -30,7 +30,7 @@ enum class ConfirmMode {
 
 /// Trigger detection parameters (see README for how they were chosen).
 struct TriggerConfig {
-  double a{0.6};                                           ///< threshold coefficient
+  double a{0.8};                                           ///< threshold coefficient, (0, 100]
   ThresholdMode threshold{ThresholdMode::RelativeToSpread};  ///< meaning of a
   ConfirmMode confirm{ConfirmMode::LocalMin};              ///< candidate confirmation rule
   double confirm_s{0.1};   ///< LocalMin: seconds without improvement before firing, [0, 2]

@@ -10,17 +10,18 @@ namespace hrc::collaboration::cli {
 /// GhostAR-protocol takes (90 Hz), tuned on generated users with seed 1001.
 inline ModelConfig generated_defaults() {
   ModelConfig c;
-  c.trigger.a = 0.6;
-  c.trigger.confirm_s = 0.1;
+  c.trigger.a = 0.8;         // centre of the flat optimum 0.6..1.0 on the training users
+  c.trigger.confirm_s = 0.05;
   return c;
 }
 
 /// MSRC-12 (30 Hz Kinect), tuned on the odd-indexed persons.
 inline Msrc12Protocol msrc12_defaults() {
   Msrc12Protocol p;
-  p.trigger.a = 0.6;
-  p.trigger.confirm_s = 0.1;
+  p.trigger.a = 1.0;
+  p.trigger.confirm_s = 0.3;
   p.template_fraction = 0.6;
+  p.centre_tau_s = 3.0;
   return p;
 }
 
