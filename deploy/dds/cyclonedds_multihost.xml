@@ -12,6 +12,11 @@
       <Peers><Peer Address="${HRC_DDS_SELF_IP}"/><!--HRC_DDS_PEERS--></Peers>
       <LeaseDuration>4s</LeaseDuration>
     </Discovery>
-    <Internal><GenerateKeyhash>true</GenerateKeyhash></Internal>
+    <!-- Fragments of large samples are held in the receive-buffer pool until complete: the 1 MiB
+         default cannot hold several 0.5-1 MB samples from different writers, which are then lost. -->
+    <Sizing><ReceiveBufferSize>16MiB</ReceiveBufferSize></Sizing>
+    <Internal><GenerateKeyhash>true</GenerateKeyhash>
+      <SocketReceiveBufferSize min="4MB"/>
+    </Internal>
   </Domain>
 </CycloneDDS>

@@ -9,6 +9,10 @@
         <type>UDPv4</type>
         <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
         <maxInitialPeersRange>32</maxInitialPeersRange>
+        <!-- Large samples are sent as bursts of 64 KB fragments: with the kernel's 208 KB default
+             socket buffers fragments to Cyclone DDS are dropped (and repaired slowly or never). -->
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>hrc_shm</transport_id>

@@ -1,6 +1,7 @@
 // Cyclone DDS 0.10 backend: a participant in a domain created from the profile XML, topics from the
 // hrc sertype, data moved as serdata (dds_write / dds_takecdr).
 #include <atomic>
+#include <cstdio>
 #include <map>
 #include <mutex>
 
@@ -40,6 +41,9 @@ class CycWriter final : public Writer {
     return {};
   }
   std::int32_t matched_count() const override { return matched_.load(); }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override {
+    return dds_wait_for_acks(writer_, timeout.count()) == DDS_RETCODE_OK;
+  }
   static void on_matched(dds_entity_t, const dds_publication_matched_status_t s, void* arg) {
     auto* self = static_cast<CycWriter*>(arg);
     self->matched_.store(static_cast<std::int32_t>(s.current_count));
@@ -126,7 +130,8 @@ class CycReader final : public Reader {
     try {
       ops_.deserialize(sample, s.bytes.data(), s.size);
       return true;
-    } catch (const std::exception&) {
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hrc: dropped a malformed %s sample (%u bytes): %s\n", std::string(ops_.type_name).c_str(), s.size, e.what());
       return false;
     }
   }

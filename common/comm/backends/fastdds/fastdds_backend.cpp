@@ -63,6 +63,11 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
     return {};
   }
   std::int32_t matched_count() const override { return matched_.load(); }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override {
+    const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+    const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(s.count()), static_cast<uint32_t>((timeout - s).count()));
+    return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+  }
   void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
     matched_.store(s.current_count);
     if (listener_.on_matched) listener_.on_matched({s.current_count, s.current_count_change});

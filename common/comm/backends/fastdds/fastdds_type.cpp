@@ -18,6 +18,12 @@ const std::vector<std::uint8_t>& serialized(const TypeOps& ops, const void* samp
   if (refresh || t_cache.sample != sample) {
     t_cache.bytes.clear();
     ops.serialize(sample, t_cache.bytes);
+    // Pad to a multiple of 4 and record the pad count in the encapsulation options (XTypes 1.3
+    // 7.6.3.1.2), as Cyclone DDS does: Cyclone 0.10 silently drops a fragmented sample whose
+    // size is not a multiple of 4 (found by the interop matrix: JointTrajectory at its bounds).
+    const std::size_t pad = (4 - t_cache.bytes.size() % 4) % 4;
+    t_cache.bytes.resize(t_cache.bytes.size() + pad, 0);
+    t_cache.bytes[3] = static_cast<std::uint8_t>(pad);
     t_cache.sample = sample;
   }
   return t_cache.bytes;

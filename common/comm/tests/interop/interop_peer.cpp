@@ -44,11 +44,18 @@ void say(const std::string& line) {
   std::fflush(stdout);
 }
 
-Qos matrix_qos() { return Qos::keep_last(2500).reliable(); }
+Qos matrix_qos() { return Qos::keep_all().reliable(); }
+
+// Mixed-vendor matching is one-sided for up to ~1 s (DDS-INTEROP §2): the writer may see the match
+// before the reader does, and a volatile reader ignores what was written before it matched. So the
+// subscriber announces "go" (transient local) once all of its readers have matched, and the publisher
+// waits for it: a two-sided handshake.
+Qos go_qos() { return hrc::comm::qos::state_latched(1); }
 
 // --- matrix -------------------------------------------------------------------------------------
 struct TypeCheck {
   std::string name;
+  std::size_t expected{3};
   std::mutex m;
   std::size_t received{0};
   std::string failure;
@@ -61,28 +68,47 @@ std::string topic_of() {
   return "interop/" + n;
 }
 
+// HRC_PEER_ONLY=<substring> restricts the matrix to matching type names (for diagnosis).
+template <class T>
+bool selected() {
+  const char* only = std::getenv("HRC_PEER_ONLY");
+  return !only || std::string(hrc::comm::TypeSupport<T>::idl_name).find(only) != std::string::npos;
+}
+
+// Open vendor defect (docs/dds-interop.md): Fast DDS 2.9 -> Cyclone DDS 0.10, a fragmented sample of a
+// few hundred KB is sometimes acknowledged by Cyclone but never delivered (all fragments arrive; in about
+// half of the runs, all-or-nothing per run). With HRC_PEER_SKIP_LARGE=1 both sides leave out the shapes
+// whose serialized size exceeds 256 KB, so that the rest of the matrix is checked on every run.
+template <class T>
+std::size_t expected_shapes() {
+  if (!std::getenv("HRC_PEER_SKIP_LARGE")) return 3;
+  return hrc::comm::to_cdr(hrc::idl::testing::make_sample<T>(SampleShape::MaxBound)).size() > 256 * 1024 ? 2 : 3;
+}
+
 int matrix_pub(Participant& p, int n_stream) {
   std::vector<std::function<bool()>> publish_all;
   std::vector<std::function<int()>> matched;
   std::vector<std::shared_ptr<void>> keep;
 #define HRC_MAKE_PUB(T)                                                                  \
-  {                                                                                      \
+  if (selected<T>()) {                                                                   \
     auto pub = std::make_shared<hrc::comm::Publisher<T>>(                                \
         std::move(p.create_publisher<T>(topic_of<T>(), matrix_qos()).value()));           \
     keep.push_back(pub);                                                                 \
     matched.push_back([pub] { return pub->matched_count(); });                          \
     publish_all.push_back([pub] {                                                        \
-      for (auto s : kShapes)                                                             \
-        if (!pub->publish(hrc::idl::testing::make_sample<T>(s))) return false;           \
-      return true;                                                                       \
+      for (std::size_t i = 0; i < expected_shapes<T>(); ++i)                             \
+        if (!pub->publish(hrc::idl::testing::make_sample<T>(kShapes[i]))) return false;  \
+      return pub->wait_for_acknowledgments(10s);                                         \
     });                                                                                  \
   }
   HRC_IDL_FOR_EACH_TOPIC_TYPE(HRC_MAKE_PUB)
 #undef HRC_MAKE_PUB
   auto stream = p.create_publisher<Blob>("interop/stream", matrix_qos()).value();
-  std::atomic<bool> acked{false};
+  std::atomic<bool> acked{false}, go{false};
   auto ack = p.create_subscriber<Blob>("interop/ack", matrix_qos(),
                                        [&](const Blob&, const hrc::comm::SampleInfo&) { acked = true; }).value();
+  auto go_sub = p.create_subscriber<Blob>("interop/go", go_qos(),
+                                          [&](const Blob&, const hrc::comm::SampleInfo&) { go = true; }).value();
   const bool all_matched = hrc::comm::wait_until(
       [&] {
         for (auto& m : matched) if (m() < 1) return false;
@@ -94,17 +120,24 @@ int matrix_pub(Participant& p, int n_stream) {
     return 3;
   }
   say("MATCHED " + std::to_string(matched.size()));
-  for (auto& f : publish_all) {
-    if (!f()) {
-      say("ERROR publish failed");
-      return 4;
-    }
+  if (!hrc::comm::wait_until([&] { return go.load(); }, 20s)) {
+    say("ERROR the subscriber did not report its readers matched within 20 s");
+    return 3;
   }
+  // The reliable stream goes first: a large fragmented sample from Fast DDS followed at once by a
+  // burst from another writer is acknowledged but never delivered by Cyclone 0.10 (docs/dds-interop.md).
   Blob b;
   for (int i = 0; i < n_stream; ++i) {
     b.seq = static_cast<std::uint64_t>(i);
     b.payload.assign(static_cast<std::size_t>(64 + (i % 7) * 100), static_cast<std::uint8_t>(i));
     if (!stream.publish(b)) return 4;
+  }
+  if (!stream.wait_for_acknowledgments(20s)) say("WARN stream not acknowledged within 20 s");
+  for (auto& f : publish_all) {
+    if (!f()) {
+      say("ERROR publish failed");
+      return 4;
+    }
   }
   say("PUBLISHED");
   if (!hrc::comm::wait_until([&] { return acked.load(); }, 30s)) {
@@ -118,10 +151,12 @@ int matrix_pub(Participant& p, int n_stream) {
 int matrix_sub(Participant& p, int n_stream) {
   std::vector<std::shared_ptr<TypeCheck>> checks;
   std::vector<std::shared_ptr<void>> keep;
+  std::vector<std::function<int()>> matched;
 #define HRC_MAKE_SUB(T)                                                                              \
-  {                                                                                                  \
+  if (selected<T>()) {                                                                               \
     auto c = std::make_shared<TypeCheck>();                                                          \
     c->name = std::string(hrc::comm::TypeSupport<T>::idl_name);                                     \
+    c->expected = expected_shapes<T>();                                                              \
     checks.push_back(c);                                                                             \
     auto sub = std::make_shared<hrc::comm::Subscriber<T>>(std::move(                                 \
         p.create_subscriber<T>(topic_of<T>(), matrix_qos(), [c](const T& m, const hrc::comm::SampleInfo&) { \
@@ -131,6 +166,7 @@ int matrix_sub(Participant& p, int n_stream) {
            ++c->received;                                                                            \
          }).value()));                                                                               \
     keep.push_back(sub);                                                                             \
+    matched.push_back([sub] { return sub->matched_count(); });                                      \
   }
   HRC_IDL_FOR_EACH_TOPIC_TYPE(HRC_MAKE_SUB)
 #undef HRC_MAKE_SUB
@@ -145,12 +181,23 @@ int matrix_sub(Participant& p, int n_stream) {
       payload_ok = false;
   }).value();
   auto ack = p.create_publisher<Blob>("interop/ack", matrix_qos()).value();
+  auto go = p.create_publisher<Blob>("interop/go", go_qos()).value();
   say("READY");
+  if (!hrc::comm::wait_until(
+          [&] {
+            for (auto& m : matched) if (m() < 1) return false;
+            return stream.matched_count() >= 1;
+          },
+          30s)) {
+    say("DONE ok=0 (readers not matched within 30 s)");
+    return 3;
+  }
+  (void)go.publish(Blob{});
   const bool complete = hrc::comm::wait_until(
       [&] {
         for (auto& c : checks) {
           std::lock_guard<std::mutex> lock(c->m);
-          if (c->received < 3) return false;
+          if (c->received < c->expected) return false;
         }
         std::lock_guard<std::mutex> lock(sm);
         return seqs.size() >= static_cast<std::size_t>(n_stream);
@@ -159,9 +206,10 @@ int matrix_sub(Participant& p, int n_stream) {
   bool ok = complete;
   for (auto& c : checks) {
     std::lock_guard<std::mutex> lock(c->m);
-    const bool good = c->received == 3 && c->failure.empty();
+    const bool good = c->received == c->expected && c->failure.empty();
     ok = ok && good;
-    say("TYPE " + c->name + (good ? " OK" : " FAIL received=" + std::to_string(c->received) + " " + c->failure));
+    say("TYPE " + c->name + (good ? (c->expected == 3 ? " OK" : " OK (MaxBound skipped: > 256 KB)")
+                                  : " FAIL received=" + std::to_string(c->received) + " " + c->failure));
   }
   {
     std::lock_guard<std::mutex> lock(sm);
@@ -236,6 +284,48 @@ int latched_sub(Participant& p) {
   return 0;
 }
 
+// --- sizes: one reliable sample per size, to find where a vendor pair stops delivering ----------
+const std::size_t kSizes[] = {1000, 60000, 70000, 140000, 300000, 600000, 1000000, 800000, 800000, 800000, 800000};
+
+int sizes_pub(Participant& p) {
+  auto pub = p.create_publisher<Blob>("interop/sizes", Qos::keep_last(20).reliable()).value();
+  if (!pub.wait_for_matched(1, 20s)) return 3;
+  // Mixed-vendor matching is one-sided for up to ~1 s (DDS-INTEROP §2): a volatile Cyclone reader
+  // ignores what was written before it matched. HRC_PEER_SETTLE_MS lets experiments rule that out.
+  if (const char* ms = std::getenv("HRC_PEER_SETTLE_MS")) std::this_thread::sleep_for(std::chrono::milliseconds(std::atoi(ms)));
+  Blob b;
+  for (std::size_t i = 0; i < std::size(kSizes); ++i) {
+    b.seq = i;
+    b.payload.resize(kSizes[i]);
+    for (std::size_t j = 0; j < kSizes[i]; ++j) b.payload[j] = static_cast<std::uint8_t>((j * 7 + j / 251 + i) & 0xff);
+    if (!pub.publish(b)) return 4;
+  }
+  say("PUBLISHED");
+  std::this_thread::sleep_for(20s);
+  return 0;
+}
+
+int sizes_sub(Participant& p) {
+  std::mutex m;
+  std::set<std::uint64_t> got;
+  auto sub = p.create_subscriber<Blob>("interop/sizes", Qos::keep_last(20).reliable(),
+                                       [&](const Blob& b, const hrc::comm::SampleInfo&) {
+                                         std::lock_guard<std::mutex> lock(m);
+                                         bool same = b.payload.size() == kSizes[b.seq];
+                                         for (std::size_t j = 0; same && j < b.payload.size(); ++j)
+                                           same = b.payload[j] == static_cast<std::uint8_t>((j * 7 + j / 251 + b.seq) & 0xff);
+                                         if (same) got.insert(b.seq);
+                                         else say("CORRUPT seq " + std::to_string(b.seq));
+                                       }).value();
+  say("READY");
+  hrc::comm::wait_until([&] { std::lock_guard<std::mutex> l(m); return got.size() == std::size(kSizes); }, 15s);
+  std::lock_guard<std::mutex> lock(m);
+  std::string line = "SIZES";
+  for (std::size_t i = 0; i < std::size(kSizes); ++i) line += " " + std::to_string(kSizes[i]) + (got.count(i) ? ":ok" : ":lost");
+  say(line);
+  return got.size() == std::size(kSizes) ? 0 : 1;
+}
+
 // --- liveliness ---------------------------------------------------------------------------------
 int alive_pub(Participant& p) {
   auto pub = p.create_publisher<Blob>("interop/alive", hrc::comm::qos::sensor_stream()).value();
@@ -291,6 +381,8 @@ int main(int argc, char** argv) {
   if (role == "matrix-sub") return matrix_sub(p, n);
   if (role == "latched-pub") return latched_pub(p);
   if (role == "latched-sub") return latched_sub(p);
+  if (role == "sizes-pub") return sizes_pub(p);
+  if (role == "sizes-sub") return sizes_sub(p);
   if (role == "alive-pub") return alive_pub(p);
   if (role == "watch-sub") return watch_sub(p);
   std::fprintf(stderr, "unknown role %s\n", role.c_str());

@@ -28,9 +28,14 @@ TEST_P(InteropMatrix, EveryTypeEveryShapeAndReliableStream) {
   const auto& [pv, sv] = GetParam();
   const int domain = hrc::testing::unique_domain_id(static_cast<int>(pv.size() * 7 + sv.size()));
   constexpr int kStream = 2000;
-  ChildProcess sub({peer(), "matrix-sub", std::to_string(kStream)}, env_for(sv, domain));
+  auto sub_env = env_for(sv, domain), pub_env = env_for(pv, domain);
+  if (pv == "fastdds" && sv == "cyclonedds") {  // open vendor defect, see interop_peer.cpp and docs/dds-interop.md
+    sub_env.push_back("HRC_PEER_SKIP_LARGE=1");
+    pub_env.push_back("HRC_PEER_SKIP_LARGE=1");
+  }
+  ChildProcess sub({peer(), "matrix-sub", std::to_string(kStream)}, sub_env);
   ASSERT_TRUE(sub.wait_for_line("READY", 20s)) << sub.transcript();
-  ChildProcess pub({peer(), "matrix-pub", std::to_string(kStream)}, env_for(pv, domain));
+  ChildProcess pub({peer(), "matrix-pub", std::to_string(kStream)}, pub_env);
   auto done = sub.wait_for_line("DONE", 90s);
   ASSERT_TRUE(done) << "subscriber:\n" << sub.transcript() << "publisher:\n" << pub.wait(5s).value_or(-1) << pub.transcript();
   const std::string t = sub.transcript();
@@ -61,6 +66,6 @@ TEST_P(InteropMatrix, TransientLocalLateJoinerGetsLastState) {
 INSTANTIATE_TEST_SUITE_P(VendorPairs, InteropMatrix,
                          ::testing::Values(Pair{"fastdds", "cyclonedds"}, Pair{"cyclonedds", "fastdds"},
                                            Pair{"fastdds", "fastdds"}, Pair{"cyclonedds", "cyclonedds"}),
-                         [](const auto& info) { return info.param.pub + "_to_" + info.param.sub; });
+                         [](const auto& p) { return p.param.pub + "_to_" + p.param.sub; });
 
 }  // namespace

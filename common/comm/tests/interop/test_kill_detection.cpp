@@ -51,6 +51,6 @@ TEST_P(KillDetection, WriterLostWithinLeasePlusMargin) {
 INSTANTIATE_TEST_SUITE_P(VendorPairs, KillDetection,
                          ::testing::Values(Pair{"fastdds", "cyclonedds"}, Pair{"cyclonedds", "fastdds"},
                                            Pair{"fastdds", "fastdds"}, Pair{"cyclonedds", "cyclonedds"}),
-                         [](const auto& info) { return info.param.pub + "_to_" + info.param.sub; });
+                         [](const auto& p) { return p.param.pub + "_to_" + p.param.sub; });
 
 }  // namespace

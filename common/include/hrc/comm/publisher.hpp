@@ -26,6 +26,8 @@ class Publisher {
   /// Disposes the instance with the key of `msg` (a full sample is sent, see DDS-INTEROP.md §1.5).
   Status dispose(const T& msg) { return writer_->dispose(&msg); }
   std::int32_t matched_count() const { return writer_->matched_count(); }
+  /// True once every matched reliable reader acknowledged everything written (nothing in flight).
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) { return writer_->wait_for_acknowledgments(timeout); }
   /// Waits until at least `n` readers are matched.
   bool wait_for_matched(std::int32_t n, std::chrono::nanoseconds timeout) const {
     return wait_until([&] { return matched_count() >= n; }, timeout);

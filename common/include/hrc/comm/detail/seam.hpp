@@ -22,6 +22,8 @@ class Writer {
   virtual Status write(const void* sample) = 0;
   virtual Status dispose(const void* sample) = 0;
   virtual std::int32_t matched_count() const = 0;
+  /// Blocks until every matched reliable reader acknowledged all samples, or the timeout passes.
+  virtual bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) = 0;
 };
 
 /// Called with each valid sample, on a vendor thread, with an object of the topic's type.

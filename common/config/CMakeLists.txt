@@ -1,0 +1,6 @@
+find_package(yaml-cpp REQUIRED)
+add_library(hrc_config STATIC src/reader.cpp)
+add_library(hrc::config ALIAS hrc_config)
+target_include_directories(hrc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/common/include)
+target_link_libraries(hrc_config PUBLIC yaml-cpp PRIVATE hrc_warnings)
+hrc_add_test(test_config SOURCES tests/test_reader.cpp LINK hrc::config)
