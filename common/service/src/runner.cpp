@@ -1,0 +1,311 @@
+// The process driver of a service: options, configuration, participant, lifecycle, heartbeat, signals.
+#include <signal.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hrc/comm/qos_profiles.hpp"
+#include "hrc/service/service_node.hpp"
+#include "hrc_idl/system.hpp"
+
+namespace hrc::service {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using hrc_system::msg::Heartbeat;
+using hrc_system::msg::Health;
+using hrc_system::msg::ServiceState;
+
+struct Options {
+  std::string config_file;
+  std::vector<std::string> overrides;
+  std::optional<std::string> dds, ns, profile, name;
+  std::optional<int> domain;
+  double heartbeat_hz{2.0};
+  bool help{false};
+};
+
+void print_help(const std::string& prog, const std::string& service) {
+  std::printf(
+      "usage: %s [options]\n"
+      "Runs the hrc '%s' service until SIGINT or SIGTERM.\n\n"
+      "options:\n"
+      "  --config FILE       YAML configuration (defaults are embedded; unknown keys are errors)\n"
+      "  --set KEY=VALUE     override one setting, e.g. --set dds.domain_id=3 (repeatable)\n"
+      "  --dds VENDOR        fastdds | cyclonedds (default: $HRC_DDS, else cyclonedds)\n"
+      "  --domain N          DDS domain id 0..232 (default: $HRC_DOMAIN_ID, else 0)\n"
+      "  --namespace NS      topic namespace: topics are rt/NS/... (default: $HRC_NAMESPACE, else hrc)\n"
+      "  --profile P         DDS profile: localhost | lan | multihost | FILE (default: localhost)\n"
+      "  --name NAME         instance name in heartbeats and logs (default: $HRC_SERVICE_NAME, else %s)\n"
+      "  --heartbeat-hz HZ   heartbeat rate 0.2..50 (default 2)\n"
+      "  -h, --help          this help\n\n"
+      "exit codes: 0 clean stop, 1 runtime failure, 2 usage or configuration error, 3 DDS unavailable\n",
+      prog.c_str(), service.c_str(), service.c_str());
+}
+
+std::optional<std::string> parse(int argc, char** argv, Options& o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* what) -> std::optional<std::string> {
+      if (i + 1 >= argc) return std::nullopt;
+      (void)what;
+      return std::string(argv[++i]);
+    };
+    std::optional<std::string> v;
+    if (a == "-h" || a == "--help") o.help = true;
+    else if (a == "--config") { if (!(v = value("FILE"))) return a + " needs a file"; o.config_file = *v; }
+    else if (a == "--set") { if (!(v = value("KEY=VALUE"))) return a + " needs KEY=VALUE"; o.overrides.push_back(*v); }
+    else if (a == "--dds") { if (!(v = value("VENDOR"))) return a + " needs fastdds or cyclonedds"; o.dds = v; }
+    else if (a == "--namespace") { if (!(v = value("NS"))) return a + " needs a namespace"; o.ns = v; }
+    else if (a == "--profile") { if (!(v = value("P"))) return a + " needs a profile"; o.profile = v; }
+    else if (a == "--name") { if (!(v = value("NAME"))) return a + " needs a name"; o.name = v; }
+    else if (a == "--domain") {
+      if (!(v = value("N"))) return a + " needs a number";
+      char* end = nullptr;
+      const long d = std::strtol(v->c_str(), &end, 10);
+      if (*end || d < 0 || d > 232) return "--domain " + *v + " is not an integer in 0..232";
+      o.domain = static_cast<int>(d);
+    } else if (a == "--heartbeat-hz") {
+      if (!(v = value("HZ"))) return a + " needs a rate";
+      char* end = nullptr;
+      o.heartbeat_hz = std::strtod(v->c_str(), &end);
+      if (*end || o.heartbeat_hz < 0.2 || o.heartbeat_hz > 50) return "--heartbeat-hz " + *v + " is not in 0.2..50";
+    } else {
+      return "unknown option '" + a + "' (see --help)";
+    }
+  }
+  return std::nullopt;
+}
+
+ServiceState to_idl(State s) {
+  switch (s) {
+    case State::Unconfigured: return ServiceState::SERVICE_UNCONFIGURED;
+    case State::Inactive: return ServiceState::SERVICE_INACTIVE;
+    case State::Active: return ServiceState::SERVICE_ACTIVE;
+    case State::Degraded: return ServiceState::SERVICE_DEGRADED;
+    case State::Finalized: return ServiceState::SERVICE_FINALIZED;
+    case State::Error: return ServiceState::SERVICE_ERROR;
+  }
+  return ServiceState::SERVICE_UNKNOWN;
+}
+
+std::int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::uint64_t rss_bytes() {
+  std::ifstream in("/proc/self/statm");
+  std::uint64_t pages = 0, rss = 0;
+  in >> pages >> rss;
+  return rss * static_cast<std::uint64_t>(sysconf(_SC_PAGESIZE));
+}
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+}  // namespace
+
+class Runner {
+ public:
+  Runner(ServiceNode& node, double heartbeat_hz) : node_(node), heartbeat_period_(1.0 / heartbeat_hz) {}
+
+  Status start_heartbeat() {
+    auto hb = node_.participant().create_publisher<Heartbeat>("system/heartbeat", comm::qos::state_latched());
+    if (!hb) return hb.error();
+    auto health = node_.participant().create_publisher<Health>("system/health", comm::qos::state_latched());
+    if (!health) return health.error();
+    heartbeat_.emplace(std::move(hb).value());
+    health_.emplace(std::move(health).value());
+    return {};
+  }
+
+  void publish(Clock::time_point now, bool force = false) {
+    if (!heartbeat_) return;
+    const double since = std::chrono::duration<double>(now - last_beat_).count();
+    if (!force && since < heartbeat_period_) return;
+    last_beat_ = now;
+    const auto id = service_id(node_.name());
+    Heartbeat hb;
+    std::copy(id.begin(), id.end(), hb.service_id.begin());
+    stamp(hb.header);
+    hb.name = node_.name().substr(0, 64);
+    hb.state = to_idl(node_.state());
+    hb.seq = ++seq_;
+    hb.uptime_s = static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::seconds>(now - started_).count());
+    (void)heartbeat_->publish(hb);
+
+    const auto c = node_.counters();
+    Health h;
+    std::copy(id.begin(), id.end(), h.service_id.begin());
+    h.header = hb.header;
+    h.name = hb.name;
+    h.state = hb.state;
+    h.samples_in = c.in;
+    h.samples_out = c.out;
+    h.samples_dropped = c.dropped;
+    h.error_count = c.errors;
+    const double cpu = cpu_seconds();
+    h.cpu_percent = since > 0 && last_cpu_ > 0 ? static_cast<float>(100.0 * (cpu - last_cpu_) / since) : 0.0f;
+    last_cpu_ = cpu;
+    h.rss_bytes = rss_bytes();
+    h.last_error = c.last_error;
+    (void)health_->publish(h);
+  }
+
+  /// Inactive -> Active once every readiness condition holds; Active <-> Degraded follows set_degraded.
+  void update_state() {
+    std::lock_guard<std::mutex> lock(node_.mutex_);
+    const State s = node_.state_.load();
+    if (s == State::Inactive) {
+      for (const auto& [what, ready] : node_.requirements_) {
+        if (!ready()) return;
+      }
+      node_.state_ = node_.degraded_ ? State::Degraded : State::Active;
+      HRC_LOG_INFO(node_.log_, "ready ({} readiness conditions hold)", node_.requirements_.size());
+    } else if (s == State::Active && node_.degraded_) {
+      node_.state_ = State::Degraded;
+    } else if (s == State::Degraded && !node_.degraded_) {
+      node_.state_ = State::Active;
+    }
+  }
+
+  void stamp(hrc_common::msg::Header& h) const {
+    const auto ns = wall_ns();
+    h.stamp.sec = static_cast<std::int32_t>(ns / 1'000'000'000);
+    h.stamp.nanosec = static_cast<std::uint32_t>(ns % 1'000'000'000);
+    h.source = node_.name().substr(0, 64);
+  }
+
+ private:
+  ServiceNode& node_;
+  double heartbeat_period_;
+  std::optional<comm::Publisher<Heartbeat>> heartbeat_;
+  std::optional<comm::Publisher<Health>> health_;
+  Clock::time_point started_{Clock::now()}, last_beat_{};
+  std::uint64_t seq_{0};
+  double last_cpu_{0};
+};
+
+int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
+  log::configure_from_environment();
+  const log::Logger& log = node->log_;
+  Options opt;
+  if (auto err = parse(argc, argv, opt)) {
+    std::fprintf(stderr, "%s: %s\n", argv[0], err->c_str());
+    return exit_code::kUsage;
+  }
+  if (opt.help) {
+    print_help(argv[0], node->name_);
+    return exit_code::kOk;
+  }
+  if (opt.name) node->name_ = *opt.name;
+  else if (const char* n = std::getenv("HRC_SERVICE_NAME"); n && *n) node->name_ = n;
+  node->log_ = log::Logger(node->name_);
+
+  // Signals are taken synchronously by the main loop: block them before DDS starts its threads.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  // Configuration: embedded defaults < config file < environment < command line.
+  auto reader = config::Reader::load(opt.config_file, opt.overrides);
+  if (!reader) {
+    HRC_LOG_ERROR(log, "{}", reader.error().message);
+    return exit_code::kUsage;
+  }
+  comm::ParticipantConfig dds;
+  std::string vendor = "cyclonedds";
+  reader->read_choice("dds.vendor", vendor, {"fastdds", "cyclonedds"});
+  reader->read("dds.domain_id", dds.domain_id, 0, 232);
+  reader->read("dds.namespace", dds.ns);
+  reader->read("dds.profile", dds.profile);
+  reader->read("service.heartbeat_hz", opt.heartbeat_hz, 0.2, 50.0);
+  dds.vendor = comm::parse_vendor(vendor).has_value() ? *comm::parse_vendor(vendor) : comm::Vendor::CycloneDds;
+  auto env = comm::config_from_environment(dds);
+  if (!env) {
+    HRC_LOG_ERROR(log, "{}", env.error().message);
+    return exit_code::kUsage;
+  }
+  dds = *env;
+  if (opt.dds) {
+    auto v = comm::parse_vendor(*opt.dds);
+    if (!v) {
+      HRC_LOG_ERROR(log, "--dds: {}", v.error().message);
+      return exit_code::kUsage;
+    }
+    dds.vendor = *v;
+  }
+  if (opt.domain) dds.domain_id = *opt.domain;
+  if (opt.ns) dds.ns = *opt.ns;
+  if (opt.profile) dds.profile = *opt.profile;
+  dds.name = node->name_;
+
+  auto participant = comm::Participant::create(dds);
+  if (!participant) {
+    HRC_LOG_ERROR(log, "DDS ({}) unavailable: {}", comm::to_string(dds.vendor), participant.error().message);
+    return participant.error().code == ErrorCode::InvalidArgument ? exit_code::kUsage : exit_code::kDependencyUnavailable;
+  }
+  node->participant_ = *participant;
+
+  auto fail = [&](const char* hook, CallbackReturn r) {
+    node->state_ = State::Error;
+    HRC_LOG_ERROR(log, "{} {}", hook, r == CallbackReturn::Failure ? "failed" : "raised an error");
+    return exit_code::kRuntimeFailure;
+  };
+  try {
+    const CallbackReturn rc = node->on_configure(*reader);
+    if (auto st = reader->finish(); !st) {
+      HRC_LOG_ERROR(log, "invalid configuration:\n{}", st.error().message);
+      return exit_code::kUsage;
+    }
+    if (rc != CallbackReturn::Success) return fail("on_configure", rc);
+    node->state_ = State::Inactive;
+    Runner runner(*node, opt.heartbeat_hz);
+    if (auto st = runner.start_heartbeat(); !st) {
+      HRC_LOG_ERROR(log, "cannot publish heartbeats: {}", st.error().message);
+      return exit_code::kDependencyUnavailable;
+    }
+    if (const CallbackReturn r = node->on_activate(); r != CallbackReturn::Success) return fail("on_activate", r);
+    HRC_LOG_INFO(log, "started on {} (domain {}, namespace '{}', profile {})", comm::to_string(dds.vendor),
+                 dds.domain_id, dds.ns, dds.profile);
+
+    const auto tick = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / std::max(node->tick_hz_, 0.1)));
+    int signal_taken = 0;
+    while (signal_taken == 0) {
+      const timespec ts{static_cast<time_t>(tick.count() / 1'000'000'000), static_cast<long>(tick.count() % 1'000'000'000)};
+      const int s = sigtimedwait(&stop_signals, nullptr, &ts);
+      if (s > 0) {
+        signal_taken = s;
+        break;
+      }
+      runner.update_state();
+      const State st = node->state();
+      if (st == State::Active || st == State::Degraded) node->on_tick();
+      runner.publish(Clock::now());
+    }
+    HRC_LOG_INFO(log, "stopping on {}", strsignal(signal_taken));
+    node->on_deactivate();
+    node->on_shutdown();
+    node->state_ = State::Finalized;
+    runner.publish(Clock::now(), true);
+    return exit_code::kOk;
+  } catch (const std::exception& e) {
+    node->state_ = State::Error;
+    HRC_LOG_ERROR(log, "fatal: {}", e.what());
+    return exit_code::kRuntimeFailure;
+  }
+}
+
+}  // namespace hrc::service

@@ -1,0 +1,113 @@
+// The service base, driven as a real process: options, configuration errors, readiness, heartbeats,
+// and a clean stop on SIGTERM.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <fstream>
+#include <mutex>
+
+#include "child_process.hpp"
+#include "hrc/comm/participant.hpp"
+#include "hrc/comm/qos_profiles.hpp"
+#include "hrc/service/service_node.hpp"
+#include "hrc_idl/bench.hpp"
+#include "hrc_idl/system.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using hrc::testing::ChildProcess;
+using hrc_system::msg::Heartbeat;
+using hrc_system::msg::ServiceState;
+
+std::vector<std::string> env(int domain) {
+  return {"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_LOG_FORMAT=json", "HRC_DDS=cyclonedds"};
+}
+
+std::string write_config(const std::string& body) {
+  const std::string path = ::testing::TempDir() + "example_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(path) << body;
+  return path;
+}
+
+TEST(ServiceRun, HelpExitsZero) {
+  ChildProcess p({HRC_EXAMPLE_SERVICE, "--help"});
+  EXPECT_TRUE(p.wait_for_line("usage:", 10s));
+  EXPECT_EQ(p.wait(10s), 0);
+}
+
+TEST(ServiceRun, UnknownOptionIsUsageError) {
+  ChildProcess p({HRC_EXAMPLE_SERVICE, "--bogus"});
+  EXPECT_EQ(p.wait(10s), hrc::service::exit_code::kUsage);
+}
+
+TEST(ServiceRun, BadVendorIsUsageError) {
+  ChildProcess p({HRC_EXAMPLE_SERVICE, "--dds", "opendds"}, env(hrc::testing::unique_domain_id(1)));
+  EXPECT_EQ(p.wait(10s), hrc::service::exit_code::kUsage);
+  EXPECT_NE(p.transcript().find("not one of: fastdds, cyclonedds"), std::string::npos) << p.transcript();
+}
+
+TEST(ServiceRun, OutOfRangeSettingNamesFileAndField) {
+  const auto cfg = write_config("example:\n  payload_bytes: 99999\n");
+  ChildProcess p({HRC_EXAMPLE_SERVICE, "--config", cfg}, env(hrc::testing::unique_domain_id(2)));
+  EXPECT_EQ(p.wait(10s), hrc::service::exit_code::kUsage);
+  EXPECT_NE(p.transcript().find(cfg + ": example.payload_bytes is 99999, allowed range 0..4096"), std::string::npos)
+      << p.transcript();
+}
+
+TEST(ServiceRun, UnknownSettingIsRejected) {
+  ChildProcess p({HRC_EXAMPLE_SERVICE, "--set", "example.payload_byte=3"}, env(hrc::testing::unique_domain_id(3)));
+  EXPECT_EQ(p.wait(10s), hrc::service::exit_code::kUsage);
+  EXPECT_NE(p.transcript().find("example.payload_byte is not a known setting"), std::string::npos) << p.transcript();
+}
+
+TEST(ServiceRun, FailedActivationIsRuntimeFailure) {
+  ChildProcess p({HRC_EXAMPLE_SERVICE, "--set", "example.fail_activate=true"}, env(hrc::testing::unique_domain_id(4)));
+  EXPECT_EQ(p.wait(15s), hrc::service::exit_code::kRuntimeFailure);
+}
+
+TEST(ServiceRun, ReadyOnlyWhenMatchedHeartbeatsAndCleanStop) {
+  const int domain = hrc::testing::unique_domain_id(5);
+  auto cfg = hrc::comm::config_from_environment().value();
+  cfg.domain_id = domain;
+  cfg.vendor = hrc::comm::Vendor::FastDds;  // watch a Cyclone service from Fast DDS
+  auto part = hrc::comm::Participant::create(cfg).value();
+  std::mutex m;
+  std::vector<Heartbeat> beats;
+  auto hb = part->create_subscriber<Heartbeat>("system/heartbeat", hrc::comm::qos::state_latched(),
+      [&](const Heartbeat& h, const hrc::comm::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(m);
+        beats.push_back(h);
+      }).value();
+  auto last_state = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    return beats.empty() ? ServiceState::SERVICE_UNKNOWN : beats.back().state;
+  };
+
+  ChildProcess svc({HRC_EXAMPLE_SERVICE, "--heartbeat-hz", "20", "--name", "example_1"}, env(domain));
+  ASSERT_TRUE(hrc::comm::wait_until([&] { return last_state() == ServiceState::SERVICE_INACTIVE; }, 15s))
+      << "no INACTIVE heartbeat while nobody reads example/count\n" << svc.transcript();
+  std::atomic<int> counted{0};
+  auto reader = part->create_subscriber<hrc_bench::msg::Blob>("example/count", hrc::comm::qos::event(),
+      [&](const hrc_bench::msg::Blob&, const hrc::comm::SampleInfo&) { ++counted; }).value();
+  ASSERT_TRUE(hrc::comm::wait_until([&] { return last_state() == ServiceState::SERVICE_ACTIVE; }, 15s)) << svc.transcript();
+  EXPECT_TRUE(hrc::comm::wait_until([&] { return counted > 3; }, 10s));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_EQ(beats.back().name, "example_1");
+    const auto id = hrc::service::service_id("example_1");
+    EXPECT_TRUE(std::equal(id.begin(), id.end(), beats.back().service_id.begin()));
+    EXPECT_GT(beats.back().seq, beats.front().seq);
+  }
+  svc.kill(SIGTERM);
+  EXPECT_EQ(svc.wait(15s), hrc::service::exit_code::kOk) << svc.transcript();
+  EXPECT_TRUE(hrc::comm::wait_until([&] { return last_state() == ServiceState::SERVICE_FINALIZED; }, 5s));
+}
+
+TEST(ServiceId, StableAndDistinct) {
+  EXPECT_EQ(hrc::service::service_id("mocap"), hrc::service::service_id("mocap"));
+  EXPECT_NE(hrc::service::service_id("mocap"), hrc::service::service_id("vision"));
+}
+
+}  // namespace
