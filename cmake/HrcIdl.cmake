@@ -4,7 +4,8 @@
 #
 # hrc_idl_generate(TARGET <tgt> FILES <idl...> [INCLUDE_DIRS <dir...>] [LINK <targets...>])
 #   Runs tools/idlgen/hrc_idlgen.py on FILES and builds a STATIC library <tgt> from the generated
-#   ${CMAKE_CURRENT_BINARY_DIR}/gen/hrc_idl/{X.hpp,X.cpp,X_samples.hpp,X_samples.cpp,all_types.hpp,...}.
+#   ${CMAKE_CURRENT_BINARY_DIR}/gen/hrc_idl/{X.hpp,X.cpp,X_samples.hpp,X_samples.cpp,X_json.hpp,X_json.cpp,
+#   all_types.hpp,all_json.hpp,...}. The JSON conversions need nlohmann_json (linked PUBLIC).
 #   Consumers include "hrc_idl/X.hpp". Regenerated when an IDL file or the generator changes.
 #   LINK: other hrc_idl_generate targets whose IDL files are #included.
 #
@@ -14,6 +15,7 @@
 #   test with if(TARGET <a>).
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
+find_package(nlohmann_json 3 REQUIRED)  # the generated X_json.hpp/.cpp (to_json_value / from_json_value)
 
 get_filename_component(HRC_IDLGEN ${CMAKE_CURRENT_LIST_DIR}/../tools/idlgen/hrc_idlgen.py ABSOLUTE)
 set(HRC_IDLGEN ${HRC_IDLGEN} CACHE INTERNAL "hrc IDL generator")
@@ -33,7 +35,7 @@ function(hrc_idl_generate)
   endif()
   set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
   set(outputs ${gen_dir}/hrc_idl/all_types.hpp ${gen_dir}/hrc_idl/all_samples.hpp ${gen_dir}/hrc_idl/samples.hpp
-              ${gen_dir}/hrc_idl/type_list.hpp)
+              ${gen_dir}/hrc_idl/type_list.hpp ${gen_dir}/hrc_idl/all_json.hpp ${gen_dir}/hrc_idl/json_base.hpp)
   set(sources)
   set(abs_files)
   set(inc_args)
@@ -45,8 +47,10 @@ function(hrc_idl_generate)
     get_filename_component(stem ${idl} NAME_WE)
     list(APPEND abs_files ${abs})
     list(APPEND outputs ${gen_dir}/hrc_idl/${stem}.hpp ${gen_dir}/hrc_idl/${stem}.cpp
-                        ${gen_dir}/hrc_idl/${stem}_samples.hpp ${gen_dir}/hrc_idl/${stem}_samples.cpp)
-    list(APPEND sources ${gen_dir}/hrc_idl/${stem}.cpp ${gen_dir}/hrc_idl/${stem}_samples.cpp)
+                        ${gen_dir}/hrc_idl/${stem}_samples.hpp ${gen_dir}/hrc_idl/${stem}_samples.cpp
+                        ${gen_dir}/hrc_idl/${stem}_json.hpp ${gen_dir}/hrc_idl/${stem}_json.cpp)
+    list(APPEND sources ${gen_dir}/hrc_idl/${stem}.cpp ${gen_dir}/hrc_idl/${stem}_samples.cpp
+                        ${gen_dir}/hrc_idl/${stem}_json.cpp)
   endforeach()
   # Included IDL files from INCLUDE_DIRS are dependencies too.
   set(extra_deps)
@@ -62,7 +66,8 @@ function(hrc_idl_generate)
     VERBATIM)
   add_library(${ARG_TARGET} STATIC ${sources} ${outputs})
   target_include_directories(${ARG_TARGET} PUBLIC $<BUILD_INTERFACE:${gen_dir}>)
-  target_link_libraries(${ARG_TARGET} PUBLIC hrc::comm_types ${ARG_LINK} PRIVATE hrc_warnings)
+  target_link_libraries(${ARG_TARGET} PUBLIC hrc::comm_types nlohmann_json::nlohmann_json ${ARG_LINK}
+                                      PRIVATE hrc_warnings)
   target_compile_features(${ARG_TARGET} PUBLIC cxx_std_20)
   set_target_properties(${ARG_TARGET} PROPERTIES HRC_IDL_FILES "${abs_files}" HRC_IDL_GEN_DIR "${gen_dir}")
 endfunction()

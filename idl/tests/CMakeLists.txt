@@ -29,3 +29,6 @@ endif()
 
 add_test(NAME test_idlgen_errors
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/../../tools/idlgen/test_hrc_idlgen.py)
+
+# JSON conversions generated next to the type support (X_json.hpp): round trips and error messages.
+hrc_add_test(test_idl_json SOURCES test_json.cpp LINK hrc::idl)

@@ -156,6 +156,25 @@ class IdlgenErrors(unittest.TestCase):
         self.assertIn("t.idl:3:", msg)
         self.assertIn("must directly precede a struct", msg)
 
+    def test_json_conversions_emitted(self):
+        self.ok("""\
+            module b { module msg {
+              enum E { A, B };
+              @final struct P { long x; };
+              @final struct Q { P p; E e; P q[2][3]; sequence<string<4>, 2> s; };
+            }; };
+            """)
+        hdr = self.read_out("t_json.hpp")
+        self.assertIn("nlohmann::json to_json_value(const Q& v);", hdr)
+        self.assertIn("from_json_value(const nlohmann::json& j, E& v, const std::string& path = {});", hdr)
+        src = self.read_out("t_json.cpp")
+        self.assertIn('if (s == "B") { v = E::B; return std::nullopt; }', src)
+        self.assertIn("seq_from_json(val, v.s, p, 2,", src)
+        self.assertIn("string_from_json(j0, x0, p0, 4)", src)
+        self.assertIn('unknown_field(path, key, "b::msg::Q", "p, e, q, s")', src)
+        self.assertIn('#include "hrc_idl/t_json.hpp"', self.read_out("all_json.hpp"))
+        self.assertIn("namespace hrc::idl::json_detail", self.read_out("json_base.hpp"))
+
     def test_cli_reports_error_and_exit_code(self):
         path = self.write("bad.idl", "module m { struct S { long a; }; };")
         r = subprocess.run([sys.executable, os.path.join(HERE, "hrc_idlgen.py"), "--check", path],
