@@ -14,6 +14,7 @@ add_custom_command(OUTPUT ${embedded}
 add_library(hrc_comm STATIC
   src/participant.cpp
   src/profiles.cpp
+  src/discovery.cpp
   ${embedded}
   backends/fastdds/fastdds_backend.cpp
   backends/fastdds/fastdds_qos.cpp
@@ -28,3 +29,6 @@ target_link_libraries(hrc_comm
   PRIVATE fastrtps fastcdr CycloneDDS::ddsc hrc_warnings)
 
 add_subdirectory(tests)
+if(HRC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,338 @@
+#!/usr/bin/env python3
+"""bench_dds driver: ping/pong latency and throughput, hrc::comm against the raw vendor APIs.
+
+For every vendor pair (ping vendor -> pong vendor) and payload size it runs one ping process and one pong
+process per implementation (hrc, raw), each measurement on a fresh DDS domain id, every process on the
+loopback-only profiles of deploy/dds. Optionally also Cyclone's ddsperf (ping/pong, 1 KiB). Prints ONE JSON
+document on stdout; progress goes to stderr. Standard library only. See docs/benchmarks.md.
+
+  bench_dds                 # full run: 64 B, 1 KiB, 64 KiB, 1 MiB
+  bench_dds --quick         # 64 B and 64 KiB, fewer round trips, shorter throughput phase (< 60 s)
+  bench_dds --quick --sizes 64 --no-ddsperf
+"""
+import argparse
+import atexit
+import json
+import os
+import platform
+import re
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+PAIRS = {  # name -> (ping vendor, pong vendor)
+    "fastdds_to_fastdds": ("fastdds", "fastdds"),
+    "cyclonedds_to_cyclonedds": ("cyclonedds", "cyclonedds"),
+    "fastdds_to_cyclonedds": ("fastdds", "cyclonedds"),
+    "cyclonedds_to_fastdds": ("cyclonedds", "fastdds"),
+}
+RAW_PROGRAM = {"fastdds": "bench_dds_pingpong_raw_fastdds", "cyclonedds": "bench_dds_pingpong_raw_cyclone"}
+HRC_PROGRAM = "bench_dds_pingpong"
+GOALS = {"latency_ratio_max": 1.10, "throughput_ratio_min": 0.90}
+
+# (rounds, warmup) per size; quick runs use fewer.
+FULL_ROUNDS = {64: (2000, 200), 1024: (2000, 200), 65536: (1000, 100), 1048576: (200, 20)}
+QUICK_ROUNDS = {64: (300, 50), 1024: (300, 50), 65536: (150, 20), 1048576: (40, 5)}
+
+_children = []  # Popen objects we started (each in its own process group)
+
+
+def log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+def kill_children():
+    """Kills every process this driver started and is still running (by its own process group)."""
+    killed = False
+    for p in _children:
+        if p.poll() is None:
+            try:
+                os.killpg(p.pid, signal.SIGKILL)
+                killed = True
+            except ProcessLookupError:
+                pass
+            p.wait()
+    _children.clear()
+    return killed
+
+
+def parse_size(text):
+    t = text.strip().lower().rstrip("b")
+    mult = 1
+    if t.endswith("k"):
+        mult, t = 1024, t[:-1]
+    elif t.endswith("m"):
+        mult, t = 1024 * 1024, t[:-1]
+    return int(t) * mult
+
+
+def size_label(n):
+    if n >= 1048576 and n % 1048576 == 0:
+        return f"{n // 1048576}MiB"
+    if n >= 1024 and n % 1024 == 0:
+        return f"{n // 1024}KiB"
+    return f"{n}B"
+
+
+class Runner:
+    def __init__(self, args):
+        self.args = args
+        self.bin_dir = args.bin_dir
+        self.profile_dir = args.profile_dir
+        self.domain = args.domain_base
+        self.workdir = tempfile.mkdtemp(prefix="hrc_bench_")
+        self.any_killed = False
+
+    def next_domain(self):
+        d = self.domain
+        self.domain += 1
+        if self.domain > self.args.domain_max:
+            self.domain = self.args.domain_base
+        return d
+
+    def env(self, vendor, domain, raw):
+        e = dict(os.environ)
+        for k in ("ROS_DOMAIN_ID", "HRC_NAMESPACE"):
+            e.pop(k, None)
+        e["HRC_DDS"] = vendor
+        e["HRC_DOMAIN_ID"] = str(domain)
+        e["HRC_DDS_PROFILE"] = "localhost"
+        # Raw programs read the vendor's own variables; hrc embeds the same files (deploy/dds/*_localhost.xml).
+        e["CYCLONEDDS_URI"] = "file://" + os.path.join(self.profile_dir, "cyclonedds_localhost.xml")
+        if raw:
+            e["FASTRTPS_DEFAULT_PROFILES_FILE"] = os.path.join(self.profile_dir, "fastdds_localhost.xml")
+        else:
+            e.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)  # hrc loads its embedded copy of that file
+        return e
+
+    def command(self, impl, vendor, role, size, rounds, warmup, duration, timeout, domain):
+        prog = HRC_PROGRAM if impl == "hrc" else RAW_PROGRAM[vendor]
+        return [os.path.join(self.bin_dir, prog), "--role", role, "--size", str(size), "--rounds", str(rounds),
+                "--warmup", str(warmup), "--duration", str(duration), "--timeout", str(timeout),
+                "--domain", str(domain)]
+
+    def start(self, cmd, env):
+        p = subprocess.Popen(cmd, env=env, cwd=self.workdir, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, start_new_session=True)
+        _children.append(p)
+        return p
+
+    def measure_once(self, impl, ping_vendor, pong_vendor, size, rounds, warmup, duration):
+        domain = self.next_domain()
+        timeout = self.args.process_timeout
+        pong = self.start(self.command(impl, pong_vendor, "pong", size, rounds, warmup, duration, timeout, domain),
+                          self.env(pong_vendor, domain, impl == "raw"))
+        ping = self.start(self.command(impl, ping_vendor, "ping", size, rounds, warmup, duration, timeout, domain),
+                          self.env(ping_vendor, domain, impl == "raw"))
+        result, err = None, None
+        try:
+            out, perr = ping.communicate(timeout=timeout + 10)
+            line = next((l for l in out.splitlines() if l.startswith("{")), None)
+            if ping.returncode == 0 and line:
+                result = json.loads(line)
+            else:
+                err = f"ping exit {ping.returncode}: {perr.strip()[-300:]}"
+        except subprocess.TimeoutExpired:
+            err = "ping timed out"
+        try:
+            pong.communicate(timeout=10)
+        except subprocess.TimeoutExpired:
+            pass
+        if kill_children():
+            self.any_killed = True
+        if result is not None:
+            result["domain"] = domain
+        return result, err
+
+    def measure(self, impl, ping_vendor, pong_vendor, size, rounds, warmup, duration):
+        for attempt in range(2):
+            r, err = self.measure_once(impl, ping_vendor, pong_vendor, size, rounds, warmup, duration)
+            if r is not None:
+                return r
+            log(f"  {impl} {ping_vendor}->{pong_vendor} {size_label(size)}: attempt {attempt + 1} failed: {err}")
+        return None
+
+    def ddsperf(self):
+        exe = shutil.which("ddsperf")
+        if not exe:
+            return {"error": "ddsperf not installed (cyclonedds-tools)"}
+        dur = self.args.ddsperf_duration
+        domain = self.next_domain()
+        env = self.env("cyclonedds", domain, True)
+        pong = self.start([exe, "-i", str(domain), "-D", str(dur + 3), "pong"], env)
+        time.sleep(0.2)
+        ping = self.start([exe, "-i", str(domain), "-D", str(dur), "ping", "size", "1k"], env)
+        try:
+            out, _ = ping.communicate(timeout=dur + 15)
+        except subprocess.TimeoutExpired:
+            out = ""
+        try:
+            pong.communicate(timeout=5)
+        except subprocess.TimeoutExpired:
+            pass
+        kill_children()
+        # "[pid] 2.000  host:pid size 1024 mean 16.4us min 11.5us 50% 15.6us 90% 17.3us 99% 30.0us max 1511us cnt 30240"
+        pat = re.compile(r"size (\d+) mean ([\d.]+)us min ([\d.]+)us 50% ([\d.]+)us 90% ([\d.]+)us "
+                         r"99% ([\d.]+)us max ([\d.]+)us cnt (\d+)")
+        rows = [m.groups() for m in map(pat.search, out.splitlines()) if m]
+        for line in out.splitlines():
+            if pat.search(line):
+                log("  ddsperf: " + line.strip())
+        if not rows:
+            return {"error": "no latency lines in ddsperf output", "output": out[-500:]}
+        med = statistics.median(float(r[3]) for r in rows)
+        p99 = statistics.median(float(r[5]) for r in rows)
+        cnt = sum(int(r[7]) for r in rows)
+        return {
+            "command": f"ddsperf -i {domain} -D {dur} ping size 1k  +  ddsperf -i {domain} -D {dur + 3} pong",
+            "mode": "listener (ddsperf default), Cyclone only, localhost profile",
+            "note": "ddsperf prints half the round trip ((tnow - source time)/2, DDS-INTEROP.md 5); "
+                    "rtt_* = 2 x printed figures; medians over the 1 s report lines",
+            "size": int(rows[0][0]),
+            "intervals": len(rows),
+            "one_way_median_us": round(med, 2),
+            "one_way_p99_us": round(p99, 2),
+            "rtt_median_us": round(2 * med, 2),
+            "rtt_p99_us": round(2 * p99, 2),
+            "roundtrips_per_s": round(cnt / len(rows), 1),
+            "lines": [" ".join(r) for r in rows],
+        }
+
+
+def aggregate(runs):
+    """Median of each figure over repeated runs of one implementation."""
+    if not runs:
+        return None
+    keys = ["rtt_median_us", "rtt_p99_us", "one_way_median_us", "one_way_p99_us", "samples_per_s", "mb_per_s",
+            "match_ms"]
+    med = {k: statistics.median(r[k] for r in runs) for k in keys}
+    return {
+        "median_us": round(med["rtt_median_us"], 2),
+        "p99_us": round(med["rtt_p99_us"], 2),
+        "one_way_median_us": round(med["one_way_median_us"], 2),
+        "one_way_p99_us": round(med["one_way_p99_us"], 2),
+        "samples_per_s": round(med["samples_per_s"], 1),
+        "mb_per_s": round(med["mb_per_s"], 3),
+        "rounds": runs[0]["rounds"],
+        "runs": len(runs),
+        "per_run": [{k: r[k] for k in ("rtt_median_us", "rtt_p99_us", "samples_per_s", "rx_count", "tx_sent",
+                                       "timeouts", "match_ms", "domain")} for r in runs],
+    }
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bin-dir", default=os.environ.get("HRC_BENCH_BIN_DIR", ""),
+                    help="directory of bench_dds_pingpong* (the build's bin/)")
+    ap.add_argument("--profile-dir", default=os.path.normpath(os.path.join(here, "../../../deploy/dds")))
+    ap.add_argument("--quick", action="store_true", help="64 B and 64 KiB, fewer round trips, 0.5 s throughput")
+    ap.add_argument("--sizes", help="comma-separated payload sizes (64,1k,64k,1m)")
+    ap.add_argument("--pairs", help="comma-separated subset of " + ",".join(PAIRS))
+    ap.add_argument("--impls", default="hrc,raw")
+    ap.add_argument("--repeat", type=int, default=1, help="runs per entry (figures are medians over runs)")
+    ap.add_argument("--rounds", type=int, help="override measured round trips")
+    ap.add_argument("--duration", type=float, help="throughput phase in s (default 2, quick 0.5)")
+    ap.add_argument("--domain-base", type=int, default=160)
+    ap.add_argument("--domain-max", type=int, default=229)
+    ap.add_argument("--process-timeout", type=float, default=40.0)
+    ap.add_argument("--no-ddsperf", action="store_true")
+    ap.add_argument("--ddsperf-duration", type=int, help="ddsperf -D (default 10, quick 3)")
+    ap.add_argument("--output", help="also write the JSON document to this file")
+    args = ap.parse_args()
+    if not args.bin_dir:
+        ap.error("--bin-dir is required (or run the generated bin/bench_dds)")
+    sizes = [parse_size(s) for s in args.sizes.split(",")] if args.sizes else (
+        [64, 65536] if args.quick else [64, 1024, 65536, 1048576])
+    pairs = args.pairs.split(",") if args.pairs else list(PAIRS)
+    for p in pairs:
+        if p not in PAIRS:
+            ap.error(f"unknown pair {p}; allowed: {', '.join(PAIRS)}")
+    impls = args.impls.split(",")
+    duration = args.duration if args.duration is not None else (0.5 if args.quick else 2.0)
+    if args.ddsperf_duration is None:
+        args.ddsperf_duration = 3 if args.quick else 10
+    table = QUICK_ROUNDS if args.quick else FULL_ROUNDS
+
+    atexit.register(kill_children)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: (kill_children(), sys.exit(130)))
+
+    runner = Runner(args)
+    t0 = time.time()
+    load0 = os.getloadavg()
+    results = {}
+    n_pass = n_entries = 0
+    for pi, pair in enumerate(pairs):
+        ping_v, pong_v = PAIRS[pair]
+        results[pair] = {}
+        for si, size in enumerate(sizes):
+            rounds, warmup = table.get(size, (200, 20))
+            if args.rounds:
+                rounds, warmup = args.rounds, max(1, args.rounds // 10)
+            runs = {i: [] for i in impls}
+            for rep in range(args.repeat):
+                order = impls if (pi + si + rep) % 2 == 0 else list(reversed(impls))  # alternate who goes first
+                for impl in order:
+                    r = runner.measure(impl, ping_v, pong_v, size, rounds, warmup, duration)
+                    if r is not None:
+                        runs[impl].append(r)
+                        log(f"{pair:26s} {size_label(size):>7s} {impl}: rtt median {r['rtt_median_us']:9.1f} us"
+                            f"  p99 {r['rtt_p99_us']:9.1f} us  {r['samples_per_s']:10.1f} samples/s"
+                            f"  {r['mb_per_s']:9.2f} MB/s  (match {r['match_ms']:.0f} ms)")
+            entry = {i: aggregate(runs[i]) for i in impls}
+            entry["size_bytes"] = size
+            h, w = entry.get("hrc"), entry.get("raw")
+            if h and w and w["median_us"] > 0 and w["samples_per_s"] > 0:
+                lat = h["median_us"] / w["median_us"]
+                thr = h["samples_per_s"] / w["samples_per_s"]
+                entry["ratio"] = {"latency": round(lat, 3), "throughput": round(thr, 3),
+                                  "latency_p99": round(h["p99_us"] / w["p99_us"], 3) if w["p99_us"] else None}
+                entry["pass"] = {"latency": lat <= GOALS["latency_ratio_max"],
+                                 "throughput": thr >= GOALS["throughput_ratio_min"]}
+                entry["pass"]["all"] = entry["pass"]["latency"] and entry["pass"]["throughput"]
+                n_entries += 1
+                n_pass += entry["pass"]["all"]
+            else:
+                entry["ratio"] = None
+                entry["pass"] = {"latency": False, "throughput": False, "all": False}
+                n_entries += 1
+            results[pair][size_label(size)] = entry
+
+    doc = {
+        "benchmark": "bench_dds ping/pong (hrc::comm vs raw vendor API)",
+        "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "machine": platform.machine(),
+                    "loadavg_start": [round(x, 2) for x in load0],
+                    "loadavg_end": [round(x, 2) for x in os.getloadavg()]},
+        "config": {"quick": args.quick, "sizes": sizes, "repeat": args.repeat, "throughput_duration_s": duration,
+                   "qos": "reliable, volatile, keep_last(10); XCDR1; Fast writer heartbeat 100 ms",
+                   "profiles": "deploy/dds/{fastdds,cyclonedds}_localhost.xml (loopback only)",
+                   "rounds": {size_label(s): list(table.get(s, (200, 20))) for s in sizes}},
+        "units": {"median_us": "round-trip median, us", "p99_us": "round-trip 99th percentile, us",
+                  "one_way_*": "round trip / 2", "samples_per_s": "received by the pong side, reliable keep-last 10",
+                  "mb_per_s": "payload bytes received per second / 1e6",
+                  "ratio.latency": "hrc / raw round-trip median", "ratio.throughput": "hrc / raw samples_per_s"},
+        "goals": GOALS,
+        "results": results,
+        "summary": {"entries": n_entries, "passed": n_pass, "failed": n_entries - n_pass},
+    }
+    if not args.no_ddsperf:
+        doc["ddsperf"] = runner.ddsperf()
+    doc["elapsed_s"] = round(time.time() - t0, 1)
+    if runner.any_killed and shutil.which("fastdds"):
+        subprocess.run(["fastdds", "shm", "clean"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    shutil.rmtree(runner.workdir, ignore_errors=True)
+    text = json.dumps(doc, indent=2)
+    print(text)
+    if args.output:
+        with open(args.output, "w") as f:
+            f.write(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
