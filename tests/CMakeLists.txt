@@ -1,1 +1,6 @@
-# Cross-service tests: multi-host (network namespaces), launcher + services end to end.
+# Cross-service tests: multi-host (network namespaces made by the test itself).
+hrc_add_test(test_multihost SOURCES multihost/test_multihost.cpp LINK hrc_test_support LABELS "dds;multihost" TIMEOUT 300)
+if(HRC_BUILD_TESTS)
+  target_compile_definitions(test_multihost PRIVATE HRC_INTEROP_PEER="$<TARGET_FILE:hrc_interop_peer>")
+  add_dependencies(test_multihost hrc_interop_peer)
+endif()
