@@ -1,0 +1,127 @@
+// Heartbeat/Health bookkeeping of hrc-service and its LOST rule.
+#include "service_monitor.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace hrc::cli {
+
+void ServiceMonitor::on_heartbeat(const hrc_system::msg::Heartbeat& hb, const comm::SampleInfo& info,
+                                  std::int64_t now_ns) {
+  std::lock_guard<std::mutex> lock(m_);
+  auto& s = services_[hb.service_id];
+  const std::int64_t t = info.source_timestamp_ns > 0 ? info.source_timestamp_ns : now_ns;
+  if (s.last_heartbeat_ns > 0 && hb.seq > s.seq && t > s.last_heartbeat_ns) {
+    s.period_s = static_cast<double>(t - s.last_heartbeat_ns) * 1e-9 / static_cast<double>(hb.seq - s.seq);
+  }
+  s.service_id = hb.service_id;
+  s.name = hb.name;
+  s.state = hb.state;
+  s.seq = hb.seq;
+  s.uptime_s = hb.uptime_s;
+  s.last_heartbeat_ns = std::max(t, s.last_heartbeat_ns);
+}
+
+void ServiceMonitor::on_health(const hrc_system::msg::Health& h) {
+  std::lock_guard<std::mutex> lock(m_);
+  health_[h.service_id] = h;
+}
+
+void ServiceMonitor::on_writer_lost(std::int32_t alive_writers, std::int64_t now_ns) {
+  std::lock_guard<std::mutex> lock(m_);
+  writer_lost_ns_ = now_ns;
+  alive_after_loss_ = alive_writers;
+}
+
+std::vector<ServiceView> ServiceMonitor::snapshot(std::int64_t now_ns) const {
+  std::lock_guard<std::mutex> lock(m_);
+  std::vector<ServiceView> out;
+  for (const auto& [key, s0] : services_) {
+    ServiceView s = s0;
+    if (auto h = health_.find(key); h != health_.end()) s.health = h->second;
+    const double period = s.period_s.value_or(default_period_s_);
+    s.age_s = static_cast<double>(now_ns - s.last_heartbeat_ns) * 1e-9;
+    s.lost = s.age_s > 3.0 * period;
+    if (writer_lost_ns_ && *writer_lost_ns_ >= s.last_heartbeat_ns) {
+      const double since_loss = static_cast<double>(now_ns - *writer_lost_ns_) * 1e-9;
+      s.lost = s.lost || alive_after_loss_ <= 0 || since_loss > 1.5 * period;
+    }
+    out.push_back(std::move(s));
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  return out;
+}
+
+std::string display_state(const ServiceView& s) {
+  if (s.lost) return "LOST";
+  std::string st(hrc_system::msg::to_string(s.state));
+  if (st.rfind("SERVICE_", 0) == 0) st.erase(0, 8);
+  return st;
+}
+
+namespace {
+
+std::string hex(const std::array<std::uint8_t, 16>& id) {
+  static const char* d = "0123456789abcdef";
+  std::string s;
+  for (auto b : id) {
+    s += d[b >> 4];
+    s += d[b & 15];
+  }
+  return s;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const ServiceView& s) {
+  nlohmann::json j = {{"name", s.name},
+                      {"service_id", hex(s.service_id)},
+                      {"state", display_state(s)},
+                      {"reported_state", hrc_system::msg::to_string(s.state)},
+                      {"lost", s.lost},
+                      {"seq", s.seq},
+                      {"uptime_s", s.uptime_s},
+                      {"age_s", s.age_s},
+                      {"period_s", s.period_s ? nlohmann::json(*s.period_s) : nlohmann::json(nullptr)}};
+  if (s.health) {
+    j["samples_in"] = s.health->samples_in;
+    j["samples_out"] = s.health->samples_out;
+    j["samples_dropped"] = s.health->samples_dropped;
+    j["errors"] = s.health->error_count;
+    j["cpu_percent"] = s.health->cpu_percent;
+    j["rss_bytes"] = s.health->rss_bytes;
+    j["last_error"] = s.health->last_error;
+  }
+  return j;
+}
+
+std::string format_table(const std::vector<ServiceView>& services, bool with_health) {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-24s %-12s %10s %9s %8s", "NAME", "STATE", "SEQ", "UPTIME_S", "AGE_S");
+  out += line;
+  if (with_health) {
+    std::snprintf(line, sizeof line, " %10s %10s %8s %7s  %s", "IN", "OUT", "DROPPED", "ERRORS", "LAST_ERROR");
+    out += line;
+  }
+  out += "\n";
+  for (const auto& s : services) {
+    std::snprintf(line, sizeof line, "%-24s %-12s %10llu %9u %8.1f", s.name.c_str(), display_state(s).c_str(),
+                  static_cast<unsigned long long>(s.seq), s.uptime_s, s.age_s);
+    out += line;
+    if (with_health && s.health) {
+      std::snprintf(line, sizeof line, " %10llu %10llu %8llu %7llu  %s",
+                    static_cast<unsigned long long>(s.health->samples_in),
+                    static_cast<unsigned long long>(s.health->samples_out),
+                    static_cast<unsigned long long>(s.health->samples_dropped),
+                    static_cast<unsigned long long>(s.health->error_count), s.health->last_error.c_str());
+      out += line;
+    } else if (with_health) {
+      out += "          -          -        -       -  -";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace hrc::cli

@@ -1,0 +1,65 @@
+#pragma once
+/// @file service_monitor.hpp
+/// The services seen on system/heartbeat and system/health, and when one counts as LOST.
+#include <array>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hrc/comm/status.hpp"
+#include "hrc_idl/system.hpp"
+
+namespace hrc::cli {
+
+/// What is known about one service (one heartbeat instance).
+struct ServiceView {
+  std::array<std::uint8_t, 16> service_id{};
+  std::string name;
+  hrc_system::msg::ServiceState state{};
+  std::uint64_t seq{0};
+  std::uint32_t uptime_s{0};
+  std::int64_t last_heartbeat_ns{0};  ///< wall clock: the writer's source timestamp, else the receive time
+  std::optional<double> period_s;     ///< estimated from consecutive heartbeats
+  std::optional<hrc_system::msg::Health> health;
+  bool lost{false};
+  double age_s{0};
+};
+
+/// Collects heartbeats and health samples (thread safe: called from DDS threads).
+class ServiceMonitor {
+ public:
+  /// @param default_period_s assumed heartbeat period until two heartbeats of a service were seen.
+  explicit ServiceMonitor(double default_period_s) : default_period_s_(default_period_s) {}
+
+  void on_heartbeat(const hrc_system::msg::Heartbeat& hb, const comm::SampleInfo& info, std::int64_t now_ns);
+  void on_health(const hrc_system::msg::Health& h);
+  /// A heartbeat writer stopped being alive; `alive_writers` is how many remain.
+  void on_writer_lost(std::int32_t alive_writers, std::int64_t now_ns);
+
+  /// Every service, sorted by name, with age and LOST evaluated at `now_ns`: LOST when the last heartbeat
+  /// is older than 3 periods, or when a writer was lost after it and no heartbeat came since (at once if no
+  /// writer is left alive, else after 1.5 periods).
+  std::vector<ServiceView> snapshot(std::int64_t now_ns) const;
+
+ private:
+  using Key = std::array<std::uint8_t, 16>;
+  mutable std::mutex m_;
+  std::map<Key, ServiceView> services_;
+  std::map<Key, hrc_system::msg::Health> health_;
+  double default_period_s_;
+  std::optional<std::int64_t> writer_lost_ns_;
+  std::int32_t alive_after_loss_{1};
+};
+
+/// "LOST" or the reported state without its "SERVICE_" prefix ("ACTIVE").
+std::string display_state(const ServiceView& s);
+nlohmann::json to_json(const ServiceView& s);
+/// The table of `hrc-service status` / `list`.
+std::string format_table(const std::vector<ServiceView>& services, bool with_health);
+
+}  // namespace hrc::cli

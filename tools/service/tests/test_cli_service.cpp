@@ -1,0 +1,164 @@
+// hrc-service: the LOST rule of ServiceMonitor, and `hrc-service status --watch --json` (a child process)
+// seeing a heartbeat that the test publishes, then LOST once the test deletes its writer.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <optional>
+#include <thread>
+
+#include "child_process.hpp"
+#include "cli_support.hpp"
+#include "hrc/comm/participant.hpp"
+#include "hrc/comm/qos_profiles.hpp"
+#include "hrc_idl/system.hpp"
+#include "service_monitor.hpp"
+
+using namespace std::chrono_literals;
+using hrc::cli::ServiceMonitor;
+using hrc::cli::testing::Child;
+using hrc_system::msg::Health;
+using hrc_system::msg::Heartbeat;
+using hrc_system::msg::ServiceState;
+namespace comm = hrc::comm;
+
+namespace {
+
+constexpr std::int64_t kS = 1'000'000'000;
+
+Heartbeat heartbeat(std::uint64_t seq) {
+  Heartbeat hb;
+  hb.service_id[0] = 0xab;
+  hb.service_id[15] = 0x01;
+  hb.name = "cli-test-svc";
+  hb.state = ServiceState::SERVICE_ACTIVE;
+  hb.seq = seq;
+  hb.uptime_s = static_cast<std::uint32_t>(seq / 10);
+  return hb;
+}
+
+comm::SampleInfo at(std::int64_t t) {
+  comm::SampleInfo i;
+  i.source_timestamp_ns = t;
+  return i;
+}
+
+TEST(ServiceMonitorTest, LostAfterThreePeriods) {
+  ServiceMonitor m(2.0);
+  m.on_heartbeat(heartbeat(1), at(100 * kS), 100 * kS);
+  m.on_heartbeat(heartbeat(2), at(100 * kS + kS / 2), 100 * kS + kS / 2);  // period 0.5 s
+  auto s = m.snapshot(101 * kS);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_FALSE(s[0].lost);
+  EXPECT_DOUBLE_EQ(*s[0].period_s, 0.5);
+  EXPECT_EQ(hrc::cli::display_state(s[0]), "ACTIVE");
+  s = m.snapshot(102 * kS + kS / 10);
+  EXPECT_TRUE(s[0].lost);
+  EXPECT_EQ(hrc::cli::display_state(s[0]), "LOST");
+}
+
+TEST(ServiceMonitorTest, DefaultPeriodUntilTwoHeartbeats) {
+  ServiceMonitor m(2.0);
+  m.on_heartbeat(heartbeat(5), at(100 * kS), 100 * kS);
+  EXPECT_FALSE(m.snapshot(105 * kS)[0].lost);
+  EXPECT_TRUE(m.snapshot(107 * kS)[0].lost);
+}
+
+TEST(ServiceMonitorTest, WriterLostMarksServicesWithoutNewerHeartbeat) {
+  ServiceMonitor m(2.0);
+  m.on_heartbeat(heartbeat(1), at(100 * kS), 100 * kS);
+  m.on_writer_lost(0, 100 * kS + kS / 10);  // no writer left: lost at once
+  EXPECT_TRUE(m.snapshot(100 * kS + kS / 5)[0].lost);
+  m.on_heartbeat(heartbeat(2), at(101 * kS), 101 * kS);  // it came back
+  EXPECT_FALSE(m.snapshot(101 * kS + kS / 10)[0].lost);
+  m.on_writer_lost(3, 101 * kS + kS / 5);  // others alive: lost after 1.5 periods without a heartbeat
+  EXPECT_FALSE(m.snapshot(101 * kS + kS / 2)[0].lost);
+  EXPECT_TRUE(m.snapshot(102 * kS + 3 * kS / 4)[0].lost);
+}
+
+TEST(ServiceMonitorTest, JsonAndTableCarryHealth) {
+  ServiceMonitor m(2.0);
+  m.on_heartbeat(heartbeat(1), at(100 * kS), 100 * kS);
+  Health h;
+  h.service_id = heartbeat(1).service_id;
+  h.samples_in = 42;
+  h.error_count = 2;
+  h.last_error = "camera timeout";
+  m.on_health(h);
+  const auto s = m.snapshot(100 * kS);
+  const auto j = hrc::cli::to_json(s[0]);
+  EXPECT_EQ(j["samples_in"], 42);
+  EXPECT_EQ(j["errors"], 2);
+  EXPECT_EQ(j["last_error"], "camera timeout");
+  EXPECT_EQ(j["service_id"], "ab000000000000000000000000000001");
+  const std::string table = hrc::cli::format_table(s, true);
+  EXPECT_NE(table.find("cli-test-svc"), std::string::npos);
+  EXPECT_NE(table.find("camera timeout"), std::string::npos);
+}
+
+/// The entry of cli-test-svc in one --json line of `status --watch`, if present.
+std::optional<nlohmann::json> entry(const std::string& line) {
+  for (const auto& s : nlohmann::json::parse(line)) {
+    if (s["name"] == "cli-test-svc") return s;
+  }
+  return std::nullopt;
+}
+
+TEST(CliServiceTest, StatusShowsHeartbeatThenLostAfterWriterDeleted) {
+  hrc::cli::testing::use_unique_domain();
+  auto cfg = comm::config_from_environment().value();
+  cfg.name = "test_cli_service";
+  auto part = comm::Participant::create(cfg).value();
+  std::optional<comm::Publisher<Heartbeat>> hb_pub =
+      part->create_publisher<Heartbeat>("system/heartbeat", comm::qos::state_latched()).value();
+  auto health_pub = part->create_publisher<Health>("system/health", comm::qos::state_latched()).value();
+  Health h;
+  h.service_id = heartbeat(0).service_id;
+  h.name = "cli-test-svc";
+  h.samples_out = 9;
+  ASSERT_TRUE(health_pub.publish(h));
+  std::atomic<bool> stop{false};
+  std::mutex m;
+  std::thread beat([&] {
+    for (std::uint64_t seq = 1; !stop; ++seq) {
+      {
+        std::lock_guard<std::mutex> lock(m);
+        if (!hb_pub) break;
+        (void)hb_pub->publish(heartbeat(seq));
+      }
+      std::this_thread::sleep_for(100ms);
+    }
+  });
+  Child status({HRC_SERVICE_EXE, "status", "--json", "--watch", "--timeout-ms", "0", "--interval-ms", "100",
+                "--count", "400"});
+  ASSERT_TRUE(status.started());
+  std::optional<nlohmann::json> seen;
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  while (!seen && std::chrono::steady_clock::now() < end) {
+    auto line = status.read_line(5s);
+    if (!line) break;
+    if (auto e = entry(*line); e && (*e)["state"] == "ACTIVE" && (*e)["seq"].get<std::uint64_t>() >= 2) seen = e;
+  }
+  ASSERT_TRUE(seen) << "no ACTIVE heartbeat of cli-test-svc in the output";
+  EXPECT_EQ((*seen)["samples_out"], 9);
+  EXPECT_FALSE((*seen)["lost"].get<bool>());
+
+  {
+    std::lock_guard<std::mutex> lock(m);
+    hb_pub.reset();  // delete the writer
+  }
+  stop = true;
+  beat.join();
+  bool lost = false;
+  const auto end2 = std::chrono::steady_clock::now() + 15s;
+  while (!lost && std::chrono::steady_clock::now() < end2) {
+    auto line = status.read_line(5s);
+    if (!line) break;
+    if (auto e = entry(*line)) lost = (*e)["state"] == "LOST";
+  }
+  EXPECT_TRUE(lost);
+  status.terminate();
+  EXPECT_EQ(status.wait(5s), 0);
+}
+
+}  // namespace
