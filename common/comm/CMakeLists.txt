@@ -15,7 +15,6 @@ add_library(hrc_comm STATIC
   src/participant.cpp
   src/profiles.cpp
   src/discovery.cpp
-  src/discovery.cpp
   ${embedded}
   backends/fastdds/fastdds_backend.cpp
   backends/fastdds/fastdds_qos.cpp
