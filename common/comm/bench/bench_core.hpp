@@ -18,6 +18,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <sys/resource.h>
 #include <vector>
 
 namespace hrc::bench {
@@ -144,6 +145,14 @@ class PongState {
   bool done_{false};
 };
 
+/// CPU time (user + system, all threads) of this process so far, in microseconds.
+inline double process_cpu_us() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e6 +
+         static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 inline double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -188,7 +197,9 @@ int run_ping(const Options& o, const char* impl, const char* vendor, PingState& 
   rtt_us.reserve(static_cast<std::size_t>(o.rounds));
   int timeouts = 0, send_errors = 0;
   const int total = o.warmup + o.rounds;
+  double cpu0 = process_cpu_us();
   for (int i = 1; i <= total && steady_clock::now() < deadline; ++i) {
+    if (i == o.warmup + 1) cpu0 = process_cpu_us();
     const auto seq = static_cast<std::uint64_t>(i);
     const std::int64_t t0 = now_ns();
     if (!send(seq, t0)) {
@@ -202,6 +213,9 @@ int run_ping(const Options& o, const char* impl, const char* vendor, PingState& 
     const std::int64_t t1 = now_ns();
     if (i > o.warmup) rtt_us.push_back(static_cast<double>(t1 - t0) / 1000.0);
   }
+  // CPU of this process per measured round trip (one write, one delivery, vendor threads): far less
+  // sensitive to other load on the machine than the wall-clock figures.
+  const double cpu_per_rtt = rtt_us.empty() ? 0.0 : (process_cpu_us() - cpu0) / static_cast<double>(rtt_us.size());
   // Throughput: back to back for duration_s, then the stop marker (the newest sample of a reliable
   // keep-last writer always arrives).
   std::uint64_t sent = 0, tx_errors = 0;
@@ -227,12 +241,12 @@ int run_ping(const Options& o, const char* impl, const char* vendor, PingState& 
       "{\"impl\":\"%s\",\"vendor\":\"%s\",\"size\":%zu,\"rounds\":%zu,\"timeouts\":%d,\"send_errors\":%d,"
       "\"match_ms\":%.1f,\"rtt_median_us\":%.2f,\"rtt_p99_us\":%.2f,\"rtt_min_us\":%.2f,\"one_way_median_us\":%.2f,"
       "\"one_way_p99_us\":%.2f,\"tx_sent\":%llu,\"tx_errors\":%llu,\"tx_per_s\":%.1f,\"rx_count\":%llu,\"rx_window_s\":%.3f,"
-      "\"samples_per_s\":%.1f,\"mb_per_s\":%.3f}\n",
+      "\"samples_per_s\":%.1f,\"mb_per_s\":%.3f,\"ping_cpu_us_per_rtt\":%.2f}\n",
       impl, vendor, o.size, rtt_us.size(), timeouts, send_errors, match_ms, rtt_med, percentile(rtt_us, 0.99),
       percentile(rtt_us, 0.0), rtt_med / 2.0, percentile(rtt_us, 0.99) / 2.0, static_cast<unsigned long long>(sent),
       static_cast<unsigned long long>(tx_errors), tx_s > 0 ? static_cast<double>(sent) / tx_s : 0.0,
       static_cast<unsigned long long>(count), static_cast<double>(window_ns) / 1e9, samples_per_s,
-      samples_per_s * static_cast<double>(o.size) / 1e6);
+      samples_per_s * static_cast<double>(o.size) / 1e6, cpu_per_rtt);
   std::fflush(stdout);
   return (rtt_us.empty() || !got) ? 4 : 0;
 }
