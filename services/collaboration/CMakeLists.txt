@@ -40,3 +40,15 @@ if(HRC_BUILD_BENCHMARKS)
   add_executable(bench_collab_update bench/bench_collab_update.cpp)
   target_link_libraries(bench_collab_update PRIVATE hrc::collaboration_core hrc_warnings)
 endif()
+
+# The DDS service (README "The service"): a thin adapter over the core.
+if(TARGET hrc::comm)
+  hrc_add_tool(hrc-collaboration SOURCES src/main.cpp src/collaboration_node.cpp
+    LINK hrc::collaboration_core hrc::service)
+  hrc_add_test(test_collab_service SOURCES tests/test_collab_service.cpp
+    LINK hrc::service hrc_test_support hrc::idl hrc::collaboration_core LABELS dds TIMEOUT 120)
+  if(HRC_BUILD_TESTS)
+    target_compile_definitions(test_collab_service PRIVATE HRC_COLLAB_SERVICE="$<TARGET_FILE:hrc-collaboration>")
+    add_dependencies(test_collab_service hrc-collaboration)
+  endif()
+endif()

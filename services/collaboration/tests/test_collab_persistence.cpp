@@ -120,6 +120,18 @@ TEST(TaskStoreTest, ResumeAfterRestartFromSavedProgress) {
   EXPECT_EQ(model.current_groups(), before);
 }
 
+TEST(TaskStoreTest, MetaValuesSurviveReopenAndReplace) {
+  TempDb db;
+  {
+    auto store = hc::TaskStore::open(db.path).value();
+    EXPECT_EQ(store.meta("active_task").error().code, hc::ErrorCode::NotFound);
+    ASSERT_TRUE(store.set_meta("active_task", "first"));
+    ASSERT_TRUE(store.set_meta("active_task", "assembly"));
+  }
+  auto store = hc::TaskStore::open(db.path).value();
+  EXPECT_EQ(store.meta("active_task").value(), "assembly");
+}
+
 TEST(TaskStoreTest, OpenFailsClearly) {
   auto r = hc::TaskStore::open("/nonexistent-dir/x/y.db");
   ASSERT_FALSE(r);

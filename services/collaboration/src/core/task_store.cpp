@@ -34,7 +34,8 @@ constexpr const char* kSchemaSql =
     "CREATE TABLE IF NOT EXISTS tasks(name TEXT PRIMARY KEY, json TEXT NOT NULL,"
     " updated TEXT DEFAULT CURRENT_TIMESTAMP);"
     "CREATE TABLE IF NOT EXISTS progress(task TEXT NOT NULL, robot TEXT NOT NULL,"
-    " group_index INTEGER NOT NULL, PRIMARY KEY(task, robot));";
+     " group_index INTEGER NOT NULL, PRIMARY KEY(task, robot));"
+    "CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);";
 
 }  // namespace
 
@@ -123,6 +124,24 @@ Result<std::size_t> TaskStore::load_progress(const std::string& task, const std:
   if (st.step() != SQLITE_ROW)
     return make_error(ErrorCode::NotFound, "task store: no progress for '" + task + "'/'" + robot + "'");
   return static_cast<std::size_t>(sqlite3_column_int64(st.get(), 0));
+}
+
+Status TaskStore::set_meta(const std::string& key, const std::string& value) {
+  Stmt st(impl_->db, "INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)");
+  if (!st.ok()) return db_error(impl_->db, "prepare set_meta");
+  st.bind(1, key);
+  st.bind(2, value);
+  if (st.step() != SQLITE_DONE) return db_error(impl_->db, "set_meta '" + key + "'");
+  return {};
+}
+
+Result<std::string> TaskStore::meta(const std::string& key) const {
+  Stmt st(impl_->db, "SELECT value FROM meta WHERE key = ?");
+  if (!st.ok()) return db_error(impl_->db, "prepare meta");
+  st.bind(1, key);
+  if (st.step() != SQLITE_ROW) return make_error(ErrorCode::NotFound, "task store: no value for '" + key + "'");
+  const auto* txt = reinterpret_cast<const char*>(sqlite3_column_text(st.get(), 0));
+  return std::string(txt ? txt : "");
 }
 
 }  // namespace hrc::collaboration

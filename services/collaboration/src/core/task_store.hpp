@@ -12,8 +12,8 @@
 
 namespace hrc::collaboration {
 
-/// A small SQLite-backed store. One file, tables `tasks(name, json, updated)` and
-/// `progress(task, robot, group_index)`. Not thread-safe; use one per thread.
+/// A small SQLite-backed store. One file, tables `tasks(name, json, updated)`,
+/// `progress(task, robot, group_index)` and `meta(key, value)`. Not thread-safe; use one per thread.
 class TaskStore {
  public:
   /// Opens (creates) the database file; ":memory:" works too.
@@ -33,6 +33,10 @@ class TaskStore {
   Status save_progress(const std::string& task, const std::string& robot, std::size_t group);
   /// Current group of a robot, NotFound if none recorded.
   Result<std::size_t> load_progress(const std::string& task, const std::string& robot) const;
+  /// Stores a small named value (e.g. which task a service was acting), replacing the previous one.
+  Status set_meta(const std::string& key, const std::string& value);
+  /// Value stored under key, NotFound if none.
+  Result<std::string> meta(const std::string& key) const;
 
  private:
   struct Impl;

@@ -1,0 +1,27 @@
+# hrc-collaboration defaults (every key is optional; values outside the stated range are rejected at start).
+collaboration:
+  # SQLite task store. "" = $XDG_STATE_HOME/hrc/collaboration.db if XDG_STATE_HOME is set, else ./hrc-collaboration.db
+  database: ""
+  # Task to load at start. "" = the task that was active when the service last stopped (if any).
+  task: ""
+  # If that task was in Action mode, re-enter Action mode at the saved group of each robot.
+  resume: true
+  # Robot collaborators of a new recording (an authoring "record" command may name others).
+  robots: [robot]
+  # Rate the recorded clip is resampled to, Hz, [10, 1000].
+  clip_rate_hz: 90
+  # Parameters of the core (README "Parameters and why"; the template length n of DTW is the group's length).
+  model:
+    a: 0.8                    # threshold coefficient: eps = a * n * spread, (0, 100]
+    threshold: relative       # relative (eps = a*n*spread) | absolute (eps = a*n, the paper's)
+    confirm: local_min        # local_min | spring
+    confirm_s: 0.05           # seconds without improvement before a trigger fires, [0, 2]
+    min_duration_ratio: 0.4   # reject matches shorter than this x group duration, [0, 1]
+    max_duration_ratio: 3.0   # reject matches longer than this x group duration, [1, 100]
+    tail_fraction: 0.2        # end gate over the last fraction of the group, [0, 1] (0 = off)
+    tail_factor: 1.0          # end gate limit in units of a*spread, (0, 10]
+    monotonic_progress: true  # never report a lower progress than before
+    sqrt_exponent: 0.5        # progress normalisation d_i / i^e, [0, 1]
+    sync_complete: 0.95       # progress at which a Synchronize/Empty group completes, [0.01, 1]
+    lookahead_trigger: true   # watch the next Trigger group during Synchronize/Empty groups
+    resample_stream: true     # resample live frames to the clip rate

@@ -1,0 +1,540 @@
+#include "collaboration_node.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "hrc/comm/qos_profiles.hpp"
+
+namespace hrc::collaboration {
+
+namespace msg = hrc_collaboration::msg;
+namespace qos = comm::qos;
+using Cmd = msg::AuthoringCommand;
+
+namespace {
+
+constexpr const char* kMetaTask = "active_task";  // name of the task the service works on
+constexpr const char* kMetaMode = "active_mode";  // "action" while acting, else "authoring"
+
+hrc_common::msg::Time to_time(double seconds) {
+  const double s = std::floor(seconds);
+  return {static_cast<std::int32_t>(s), static_cast<std::uint32_t>(std::min((seconds - s) * 1e9, 999999999.0))};
+}
+
+hrc_common::msg::Time now() {
+  using namespace std::chrono;
+  return to_time(duration<double>(system_clock::now().time_since_epoch()).count());
+}
+
+double to_seconds(const hrc_common::msg::Time& t) { return t.sec + t.nanosec * 1e-9; }
+
+std::string bounded(std::string s, std::size_t n) {
+  if (s.size() > n) s.resize(n);
+  return s;
+}
+
+Error arg_error(const std::string& key, const std::string& what) {
+  return make_error(ErrorCode::InvalidArgument, "argument '" + key + "' " + what);
+}
+
+Result<double> number(const std::map<std::string, std::string>& args, const std::string& key) {
+  auto it = args.find(key);
+  if (it == args.end()) return make_error(ErrorCode::InvalidArgument, "missing argument '" + key + "'");
+  char* end = nullptr;
+  const double v = std::strtod(it->second.c_str(), &end);
+  if (it->second.empty() || *end != '\0' || !std::isfinite(v)) return arg_error(key, "is not a number: '" + it->second + "'");
+  return v;
+}
+
+Result<std::size_t> to_index(const std::map<std::string, std::string>& args, const std::string& key) {
+  auto v = number(args, key);
+  if (!v) return v.error();
+  if (*v < 0 || *v != std::floor(*v) || *v > 1e9) return arg_error(key, "must be a non-negative integer");
+  return static_cast<std::size_t>(*v);
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, sep);)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+/// "q0,q1,...;q0,q1,...": evenly spaced waypoints over duration_s.
+Result<RobotClip> parse_robot_clip(const std::map<std::string, std::string>& args, double duration_s) {
+  auto it = args.find("waypoints");
+  if (it == args.end()) return make_error(ErrorCode::InvalidArgument, "missing argument 'waypoints' (\"q,q,..;q,q,..\")");
+  RobotClip rc;
+  if (auto c = args.find("command"); c != args.end()) rc.command = c->second;
+  const auto rows = split(it->second, ';');
+  if (rows.size() < 2) return arg_error("waypoints", "needs at least 2 waypoints");
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const auto cols = split(rows[k], ',');
+    Eigen::VectorXd q(static_cast<Eigen::Index>(cols.size()));
+    for (std::size_t j = 0; j < cols.size(); ++j) {
+      char* end = nullptr;
+      q(static_cast<Eigen::Index>(j)) = std::strtod(cols[j].c_str(), &end);
+      if (*end != '\0') return arg_error("waypoints", "has a bad number '" + cols[j] + "'");
+    }
+    rc.t.push_back(duration_s * static_cast<double>(k) / static_cast<double>(rows.size() - 1));
+    rc.q.push_back(std::move(q));
+  }
+  return rc;
+}
+
+}  // namespace
+
+std::filesystem::path default_database_path() {
+  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x) return std::filesystem::path(x) / "hrc" / "collaboration.db";
+  return "hrc-collaboration.db";
+}
+
+CollaborationNode::CollaborationNode() : ServiceNode("collaboration") {
+  cfg_.model.trigger.a = 0.8;  // generated-take defaults (README "Parameters and why")
+  cfg_.model.trigger.confirm_s = 0.05;
+}
+
+service::CallbackReturn CollaborationNode::on_configure(config::Reader& cfg) {
+  std::string db;
+  cfg.read("collaboration.database", db);
+  cfg_.database = db.empty() ? default_database_path() : std::filesystem::path(db);
+  cfg.read("collaboration.task", cfg_.task);
+  cfg.read("collaboration.resume", cfg_.resume);
+  cfg.read("collaboration.robots", cfg_.robots);
+  if (cfg_.robots.empty()) cfg.fail("collaboration.robots", "must name at least one robot");
+  cfg.read("collaboration.clip_rate_hz", cfg_.clip_rate_hz, 10.0, 1000.0);
+  auto& t = cfg_.model.trigger;
+  cfg.read("collaboration.model.a", t.a, 1e-6, 100.0);
+  std::string threshold = "relative", confirm = "local_min";
+  cfg.read_choice("collaboration.model.threshold", threshold, {"relative", "absolute"});
+  cfg.read_choice("collaboration.model.confirm", confirm, {"local_min", "spring"});
+  t.threshold = threshold == "absolute" ? ThresholdMode::Absolute : ThresholdMode::RelativeToSpread;
+  t.confirm = confirm == "spring" ? ConfirmMode::Spring : ConfirmMode::LocalMin;
+  cfg.read("collaboration.model.confirm_s", t.confirm_s, 0.0, 2.0);
+  cfg.read("collaboration.model.min_duration_ratio", t.min_duration_ratio, 0.0, 1.0);
+  cfg.read("collaboration.model.max_duration_ratio", t.max_duration_ratio, 1.0, 100.0);
+  cfg.read("collaboration.model.tail_fraction", t.tail_fraction, 0.0, 1.0);
+  cfg.read("collaboration.model.tail_factor", t.tail_factor, 1e-6, 10.0);
+  cfg.read("collaboration.model.monotonic_progress", cfg_.model.progress.monotonic);
+  cfg.read("collaboration.model.sqrt_exponent", cfg_.model.progress.sqrt_exponent, 0.0, 1.0);
+  cfg.read("collaboration.model.sync_complete", cfg_.model.sync_complete, 0.01, 1.0);
+  cfg.read("collaboration.model.lookahead_trigger", cfg_.model.lookahead_trigger);
+  cfg.read("collaboration.model.resample_stream", cfg_.model.resample_stream);
+  if (auto st = validate(cfg_.model); !st) cfg.fail("collaboration.model", st.error().message);
+  set_tick_hz(2.0);
+  return CallbackReturn::Success;
+}
+
+service::CallbackReturn CollaborationNode::on_activate() {
+  std::error_code ec;
+  if (cfg_.database.has_parent_path()) std::filesystem::create_directories(cfg_.database.parent_path(), ec);
+  auto store = TaskStore::open(cfg_.database);
+  if (!store) {
+    report_error(store.error().message);
+    return CallbackReturn::Failure;
+  }
+  store_.emplace(std::move(*store));
+  HRC_LOG_INFO(log(), "task database {}", cfg_.database.string());
+  auto& p = participant();
+  auto trig = p.create_publisher<msg::TriggerFired>("collaboration/trigger", qos::event());
+  auto prog = p.create_publisher<msg::SyncProgress>("collaboration/sync_progress", qos::state_latched());
+  auto state = p.create_publisher<msg::TaskState>("collaboration/task_state", qos::state_latched());
+  auto robot = p.create_publisher<hrc_robot::msg::RobotCommand>("robot/command", qos::command());
+  auto event = p.create_publisher<hrc_system::msg::ServiceEvent>("system/service_event", qos::event());
+  if (!trig || !prog || !state || !robot || !event) {
+    report_error("cannot create the publishers");
+    return CallbackReturn::Error;
+  }
+  trigger_pub_.emplace(std::move(*trig));
+  progress_pub_.emplace(std::move(*prog));
+  state_pub_.emplace(std::move(*state));
+  robot_pub_.emplace(std::move(*robot));
+  event_pub_.emplace(std::move(*event));
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto st = resume_at_start(); !st) report_error("start: " + st.error().message);
+    publish_state(last_result_);
+  }
+  auto frames = p.create_subscriber<hrc_perception::msg::MotionFrame>(
+      "perception/motion_frame", qos::sensor_stream(),
+      [this](const hrc_perception::msg::MotionFrame& m, const comm::SampleInfo&) { on_frame(m); });
+  auto cmds = p.create_subscriber<Cmd>("collaboration/authoring", qos::event(),
+                                       [this](const Cmd& c, const comm::SampleInfo&) { on_command(c); });
+  if (!frames || !cmds) {
+    report_error("cannot create the subscribers");
+    return CallbackReturn::Error;
+  }
+  frame_sub_.emplace(std::move(*frames));
+  command_sub_.emplace(std::move(*cmds));
+  return CallbackReturn::Success;
+}
+
+void CollaborationNode::on_shutdown() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  frame_sub_.reset();
+  command_sub_.reset();
+}
+
+Status CollaborationNode::resume_at_start() {
+  std::string name = cfg_.task;
+  if (name.empty())
+    if (auto m = store_->meta(kMetaTask)) name = *m;
+  if (name.empty()) {
+    last_result_ = "no task loaded";
+    return {};
+  }
+  auto task = store_->load(name);
+  if (!task) return task.error();
+  const auto mode = store_->meta(kMetaMode);
+  const bool acting = mode && *mode == "action" && store_->meta(kMetaTask) && *store_->meta(kMetaTask) == name;
+  if (!cfg_.resume || !acting) {
+    session_.emplace(std::move(*task));
+    last_result_ = "loaded task '" + name + "'";
+    HRC_LOG_INFO(log(), "{} (Observation mode)", last_result_);
+    return {};
+  }
+  const auto groups = task->current_group;
+  if (auto st = start_action(std::move(*task)); !st) return st;
+  std::string where;
+  for (std::size_t r = 0; r < groups.size(); ++r)
+    where += (r ? ", " : "") + session_->task().robots[r].robot() + " at group " + std::to_string(groups[r]);
+  last_result_ = "resumed task '" + name + "': " + where;
+  HRC_LOG_INFO(log(), "{}", last_result_);
+  return {};
+}
+
+void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
+  MotionFrame f;
+  f.t = to_seconds(m.header.stamp);
+  const hrc_perception::msg::TrackedPoint* pts[] = {&m.head, &m.left_hand, &m.right_hand};
+  for (int k = 0; k < 3; ++k) {
+    f.v(3 * k) = pts[k]->position.x;
+    f.v(3 * k + 1) = pts[k]->position.y;
+    f.v(3 * k + 2) = pts[k]->position.z;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!session_) return;
+  count_in();
+  if (session_->mode() == Mode::HumanAuthoring) {
+    if (auto st = session_->record(f); !st) {
+      count_dropped();
+      if (rejected_frames_++ % 100 == 0) HRC_LOG_WARN(log(), "frame {} not recorded: {}", m.frame_seq, st.error().message);
+    }
+  } else if (session_->mode() == Mode::Action) {
+    auto ev = session_->push(f);
+    if (ev) handle_events(*ev);
+  }
+}
+
+void CollaborationNode::handle_events(const std::vector<Event>& events) {
+  const auto& task = session_->task();
+  for (const auto& e : events) {
+    if (const auto* a = std::get_if<GroupActivated>(&e)) {
+      if (auto st = store_->save_progress(task.name, a->robot, a->group); !st) report_error(st.error().message);
+      HRC_LOG_INFO(log(), "{}: group {} '{}' ({}) active at t={:.3f}", a->robot, a->group, a->name, to_string(a->type), a->time);
+      publish_state("group " + std::to_string(a->group) + " '" + a->name + "' active (" + a->robot + ")");
+    } else if (const auto* tf = std::get_if<TriggerFired>(&e)) {
+      msg::TriggerFired out;
+      out.header = {to_time(tf->time), "", name()};
+      out.trigger_id = bounded(tf->name, 64);
+      out.task_id = bounded(task.name, 64);
+      out.step_index = static_cast<std::uint32_t>(tf->group);
+      out.detail = bounded("robot=" + tf->robot + " distance=" + std::to_string(tf->distance), 256);
+      if (trigger_pub_->publish(out)) count_out();
+    } else if (const auto* sp = std::get_if<SyncProgress>(&e)) {
+      const auto ri = find_robot(task, sp->robot);
+      msg::SyncProgress out;
+      out.robot_id = robot_id(sp->robot);
+      out.header = {to_time(sp->time), "", name()};
+      out.task_id = bounded(task.name, 64);
+      out.step_index = static_cast<std::uint32_t>(sp->group);
+      out.step_count = ri ? static_cast<std::uint32_t>(task.robots[*ri].full_sequence(task.clip.size()).size()) : 0;
+      out.progress = static_cast<float>(sp->progress);
+      out.waiting_for_human = true;
+      if (progress_pub_->publish(out)) count_out();
+    } else if (const auto* rc = std::get_if<RobotCommand>(&e)) {
+      hrc_robot::msg::RobotCommand out;
+      out.header = {to_time(rc->time), bounded(rc->command, 64), name()};
+      out.robot_id = robot_id(rc->robot);
+      out.command_id = ++command_seq_;
+      out.kind = rc->kind == RobotCommand::Kind::Setpoint ? hrc_robot::msg::RobotCommandKind::ROBOT_CMD_MOVE_JOINTS
+                                                           : hrc_robot::msg::RobotCommandKind::ROBOT_CMD_FOLLOW_TRAJECTORY;
+      out.joint_goal.assign(rc->q.data(), rc->q.data() + std::min<Eigen::Index>(rc->q.size(), 16));
+      out.speed_scaling = 1.0;
+      if (robot_pub_->publish(out)) count_out();
+    } else if (const auto* done = std::get_if<TaskCompleted>(&e)) {
+      if (const auto ri = find_robot(task, done->robot))
+        (void)store_->save_progress(task.name, done->robot, task.robots[*ri].full_sequence(task.clip.size()).size());
+      const auto& cg = task.current_group;
+      bool all = true;
+      for (std::size_t r = 0; r < cg.size(); ++r)
+        all = all && cg[r] >= task.robots[r].full_sequence(task.clip.size()).size();
+      if (all) phase_ = msg::TaskPhase::TASK_SUCCEEDED;
+      publish_state("robot " + done->robot + " completed the task");
+    }
+  }
+}
+
+std::int32_t CollaborationNode::robot_id(const std::string& robot) const {
+  const auto ri = find_robot(session_->task(), robot);
+  return ri ? static_cast<std::int32_t>(*ri) : -1;
+}
+
+void CollaborationNode::on_command(const Cmd& cmd) {
+  Args args;
+  for (const auto& kv : cmd.args) args[kv.key] = kv.value;
+  static const std::map<msg::AuthoringOp, std::string> kDefaultVerb{
+      {msg::AuthoringOp::AUTHORING_BEGIN, "record"},  {msg::AuthoringOp::AUTHORING_ADD_STEP, "group"},
+      {msg::AuthoringOp::AUTHORING_REMOVE_STEP, "ungroup"}, {msg::AuthoringOp::AUTHORING_COMMIT, "save"},
+      {msg::AuthoringOp::AUTHORING_ABORT, "stop"}};
+  std::string verb;
+  if (auto it = args.find("action"); it != args.end()) verb = it->second;
+  else if (auto d = kDefaultVerb.find(cmd.op); d != kDefaultVerb.end()) verb = d->second;
+  std::lock_guard<std::mutex> lock(mutex_);
+  count_in();
+  const Status st = dispatch(verb, cmd, args);
+  const std::string head = "command " + std::to_string(cmd.command_id) + " " + (verb.empty() ? "?" : verb);
+  if (st) {
+    HRC_LOG_INFO(log(), "{}: ok", head);
+    publish_state(head + ": ok");
+  } else {
+    const std::string detail = head + ": " + to_string(st.error().code) + ": " + st.error().message;
+    report_error(detail);
+    publish_fault(detail);
+    publish_state(detail);
+  }
+}
+
+Status CollaborationNode::dispatch(const std::string& verb, const Cmd& cmd, const Args& args) {
+  static const std::map<std::string, Handler> kHandlers{
+      {"record", &CollaborationNode::op_record},   {"stop_recording", &CollaborationNode::op_stop_recording},
+      {"extend", &CollaborationNode::op_extend},   {"group", &CollaborationNode::op_group},
+      {"ungroup", &CollaborationNode::op_ungroup}, {"trim", &CollaborationNode::op_trim},
+      {"assign", &CollaborationNode::op_assign},   {"preview", &CollaborationNode::op_preview},
+      {"act", &CollaborationNode::op_act},         {"stop", &CollaborationNode::op_stop},
+      {"save", &CollaborationNode::op_save},       {"load", &CollaborationNode::op_load},
+      {"status", &CollaborationNode::op_status}};
+  const auto it = kHandlers.find(verb);
+  if (it == kHandlers.end())
+    return make_error(ErrorCode::InvalidArgument, "unknown action '" + verb + "' (record, stop_recording, extend, group, "
+                                                  "ungroup, trim, assign, preview, act, stop, save, load, status)");
+  if (verb != "record" && verb != "load" && verb != "status" && !session_)
+    return make_error(ErrorCode::NotAllowed, "no task: record or load one first");
+  return (this->*(it->second))(cmd, args);
+}
+
+Status CollaborationNode::op_record(const Cmd& cmd, const Args& args) {
+  if (cmd.task_id.empty()) return make_error(ErrorCode::InvalidArgument, "record: task_id is empty");
+  if (session_ && session_->mode() == Mode::Action) return make_error(ErrorCode::NotAllowed, "record: stop acting first");
+  auto robots = cfg_.robots;
+  if (auto it = args.find("robots"); it != args.end()) robots = split(it->second, ',');
+  if (robots.empty()) return arg_error("robots", "names no robot");
+  session_.emplace(cmd.task_id, robots);
+  phase_ = msg::TaskPhase::TASK_IDLE;
+  return {};
+}
+
+Status CollaborationNode::op_stop_recording(const Cmd&, const Args&) {
+  return session_->finish_recording(cfg_.clip_rate_hz);
+}
+
+Status CollaborationNode::op_extend(const Cmd&, const Args&) { return session_->extend(); }
+
+Status CollaborationNode::op_status(const Cmd&, const Args&) { return {}; }  // answered by the TaskState
+
+Result<std::size_t> CollaborationNode::robot_index(const Args& args) const {
+  const auto it = args.find("robot");
+  if (it == args.end()) return std::size_t{0};
+  return find_robot(session_->task(), it->second);
+}
+
+/// begin/end (frame indices, end exclusive) or start_s/end_s (seconds on the clip's clock, i.e. the
+/// recorded frames' timestamps; end inclusive).
+Result<std::pair<std::size_t, std::size_t>> CollaborationNode::frame_range(const Args& args) const {
+  const auto& clip = session_->task().clip;
+  if (args.count("begin") || args.count("end")) {
+    auto b = to_index(args, "begin"), e = to_index(args, "end");
+    if (!b) return b.error();
+    if (!e) return e.error();
+    return std::pair{*b, *e};
+  }
+  auto s = number(args, "start_s"), e = number(args, "end_s");
+  if (!s) return s.error();
+  if (!e) return e.error();
+  if (clip.empty()) return make_error(ErrorCode::EmptyClip, "the clip is empty");
+  const double t0 = clip.frames.front().t, t1 = clip.frames.back().t;
+  if (*s < t0 - 1e-9 || *e > t1 + 1e-9 || *s >= *e)
+    return make_error(ErrorCode::OutOfRange, "time range [" + std::to_string(*s) + ", " + std::to_string(*e) +
+                                                 "] s is not inside the clip [" + std::to_string(t0) + ", " +
+                                                 std::to_string(t1) + "] s");
+  return std::pair{clip.index_at(*s), clip.index_at(*e) + 1};
+}
+
+Status CollaborationNode::op_group(const Cmd&, const Args& args) {
+  auto ri = robot_index(args);
+  if (!ri) return ri.error();
+  std::string type = "trigger";
+  if (auto it = args.find("type"); it != args.end()) type = it->second;
+  auto gt = parse_group_type(type);
+  if (!gt || *gt == GroupType::Empty) return arg_error("type", "must be trigger or synchronize, not '" + type + "'");
+  auto range = frame_range(args);
+  if (!range) return range.error();
+  std::string gname = "group_" + std::to_string(range->first);
+  if (auto it = args.find("name"); it != args.end()) gname = it->second;
+  const auto& robot = session_->task().robots[*ri].robot();
+  return session_->group(robot, Group{gname, *gt, range->first, range->second});
+}
+
+Status CollaborationNode::op_ungroup(const Cmd& cmd, const Args& args) {
+  auto ri = robot_index(args);
+  if (!ri) return ri.error();
+  const auto& ts = session_->task().robots[*ri];
+  if (cmd.step_index >= ts.groups().size())
+    return make_error(ErrorCode::OutOfRange, "ungroup: group " + std::to_string(cmd.step_index) + " >= " +
+                                                 std::to_string(ts.groups().size()) + " groups of '" + ts.robot() + "'");
+  return session_->ungroup(ts.robot(), ts.groups()[cmd.step_index].begin);
+}
+
+Status CollaborationNode::op_trim(const Cmd&, const Args& args) {
+  auto range = frame_range(args);
+  if (!range) return range.error();
+  return session_->trim(range->first, range->second);
+}
+
+Status CollaborationNode::op_assign(const Cmd& cmd, const Args& args) {
+  auto ri = robot_index(args);
+  if (!ri) return ri.error();
+  const auto& task = session_->task();
+  const auto& ts = task.robots[*ri];
+  if (auto st = session_->select_group(ts.robot(), cmd.step_index); !st) return st;
+  const auto& g = ts.groups()[cmd.step_index];
+  double duration = g.type == GroupType::Synchronize ? static_cast<double>(g.size() - 1) / task.clip.rate_hz : 1.0;
+  Status st;
+  if (args.count("duration_s")) {
+    auto d = number(args, "duration_s");
+    if (d) duration = *d;
+    else st = d.error();
+  }
+  if (st) {
+    auto rc = parse_robot_clip(args, duration);
+    st = rc ? session_->assign_robot_action(std::move(*rc)) : Status(rc.error());
+  }
+  if (!st) (void)session_->cancel_robot_authoring();  // back to Observation, nothing assigned
+  return st;
+}
+
+Status CollaborationNode::op_preview(const Cmd&, const Args& args) {
+  if (session_->mode() != Mode::Preview)
+    if (auto st = session_->preview(); !st) return st;
+  if (!args.count("t")) return {};
+  auto t = number(args, "t");
+  if (!t) return t.error();
+  auto pf = session_->preview_at(*t);
+  if (!pf) return pf.error();
+  for (std::size_t r = 0; r < pf->robot_q.size(); ++r) {
+    if (!pf->robot_q[r]) continue;
+    hrc_robot::msg::RobotCommand out;
+    out.header = {to_time(*t), "preview", name()};
+    out.robot_id = static_cast<std::int32_t>(r);
+    out.command_id = ++command_seq_;
+    out.kind = hrc_robot::msg::RobotCommandKind::ROBOT_CMD_MOVE_JOINTS;
+    const auto& q = *pf->robot_q[r];
+    out.joint_goal.assign(q.data(), q.data() + std::min<Eigen::Index>(q.size(), 16));
+    if (robot_pub_->publish(out)) count_out();
+  }
+  return {};
+}
+
+Status CollaborationNode::start_action(AuthoredTask task) {
+  AuthoringSession s(std::move(task));
+  if (auto st = s.act(cfg_.model); !st) return st;
+  for (std::size_t r = 0; r < s.task().robots.size(); ++r) {
+    const std::size_t g = r < s.task().current_group.size() ? s.task().current_group[r] : 0;
+    if (auto st = store_->save_progress(s.task().name, s.task().robots[r].robot(), g); !st) return st;
+  }
+  if (auto st = store_->set_meta(kMetaTask, s.task().name); !st) return st;
+  if (auto st = store_->set_meta(kMetaMode, "action"); !st) return st;
+  session_.emplace(std::move(s));
+  phase_ = msg::TaskPhase::TASK_RUNNING;
+  return {};
+}
+
+Status CollaborationNode::op_act(const Cmd&, const Args&) {
+  if (session_->mode() != Mode::Observation)
+    return make_error(ErrorCode::NotAllowed, std::string("operation Act is not allowed in ") + to_string(session_->mode()) + " mode");
+  AuthoredTask task = session_->task();
+  task.current_group.clear();  // a fresh run starts at the first group
+  if (auto st = store_->save(task); !st) return st;
+  return start_action(std::move(task));
+}
+
+Status CollaborationNode::op_stop(const Cmd&, const Args&) {
+  switch (session_->mode()) {
+    case Mode::Action:
+      if (auto st = session_->stop_action(); !st) return st;
+      phase_ = msg::TaskPhase::TASK_ABORTED;
+      return store_->set_meta(kMetaMode, "authoring");
+    case Mode::Preview: return session_->stop_preview();
+    case Mode::RobotAuthoring: return session_->cancel_robot_authoring();
+    case Mode::HumanAuthoring: return session_->finish_recording(cfg_.clip_rate_hz);
+    case Mode::Observation: break;
+  }
+  return make_error(ErrorCode::NotAllowed, "stop: nothing to stop in Observation mode");
+}
+
+Status CollaborationNode::op_save(const Cmd& cmd, const Args&) {
+  const auto& task = session_->task();
+  if (!cmd.task_id.empty() && cmd.task_id != task.name)
+    return make_error(ErrorCode::InvalidArgument, "save: task_id '" + cmd.task_id + "' is not the open task '" + task.name + "'");
+  if (task.clip.empty()) return make_error(ErrorCode::EmptyClip, "save: the clip is empty");
+  if (auto st = store_->save(task); !st) return st;
+  return store_->set_meta(kMetaTask, task.name);
+}
+
+Status CollaborationNode::op_load(const Cmd& cmd, const Args&) {
+  if (session_ && session_->mode() == Mode::Action) return make_error(ErrorCode::NotAllowed, "load: stop acting first");
+  auto task = store_->load(cmd.task_id);
+  if (!task) return task.error();
+  session_.emplace(std::move(*task));
+  phase_ = msg::TaskPhase::TASK_IDLE;
+  if (auto st = store_->set_meta(kMetaTask, cmd.task_id); !st) return st;
+  return store_->set_meta(kMetaMode, "authoring");
+}
+
+void CollaborationNode::publish_state(const std::string& message) {
+  msg::TaskState s;
+  s.header = {now(), "", name()};
+  s.phase = phase_;
+  std::string mode = "Idle";
+  if (session_) {
+    const auto& task = session_->task();
+    mode = to_string(session_->mode());
+    s.task_id = bounded(task.name, 64);
+    if (!task.robots.empty()) {
+      const auto full = task.robots[0].full_sequence(task.clip.size());
+      const std::size_t g = task.current_group.empty() ? 0 : task.current_group[0];
+      s.step_index = static_cast<std::uint32_t>(g);
+      s.step_count = static_cast<std::uint32_t>(full.size());
+      if (session_->mode() == Mode::Action && g < full.size()) s.active_step = bounded(full[g].name, 64);
+    }
+  }
+  s.message = bounded("mode=" + mode + "; " + message, 256);
+  if (state_pub_ && state_pub_->publish(s)) count_out();
+}
+
+void CollaborationNode::publish_fault(const std::string& detail) {
+  hrc_system::msg::ServiceEvent e;
+  e.header = {now(), "", name()};
+  const auto id = service::service_id(name());
+  std::copy(id.begin(), id.end(), e.service_id.begin());
+  e.name = bounded(name(), 64);
+  e.kind = hrc_system::msg::ServiceEventKind::SERVICE_EVENT_FAULT;
+  e.from_state = e.to_state = hrc_system::msg::ServiceState::SERVICE_ACTIVE;
+  e.detail = bounded(detail, 256);
+  if (event_pub_ && event_pub_->publish(e)) count_out();
+}
+
+}  // namespace hrc::collaboration

@@ -1,0 +1,99 @@
+#pragma once
+/// @file collaboration_node.hpp
+/// The collaboration service: a thin DDS adapter around hrc::collaboration's AuthoringSession,
+/// CollaborationModel and TaskStore (see README "The service").
+///
+///   perception/motion_frame  -> record (HumanAuthoring) or push (Action)
+///   collaboration/authoring  -> authoring operations (record, group, trim, assign, act, save, ...)
+///   collaboration/trigger, collaboration/sync_progress, collaboration/task_state, robot/command <- events
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/authoring_fsm.hpp"
+#include "core/task_store.hpp"
+#include "hrc/comm/participant.hpp"
+#include "hrc/service/service_node.hpp"
+#include "hrc_idl/collaboration.hpp"
+#include "hrc_idl/perception.hpp"
+#include "hrc_idl/robot.hpp"
+#include "hrc_idl/system.hpp"
+
+namespace hrc::collaboration {
+
+/// Settings of the service (config/default.yaml, key `collaboration`).
+struct NodeConfig {
+  std::filesystem::path database;         ///< SQLite file; empty = default_database_path()
+  std::string task;                       ///< task to load at start; empty = the one active at the last stop
+  bool resume{true};                      ///< re-enter Action mode at the saved group if the task was acting
+  std::vector<std::string> robots{"robot"};  ///< robot collaborators of a new recording (args override)
+  double clip_rate_hz{kDefaultClipRateHz};   ///< rate the recording is resampled to, [10, 1000]
+  ModelConfig model;                      ///< trigger detection and progress parameters of the core
+};
+
+/// `$XDG_STATE_HOME/hrc/collaboration.db` if XDG_STATE_HOME is set, else `./hrc-collaboration.db`.
+std::filesystem::path default_database_path();
+
+/// The ServiceNode "collaboration".
+class CollaborationNode : public service::ServiceNode {
+ public:
+  CollaborationNode();
+
+  CallbackReturn on_configure(config::Reader& cfg) override;
+  CallbackReturn on_activate() override;
+  void on_shutdown() override;
+
+ private:
+  using Args = std::map<std::string, std::string>;
+  using Handler = Status (CollaborationNode::*)(const hrc_collaboration::msg::AuthoringCommand&, const Args&);
+
+  void on_frame(const hrc_perception::msg::MotionFrame& m);
+  void on_command(const hrc_collaboration::msg::AuthoringCommand& cmd);
+  Status dispatch(const std::string& verb, const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  void handle_events(const std::vector<Event>& events);
+  Status resume_at_start();
+
+  // authoring operations (each returns the core's Status; on error the session is unchanged)
+  Status op_record(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_stop_recording(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_extend(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_group(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_ungroup(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_trim(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_assign(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_preview(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_act(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_stop(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_save(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_load(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_status(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+
+  /// Starts Action mode on `task` at its current_group (a fresh start if it is empty).
+  Status start_action(AuthoredTask task);
+  Result<std::pair<std::size_t, std::size_t>> frame_range(const Args& args) const;
+  Result<std::size_t> robot_index(const Args& args) const;
+  void publish_state(const std::string& message);
+  void publish_fault(const std::string& detail);
+  std::int32_t robot_id(const std::string& robot) const;
+
+  NodeConfig cfg_;
+  std::mutex mutex_;  // guards everything below: frames and commands arrive on vendor threads
+  std::optional<TaskStore> store_;
+  std::optional<AuthoringSession> session_;
+  std::uint64_t command_seq_{0};
+  std::uint64_t rejected_frames_{0};
+  std::optional<comm::Publisher<hrc_collaboration::msg::TriggerFired>> trigger_pub_;
+  std::optional<comm::Publisher<hrc_collaboration::msg::SyncProgress>> progress_pub_;
+  std::optional<comm::Publisher<hrc_collaboration::msg::TaskState>> state_pub_;
+  std::optional<comm::Publisher<hrc_robot::msg::RobotCommand>> robot_pub_;
+  std::optional<comm::Publisher<hrc_system::msg::ServiceEvent>> event_pub_;
+  std::optional<comm::Subscriber<hrc_perception::msg::MotionFrame>> frame_sub_;
+  std::optional<comm::Subscriber<hrc_collaboration::msg::AuthoringCommand>> command_sub_;
+  hrc_collaboration::msg::TaskPhase phase_{hrc_collaboration::msg::TaskPhase::TASK_IDLE};
+  std::string last_result_;
+};
+
+}  // namespace hrc::collaboration

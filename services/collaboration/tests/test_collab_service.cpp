@@ -1,0 +1,347 @@
+// The collaboration service as a real process (hrc-collaboration), driven over DDS: authoring from a
+// generated take, acting with another take (TriggerFired, SyncProgress), an invalid command, and
+// resuming after SIGKILL from the SQLite store. Frames are published at kSpeedUp x real time; the
+// service works on the frames' timestamps (take time), so the outcome does not depend on the rate.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "child_process.hpp"
+#include "core/take_generator.hpp"
+#include "hrc/comm/participant.hpp"
+#include "hrc/comm/qos_profiles.hpp"
+#include "hrc/comm/wait.hpp"
+#include "hrc_idl/collaboration.hpp"
+#include "hrc_idl/perception.hpp"
+#include "hrc_idl/robot.hpp"
+#include "hrc_idl/system.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+namespace hc = hrc::collaboration;
+namespace cm = hrc_collaboration::msg;
+namespace qos = hrc::comm::qos;
+using hrc::testing::ChildProcess;
+
+constexpr double kSpeedUp = 6.0;        // frames are published 6x faster than recorded
+constexpr double kTriggerTolS = 0.5;    // |firing time - labelled end| in take time
+constexpr double kCutAfterS1 = 0.6;     // the takes are cut this long after the end of S1
+
+/// Two generated takes of one user, cut after S1 (G1, G2, G3 triggers, S1 synchronize).
+struct Takes {
+  hc::Take author, act;
+};
+
+const Takes& takes() {
+  static const Takes t = [] {
+    hc::GeneratorConfig g;
+    g.users = 1;
+    g.takes_per_user = 2;
+    g.seed = 7;
+    auto all = hc::generate_takes(g).value();
+    auto cut = [](hc::Take take) {
+      double end = 0;
+      for (const auto& lg : take.labels.groups)
+        if (lg.name == "S1") end = lg.end + kCutAfterS1;
+      std::erase_if(take.clip.frames, [&](const hc::MotionFrame& f) { return f.t > end; });
+      std::erase_if(take.labels.groups, [&](const hc::LabelGroup& lg) { return lg.end > end; });
+      return take;
+    };
+    return Takes{cut(all[0][0]), cut(all[0][1])};
+  }();
+  return t;
+}
+
+const hc::LabelGroup& label(const hc::Take& take, const std::string& name) {
+  for (const auto& lg : take.labels.groups)
+    if (lg.name == name) return lg;
+  throw std::runtime_error("no label " + name);
+}
+
+hrc_common::msg::Time to_time(double s) {
+  return {static_cast<std::int32_t>(std::floor(s)), static_cast<std::uint32_t>((s - std::floor(s)) * 1e9)};
+}
+double seconds(const hrc_common::msg::Time& t) { return t.sec + t.nanosec * 1e-9; }
+
+struct CollabServiceTest : testing::Test {
+  int domain = hrc::testing::unique_domain_id(31);
+  std::filesystem::path db = std::filesystem::path(::testing::TempDir()) /
+                             ("collab_service_" + std::to_string(getpid()) + "_" +
+                              testing::UnitTest::GetInstance()->current_test_info()->name() + ".db");
+  std::shared_ptr<hrc::comm::Participant> part;
+  std::optional<hrc::comm::Publisher<hrc_perception::msg::MotionFrame>> frames;
+  std::optional<hrc::comm::Publisher<cm::AuthoringCommand>> commands;
+  std::optional<hrc::comm::Subscriber<cm::TriggerFired>> trigger_sub;
+  std::optional<hrc::comm::Subscriber<cm::SyncProgress>> progress_sub;
+  std::optional<hrc::comm::Subscriber<cm::TaskState>> state_sub;
+  std::optional<hrc::comm::Subscriber<hrc_robot::msg::RobotCommand>> robot_sub;
+  std::optional<hrc::comm::Subscriber<hrc_system::msg::ServiceEvent>> event_sub;
+  std::unique_ptr<ChildProcess> svc;
+
+  std::mutex m;
+  std::vector<cm::TriggerFired> fired;
+  std::vector<cm::SyncProgress> progress;
+  std::vector<cm::TaskState> states;
+  std::vector<hrc_robot::msg::RobotCommand> robot_cmds;
+  std::vector<hrc_system::msg::ServiceEvent> faults;
+  std::uint64_t next_id{1};
+
+  template <class T>
+  auto collect(std::vector<T>& into) {
+    return [this, &into](const T& s, const hrc::comm::SampleInfo&) {
+      std::lock_guard<std::mutex> lock(m);
+      into.push_back(s);
+    };
+  }
+
+  void SetUp() override {
+    std::filesystem::remove(db);
+    auto cfg = hrc::comm::config_from_environment().value();
+    cfg.domain_id = domain;
+    cfg.vendor = hrc::comm::Vendor::CycloneDds;
+    part = hrc::comm::Participant::create(cfg).value();
+    frames.emplace(part->create_publisher<hrc_perception::msg::MotionFrame>("perception/motion_frame", qos::sensor_stream()).value());
+    commands.emplace(part->create_publisher<cm::AuthoringCommand>("collaboration/authoring", qos::event()).value());
+    trigger_sub.emplace(part->create_subscriber<cm::TriggerFired>("collaboration/trigger", qos::event(), collect(fired)).value());
+    progress_sub.emplace(part->create_subscriber<cm::SyncProgress>("collaboration/sync_progress", qos::state_latched(), collect(progress)).value());
+    state_sub.emplace(part->create_subscriber<cm::TaskState>("collaboration/task_state", qos::state_latched(), collect(states)).value());
+    robot_sub.emplace(part->create_subscriber<hrc_robot::msg::RobotCommand>("robot/command", qos::command(), collect(robot_cmds)).value());
+    event_sub.emplace(part->create_subscriber<hrc_system::msg::ServiceEvent>("system/service_event", qos::event(), collect(faults)).value());
+  }
+  void TearDown() override {
+    svc.reset();
+    for (const char* suffix : {"", "-journal", "-wal", "-shm"}) std::filesystem::remove(db.string() + suffix);
+  }
+
+  void start_service() {
+    svc = std::make_unique<ChildProcess>(
+        std::vector<std::string>{HRC_COLLAB_SERVICE, "--config", HRC_SOURCE_DIR "/services/collaboration/config/default.yaml",
+                                 "--set", "collaboration.database=" + db.string()},
+        std::vector<std::string>{"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
+    // Commands are reliable but volatile: repeat a no-op until it is answered, then the service is
+    // matched (frames and commands readers are created together).
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (command("status", {}, "", 0, 300ms)) return;
+    }
+    FAIL() << "service did not answer\n" << svc->transcript();
+  }
+
+  /// Drains the child's stdout so that it never blocks on a full pipe.
+  void drain() {
+    while (svc && svc->read_line(0ms)) {
+    }
+  }
+
+  bool wait_for(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
+    return hrc::comm::wait_until([&] {
+      drain();
+      std::lock_guard<std::mutex> lock(m);
+      return pred();
+    }, timeout);
+  }
+
+  /// Sends one authoring command and waits for its TaskState answer; returns it (nullopt on timeout).
+  std::optional<cm::TaskState> command(const std::string& action, std::vector<cm::KeyValue> args,
+                                       const std::string& task = "", std::uint32_t step = 0,
+                                       std::chrono::milliseconds timeout = 5s) {
+    cm::AuthoringCommand c;
+    c.command_id = next_id++;
+    c.op = cm::AuthoringOp::AUTHORING_SET_PARAM;
+    c.task_id = task;
+    c.step_index = step;
+    c.args = std::move(args);
+    c.args.push_back({"action", action});
+    EXPECT_TRUE(commands->publish(c));
+    const std::string head = "command " + std::to_string(c.command_id) + " " + action + ":";
+    std::optional<cm::TaskState> answer;
+    wait_for([&] {
+      for (const auto& s : states)
+        if (s.message.find(head) != std::string::npos) answer = s;
+      return answer.has_value();
+    }, timeout);
+    return answer;
+  }
+
+  void expect_ok(const std::optional<cm::TaskState>& s, const std::string& what) {
+    ASSERT_TRUE(s) << what << ": no answer\n" << svc->transcript();
+    EXPECT_NE(s->message.find(": ok"), std::string::npos) << what << ": " << s->message;
+  }
+
+  /// Publishes frames [from, to) of a take at kSpeedUp x real time; stops early when `stop` holds.
+  std::size_t play(const hc::Take& take, std::size_t from, std::size_t to, const std::function<bool()>& stop = {}) {
+    const auto start = std::chrono::steady_clock::now();
+    const double t0 = take.clip.frames[from].t;
+    for (std::size_t k = from; k < to && k < take.clip.size(); ++k) {
+      const auto& f = take.clip.frames[k];
+      std::this_thread::sleep_until(start + std::chrono::duration<double>((f.t - t0) / kSpeedUp));
+      hrc_perception::msg::MotionFrame msg;
+      msg.header.stamp = to_time(f.t);
+      msg.frame_seq = k;
+      hrc_perception::msg::TrackedPoint* pts[] = {&msg.head, &msg.left_hand, &msg.right_hand};
+      for (int p = 0; p < 3; ++p) pts[p]->position = {f.v(3 * p), f.v(3 * p + 1), f.v(3 * p + 2)};
+      (void)frames->publish(msg);
+      if (k % 64 == 0) drain();
+      if (stop) {
+        std::lock_guard<std::mutex> lock(m);
+        if (stop()) return k + 1;
+      }
+    }
+    return std::min(to, take.clip.size());
+  }
+
+  /// Records the author take and groups G1, G2, G3 (trigger) and S1 (synchronize) with robot actions.
+  void author_task(const std::string& name) {
+    const auto& a = takes().author;
+    expect_ok(command("record", {{"robots", "arm"}}, name), "record");
+    play(a, 0, a.clip.size());
+    expect_ok(command("stop_recording", {}), "stop_recording");
+    double prev_end = -1.0;
+    for (const auto& lg : a.labels.groups) {
+      const bool trig = lg.type == hc::GroupType::Trigger;
+      // Adjacent labels share an end point (G3 -> S1): start one frame after the previous group.
+      const double start = std::max(lg.start, prev_end + 1.0 / a.clip.rate_hz);
+      expect_ok(command("group", {{"type", trig ? "trigger" : "synchronize"}, {"name", lg.name},
+                                  {"start_s", std::to_string(start)}, {"end_s", std::to_string(lg.end)}}),
+                "group " + lg.name);
+      prev_end = lg.end;
+    }
+    expect_ok(command("assign", {{"command", "hand_over"}, {"waypoints", "0,0,0;0.5,0.2,0.1"}}, "", 1), "assign G2");
+    expect_ok(command("assign", {{"command", "carry"}, {"waypoints", "0,0,0;1,1,1;2,2,2"}}, "", 3), "assign S1");
+    expect_ok(command("save", {}), "save");
+  }
+
+  /// Full-sequence index of a group, from the TaskState reports ("active_step").
+  std::optional<std::uint32_t> step_of(const std::string& group) {
+    for (const auto& s : states)
+      if (s.active_step == group) return s.step_index;
+    return std::nullopt;
+  }
+  std::optional<double> fired_at(const std::string& group) {
+    for (const auto& f : fired)
+      if (f.trigger_id == group) return seconds(f.header.stamp);
+    return std::nullopt;
+  }
+};
+
+TEST_F(CollabServiceTest, AuthorOverDdsThenActFiresTriggersAndSynchronizes) {
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  auto s = command("act", {});
+  expect_ok(s, "act");
+  EXPECT_EQ(s->phase, cm::TaskPhase::TASK_RUNNING);
+  EXPECT_EQ(s->task_id, "assembly");
+  const auto& b = takes().act;
+  play(b, 0, b.clip.size());
+  ASSERT_TRUE(wait_for([&] { return fired.size() >= 3; }, 10s)) << svc->transcript();
+
+  std::lock_guard<std::mutex> lock(m);
+  for (const char* g : {"G1", "G2", "G3"}) {
+    const auto t = fired_at(g);
+    ASSERT_TRUE(t) << g << " did not fire";
+    EXPECT_NEAR(*t, label(b, g).end, kTriggerTolS) << g;
+  }
+  const auto s1 = step_of("S1");
+  ASSERT_TRUE(s1) << "S1 was never active";
+  std::vector<float> p;
+  for (const auto& sp : progress)
+    if (sp.step_index == *s1) p.push_back(sp.progress);
+  ASSERT_GT(p.size(), 20u);
+  for (std::size_t k = 1; k < p.size(); ++k) EXPECT_GE(p[k], p[k - 1]) << "at " << k;
+  EXPECT_GE(p.back(), 0.9f);
+  // Robot commands: set-points while S1 runs (carry), and the start of G2's action (hand_over).
+  bool carry = false, hand_over = false;
+  for (const auto& rc : robot_cmds) {
+    carry = carry || (rc.header.frame_id == "carry" && rc.kind == hrc_robot::msg::RobotCommandKind::ROBOT_CMD_MOVE_JOINTS);
+    hand_over = hand_over || (rc.header.frame_id == "hand_over" && rc.kind == hrc_robot::msg::RobotCommandKind::ROBOT_CMD_FOLLOW_TRAJECTORY);
+  }
+  EXPECT_TRUE(carry);
+  EXPECT_TRUE(hand_over);
+}
+
+TEST_F(CollabServiceTest, InvalidAuthoringCommandIsAnErrorAndLeavesTheTaskUnchanged) {
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  auto before = command("status", {});
+  ASSERT_TRUE(before);
+  // Ungroup a group that does not exist, a group past the clip's end, an overlap, an unknown action.
+  auto bad = command("ungroup", {}, "", 99);
+  ASSERT_TRUE(bad);
+  EXPECT_NE(bad->message.find("out_of_range"), std::string::npos) << bad->message;
+  const auto& g3 = label(takes().author, "G3");
+  auto past = command("group", {{"start_s", "1"}, {"end_s", "999"}});
+  ASSERT_TRUE(past);
+  EXPECT_NE(past->message.find("out_of_range"), std::string::npos) << past->message;
+  auto overlap = command("group", {{"start_s", std::to_string(g3.start)}, {"end_s", std::to_string(g3.end)}});
+  ASSERT_TRUE(overlap);
+  EXPECT_NE(overlap->message.find("overlap"), std::string::npos) << overlap->message;
+  auto unknown = command("fly", {});
+  ASSERT_TRUE(unknown);
+  EXPECT_NE(unknown->message.find("unknown action"), std::string::npos) << unknown->message;
+  ASSERT_TRUE(wait_for([&] { return faults.size() >= 4; }, 5s)) << faults.size();
+  {
+    std::lock_guard<std::mutex> lock(m);
+    ASSERT_EQ(faults.size(), 4u);
+    EXPECT_EQ(faults[0].kind, hrc_system::msg::ServiceEventKind::SERVICE_EVENT_FAULT);
+    EXPECT_EQ(faults[0].name, "collaboration");
+    EXPECT_NE(faults[0].detail.find("ungroup: out_of_range"), std::string::npos) << faults[0].detail;
+  }
+  auto after = command("status", {});
+  ASSERT_TRUE(after);
+  EXPECT_EQ(after->task_id, before->task_id);
+  EXPECT_EQ(after->step_count, before->step_count);
+  EXPECT_NE(after->message.find("mode=Observation"), std::string::npos) << after->message;
+  // Still usable: the task acts after the errors.
+  expect_ok(command("act", {}), "act after errors");
+}
+
+TEST_F(CollabServiceTest, ResumesAtTheSavedGroupAfterSigkill) {
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  expect_ok(command("act", {}), "act");
+  const auto& b = takes().act;
+  const std::size_t stopped = play(b, 0, b.clip.size(), [&] { return fired_at("G2").has_value(); });
+  ASSERT_LT(stopped, b.clip.size()) << "G2 never fired\n" << svc->transcript();
+  auto last = command("status", {});  // every frame sent so far is handled by now
+  ASSERT_TRUE(last);
+  const auto expected = last->step_index;
+  EXPECT_EQ(last->phase, cm::TaskPhase::TASK_RUNNING);
+  ASSERT_TRUE(wait_for([&] { return step_of("G2") && *step_of("G2") < expected; }, 1s));
+
+  svc->kill(SIGKILL);
+  ASSERT_TRUE(svc->wait(5s));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    states.clear();
+    fired.clear();
+  }
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  std::optional<cm::TaskState> resumed;
+  ASSERT_TRUE(wait_for([&] {
+    for (const auto& s : states)
+      if (s.message.find("resumed task 'assembly'") != std::string::npos) resumed = s;
+    return resumed.has_value();
+  }, 5s)) << svc->transcript();
+  EXPECT_EQ(resumed->task_id, "assembly");
+  EXPECT_EQ(resumed->step_index, expected);
+  EXPECT_EQ(resumed->phase, cm::TaskPhase::TASK_RUNNING);
+  EXPECT_NE(resumed->message.find("arm at group " + std::to_string(expected)), std::string::npos) << resumed->message;
+
+  // It continues: the rest of the take fires G3 (and not G1/G2 again) and runs S1.
+  play(b, stopped, b.clip.size());
+  ASSERT_TRUE(wait_for([&] { return fired_at("G3").has_value() && step_of("S1").has_value(); }, 10s)) << svc->transcript();
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_NEAR(*fired_at("G3"), label(b, "G3").end, kTriggerTolS);
+  EXPECT_FALSE(fired_at("G1"));
+  EXPECT_FALSE(fired_at("G2"));
+}
+
+}  // namespace
