@@ -35,3 +35,14 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/tools/hrc_gesture.cpp)
   hrc_add_test(test_gesture_constraints SOURCES tests/test_gesture_constraints.cpp LINK hrc::vision_core)
   hrc_add_test(test_gesture_model SOURCES tests/test_gesture_model.cpp LINK hrc::vision_core TIMEOUT 120)
 endif()
+
+# The service: thin DDS node over the core (hand/pose landmarks -> grasped object, gestures).
+if(TARGET hrc::comm)
+  hrc_add_tool(hrc-vision SOURCES src/main.cpp src/vision_node.cpp LINK hrc::vision_core hrc::service)
+  hrc_add_test(test_vision_service SOURCES tests/test_vision_service.cpp
+    LINK hrc::vision_core hrc::service hrc_test_support LABELS dds TIMEOUT 120)
+  if(HRC_BUILD_TESTS)
+    target_compile_definitions(test_vision_service PRIVATE HRC_VISION_BIN="$<TARGET_FILE:hrc-vision>")
+    add_dependencies(test_vision_service hrc-vision)
+  endif()
+endif()

@@ -1,0 +1,17 @@
+# hrc-vision: grasped-object anticipation and hand gestures (defaults; every key is optional).
+hoi:
+  enabled: true            # publish perception/grasped_object
+  model: ""                # model directory (hrc-hoi train); "": $HRC_MODEL_DIR/hoi, else models/hoi
+  select: pose             # hand to classify: pose (nearer the pose's right hand, upstream), handedness (RIGHT), any
+  min_confidence: 0.0      # softmax 0..1 below which "none" is reported too (the model's logit thresholds apply first)
+gesture:
+  enabled: true            # publish perception/gesture
+  model: ""                # model directory (hrc-gesture train); "": $HRC_MODEL_DIR/gesture, else models/gesture
+  filter_n: 10             # Algorithm 1 buffer length N 1..200
+  w_min: 0.3               # Algorithm 1 weight of the oldest classification 0..1
+  require_pose: true       # §3.1 gate needs a pose; without a fresh one frames count as NONE
+  box_ratio: 0.5           # hand box side / shoulder width 0.05..5
+  chest_ratio: 0.5         # chest line between shoulders (0) and hips (1)
+vision:
+  pose_max_age_s: 0.5      # a pose is used for a hand frame whose stamp is at most this far from it 0.001..10
+  threads: 1               # libtorch intra-op threads 1..16
