@@ -29,8 +29,9 @@ Error vendor_error(const std::string& what, dds_return_t rc) {
   return make_error(ErrorCode::Unavailable, "discovery: " + what + " failed: " + dds_strretcode(rc));
 }
 
-/// Takes everything available on a builtin reader into `eps` (disposed endpoints are removed).
-void drain(dds_entity_t reader, bool writer, EndpointMap& eps) {
+/// Takes everything available on a builtin reader into `eps` (disposed endpoints are removed). The
+/// endpoints of participant `self` (the builtin readers themselves) are skipped.
+void drain(dds_entity_t reader, bool writer, const dds_guid_t& self, EndpointMap& eps) {
   constexpr std::size_t kMax = 64;
   void* samples[kMax] = {};
   dds_sample_info_t infos[kMax];
@@ -40,6 +41,7 @@ void drain(dds_entity_t reader, bool writer, EndpointMap& eps) {
     for (dds_return_t i = 0; i < n; ++i) {
       const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
       std::string key(reinterpret_cast<const char*>(ep->key.v), sizeof(ep->key.v));
+      if (std::memcmp(ep->participant_key.v, self.v, sizeof(self.v)) == 0) continue;
       if (infos[i].instance_state != DDS_IST_ALIVE) {
         eps.erase(key);
       } else if (infos[i].valid_data && ep->topic_name && ep->type_name) {
@@ -97,11 +99,13 @@ Result<std::vector<TopicInfo>> discover_topics(const ParticipantConfig& config, 
     dds_delete(p);
     return vendor_error("dds_create_reader on the builtin topics", pubs < 0 ? pubs : subs);
   }
+  dds_guid_t self{};
+  dds_get_guid(p, &self);
   EndpointMap eps;
   const auto end = std::chrono::steady_clock::now() + duration;
   while (true) {
-    drain(pubs, true, eps);
-    drain(subs, false, eps);
+    drain(pubs, true, self, eps);
+    drain(subs, false, self, eps);
     if (done && done(group(eps))) break;
     if (std::chrono::steady_clock::now() >= end) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
