@@ -18,3 +18,13 @@ services:
     restart: on-failure
     max_restarts: 5
     period_s: 60
+  - name: force_torque   # contact primitives PULL/PUSH/SHAKE/TWIST (armed by the supervisor)
+    executable: hrc-force-torque
+    restart: on-failure
+    max_restarts: 5
+    period_s: 60
+  - name: vision         # grasped object and hand gestures from landmarks
+    executable: hrc-vision
+    restart: on-failure
+    max_restarts: 5
+    period_s: 60
