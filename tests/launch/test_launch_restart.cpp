@@ -44,15 +44,17 @@ TEST(LaunchRestart, KilledServiceIsDetectedRestartedAndMatchedAgain) {
   std::atomic<std::int64_t> lost_at{0};
   std::mutex m;
   std::vector<std::uint64_t> seqs;
+  std::vector<hrc::comm::Guid> writers;
   hrc::comm::SubscriberListener l;
   l.on_writer_lost = [&](const hrc::comm::LivelinessStatus&) {
     lost_at = hrc::testing::monotonic_ns();
     ++lost;
   };
   auto data = part->create_subscriber<hrc_bench::msg::Blob>("example/count", hrc::comm::qos::event(),
-      [&](const hrc_bench::msg::Blob& b, const hrc::comm::SampleInfo&) {
+      [&](const hrc_bench::msg::Blob& b, const hrc::comm::SampleInfo& info) {
         std::lock_guard<std::mutex> lock(m);
         seqs.push_back(b.seq);
+        writers.push_back(info.publication);
       }, l).value();
 
   ChildProcess launcher({HRC_LAUNCH, deployment, "--state-file", state, "--no-color"});
@@ -67,16 +69,20 @@ TEST(LaunchRestart, KilledServiceIsDetectedRestartedAndMatchedAgain) {
   std::printf("launch kill-detection fastdds->cyclonedds: %.1f ms\n", detect_ms);
   EXPECT_LE(detect_ms, 900.0);
 
-  // Restarted by the launcher: its counter starts again at 1 and the reader is matched again.
+  // Restarted by the launcher: samples come from a new writer and the reader is matched again. (Not "its
+  // counter starts at 1": the first samples of a new mixed-vendor match may be lost, DDS-INTEROP §2.)
+  hrc::comm::Guid first_writer{};
   {
     std::lock_guard<std::mutex> g(m);
+    first_writer = writers.front();
     seqs.clear();
+    writers.clear();
   }
   EXPECT_TRUE(launcher.wait_for_line("[launch] example exited", 10s)) << launcher.transcript();
   ASSERT_TRUE(hrc::comm::wait_until(
       [&] {
         std::lock_guard<std::mutex> g(m);
-        return !seqs.empty() && seqs.front() <= 3 && data.matched_count() >= 1;
+        return !writers.empty() && writers.back() != first_writer && data.matched_count() >= 1;
       },
       20s))
       << launcher.transcript();

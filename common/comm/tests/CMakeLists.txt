@@ -8,6 +8,7 @@ target_link_libraries(hrc_test_support PRIVATE hrc_warnings)
 add_executable(hrc_interop_peer interop/interop_peer.cpp)
 target_link_libraries(hrc_interop_peer PRIVATE hrc::comm hrc::idl hrc_warnings)
 
+hrc_add_test(test_comm_writer_loss SOURCES unit/test_writer_loss.cpp)
 hrc_add_test(test_comm_qos_mapping SOURCES unit/test_qos_mapping.cpp
   LINK hrc::comm fastrtps fastcdr CycloneDDS::ddsc)
 

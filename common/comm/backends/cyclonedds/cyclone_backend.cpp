@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "../../src/backend_factory.hpp"
+#include "../../src/writer_loss.hpp"
 #include "cyclone_qos.hpp"
 #include "cyclone_sertype.hpp"
 
@@ -102,13 +103,15 @@ class CycReader final : public Reader {
     if (self->listener_.on_matched) {
       self->listener_.on_matched({static_cast<std::int32_t>(s.current_count), s.current_count_change});
     }
+    const auto n = static_cast<std::int32_t>(s.current_count);
+    if (self->loss_.on_matched_count(n) > 0 && self->listener_.on_writer_lost) self->listener_.on_writer_lost({n, 0, 0, 0});
   }
   static void on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t s, void* arg) {
     auto* self = static_cast<CycReader*>(arg);
     const LivelinessStatus st{static_cast<std::int32_t>(s.alive_count), static_cast<std::int32_t>(s.not_alive_count),
                               s.alive_count_change, s.not_alive_count_change};
     if (self->listener_.on_liveliness_changed) self->listener_.on_liveliness_changed(st);
-    if (st.alive_count_change < 0 && self->listener_.on_writer_lost) self->listener_.on_writer_lost(st);
+    if (self->loss_.on_alive_count(st.alive_count) > 0 && self->listener_.on_writer_lost) self->listener_.on_writer_lost(st);
   }
   static void on_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t s, void* arg) {
     auto* self = static_cast<CycReader*>(arg);
@@ -143,6 +146,7 @@ class CycReader final : public Reader {
   std::mutex take_mutex_;
   dds_entity_t reader_{0};
   std::atomic<std::int32_t> matched_{0};
+  WriterLossTracker loss_;
 };
 
 class CycBackend final : public Backend {

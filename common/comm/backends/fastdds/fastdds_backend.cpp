@@ -18,6 +18,7 @@
 #include <set>
 
 #include "../../src/backend_factory.hpp"
+#include "../../src/writer_loss.hpp"
 #include "fastdds_qos.hpp"
 #include "fastdds_type.hpp"
 
@@ -116,11 +117,14 @@ class FastReader final : public Reader, public dds::DataReaderListener {
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
     matched_.store(s.current_count);
     if (listener_.on_matched) listener_.on_matched({s.current_count, s.current_count_change});
+    if (loss_.on_matched_count(s.current_count) > 0 && listener_.on_writer_lost) {
+      listener_.on_writer_lost({s.current_count, 0, 0, 0});
+    }
   }
   void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
     const LivelinessStatus st{s.alive_count, s.not_alive_count, s.alive_count_change, s.not_alive_count_change};
     if (listener_.on_liveliness_changed) listener_.on_liveliness_changed(st);
-    if (st.alive_count_change < 0 && listener_.on_writer_lost) listener_.on_writer_lost(st);
+    if (loss_.on_alive_count(st.alive_count) > 0 && listener_.on_writer_lost) listener_.on_writer_lost(st);
   }
   void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus& s) override {
     if (listener_.on_deadline_missed) listener_.on_deadline_missed(
@@ -136,6 +140,7 @@ class FastReader final : public Reader, public dds::DataReaderListener {
   std::mutex take_mutex_;
   dds::DataReader* reader_{nullptr};
   std::atomic<std::int32_t> matched_{0};
+  WriterLossTracker loss_;
 };
 
 class FastBackend final : public Backend {

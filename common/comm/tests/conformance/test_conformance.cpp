@@ -121,9 +121,10 @@ TEST_F(Conformance, DeadlineMissedIsReported) {
 }
 
 TEST_F(Conformance, DeletedWriterIsReportedLost) {
-  std::atomic<int> lost{0};
+  std::atomic<int> lost{0}, alive{0};
   hrc::comm::SubscriberListener sl;
   sl.on_writer_lost = [&](const hrc::comm::LivelinessStatus&) { ++lost; };
+  sl.on_liveliness_changed = [&](const hrc::comm::LivelinessStatus& s) { alive = s.alive_count; };
   auto sub = reader_side_->create_subscriber<Blob>("lost", hrc::comm::qos::event(),
                                                    [](const Blob&, const hrc::comm::SampleInfo&) {}, sl);
   ASSERT_TRUE(sub);
@@ -132,6 +133,8 @@ TEST_F(Conformance, DeletedWriterIsReportedLost) {
     ASSERT_TRUE(pub->wait_for_matched(1, 10s));
     ASSERT_TRUE(pub->publish(Blob{}));
     ASSERT_TRUE(sub->wait_for_matched(1, 5s));
+    // "Lost" is about a writer the reader knew alive: wait for its first liveliness assertion.
+    ASSERT_TRUE(hrc::comm::wait_until([&] { return alive.load() == 1; }, 5s));
   }
   EXPECT_TRUE(hrc::comm::wait_until([&] { return lost >= 1; }, 5s));
 }

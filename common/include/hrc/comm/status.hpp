@@ -47,7 +47,8 @@ struct SubscriberListener {
   std::function<void(const MatchedStatus&)> on_matched;
   std::function<void(const LivelinessStatus&)> on_liveliness_changed;
   std::function<void(const DeadlineStatus&)> on_deadline_missed;
-  /// A matched writer stopped being alive (killed, hung, or deleted): derived from liveliness.
+  /// A writer the reader knew alive is gone: killed or hung (its liveliness lease expired), or deleted
+  /// (unmatched while alive). Fires once per writer on both vendors, whichever status comes first.
   std::function<void(const LivelinessStatus&)> on_writer_lost;
 };
 
