@@ -215,9 +215,9 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
     f.v(3 * k + 1) = pts[k]->position.y;
     f.v(3 * k + 2) = pts[k]->position.z;
   }
+  count_in();  // every received frame, also while no task is loaded
   std::lock_guard<std::mutex> lock(mutex_);
   if (!session_) return;
-  count_in();
   if (session_->mode() == Mode::HumanAuthoring) {
     if (auto st = session_->record(f); !st) {
       count_dropped();
