@@ -1,6 +1,6 @@
 # hrc-collaboration defaults (every key is optional; values outside the stated range are rejected at start).
 collaboration:
-  # SQLite task store. "" = $XDG_STATE_HOME/hrc/collaboration.db if XDG_STATE_HOME is set, else ./hrc-collaboration.db
+  # SQLite task store. "" = $XDG_STATE_HOME/hrc/collaboration.db if XDG_STATE_HOME is set, else ~/.local/state/hrc/collaboration.db
   database: ""
   # Task to load at start. "" = the task that was active when the service last stopped (if any).
   task: ""

@@ -88,8 +88,10 @@ Result<RobotClip> parse_robot_clip(const std::map<std::string, std::string>& arg
 }  // namespace
 
 std::filesystem::path default_database_path() {
+  // XDG base directories: never the working directory (a service may be started from a source tree).
   if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x) return std::filesystem::path(x) / "hrc" / "collaboration.db";
-  return "hrc-collaboration.db";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".local/state/hrc/collaboration.db";
+  return std::filesystem::temp_directory_path() / "hrc" / "collaboration.db";
 }
 
 CollaborationNode::CollaborationNode() : ServiceNode("collaboration") {
