@@ -151,19 +151,5 @@ int onset(const CommandLine& cl) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    const CommandLine cl(argc, argv);
-    if (cl.command().empty() || cl.command() == "help" || cl.has("help")) {
-      std::cout << kHelp;
-      return cl.command().empty() && !cl.has("help") ? 2 : 0;
-    }
-    if (cl.command() == "train") return train(cl);
-    if (cl.command() == "eval") return eval(cl);
-    if (cl.command() == "onset") return onset(cl);
-    std::cerr << "unknown command '" << cl.command() << "'\n" << kHelp;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "hrc-contact: error: " << e.what() << '\n';
-    return 1;
-  }
+  return hrc::ml::run_subcommands(argc, argv, "hrc-contact", kHelp, {{"train", train}, {"eval", eval}, {"onset", onset}});
 }

@@ -178,18 +178,5 @@ int eval(const CommandLine& cl) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    const CommandLine cl(argc, argv);
-    if (cl.command().empty() || cl.command() == "help" || cl.has("help")) {
-      std::cout << kHelp;
-      return cl.command().empty() && !cl.has("help") ? 2 : 0;
-    }
-    if (cl.command() == "train") return train(cl);
-    if (cl.command() == "eval") return eval(cl);
-    std::cerr << "unknown command '" << cl.command() << "'\n" << kHelp;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "hrc-gesture: error: " << e.what() << '\n';
-    return 1;
-  }
+  return hrc::ml::run_subcommands(argc, argv, "hrc-gesture", kHelp, {{"train", train}, {"eval", eval}});
 }

@@ -4,6 +4,10 @@
 /// Each option collects the values that follow it up to the next `--option`.
 
 #include <cstdlib>
+#include <exception>
+#include <functional>
+#include <iostream>
+#include <utility>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -56,5 +60,26 @@ class CommandLine {
   std::string command_;
   std::map<std::string, std::vector<std::string>> opts_;
 };
+
+/// The main() of a learning tool: parses the command line, prints `help` for no command (exit 2) or
+/// --help (exit 0), runs the named sub-command, and turns an exception into "<tool>: error: ..." (exit 1).
+inline int run_subcommands(int argc, char** argv, const char* tool, const char* help,
+                           const std::vector<std::pair<std::string, std::function<int(const CommandLine&)>>>& commands) {
+  try {
+    const CommandLine cl(argc, argv);
+    if (cl.command().empty() || cl.command() == "help" || cl.has("help")) {
+      std::cout << help;
+      return cl.command().empty() && !cl.has("help") ? 2 : 0;
+    }
+    for (const auto& [name, run] : commands) {
+      if (cl.command() == name) return run(cl);
+    }
+    std::cerr << "unknown command '" << cl.command() << "'\n" << help;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << tool << ": error: " << e.what() << '\n';
+    return 1;
+  }
+}
 
 }  // namespace hrc::ml
