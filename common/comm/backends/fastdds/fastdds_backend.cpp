@@ -15,12 +15,14 @@
 #include <atomic>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include "../../src/backend_factory.hpp"
 #include "../../src/writer_loss.hpp"
 #include "fastdds_qos.hpp"
 #include "fastdds_type.hpp"
+#include "liveliness_ticker.hpp"
 
 namespace hrc::comm::detail {
 namespace fastdds {
@@ -44,21 +46,53 @@ SampleInfo to_info(const dds::SampleInfo& si) {
 
 Error vendor_error(const std::string& what) { return make_error(ErrorCode::VendorError, "Fast DDS: " + what); }
 
+// Cyclone DDS 0.10 treats the first HEARTBEAT it sees from a writer as "everything up to its last
+// sequence number is history" and drops a fragmented sample it is still receiving. Fast DDS sends its
+// first heartbeat when it matches a reader, which a Cyclone reader often receives just before it has
+// matched the writer (and so ignores); the first heartbeat it then sees is one that Fast DDS piggybacks
+// between the fragments of the next large sample, which is lost although acknowledged. hrc therefore
+// sends a heartbeat before each sample that will be fragmented, and the liveliness ticker's heartbeats
+// never interleave with a write (docs/dds-interop.md).
+constexpr std::size_t kFragmentedSize = 32 * 1024;
+
 class FastWriter final : public Writer, public dds::DataWriterListener {
  public:
-  FastWriter(dds::Publisher* pub, PublisherListener l) : pub_(pub), listener_(std::move(l)) {}
+  FastWriter(dds::Publisher* pub, const TypeOps& type, PublisherListener l, bool reliable, LivelinessTicker& ticker)
+      : pub_(pub), type_(type), listener_(std::move(l)), reliable_(reliable), ticker_(ticker) {}
   ~FastWriter() override {
+    if (ticking_) ticker_.remove(this);
     if (writer_) {
       writer_->set_listener(nullptr);
       pub_->delete_datawriter(writer_);
     }
   }
-  void attach(dds::DataWriter* w) { writer_ = w; }
+  void attach(dds::DataWriter* w, std::optional<std::chrono::nanoseconds> lease) {
+    writer_ = w;
+    if (reliable_ && lease) {
+      ticking_ = true;
+      ticker_.add(this, *lease, [this] {
+        std::lock_guard<std::mutex> lock(write_mutex_);
+        (void)writer_->assert_liveliness();
+      });
+    }
+  }
   Status write(const void* sample) override {
-    if (!writer_->write(const_cast<void*>(sample))) return vendor_error("DataWriter::write failed");
+    std::lock_guard<std::mutex> lock(write_mutex_);
+    std::size_t size = 0;
+    try {
+      size = serialize_ahead(type_, sample);
+    } catch (const std::exception& e) {
+      forget_serialized();
+      return make_error(ErrorCode::InvalidArgument, "cannot serialize " + std::string(type_.type_name) + ": " + e.what());
+    }
+    if (reliable_ && size >= kFragmentedSize) (void)writer_->assert_liveliness();
+    const bool ok = writer_->write(const_cast<void*>(sample));
+    forget_serialized();
+    if (!ok) return vendor_error("DataWriter::write failed");
     return {};
   }
   Status dispose(const void* sample) override {
+    std::lock_guard<std::mutex> lock(write_mutex_);
     const auto rc = writer_->dispose(const_cast<void*>(sample), eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
     if (rc != ReturnCode_t::RETCODE_OK) return vendor_error("DataWriter::dispose failed");
     return {};
@@ -76,8 +110,13 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
 
  private:
   dds::Publisher* pub_;
+  const TypeOps& type_;
   dds::DataWriter* writer_{nullptr};
   PublisherListener listener_;
+  const bool reliable_;
+  LivelinessTicker& ticker_;
+  bool ticking_{false};
+  std::mutex write_mutex_;
   std::atomic<std::int32_t> matched_{0};
 };
 
@@ -146,6 +185,7 @@ class FastReader final : public Reader, public dds::DataReaderListener {
 class FastBackend final : public Backend {
  public:
   ~FastBackend() override {
+    ticker_.stop();
     if (participant_) {
       participant_->delete_contained_entities();
       dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
@@ -182,11 +222,12 @@ class FastBackend final : public Backend {
                                                 PublisherListener listener) override {
     auto t = topic_for(topic, type);
     if (!t) return t.error();
-    auto w = std::make_unique<FastWriter>(publisher_, std::move(listener));
+    auto w = std::make_unique<FastWriter>(publisher_, type, std::move(listener), qos.reliability == Reliability::Reliable,
+                                          ticker_);
     auto* dw = publisher_->create_datawriter(*t, to_writer_qos(qos, publisher_->get_default_datawriter_qos()),
                                              w.get(), dds::StatusMask::publication_matched());
     if (!dw) return vendor_error("create_datawriter failed on " + topic + " (inconsistent QoS?)");
-    w->attach(dw);
+    w->attach(dw, qos.liveliness_lease);
     return std::unique_ptr<Writer>(std::move(w));
   }
 
@@ -230,6 +271,7 @@ class FastBackend final : public Backend {
     return t;
   }
 
+  LivelinessTicker ticker_;  // destroyed last: writers unregister from it
   dds::DomainParticipant* participant_{nullptr};
   dds::Publisher* publisher_{nullptr};
   dds::Subscriber* subscriber_{nullptr};

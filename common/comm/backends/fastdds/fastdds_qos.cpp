@@ -37,6 +37,12 @@ void apply_common(const Qos& q, EndpointQos& e) {
 
 dds::DataWriterQos to_writer_qos(const Qos& q, dds::DataWriterQos base) {
   apply_common(q, base);
+  if (q.reliability == Reliability::Reliable) {
+    // Reliable writers assert liveliness themselves (LivelinessTicker), because only a MANUAL_BY_TOPIC
+    // assert makes Fast DDS send a HEARTBEAT on demand: a Cyclone reader that missed the writer's first
+    // heartbeat drops the fragmented sample in flight when it sees one (docs/dds-interop.md).
+    base.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+  }
   // Default 3 s heartbeat delays a late Cyclone reader's history by ~3 s (DDS-INTEROP §2).
   base.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
   // Report a killed writer as NO_WRITERS on every vendor, not DISPOSED.

@@ -10,6 +10,7 @@ namespace {
 // serialize once into this buffer and copy it into the payload.
 struct SerializeCache {
   const void* sample{nullptr};
+  bool ahead{false};  // filled by serialize_ahead for `sample`: the size provider may use it as is
   std::vector<std::uint8_t> bytes;
 };
 thread_local SerializeCache t_cache;
@@ -31,6 +32,18 @@ const std::vector<std::uint8_t>& serialized(const TypeOps& ops, const void* samp
 
 }  // namespace
 
+std::size_t serialize_ahead(const TypeOps& ops, const void* sample) {
+  t_cache.sample = nullptr;
+  const auto size = serialized(ops, sample, true).size();
+  t_cache.ahead = true;
+  return size;
+}
+
+void forget_serialized() {
+  t_cache.sample = nullptr;
+  t_cache.ahead = false;
+}
+
 HrcTopicDataType::HrcTopicDataType(const TypeOps& ops) : ops_(ops) {
   setName(std::string(ops.type_name).c_str());
   m_typeSize = 4096;  // initial payload size; payloads grow on demand (PREALLOCATED_WITH_REALLOC)
@@ -43,6 +56,7 @@ bool HrcTopicDataType::serialize(void* data, eprosima::fastrtps::rtps::Serialize
   try {
     const auto& bytes = serialized(ops_, data, false);
     t_cache.sample = nullptr;  // the next write may reuse the same object with new contents
+    t_cache.ahead = false;
     if (payload->max_size < bytes.size()) payload->reserve(static_cast<uint32_t>(bytes.size()));
     std::memcpy(payload->data, bytes.data(), bytes.size());
     payload->length = static_cast<uint32_t>(bytes.size());
@@ -50,6 +64,7 @@ bool HrcTopicDataType::serialize(void* data, eprosima::fastrtps::rtps::Serialize
     return true;
   } catch (const std::exception&) {
     t_cache.sample = nullptr;
+    t_cache.ahead = false;
     return false;
   }
 }
@@ -66,7 +81,7 @@ bool HrcTopicDataType::deserialize(eprosima::fastrtps::rtps::SerializedPayload_t
 std::function<uint32_t()> HrcTopicDataType::getSerializedSizeProvider(void* data) {
   return [this, data]() -> uint32_t {
     try {
-      return static_cast<uint32_t>(serialized(ops_, data, true).size());
+      return static_cast<uint32_t>(serialized(ops_, data, !(t_cache.ahead && t_cache.sample == data)).size());
     } catch (const std::exception&) {
       return 4;
     }

@@ -6,6 +6,12 @@
 
 namespace hrc::comm::detail::fastdds {
 
+/// Serializes `sample` into this thread's buffer ahead of DataWriter::write, which then uses it without
+/// serializing again; returns the payload size. Throws what the type's serializer throws.
+std::size_t serialize_ahead(const TypeOps& ops, const void* sample);
+/// Forgets the buffer of serialize_ahead (the caller may reuse the object with other contents).
+void forget_serialized();
+
 class HrcTopicDataType : public eprosima::fastdds::dds::TopicDataType {
  public:
   explicit HrcTopicDataType(const TypeOps& ops);

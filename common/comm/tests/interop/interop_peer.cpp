@@ -75,16 +75,6 @@ bool selected() {
   return !only || std::string(hrc::comm::TypeSupport<T>::idl_name).find(only) != std::string::npos;
 }
 
-// Open vendor defect (docs/dds-interop.md): Fast DDS 2.9 -> Cyclone DDS 0.10, a fragmented sample of a
-// few hundred KB is sometimes acknowledged by Cyclone but never delivered (all fragments arrive; in about
-// half of the runs, all-or-nothing per run). With HRC_PEER_SKIP_LARGE=1 both sides leave out the shapes
-// whose serialized size exceeds 256 KB, so that the rest of the matrix is checked on every run.
-template <class T>
-std::size_t expected_shapes() {
-  if (!std::getenv("HRC_PEER_SKIP_LARGE")) return 3;
-  return hrc::comm::to_cdr(hrc::idl::testing::make_sample<T>(SampleShape::MaxBound)).size() > 256 * 1024 ? 2 : 3;
-}
-
 int matrix_pub(Participant& p, int n_stream) {
   std::vector<std::function<bool()>> publish_all;
   std::vector<std::function<int()>> matched;
@@ -96,7 +86,7 @@ int matrix_pub(Participant& p, int n_stream) {
     keep.push_back(pub);                                                                 \
     matched.push_back([pub] { return pub->matched_count(); });                          \
     publish_all.push_back([pub] {                                                        \
-      for (std::size_t i = 0; i < expected_shapes<T>(); ++i)                             \
+      for (std::size_t i = 0; i < 3; ++i)                                       \
         if (!pub->publish(hrc::idl::testing::make_sample<T>(kShapes[i]))) return false;  \
       return pub->wait_for_acknowledgments(10s);                                         \
     });                                                                                  \
@@ -124,8 +114,9 @@ int matrix_pub(Participant& p, int n_stream) {
     say("ERROR the subscriber did not report its readers matched within 20 s");
     return 3;
   }
-  // The reliable stream goes first: a large fragmented sample from Fast DDS followed at once by a
-  // burst from another writer is acknowledged but never delivered by Cyclone 0.10 (docs/dds-interop.md).
+  // The reliable stream first, then every type in its three shapes: the large shapes are the first
+  // fragmented samples of their writers, the case of Cyclone's first-heartbeat defect that the Fast DDS
+  // backend works around (docs/dds-interop.md).
   Blob b;
   for (int i = 0; i < n_stream; ++i) {
     b.seq = static_cast<std::uint64_t>(i);
@@ -156,7 +147,6 @@ int matrix_sub(Participant& p, int n_stream) {
   if (selected<T>()) {                                                                               \
     auto c = std::make_shared<TypeCheck>();                                                          \
     c->name = std::string(hrc::comm::TypeSupport<T>::idl_name);                                     \
-    c->expected = expected_shapes<T>();                                                              \
     checks.push_back(c);                                                                             \
     auto sub = std::make_shared<hrc::comm::Subscriber<T>>(std::move(                                 \
         p.create_subscriber<T>(topic_of<T>(), matrix_qos(), [c](const T& m, const hrc::comm::SampleInfo&) { \
@@ -208,8 +198,7 @@ int matrix_sub(Participant& p, int n_stream) {
     std::lock_guard<std::mutex> lock(c->m);
     const bool good = c->received == c->expected && c->failure.empty();
     ok = ok && good;
-    say("TYPE " + c->name + (good ? (c->expected == 3 ? " OK" : " OK (MaxBound skipped: > 256 KB)")
-                                  : " FAIL received=" + std::to_string(c->received) + " " + c->failure));
+    say("TYPE " + c->name + (good ? " OK" : " FAIL received=" + std::to_string(c->received) + " " + c->failure));
   }
   {
     std::lock_guard<std::mutex> lock(sm);

@@ -28,11 +28,7 @@ TEST_P(InteropMatrix, EveryTypeEveryShapeAndReliableStream) {
   const auto& [pv, sv] = GetParam();
   const int domain = hrc::testing::unique_domain_id(static_cast<int>(pv.size() * 7 + sv.size()));
   constexpr int kStream = 2000;
-  auto sub_env = env_for(sv, domain), pub_env = env_for(pv, domain);
-  if (pv == "fastdds" && sv == "cyclonedds") {  // open vendor defect, see interop_peer.cpp and docs/dds-interop.md
-    sub_env.push_back("HRC_PEER_SKIP_LARGE=1");
-    pub_env.push_back("HRC_PEER_SKIP_LARGE=1");
-  }
+  const auto sub_env = env_for(sv, domain), pub_env = env_for(pv, domain);
   ChildProcess sub({peer(), "matrix-sub", std::to_string(kStream)}, sub_env);
   ASSERT_TRUE(sub.wait_for_line("READY", 20s)) << sub.transcript();
   ChildProcess pub({peer(), "matrix-pub", std::to_string(kStream)}, pub_env);

@@ -77,8 +77,11 @@ TEST(QosMapping, FastWriterStateLatched) {
   EXPECT_EQ(w.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
   EXPECT_EQ(w.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(w.history().depth, 5);
-  EXPECT_EQ(w.liveliness().kind, fdds::AUTOMATIC_LIVELINESS_QOS);
+  // Reliable writers assert liveliness by topic, so that hrc can send a heartbeat on demand.
+  EXPECT_EQ(w.liveliness().kind, fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS);
   EXPECT_EQ(w.liveliness().lease_duration, eprosima::fastrtps::Duration_t(0, 500'000'000));
+  const auto be = hrc::comm::detail::fastdds::to_writer_qos(q::sensor_stream(), fdds::DataWriterQos());
+  EXPECT_EQ(be.liveliness().kind, fdds::AUTOMATIC_LIVELINESS_QOS);
   // Announce at lease / 3, and heartbeat at 100 ms so late Cyclone readers get history quickly.
   EXPECT_LT(w.liveliness().announcement_period, w.liveliness().lease_duration);
   EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod, eprosima::fastrtps::Duration_t(0, 100'000'000));
