@@ -316,15 +316,25 @@ int sizes_sub(Participant& p) {
 }
 
 // --- liveliness ---------------------------------------------------------------------------------
+// HRC_PEER_RELIABLE=1: the event profile (reliable; Fast DDS asserts its liveliness itself, see
+// fastdds_backend.cpp) instead of the sensor stream. HRC_PEER_IDLE=1: publish 5 samples, then only live.
+Qos alive_qos() {
+  return std::getenv("HRC_PEER_RELIABLE") ? hrc::comm::qos::event() : hrc::comm::qos::sensor_stream();
+}
+
 int alive_pub(Participant& p) {
-  auto pub = p.create_publisher<Blob>("interop/alive", hrc::comm::qos::sensor_stream()).value();
+  auto pub = p.create_publisher<Blob>("interop/alive", alive_qos()).value();
   pub.wait_for_matched(1, 20s);
   say("STARTED");
+  const bool idle = std::getenv("HRC_PEER_IDLE") != nullptr;
   Blob b;
   for (std::uint64_t i = 0; i < 20 * 120; ++i) {  // at most 2 minutes
-    b.seq = i;
-    b.send_time_ns = mono_ns();
-    (void)pub.publish(b);
+    if (!idle || i < 5) {
+      b.seq = i;
+      b.send_time_ns = mono_ns();
+      (void)pub.publish(b);
+    }
+    if (idle && i == 5) say("IDLE");
     std::this_thread::sleep_for(50ms);
   }
   return 0;
@@ -337,7 +347,7 @@ int watch_sub(Participant& p) {
   l.on_writer_lost = [&](const hrc::comm::LivelinessStatus&) {
     if (!lost.exchange(true)) say("LOST " + std::to_string(mono_ns()));
   };
-  auto sub = p.create_subscriber<Blob>("interop/alive", hrc::comm::qos::sensor_stream(),
+  auto sub = p.create_subscriber<Blob>("interop/alive", alive_qos(),
                                        [&](const Blob&, const hrc::comm::SampleInfo&) {
                                          if (!got.exchange(true)) say("RECEIVING");
                                        }, l).value();
