@@ -116,3 +116,100 @@ TEST_F(ContactModelTest, TinyTrainingBeatsChanceOnUnseenUser) {
   for (std::size_t i = 0; i < test.size(); ++i) cm.add_probs(test[i].label, p[i]);
   EXPECT_GT(cm.report().accuracy, 0.5);  // chance is 0.25
 }
+
+TEST_F(ContactModelTest, EnsemblePredictsTheMeanOfItsMembersSoftmax) {
+  const std::vector<std::vector<float>> windows{ramp_window(20), std::vector<float>(20 * ft::kChannels, 0.3f)};
+  auto a = ft::ContactModel::create(ft::ModelSpec{}, 1);
+  auto b = ft::ContactModel::create(ft::ModelSpec{}, 2);
+  auto c = ft::ContactModel::create(ft::ModelSpec{}, 3);
+  const auto pa = a.predict(windows), pb = b.predict(windows), pc = c.predict(windows);
+  ASSERT_NE(pa[0][0], pb[0][0]);  // different seeds, different members
+  std::vector<ft::ContactModel> members;
+  members.push_back(std::move(a));
+  members.push_back(std::move(b));
+  members.push_back(std::move(c));
+  const auto e = ft::ContactModel::combine(std::move(members));
+  EXPECT_EQ(e.members(), 3u);
+  EXPECT_EQ(e.parameter_count(), 3u * 19972u);
+  EXPECT_EQ(e.output_shape(2), (std::vector<std::int64_t>{2, 4}));
+  const auto pe = e.predict(windows);
+  for (std::size_t w = 0; w < windows.size(); ++w) {
+    float sum = 0;
+    for (std::size_t k = 0; k < 4; ++k) {
+      EXPECT_NEAR(pe[w][k], (pa[w][k] + pb[w][k] + pc[w][k]) / 3.0f, 1e-6f) << "window " << w << " class " << k;
+      sum += pe[w][k];
+    }
+    EXPECT_NEAR(sum, 1.0f, 1e-5f);
+  }
+  // one model directory, one weights file; loads back as the same ensemble
+  e.save(dir);
+  EXPECT_TRUE(fs::exists(dir / "weights.pt"));
+  const auto back = ft::ContactModel::load(dir);
+  EXPECT_EQ(back.members(), 3u);
+  const auto pl = back.predict(windows);
+  for (std::size_t w = 0; w < windows.size(); ++w)
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_FLOAT_EQ(pl[w][k], pe[w][k]);
+}
+
+TEST_F(ContactModelTest, EnsembleWithMissingMemberIsReported) {
+  std::vector<ft::ContactModel> members;
+  members.push_back(ft::ContactModel::create(ft::ModelSpec{}, 1));
+  members.push_back(ft::ContactModel::create(ft::ModelSpec{}, 2));
+  ft::ContactModel::combine(std::move(members)).save(dir);
+  rewrite_meta(dir / "meta.json", "\"members\": 2", "\"members\": 3");
+  try {
+    (void)ft::ContactModel::load(dir);
+    FAIL();
+  } catch (const ft::ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("weights.pt"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("member_2"), std::string::npos) << msg;
+  }
+  rewrite_meta(dir / "meta.json", "\"members\": 3", "\"members\": 0");
+  try {
+    (void)ft::ContactModel::load(dir);
+    FAIL();
+  } catch (const ft::ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("meta.json"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'members'"), std::string::npos) << msg;
+  }
+}
+
+TEST_F(ContactModelTest, CombineRejectsDifferentSpecs) {
+  ft::ModelSpec longer;
+  longer.window = 30;
+  std::vector<ft::ContactModel> members;
+  members.push_back(ft::ContactModel::create(ft::ModelSpec{}, 1));
+  members.push_back(ft::ContactModel::create(longer, 2));
+  try {
+    (void)ft::ContactModel::combine(std::move(members));
+    FAIL();
+  } catch (const ft::ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("input shape"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(ContactModelTest, SingleNetworkVersion1ModelStillLoads) {
+  const auto m = ft::ContactModel::create(ft::ModelSpec{}, 7);
+  m.save(dir);
+  rewrite_meta(dir / "meta.json", "\"version\": 2", "\"version\": 1");
+  const auto back = ft::ContactModel::load(dir);
+  EXPECT_EQ(back.members(), 1u);
+  EXPECT_FLOAT_EQ(back.predict({ramp_window(20)})[0][2], m.predict({ramp_window(20)})[0][2]);
+}
+
+TEST_F(ContactModelTest, FirstSampleBaselineRemovesAStaticOffset) {
+  ft::ModelSpec s;
+  s.baseline = "first";
+  const auto m = ft::ContactModel::create(s, 4);
+  auto w = ramp_window(20);
+  auto shifted = w;
+  for (std::size_t i = 0; i < shifted.size(); ++i) shifted[i] += 3.0f + static_cast<float>(i % ft::kChannels);
+  const auto p = m.predict({w, shifted});
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(p[0][k], p[1][k], 1e-5f);
+  const auto plain = ft::ContactModel::create(ft::ModelSpec{}, 4).predict({w, shifted});
+  EXPECT_GT(std::abs(plain[0][0] - plain[1][0]) + std::abs(plain[0][1] - plain[1][1]), 1e-4f);
+  m.save(dir);
+  EXPECT_EQ(ft::ContactModel::load(dir).spec().baseline, "first");
+}

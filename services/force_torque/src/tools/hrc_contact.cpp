@@ -21,11 +21,16 @@ namespace {
 constexpr const char* kHelp = R"(hrc-contact: contact-primitive (PULL/PUSH/SHAKE/TWIST) classifier
 
   hrc-contact train --data <csv...> --out <model-dir> [--arch paper|cnn] [--epochs N]
-                    [--window N (20)] [--norm zscore|minmax|none] [--augment] [--lr X]
-                    [--batch N] [--seed S] [--threads N]
+                    [--window N (20)] [--norm zscore|minmax|none] [--baseline none|first]
+                    [--augment] [--lr X] [--batch N] [--seed S] [--threads N] [--ensemble K]
+  hrc-contact combine --models <model-dir...> --out <model-dir>
   hrc-contact eval  --model <model-dir> --test <csv...> [--json] [--report r.json] [--png cm.png]
   hrc-contact onset --model <model-dir> --data <continuous json...> [--json]
                     [--force-threshold N] [--torque-threshold Nm] [--sustain samples]
+
+--baseline first subtracts each window's first sample (per channel) before normalisation.
+--ensemble K trains K networks with seeds S..S+K-1 into one model (mean of their softmax outputs);
+combine joins separately trained models of the same spec and training data into one ensemble.
 
 Data: /work/shared/data/contact-primitives (cross-user protocol: train Mar P Ro V, test Maf Ru).
 onset resamples each recording to 100 Hz, runs the online pipeline (offset, trigger, window,
@@ -44,6 +49,7 @@ int train(const CommandLine& cl) {
   spec.arch = cl.get("arch", "paper");
   spec.window = static_cast<std::size_t>(cl.number("window", 20));
   spec.norm = cl.get("norm", "zscore");
+  spec.baseline = cl.get("baseline", "none");
   ft::TrainConfig cfg;
   cfg.epochs = static_cast<int>(cl.number("epochs", 60));
   cfg.lr = cl.number("lr", 1e-3);
@@ -51,6 +57,7 @@ int train(const CommandLine& cl) {
   cfg.seed = static_cast<std::uint64_t>(cl.number("seed", 1));
   cfg.threads = static_cast<int>(cl.number("threads", 2));
   cfg.augment = cl.has("augment");
+  cfg.ensemble = static_cast<int>(cl.number("ensemble", 1));
   cfg.verbose = true;
   const auto data = ft::load_windows(paths(cl, "data"));
   const auto t0 = std::chrono::steady_clock::now();
@@ -58,8 +65,19 @@ int train(const CommandLine& cl) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const fs::path out = cl.require("out");
   model.save(out);
-  std::printf("trained %s (%zu parameters) on %zu windows in %.1f s -> %s\n", spec.arch.c_str(),
-              model.parameter_count(), data.size(), secs, out.c_str());
+  std::printf("trained %s x%zu (%zu parameters) on %zu windows in %.1f s -> %s\n", spec.arch.c_str(),
+              model.members(), model.parameter_count(), data.size(), secs, out.c_str());
+  return 0;
+}
+
+int combine(const CommandLine& cl) {
+  std::vector<ft::ContactModel> models;
+  for (const auto& m : paths(cl, "models")) models.push_back(ft::ContactModel::load(m));
+  const auto model = ft::ContactModel::combine(std::move(models));
+  const fs::path out = cl.require("out");
+  model.save(out);
+  std::printf("ensemble of %zu %s networks (%zu parameters) -> %s\n", model.members(), model.spec().arch.c_str(),
+              model.parameter_count(), out.c_str());
   return 0;
 }
 
@@ -72,8 +90,10 @@ int eval(const CommandLine& cl) {
   for (std::size_t i = 0; i < data.size(); ++i) cm.add_probs(data[i].label, probs[i]);
   const auto rep = cm.report();
   auto j = hrc::ml::to_json(rep);
-  j["title"] = "contact " + model.spec().arch + " " + std::to_string(model.spec().window) + " samples";
+  j["title"] = "contact " + model.spec().arch + (model.members() > 1 ? " x" + std::to_string(model.members()) : "") +
+               " " + std::to_string(model.spec().window) + " samples";
   j["model"] = {{"arch", model.spec().arch}, {"window", model.spec().window}, {"norm", model.spec().norm},
+                {"baseline", model.spec().baseline}, {"members", model.members()},
                 {"parameters", model.parameter_count()}};
   if (cl.has("report")) hrc::ml::write_json(cl.get("report"), j);
   if (cl.has("png")) {
@@ -151,5 +171,5 @@ int onset(const CommandLine& cl) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return hrc::ml::run_subcommands(argc, argv, "hrc-contact", kHelp, {{"train", train}, {"eval", eval}, {"onset", onset}});
+  return hrc::ml::run_subcommands(argc, argv, "hrc-contact", kHelp, {{"train", train}, {"eval", eval}, {"combine", combine}, {"onset", onset}});
 }

@@ -15,7 +15,7 @@ namespace hrc::force_torque {
 
 namespace {
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;  // 2: baseline, members (1 is still read)
 namespace nn = torch::nn;
 
 nn::Sequential make_net(const ModelSpec& s) {
@@ -46,9 +46,10 @@ torch::Tensor to_input(const ModelSpec& s, const std::vector<const float*>& rows
   auto acc = x.accessor<float, 3>();
   for (std::int64_t i = 0; i < n; ++i) {
     const float* base = rows[static_cast<std::size_t>(i)] + starts[static_cast<std::size_t>(i)] * s.channels;
+    const bool first = s.baseline == "first";
     for (std::size_t tt = 0; tt < s.window; ++tt) {
       for (std::size_t ch = 0; ch < s.channels; ++ch) {
-        float v = base[tt * s.channels + ch];
+        float v = base[tt * s.channels + ch] - (first ? base[ch] : 0.f);
         if (s.norm != "none") v = (v - s.offset[ch]) / s.scale[ch];
         acc[i][static_cast<std::int64_t>(tt)][static_cast<std::int64_t>(ch)] = v;
       }
@@ -62,12 +63,14 @@ void fit_normalisation(ModelSpec& s, const std::vector<LabelledWindow>& data) {
   s.scale.assign(s.channels, 1.f);
   if (s.norm == "none") return;
   if (s.norm != "zscore" && s.norm != "minmax") throw ModelError("unknown normalisation '" + s.norm + "'");
+  if (s.baseline != "none" && s.baseline != "first") throw ModelError("unknown baseline '" + s.baseline + "' (expected none or first)");
+  const bool first = s.baseline == "first";
   std::vector<double> sum(s.channels, 0), sq(s.channels, 0), lo(s.channels, 1e30), hi(s.channels, -1e30);
   double n = 0;
   for (const auto& w : data) {
     for (std::size_t tt = 0; tt < s.window; ++tt, n += 1) {
       for (std::size_t ch = 0; ch < s.channels; ++ch) {
-        const double v = w.data[tt * s.channels + ch];
+        const double v = w.data[tt * s.channels + ch] - (first ? w.data[ch] : 0.f);
         sum[ch] += v; sq[ch] += v * v; lo[ch] = std::min(lo[ch], v); hi[ch] = std::max(hi[ch], v);
       }
     }
@@ -80,11 +83,11 @@ void fit_normalisation(ModelSpec& s, const std::vector<LabelledWindow>& data) {
   }
 }
 
-nlohmann::json spec_json(const ModelSpec& s) {
+nlohmann::json spec_json(const ModelSpec& s, std::size_t members) {
   return {{"format", "hrc-contact-model"}, {"version", kFormatVersion}, {"arch", s.arch},
           {"input", {{"channels", s.channels}, {"window", s.window}, {"rate_hz", 100}}},
-          {"normalisation", {{"kind", s.norm}, {"offset", s.offset}, {"scale", s.scale}}},
-          {"classes", s.classes}};
+          {"normalisation", {{"kind", s.norm}, {"baseline", s.baseline}, {"offset", s.offset}, {"scale", s.scale}}},
+          {"classes", s.classes}, {"members", members}};
 }
 
 [[noreturn]] void field_error(const std::filesystem::path& f, const std::string& field, const std::string& expected,
@@ -92,13 +95,22 @@ nlohmann::json spec_json(const ModelSpec& s) {
   throw ModelError("model file '" + f.string() + "': field '" + field + "': expected " + expected + ", found " + found);
 }
 
-ModelSpec parse_spec(const std::filesystem::path& f, const nlohmann::json& j) {
+ModelSpec parse_spec(const std::filesystem::path& f, const nlohmann::json& j, std::size_t& members) {
   auto need = [&](const nlohmann::json& o, const char* key, const std::string& path) -> const nlohmann::json& {
     if (!o.contains(key)) field_error(f, path, "a value", "nothing (missing)");
     return o.at(key);
   };
   if (need(j, "format", "format") != "hrc-contact-model") field_error(f, "format", "\"hrc-contact-model\"", j["format"].dump());
-  if (need(j, "version", "version") != kFormatVersion) field_error(f, "version", std::to_string(kFormatVersion), j["version"].dump());
+  const auto& ver = need(j, "version", "version");
+  if (ver != 1 && ver != kFormatVersion) field_error(f, "version", "1 or " + std::to_string(kFormatVersion), ver.dump());
+  members = 1;
+  if (ver == kFormatVersion) {
+    const auto& m = need(j, "members", "members");
+    if (!m.is_number_unsigned() || m.get<std::size_t>() < 1 || m.get<std::size_t>() > 64) {
+      field_error(f, "members", "1..64", m.dump());
+    }
+    members = m.get<std::size_t>();
+  }
   ModelSpec s;
   s.arch = need(j, "arch", "arch").get<std::string>();
   if (s.arch != "paper" && s.arch != "cnn") field_error(f, "arch", "\"paper\" or \"cnn\"", '"' + s.arch + '"');
@@ -109,6 +121,13 @@ ModelSpec parse_spec(const std::filesystem::path& f, const nlohmann::json& j) {
   if (s.window < 4 || s.window > 50) field_error(f, "input.window", "4..50", std::to_string(s.window));
   const auto& nm = need(j, "normalisation", "normalisation");
   s.norm = need(nm, "kind", "normalisation.kind").get<std::string>();
+  if (s.norm != "zscore" && s.norm != "minmax" && s.norm != "none") {
+    field_error(f, "normalisation.kind", "\"zscore\", \"minmax\" or \"none\"", '"' + s.norm + '"');
+  }
+  s.baseline = nm.value("baseline", std::string("none"));
+  if (s.baseline != "none" && s.baseline != "first") {
+    field_error(f, "normalisation.baseline", "\"none\" or \"first\"", '"' + s.baseline + '"');
+  }
   s.offset = need(nm, "offset", "normalisation.offset").get<std::vector<float>>();
   s.scale = need(nm, "scale", "normalisation.scale").get<std::vector<float>>();
   if (s.offset.size() != s.channels || s.scale.size() != s.channels) {
@@ -147,7 +166,7 @@ void check_shapes(const std::filesystem::path& f, const ModelSpec& s,
 
 struct ContactModel::Impl {
   ModelSpec spec;
-  nn::Sequential net{nullptr};
+  std::vector<nn::Sequential> nets;  ///< one per ensemble member
 };
 
 ContactModel::ContactModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -163,8 +182,8 @@ ContactModel ContactModel::create(const ModelSpec& spec, std::uint64_t seed) {
   impl->spec = spec;
   if (impl->spec.offset.empty()) impl->spec.offset.assign(spec.channels, 0.f);
   if (impl->spec.scale.empty()) impl->spec.scale.assign(spec.channels, 1.f);
-  impl->net = make_net(spec);
-  impl->net->eval();
+  impl->nets.push_back(make_net(spec));
+  impl->nets.back()->eval();
   return ContactModel(std::move(impl));
 }
 
@@ -173,10 +192,23 @@ ContactModel ContactModel::train(ModelSpec spec, const std::vector<LabelledWindo
   for (const auto& w : data) {
     if (w.steps < spec.window) throw ModelError("training window shorter than model window " + std::to_string(spec.window));
   }
+  if (cfg.ensemble < 1) throw ModelError("ensemble size must be at least 1");
   torch::set_num_threads(cfg.threads);
   fit_normalisation(spec, data);
+  if (cfg.ensemble > 1) {
+    std::vector<ContactModel> members;
+    for (int k = 0; k < cfg.ensemble; ++k) {
+      TrainConfig one = cfg;
+      one.ensemble = 1;
+      one.seed = cfg.seed + static_cast<std::uint64_t>(k);
+      if (cfg.verbose) std::fprintf(stderr, "ensemble member %d/%d (seed %llu)\n", k + 1, cfg.ensemble,
+                                    static_cast<unsigned long long>(one.seed));
+      members.push_back(train(spec, data, one));
+    }
+    return combine(std::move(members));
+  }
   ContactModel model = create(spec, cfg.seed);
-  auto& net = model.impl_->net;
+  auto& net = model.impl_->nets.front();
   net->train();
   torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
   std::mt19937_64 rng(cfg.seed);
@@ -218,12 +250,42 @@ ContactModel ContactModel::train(ModelSpec spec, const std::vector<LabelledWindo
   return model;
 }
 
+ContactModel ContactModel::combine(std::vector<ContactModel> models) {
+  if (models.empty()) throw ModelError("an ensemble needs at least one model");
+  auto impl = std::make_unique<Impl>();
+  impl->spec = models.front().spec();
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const auto& s = models[i].spec();
+    const auto& r = impl->spec;
+    std::string diff;
+    if (s.arch != r.arch) diff = "arch '" + s.arch + "' vs '" + r.arch + "'";
+    else if (s.channels != r.channels || s.window != r.window) diff = "input shape";
+    else if (s.norm != r.norm || s.baseline != r.baseline) diff = "normalisation kind or baseline";
+    else if (s.offset != r.offset || s.scale != r.scale) diff = "normalisation values (trained on other data?)";
+    else if (s.classes != r.classes) diff = "classes";
+    if (!diff.empty()) throw ModelError("cannot combine model " + std::to_string(i) + " with model 0: different " + diff);
+    for (auto& n : models[i].impl_->nets) impl->nets.push_back(std::move(n));
+  }
+  return ContactModel(std::move(impl));
+}
+
 void ContactModel::save(const std::filesystem::path& dir) const {
   std::filesystem::create_directories(dir);
   std::ofstream meta(dir / "meta.json");
   if (!meta) throw ModelError("cannot write '" + (dir / "meta.json").string() + "'");
-  meta << spec_json(impl_->spec).dump(2) << '\n';
-  torch::save(impl_->net, (dir / "weights.pt").string());
+  meta << spec_json(impl_->spec, impl_->nets.size()).dump(2) << '\n';
+  const auto weights = (dir / "weights.pt").string();
+  if (impl_->nets.size() == 1) {
+    torch::save(impl_->nets.front(), weights);
+    return;
+  }
+  torch::serialize::OutputArchive top;
+  for (std::size_t k = 0; k < impl_->nets.size(); ++k) {
+    torch::serialize::OutputArchive member;
+    impl_->nets[k]->save(member);
+    top.write("member_" + std::to_string(k), member);
+  }
+  top.save_to(weights);
 }
 
 ContactModel ContactModel::load(const std::filesystem::path& dir) {
@@ -238,19 +300,38 @@ ContactModel ContactModel::load(const std::filesystem::path& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw ModelError("model file '" + meta_file.string() + "' is not valid JSON: " + e.what());
   }
-  ContactModel model = create(parse_spec(meta_file, j));
+  std::size_t members = 1;
+  ContactModel model = create(parse_spec(meta_file, j, members));
+  for (std::size_t k = 1; k < members; ++k) model.impl_->nets.push_back(make_net(model.spec()));
   if (!std::filesystem::exists(weights)) throw ModelError("model file '" + weights.string() + "' is missing");
   std::vector<std::pair<std::string, std::vector<std::int64_t>>> expected;
-  for (const auto& p : model.impl_->net->named_parameters()) expected.emplace_back(p.key(), p.value().sizes().vec());
+  for (const auto& p : model.impl_->nets.front()->named_parameters()) expected.emplace_back(p.key(), p.value().sizes().vec());
+  const std::string what = "weights do not match architecture '" + model.spec().arch + "' with input " +
+                           std::to_string(model.spec().channels) + "x" + std::to_string(model.spec().window);
   try {
-    torch::load(model.impl_->net, weights.string());
+    if (members == 1) {
+      torch::load(model.impl_->nets.front(), weights.string());
+    } else {
+      torch::serialize::InputArchive top;
+      top.load_from(weights.string());
+      for (std::size_t k = 0; k < members; ++k) {
+        torch::serialize::InputArchive member;
+        const std::string key = "member_" + std::to_string(k);
+        if (!top.try_read(key, member)) {
+          throw ModelError("model file '" + weights.string() + "': meta.json declares " + std::to_string(members) +
+                           " ensemble members, '" + key + "' is missing");
+        }
+        model.impl_->nets[k]->load(member);
+      }
+    }
   } catch (const c10::Error& e) {
-    throw ModelError("model file '" + weights.string() + "': weights do not match architecture '" +
-                     model.spec().arch + "' with input " + std::to_string(model.spec().channels) + "x" +
-                     std::to_string(model.spec().window) + ": " + e.what_without_backtrace());
+    throw ModelError("model file '" + weights.string() + "': " + what + " (" + std::to_string(members) +
+                     " member(s)): " + e.what_without_backtrace());
   }
-  check_shapes(weights, model.spec(), expected, model.impl_->net);
-  model.impl_->net->eval();
+  for (auto& net : model.impl_->nets) {
+    check_shapes(weights, model.spec(), expected, net);
+    net->eval();
+  }
   return model;
 }
 
@@ -264,7 +345,10 @@ std::vector<std::vector<float>> ContactModel::predict(const std::vector<std::vec
     rows.push_back(w.data());
   }
   torch::NoGradGuard guard;
-  const torch::Tensor p = torch::softmax(impl_->net->forward(to_input(s, rows, std::vector<std::size_t>(rows.size(), 0))), 1);
+  const torch::Tensor x = to_input(s, rows, std::vector<std::size_t>(rows.size(), 0));
+  torch::Tensor p = torch::softmax(impl_->nets.front()->forward(x), 1);
+  for (std::size_t k = 1; k < impl_->nets.size(); ++k) p = p + torch::softmax(impl_->nets[k]->forward(x), 1);
+  if (impl_->nets.size() > 1) p = p / static_cast<double>(impl_->nets.size());
   auto acc = p.accessor<float, 2>();
   for (std::int64_t i = 0; i < p.size(0); ++i) {
     std::vector<float> row(static_cast<std::size_t>(p.size(1)));
@@ -283,16 +367,20 @@ std::vector<std::vector<float>> ContactModel::predict(const std::vector<Labelled
 
 const ModelSpec& ContactModel::spec() const { return impl_->spec; }
 
+std::size_t ContactModel::members() const { return impl_->nets.size(); }
+
 std::size_t ContactModel::parameter_count() const {
   std::size_t n = 0;
-  for (const auto& p : impl_->net->parameters()) n += static_cast<std::size_t>(p.numel());
+  for (const auto& net : impl_->nets) {
+    for (const auto& p : net->parameters()) n += static_cast<std::size_t>(p.numel());
+  }
   return n;
 }
 
 std::vector<std::int64_t> ContactModel::output_shape(std::int64_t n) const {
   torch::NoGradGuard guard;
   const auto& s = impl_->spec;
-  const auto y = impl_->net->forward(torch::zeros({n, static_cast<std::int64_t>(s.channels), static_cast<std::int64_t>(s.window)}));
+  const auto y = impl_->nets.front()->forward(torch::zeros({n, static_cast<std::int64_t>(s.channels), static_cast<std::int64_t>(s.window)}));
   return y.sizes().vec();
 }
 
