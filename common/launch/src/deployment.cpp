@@ -188,7 +188,7 @@ ServiceSpec parse_service(Validator& v, const YAML::Node& n, const std::string& 
     return s;
   }
   v.check_keys(n, p, {"name", "executable", "args", "config", "dds", "namespace", "restart", "max_restarts",
-                      "period_s", "backoff_initial_ms", "backoff_max_ms", "env"});
+                      "period_s", "backoff_initial_ms", "backoff_max_ms", "env", "image"});
   s.name = v.string(n, p, "name", true, is_identifier, kIdent).value_or("");
   s.executable = v.string(n, p, "executable", true, any_string, "a program name or path").value_or("");
   parse_args(v, n, p, s.args);
@@ -197,6 +197,7 @@ ServiceSpec parse_service(Validator& v, const YAML::Node& n, const std::string& 
   s.ns = v.string(n, p, "namespace", false, is_namespace, "a namespace matching [A-Za-z0-9_/]+");
   parse_restart(v, n, p, s.restart);
   parse_env(v, n, p, s.env);
+  s.image = v.string(n, p, "image", false, any_string, "a container image name");
   return s;
 }
 

@@ -47,7 +47,54 @@ ProcessSpec make_process(const Deployment& d, const ServiceSpec& s, const PlanOp
   return p;
 }
 
+/// Wraps a planned process into `podman run` of the same executable, argv and HRC_* environment in
+/// its own container. --network/--ipc/--pid host: the loopback-only DDS profiles, Fast DDS shared
+/// memory and DDS GUIDs (made from host id + pid) behave as they do for plain processes.
+ProcessSpec containerize(const Deployment& d, const ServiceSpec& s, ProcessSpec p, fs::path podman,
+                         const ContainerOptions& c) {
+  p.container = container_name(d.namespace_of(s), s.name);
+  std::vector<std::string> a{"podman"};
+  for (auto& g : podman_global_args()) a.push_back(std::move(g));
+  for (const char* opt : {"run", "--rm", "--replace", "--sig-proxy=true", "--network=host", "--ipc=host",
+                          "--pid=host", "--ulimit=nofile=1024:1024", "--ulimit=nproc=4096:4096"})
+    a.emplace_back(opt);
+  a.insert(a.end(), {"--name", p.container, "--label", "org.hrc.deployment=" + d.name, "--label",
+                     "org.hrc.service=" + s.name});
+  for (const auto& [k, v] : p.env) a.insert(a.end(), {"--env", k + "=" + v});
+  std::optional<std::string> config;
+  if (s.config) {  // mounted read-only at the same absolute path, so messages name the same file
+    config = (fs::path(*s.config).is_absolute() ? fs::path(*s.config) : c.working_dir / *s.config)
+                 .lexically_normal()
+                 .string();
+    a.insert(a.end(), {"--volume", *config + ":" + *config + ":ro"});
+  }
+  p.image = s.image.value_or(c.image);
+  a.push_back(p.image);
+  a.push_back(s.executable);
+  a.insert(a.end(), s.args.begin(), s.args.end());
+  if (config) a.insert(a.end(), {"--config", *config});
+  p.program = std::move(podman);
+  p.argv = std::move(a);
+  return p;
+}
+
 }  // namespace
+
+std::string_view to_string(Runtime runtime) { return runtime == Runtime::Podman ? "podman" : "process"; }
+
+std::optional<Runtime> parse_runtime(std::string_view text) {
+  if (text == "process") return Runtime::Process;
+  if (text == "podman") return Runtime::Podman;
+  return std::nullopt;
+}
+
+std::vector<std::string> podman_global_args() { return {"--runtime", "runc", "--cgroup-manager", "cgroupfs"}; }
+
+std::string container_name(const std::string& ns, const std::string& service) {
+  std::string n = "hrc-" + ns + "-" + service;
+  std::replace(n.begin(), n.end(), '/', '-');
+  return n;
+}
 
 std::optional<fs::path> resolve_executable(const std::string& executable, const std::optional<fs::path>& bin_dir,
                                            const std::string& path_env) {
@@ -74,8 +121,19 @@ Result<std::vector<ProcessSpec>> make_plan(const Deployment& d, const PlanOption
       return Error{fmt::format("--only: no service '{}' in {} (services: {})", n, d.source, fmt::join(names, ", ")),
                    exit_code::kUsage};
   std::vector<ProcessSpec> plan;
+  std::optional<fs::path> podman;
+  if (o.runtime == Runtime::Podman) {
+    podman = resolve_executable("podman", std::nullopt, o.path_env);
+    if (!podman)
+      return Error{"--runtime podman: podman not found in PATH (tools/install-deps installs it)",
+                   exit_code::kDependencyUnavailable};
+  }
   for (const auto& s : d.services) {
     if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), s.name) == o.only.end()) continue;
+    if (podman) {  // the executable is inside the image: looked up there (its PATH has /opt/hrc/bin)
+      plan.push_back(containerize(d, s, make_process(d, s, o, s.executable), *podman, o.container));
+      continue;
+    }
     auto program = resolve_executable(s.executable, o.bin_dir, o.path_env);
     if (!program)
       return Error{fmt::format("{}: service '{}': executable '{}' not found{} or in PATH", d.source, s.name,
@@ -89,9 +147,12 @@ Result<std::vector<ProcessSpec>> make_plan(const Deployment& d, const PlanOption
 std::string describe_plan(const Deployment& d, const std::vector<ProcessSpec>& plan) {
   std::string out = fmt::format("deployment {} ({}): {} service(s), domain {}, profile {}\n", d.name, d.source,
                                 plan.size(), d.domain_id, d.profile);
+  if (!plan.empty() && !plan.front().container.empty()) out += "runtime: podman (one container per service)\n";
   for (std::size_t i = 0; i < plan.size(); ++i) {
     const auto& p = plan[i];
-    out += fmt::format("{}. {}\n   command: {}", i + 1, p.name, quote(p.program.string()));
+    out += fmt::format("{}. {}\n", i + 1, p.name);
+    if (!p.container.empty()) out += fmt::format("   container: {}\n", p.container);
+    out += fmt::format("   command: {}", quote(p.program.string()));
     for (std::size_t a = 1; a < p.argv.size(); ++a) out += " " + quote(p.argv[a]);
     out += "\n   env:";
     for (const auto& [k, v] : p.env) out += fmt::format(" {}={}", k, quote(v));

@@ -28,6 +28,7 @@ services:
     backoff_initial_ms: 100
     backoff_max_ms: 800
     env: {KEY: value, OTHER: 2}
+    image: localhost/hrc-runtime:latest
   - name: planner
     executable: /usr/bin/hrc-planner
 )";
@@ -63,6 +64,8 @@ TEST(Deployment, ParsesEveryField) {
   EXPECT_EQ(m.restart.backoff_initial, 100ms);
   EXPECT_EQ(m.restart.backoff_max, 800ms);
   EXPECT_EQ(m.env.at("OTHER"), "2");
+  EXPECT_EQ(m.image, "localhost/hrc-runtime:latest");
+  EXPECT_FALSE(d.services[1].image);
 }
 
 TEST(Deployment, AppliesDefaults) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 
 #include <unistd.h>
@@ -23,7 +25,7 @@ services:
   - {name: shell, executable: sh, args: ["-c", "echo hi"], config: cfg.yaml, env: {X: "1"}}
   - {name: abs, executable: /bin/sh, dds: fastdds, namespace: lab}
 )", "cell.yaml");
-  PlanOptions options{std::nullopt, "/nonexistent:/bin:/usr/bin", std::nullopt, {}};
+  PlanOptions options{std::nullopt, "/nonexistent:/bin:/usr/bin", std::nullopt, {}, Runtime::Process, {}};
 };
 
 TEST_F(PlanTest, ResolvesProgramsArgvAndEnvironment) {
@@ -82,6 +84,67 @@ TEST_F(PlanTest, DescribeShowsCommandAndEnvironment) {
   auto text = describe_plan(deployment, *make_plan(deployment, options));
   EXPECT_NE(text.find("command: /bin/sh -c 'echo hi' --config cfg.yaml"), std::string::npos) << text;
   EXPECT_NE(text.find("HRC_DDS=cyclonedds"), std::string::npos) << text;
+}
+
+// --runtime podman: the same executable, argv and HRC_* environment, as `podman run` of the image.
+TEST_F(PlanTest, PodmanRuntimeWrapsEachServiceInPodmanRun) {
+  auto dir = fs::temp_directory_path() / ("hrc_test_plan_podman_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::FILE* f = std::fopen((dir / "podman").c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fputs("#!/bin/sh\n", f);
+  std::fclose(f);
+  fs::permissions(dir / "podman", fs::perms::owner_all);
+  options.path_env = dir.string();
+  options.runtime = Runtime::Podman;
+  options.container.image = "localhost/hrc-runtime:test";
+  options.container.working_dir = "/work/cell";
+  deployment.services[1].image = "localhost/hrc-runtime-torch:latest";  // `image:` wins over --image
+  auto plan = make_plan(deployment, options);
+  ASSERT_TRUE(plan) << plan.error().message;
+  ASSERT_EQ(plan->size(), 2U);
+  const auto& p = (*plan)[0];
+  EXPECT_EQ(p.program, dir / "podman");
+  EXPECT_EQ(p.container, "hrc-hrc-shell");
+  EXPECT_EQ((*plan)[1].container, "hrc-lab-abs");
+  const auto& a = p.argv;
+  auto has = [&a](const std::vector<std::string>& seq) {
+    return std::search(a.begin(), a.end(), seq.begin(), seq.end()) != a.end();
+  };
+  EXPECT_TRUE(has({"podman", "--runtime", "runc", "--cgroup-manager", "cgroupfs", "run", "--rm", "--replace"}));
+  EXPECT_TRUE(has({"--network=host"}));
+  EXPECT_TRUE(has({"--ulimit=nofile=1024:1024", "--ulimit=nproc=4096:4096"}));
+  EXPECT_TRUE(has({"--name", "hrc-hrc-shell"}));
+  EXPECT_TRUE(has({"--env", "HRC_DDS=cyclonedds"}));
+  EXPECT_TRUE(has({"--env", "HRC_DOMAIN_ID=3"}));
+  EXPECT_TRUE(has({"--env", "HRC_SERVICE_NAME=shell"}));
+  EXPECT_TRUE(has({"--env", "X=1"}));
+  EXPECT_TRUE(has({"--volume", "/work/cell/cfg.yaml:/work/cell/cfg.yaml:ro"}));
+  // The image, then exactly the process runtime's argv with the config made absolute.
+  EXPECT_TRUE(has({"localhost/hrc-runtime:test", "sh", "-c", "echo hi", "--config", "/work/cell/cfg.yaml"}));
+  EXPECT_EQ(a.back(), "/work/cell/cfg.yaml");
+  EXPECT_EQ(p.image, "localhost/hrc-runtime:test");
+  EXPECT_EQ((*plan)[1].image, "localhost/hrc-runtime-torch:latest");
+  EXPECT_EQ((*plan)[1].argv.back(), "/bin/sh");  // the path is taken inside the image, unchanged
+  EXPECT_EQ((*plan)[1].argv[(*plan)[1].argv.size() - 2], "localhost/hrc-runtime-torch:latest");
+  EXPECT_NE(describe_plan(deployment, *plan).find("container: hrc-hrc-shell"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_F(PlanTest, PodmanRuntimeWithoutPodmanIsDependencyUnavailable) {
+  options.path_env = "/nonexistent";
+  options.runtime = Runtime::Podman;
+  auto plan = make_plan(deployment, options);
+  ASSERT_FALSE(plan);
+  EXPECT_EQ(plan.error().exit_code, exit_code::kDependencyUnavailable);
+  EXPECT_NE(plan.error().message.find("podman not found"), std::string::npos) << plan.error().message;
+}
+
+TEST(Runtime, ParsesAndNamesContainers) {
+  EXPECT_EQ(parse_runtime("podman"), Runtime::Podman);
+  EXPECT_EQ(parse_runtime("process"), Runtime::Process);
+  EXPECT_FALSE(parse_runtime("docker"));
+  EXPECT_EQ(container_name("lab/a", "mocap"), "hrc-lab-a-mocap");
 }
 
 TEST(StateFile, DefaultPathPrefersXdgRuntimeDir) {

@@ -6,6 +6,9 @@
 #include <set>
 
 #include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "hrc/launch/exit_codes.hpp"
@@ -45,6 +48,9 @@ std::vector<char*> pointers(std::vector<std::string>& strings) {
 
 [[noreturn]] void exec_child(const ProcessSpec& spec, int out_fd, char** argv, char** envp) {
   ::setpgid(0, 0);
+  // A `podman run` client outliving a SIGKILLed launcher would keep its container running: SIGTERM
+  // it then (it forwards the signal to the container, which stops and is removed by --rm).
+  if (!spec.container.empty()) ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   for (int sig : {SIGINT, SIGTERM, SIGCHLD, SIGPIPE, SIGHUP}) ::signal(sig, SIG_DFL);
   sigset_t none;
   sigemptyset(&none);
@@ -83,6 +89,39 @@ Result<Child> spawn(const ProcessSpec& spec) {
   ::close(fds[1]);
   ::fcntl(fds[0], F_SETFL, ::fcntl(fds[0], F_GETFL) | O_NONBLOCK);
   return Child{pid, fds[0]};
+}
+
+int run_quiet(const std::vector<std::string>& argv, int timeout_ms) {
+  auto args = argv;
+  auto ptrs = pointers(args);
+  pid_t pid = ::fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    int devnull = ::open("/dev/null", O_RDWR);
+    for (int fd : {STDIN_FILENO, STDOUT_FILENO, STDERR_FILENO}) ::dup2(devnull, fd);
+    ::execve(ptrs[0], ptrs.data(), environ);
+    ::_exit(127);
+  }
+  timespec start{}, now{};
+  ::clock_gettime(CLOCK_MONOTONIC, &start);
+  for (;;) {
+    int status = 0;
+    pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid) return WIFSIGNALED(status) ? exit_code::from_signal(WTERMSIG(status)) : WEXITSTATUS(status);
+    if (r < 0 && errno != EINTR) return -1;
+    ::clock_gettime(CLOCK_MONOTONIC, &now);
+    long elapsed_ms = (now.tv_sec - start.tv_sec) * 1000 + (now.tv_nsec - start.tv_nsec) / 1'000'000;
+    if (elapsed_ms > timeout_ms) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return -1;
+    }
+    timespec pause{0, 20'000'000};
+    ::nanosleep(&pause, nullptr);
+  }
 }
 
 std::string signal_name(int sig) {

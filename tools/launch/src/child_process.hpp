@@ -3,6 +3,7 @@
 /// POSIX process plumbing of hrc-launch: spawn a service in its own process group with
 /// stdout+stderr on one pipe, signal names, and a self-pipe for signal delivery.
 #include <string>
+#include <vector>
 #include <sys/types.h>
 
 #include "hrc/launch/plan.hpp"
@@ -19,6 +20,11 @@ struct Child {
 /// group, with spec.env added to the launcher's environment. An exec failure shows up as the
 /// child's output line plus exit code 127.
 Result<Child> spawn(const ProcessSpec& spec);
+
+/// Runs argv (argv[0] a path) with stdin, stdout and stderr on /dev/null and waits for it up to
+/// `timeout_ms` (then SIGKILL). Returns its exit code (128+N for signal N), or -1 when it cannot run.
+/// Blocks the caller: for short podman calls (image exists, rm -f of a leftover container).
+int run_quiet(const std::vector<std::string>& argv, int timeout_ms);
 
 /// "SIGKILL" for 9; "signal 99" when unknown.
 std::string signal_name(int sig);

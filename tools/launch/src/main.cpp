@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -23,7 +24,7 @@ namespace {
 constexpr const char* kUsage = R"(usage: hrc-launch <deployment.yaml> [options]
        hrc-launch --kill <service> [--signal SIG] [--state-file F | --deployment-name N | <deployment.yaml>]
 
-Starts the services of a deployment as child processes, prefixes their output with [name],
+Starts the services of a deployment as child processes (or one podman container each), prefixes their output with [name],
 restarts them per their restart policy and stops them in reverse order on SIGINT/SIGTERM.
 
 options:
@@ -31,6 +32,11 @@ options:
                          (default: the directory of hrc-launch)
   --dds fastdds|cyclonedds  override the DDS vendor of every service
   --only a,b             start only these services
+  --runtime process|podman  run each service as a child process (default) or as
+                         `podman run --rm --network=host ... <image> <executable> <args>` with the
+                         same HRC_* environment and its config mounted read-only (docs/containers.md)
+  --image IMAGE          podman runtime: the image (default localhost/hrc-runtime:latest,
+                         built by `tools/hrc compose build`)
   --grace-ms N           SIGTERM -> SIGKILL delay per service when stopping (default 5000)
   --state-file F         state file (default $XDG_RUNTIME_DIR/hrc/launch-<name>.json,
                          else /tmp/hrc-<uid>/launch-<name>.json)
@@ -85,6 +91,12 @@ Result<Args> parse_args(int argc, char** argv) {
       a.plan.dds = parse_dds_vendor(*v);
       if (!a.plan.dds) return Error{"--dds: '" + *v + "' is not one of fastdds | cyclonedds"};
     } else if (opt == "--only") { HRC_VALUE(v); a.plan.only = split(*v); }
+    else if (opt == "--runtime") {
+      HRC_VALUE(v);
+      auto r = parse_runtime(*v);
+      if (!r) return Error{"--runtime: '" + *v + "' is not one of process | podman"};
+      a.plan.runtime = *r;
+    } else if (opt == "--image") { HRC_VALUE(v); a.plan.container.image = *v; }
     else if (opt == "--grace-ms") {
       HRC_VALUE(v);
       char* end = nullptr;
@@ -150,9 +162,21 @@ int main(int argc, char** argv) {
   if (!deployment) return std::cerr << deployment.error().message << "\n", exit_code::kUsage;
   if (!args->plan.bin_dir) args->plan.bin_dir = own_directory(argv[0]);
   if (const char* path = std::getenv("PATH")) args->plan.path_env = path;
+  args->plan.container.working_dir = fs::current_path();
   auto plan = make_plan(*deployment, args->plan);
   if (!plan) return std::cerr << "hrc-launch: " << plan.error().message << "\n", plan.error().exit_code;
   if (args->dry_run) return std::cout << describe_plan(*deployment, *plan), exit_code::kOk;
+  std::set<std::string> images;  // --runtime podman: every image must exist before anything starts
+  for (const auto& p : *plan)
+    if (!p.image.empty() && images.insert(p.image).second) {
+      std::vector<std::string> check{p.program.string()};
+      for (auto& g : podman_global_args()) check.push_back(std::move(g));
+      check.insert(check.end(), {"image", "exists", p.image});
+      if (hrc::launch::tool::run_quiet(check, 30'000) != 0)
+        return std::cerr << "hrc-launch: --runtime podman: image " << p.image << " (service " << p.name
+                         << ") not found; build it with: tools/hrc compose build\n",
+               exit_code::kDependencyUnavailable;
+    }
   hrc::launch::tool::SupervisorOptions options{Millis{args->grace_ms}, state_path(*args, deployment->name),
                                                args->color.value_or(::isatty(STDOUT_FILENO) == 1)};
   hrc::launch::tool::Supervisor supervisor(*deployment, std::move(*plan), options);

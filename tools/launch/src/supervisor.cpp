@@ -78,7 +78,11 @@ void Supervisor::start(Supervised& s) {
   s.pid = child->pid;
   s.out_fd = child->out_fd;
   s.phase = Phase::Running;
-  log(fmt::format("started {} (pid {}, dds {})", s.spec.name, s.pid, to_string(s.spec.vendor)));
+  if (s.spec.container.empty())
+    log(fmt::format("started {} (pid {}, dds {})", s.spec.name, s.pid, to_string(s.spec.vendor)));
+  else
+    log(fmt::format("started {} (pid {}, dds {}, container {})", s.spec.name, s.pid, to_string(s.spec.vendor),
+                    s.spec.container));
   write_state();
 }
 
@@ -124,6 +128,7 @@ void Supervisor::on_exit(Supervised& s, int wait_status) {
   auto now = Clock::now();
   if (s.pid > 0) ::kill(-s.pid, SIGKILL);  // leftovers of the service's process group
   read_output(s, true);
+  if (!s.spec.container.empty() && WIFSIGNALED(wait_status)) remove_container(s);
   Termination how;
   how.signal = WIFSIGNALED(wait_status) ? WTERMSIG(wait_status) : 0;
   how.exit_code = how.signal ? exit_code::from_signal(how.signal) : WEXITSTATUS(wait_status);
@@ -147,6 +152,17 @@ void Supervisor::on_exit(Supervised& s, int wait_status) {
     log(fmt::format("{}; not restarting ({})", head, d.reason));
   }
   write_state();
+}
+
+void Supervisor::remove_container(Supervised& s) {
+  // The `podman run` client was killed (SIGKILL after the grace time, --kill, a second Ctrl-C): it
+  // could not stop its container, which would keep running. Remove it before any restart.
+  std::vector<std::string> argv{s.spec.program.string()};
+  for (auto& g : podman_global_args()) argv.push_back(std::move(g));
+  argv.insert(argv.end(), {"rm", "--force", "--time", "0", s.spec.container});
+  int rc = run_quiet(argv, 30'000);
+  if (rc == 0) log(fmt::format("removed container {} (its podman client was killed)", s.spec.container));
+  else log(fmt::format("warning: podman rm --force {} failed (exit {})", s.spec.container, rc));
 }
 
 void Supervisor::reap() {

@@ -46,6 +46,7 @@ class Supervisor {
  private:
   void start(Supervised& s);
   void on_exit(Supervised& s, int wait_status);
+  void remove_container(Supervised& s);
   void reap();
   void read_output(Supervised& s, bool drain);
   void emit_lines(Supervised& s, bool flush_partial);

@@ -33,6 +33,7 @@ struct ServiceSpec {
   std::optional<std::string> ns;       ///< `namespace`; overrides Deployment::ns
   RestartPolicy restart;               ///< restart, max_restarts, period_s, backoff_*_ms
   std::map<std::string, std::string> env;  ///< extra environment variables
+  std::optional<std::string> image;    ///< --runtime podman: this service's image (else --image)
 };
 
 /// A whole deployment file.
