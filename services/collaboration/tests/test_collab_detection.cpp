@@ -112,3 +112,98 @@ TEST(GeneratorTest, IsDeterministicAndLabelled) {
   g.users = 0;
   EXPECT_FALSE(hc::generate_takes(g).has_value());
 }
+
+namespace {
+// Projection that keeps the first two coordinates (head x, y): project(v) = (v0, v1).
+hc::PcaProjection first_two() {
+  hc::PcaProjection p;
+  p.p(0, 0) = p.p(1, 1) = 1.0;
+  p.spread = 1.0;
+  return p;
+}
+hc::Vec9 at(double x, double y) {
+  hc::Vec9 v = hc::Vec9::Zero();
+  v(0) = x;
+  v(1) = y;
+  return v;
+}
+hc::TriggerConfig exact_config() {
+  hc::TriggerConfig c;
+  c.threshold = hc::ThresholdMode::Absolute;
+  c.a = 0.5;  // eps = 1.5 for 3-frame templates
+  c.confirm_s = 0.0;
+  c.tail_fraction = 0.0;
+  c.min_duration_ratio = 0.0;
+  return c;
+}
+std::vector<std::optional<hc::Detection>> feed(hc::TriggerDetector& det) {
+  // far, far, then template B exactly ((0,0), (0,1), (0,2)), then far again; 10 Hz.
+  const std::vector<hc::Vec9> s{at(10, 10), at(10, 10), at(0, 0), at(0, 1), at(0, 2), at(10, 10)};
+  std::vector<std::optional<hc::Detection>> out;
+  for (std::size_t i = 0; i < s.size(); ++i) out.push_back(det.push(0.1 * static_cast<double>(i), s[i]));
+  return out;
+}
+}  // namespace
+
+TEST(MultiTemplateTest, FiresOnTheBestMatchingTemplate) {
+  const std::vector<hc::Vec2> a{{0, 0}, {1, 0}, {2, 0}}, b{{0, 0}, {0, 1}, {0, 2}};
+  // eps = 0.3 * 3 = 0.9. Template A alone: any alignment must match (2,0) to a stream frame, the
+  // nearest is (0,0) at distance 2 > eps, so it never fires. Template B: d = 3 at (0,0), 1 at (0,1)
+  // ((0,2) matched to (0,1)), 0 at (0,2); confirm 0 s fires at once, so only at (0,2).
+  hc::TriggerConfig c = exact_config();
+  c.a = 0.3;
+  hc::TriggerDetector only_a(first_two(), a, c, 10.0);
+  for (const auto& d : feed(only_a)) EXPECT_FALSE(d.has_value());
+  for (int order = 0; order < 2; ++order) {
+    hc::TriggerDetector both(first_two(), order == 0 ? std::vector<std::vector<hc::Vec2>>{a, b}
+                                                     : std::vector<std::vector<hc::Vec2>>{b, a},
+                             c, 10.0);
+    EXPECT_EQ(both.template_count(), 2u);
+    const auto dets = feed(both);
+    ASSERT_TRUE(dets[4].has_value()) << "order " << order;  // at (0, 2), distance min(d_A, d_B) = d_B = 0
+    EXPECT_DOUBLE_EQ(dets[4]->distance, 0.0);
+    EXPECT_NEAR(dets[4]->match_start, 0.2, 1e-12);
+    EXPECT_EQ(both.best_template(), order == 0 ? 1u : 0u);
+    for (std::size_t i = 0; i < dets.size(); ++i)
+      if (i != 4) { EXPECT_FALSE(dets[i].has_value()) << i; }
+  }
+}
+
+TEST(MultiTemplateTest, ScoresAreNormalisedByEachTemplatesThreshold) {
+  // Stream (i, 0.3), i = 0..5. Six-frame template (i, 0): every local cost is 0.3, d = 1.8, eps = 3,
+  // score 0.6. Three-frame template (3..5, 0.7): local costs >= 0.4, d = 1.2, eps = 1.5, score 0.8.
+  // The raw distance prefers the short template, the normalised score the long one.
+  hc::TriggerConfig c = exact_config();
+  c.confirm_s = 10.0;  // never confirm: look at the score only
+  const std::vector<hc::Vec2> s6{{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}, {5, 0}}, s3{{3, 0.7}, {4, 0.7}, {5, 0.7}};
+  hc::TriggerDetector det(first_two(), std::vector<std::vector<hc::Vec2>>{s3, s6}, c, 10.0);
+  for (int i = 0; i < 6; ++i) det.push(0.1 * i, at(i, 0.3));
+  EXPECT_NEAR(det.last_score(), 0.6, 1e-12);
+  EXPECT_NEAR(det.last_distance(), 1.8, 1e-12);
+  EXPECT_EQ(det.best_template(), 1u);
+  EXPECT_NEAR(det.threshold(), 1.5, 1e-12);  // eps of the first template
+}
+
+TEST(ProgressSmoothingTest, ExactTempoIsTrackedExactlyAndAPauseSlowsTheOutput) {
+  const std::size_t n = 60;
+  std::vector<hc::Vec2> ramp;
+  for (std::size_t i = 0; i < n; ++i) ramp.emplace_back(0.05 * static_cast<double>(i), 0.0);
+  hc::ProgressConfig raw, smooth;
+  smooth.smoothing = 0.3;
+  hc::ProgressEstimator er(first_two(), ramp, raw), es(first_two(), ramp, smooth);
+  for (std::size_t i = 0; i < n / 2; ++i) {  // authored tempo: the DTW argmin is i + 1, the tracker stays on it
+    EXPECT_NEAR(es.push(at(ramp[i].x(), 0)), static_cast<double>(i + 1) / n, 1e-12);
+    er.push(at(ramp[i].x(), 0));
+  }
+  const double mid = es.progress();
+  std::vector<double> during;
+  for (std::size_t i = 0; i < n; ++i) {  // pause at the middle pose for one group length
+    er.push(at(ramp[n / 2 - 1].x(), 0));
+    during.push_back(es.push(at(ramp[n / 2 - 1].x(), 0)));
+  }
+  EXPECT_NEAR(er.progress(), 0.5, 1e-12);  // unsmoothed: stays at the pose
+  const double first_half = during[n / 2 - 1] - mid, second_half = during.back() - during[n / 2 - 1];
+  EXPECT_GT(first_half, 0.0);               // the tracker coasts at the authored tempo for a while...
+  EXPECT_LT(during.back(), 0.75);           // ...less far than a clock (which would reach 1.0)
+  EXPECT_LT(second_half, first_half);       // and decelerates
+}

@@ -10,6 +10,8 @@ namespace hrc::collaboration {
 Status validate(const ProgressConfig& cfg) {
   if (cfg.sqrt_exponent < 0.0 || cfg.sqrt_exponent > 1.0)
     return make_error(ErrorCode::InvalidArgument, "progress.sqrt_exponent must be in [0, 1]");
+  if (cfg.smoothing < 0.0 || cfg.smoothing > 2.0)
+    return make_error(ErrorCode::InvalidArgument, "progress.smoothing must be in [0, 2]");
   return {};
 }
 
@@ -27,6 +29,8 @@ void ProgressEstimator::reset() {
   cur_.assign(curve_.size() + 1, kInf);
   prev_[0] = 0.0;  // D[0][0] = 0: the first live frame aligns with the group start
   progress_ = 0.0;
+  track_p_ = 0.0;
+  track_v_ = curve_.empty() ? 0.0 : 1.0 / static_cast<double>(curve_.size());
 }
 
 double ProgressEstimator::push(const Vec9& v) {
@@ -42,7 +46,17 @@ double ProgressEstimator::push(const Vec9& v) {
     if (score < best) { best = score; arg = i; }
   }
   std::swap(prev_, cur_);
-  const double p = static_cast<double>(arg) / static_cast<double>(n);
+  double p = static_cast<double>(arg) / static_cast<double>(n);
+  if (cfg_.smoothing > 0.0) {
+    // alpha-beta filter, one step per frame; beta = alpha^2 / (2 - alpha) (critically damped pair).
+    const double alpha = 1.0 - std::exp(-1.0 / (cfg_.smoothing * static_cast<double>(n)));
+    const double beta = alpha * alpha / (2.0 - alpha);
+    const double pred = track_p_ + track_v_;
+    const double innov = p - pred;
+    track_p_ = std::clamp(pred + alpha * innov, 0.0, 1.0);
+    track_v_ = std::max(0.0, track_v_ + beta * innov);
+    p = track_p_;
+  }
   progress_ = cfg_.monotonic ? std::max(progress_, p) : p;
   return progress_;
 }

@@ -19,6 +19,10 @@ namespace hrc::collaboration {
 struct ProgressConfig {
   bool monotonic{true};      ///< never report a lower progress than before
   double sqrt_exponent{0.5}; ///< normalisation d_i / i^e; the paper uses e = 0.5, [0, 1]
+  /// > 0: alpha-beta tracking of the DTW progress (constant-tempo prediction, starting at the
+  /// authored tempo) with this time constant as a fraction of the group length; 0 = off (paper).
+  /// Damps frame-to-frame jumps of the argmin; a pause still stops the output after a lag. [0, 2]
+  double smoothing{0.0};
 };
 
 Status validate(const ProgressConfig& cfg);
@@ -38,6 +42,7 @@ class ProgressEstimator {
   ProgressConfig cfg_;
   std::vector<double> prev_, cur_, norm_;
   double progress_{0.0};
+  double track_p_{0.0}, track_v_{0.0};  // alpha-beta state: progress and progress per frame
 };
 
 }  // namespace hrc::collaboration

@@ -28,46 +28,67 @@ double trigger_threshold(const TriggerConfig& cfg, std::size_t n, double spread)
 
 TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<Vec2> curve,
                                  TriggerConfig cfg, double rate_hz)
-    : proj_(std::move(projection)),
-      spring_(curve, cfg.tail_fraction),
-      cfg_(cfg),
-      rate_hz_(rate_hz),
-      eps_(trigger_threshold(cfg, curve.size(), proj_.spread)),
-      templ_duration_(static_cast<double>(curve.size()) / rate_hz),
-      tail_limit_(cfg.tail_factor * eps_ / static_cast<double>(std::max<std::size_t>(curve.size(), 1))) {}
+    : TriggerDetector(std::move(projection), std::vector<std::vector<Vec2>>{std::move(curve)}, cfg, rate_hz) {}
+
+TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<std::vector<Vec2>> curves,
+                                 TriggerConfig cfg, double rate_hz)
+    : proj_(std::move(projection)), cfg_(cfg), rate_hz_(rate_hz) {
+  if (curves.empty()) curves.emplace_back();
+  for (auto& c : curves) {
+    const std::size_t n = c.size();
+    const double eps = trigger_threshold(cfg, n, proj_.spread);
+    const double tail = cfg.tail_factor * eps / static_cast<double>(std::max<std::size_t>(n, 1));
+    templates_.push_back({Spring(std::move(c), cfg.tail_fraction), eps, static_cast<double>(n) / rate_hz, tail});
+  }
+}
 
 void TriggerDetector::reset() {
-  spring_.reset();
+  for (auto& tp : templates_) tp.spring.reset();
   times_.clear();
   cand_.reset();
-  last_d_ = 0.0;
+  last_d_ = last_score_ = 0.0;
 }
 
 std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   times_.push_back(t);
-  const double d = spring_.push(proj_.project(v));
-  last_d_ = d;
-  auto det = decide(t, d);
+  const Vec2 x = proj_.project(v);
+  for (auto& tp : templates_) tp.spring.push(x);
+  auto det = decide(t);
   if (det) reset();
   return det;
 }
 
-std::optional<Detection> TriggerDetector::decide(double t, double d) {
-  const bool tail_ok = cfg_.tail_fraction <= 0.0 || spring_.tail_mean_cost() <= tail_limit_;
-  if (d < eps_ && tail_ok && (!cand_ || d < cand_->distance)) {
-    const auto s = static_cast<std::size_t>(spring_.match_start());
-    const double start = times_[s];
-    const double len = t - start + 1.0 / rate_hz_;
-    if (len >= cfg_.min_duration_ratio * templ_duration_ &&
-        len <= cfg_.max_duration_ratio * templ_duration_) {
-      cand_ = Detection{t, t, start, d};
-      cand_end_ = spring_.now();
-    }
+std::optional<Detection> TriggerDetector::decide(double t) {
+  // Best admissible template: below its eps, end gate passed, plausible match duration.
+  double best = kInf;
+  std::size_t best_k = 0;
+  last_score_ = kInf;
+  for (std::size_t k = 0; k < templates_.size(); ++k) {
+    const auto& tp = templates_[k];
+    const double d = tp.spring.distance();
+    const double score = d / tp.eps;
+    if (score < last_score_) { last_score_ = score; last_d_ = d; }
+    if (!(score < 1.0) || score >= best) continue;
+    if (cfg_.tail_fraction > 0.0 && tp.spring.tail_mean_cost() > tp.tail_limit) continue;
+    const double len = t - times_[static_cast<std::size_t>(tp.spring.match_start())] + 1.0 / rate_hz_;
+    if (len < cfg_.min_duration_ratio * tp.duration || len > cfg_.max_duration_ratio * tp.duration) continue;
+    best = score;
+    best_k = k;
+  }
+  if (best < 1.0 && (!cand_ || best < cand_score_)) {
+    const auto& sp = templates_[best_k].spring;
+    cand_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance()};
+    cand_score_ = best;
+    cand_template_ = best_k;
+    cand_end_ = sp.now();
   }
   if (!cand_) return std::nullopt;
-  const bool confirmed = cfg_.confirm == ConfirmMode::LocalMin
-                             ? (t - cand_->match_end) >= cfg_.confirm_s - 1e-9
-                             : !spring_.can_improve(cand_->distance, cand_end_);
+  bool confirmed = (t - cand_->match_end) >= cfg_.confirm_s - 1e-9;
+  if (cfg_.confirm == ConfirmMode::Spring) {
+    confirmed = true;  // no live path of any template can still beat the candidate's score
+    for (const auto& tp : templates_)
+      if (tp.spring.can_improve(cand_score_ * tp.eps, cand_end_)) confirmed = false;
+  }
   if (!confirmed) return std::nullopt;
   Detection out = *cand_;
   out.time = t;

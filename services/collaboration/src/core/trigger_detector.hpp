@@ -52,32 +52,50 @@ struct Detection {
   double distance{0.0};    ///< DTW distance at the minimum
 };
 
-/// Streaming trigger detector for one group (O(n) per frame).
+/// Streaming trigger detector for one group (O(n) per frame and template).
+///
+/// Beyond the paper: a group may be authored from several repetitions (templates, projected with
+/// the same PCA). Each template k keeps its own SPRING column and threshold eps_k; the detector
+/// works on the normalised score min_k d_k / eps_k, so it fires at a local minimum below 1 of the
+/// best-matching repetition (multi-template DTW, as in template-based gesture recognisers).
 class TriggerDetector {
  public:
   TriggerDetector(PcaProjection projection, std::vector<Vec2> curve, TriggerConfig cfg,
+                  double rate_hz);
+  /// Several templates (at least one, none empty); all use the same projection.
+  TriggerDetector(PcaProjection projection, std::vector<std::vector<Vec2>> curves, TriggerConfig cfg,
                   double rate_hz);
   /// Re-arms: forgets the stream and any candidate.
   void reset();
   /// Feeds one frame; returns a detection when the trigger fires (then the detector re-arms).
   std::optional<Detection> push(double t, const Vec9& v);
-  double threshold() const { return eps_; }
+  /// eps of the first template.
+  double threshold() const { return templates_.front().eps; }
+  /// Distance of the best-scoring template after the last push.
   double last_distance() const { return last_d_; }
-  std::size_t template_size() const { return spring_.size(); }
+  /// min_k d_k / eps_k after the last push (< 1: below threshold).
+  double last_score() const { return last_score_; }
+  std::size_t template_size() const { return templates_.front().spring.size(); }
+  std::size_t template_count() const { return templates_.size(); }
+  /// Template that produced the candidate or the last detection.
+  std::size_t best_template() const { return cand_template_; }
 
  private:
-  std::optional<Detection> decide(double t, double d);
+  struct Template {
+    Spring spring;
+    double eps, duration, tail_limit;
+  };
+  std::optional<Detection> decide(double t);
 
   PcaProjection proj_;
-  Spring spring_;
   TriggerConfig cfg_;
   double rate_hz_;
-  double eps_;
-  double templ_duration_;
-  double tail_limit_;
+  std::vector<Template> templates_;
   std::vector<double> times_;  // stream time of each push since reset
-  double last_d_{0.0};
+  double last_d_{0.0}, last_score_{0.0};
   std::optional<Detection> cand_;
+  double cand_score_{0.0};
+  std::size_t cand_template_{0};
   std::int64_t cand_end_{0};
 };
 
