@@ -65,8 +65,8 @@ service::CallbackReturn ForceTorqueNode::on_activate() {
     status_->dependency_unavailable = true;
     return CallbackReturn::Failure;
   }
-  HRC_LOG_INFO(log(), "loaded contact model {} ({} x {} samples, {} parameters)", dir.string(), model_->spec().arch,
-               model_->spec().window, model_->parameter_count());
+  HRC_LOG_INFO(log(), "loaded contact model {} ({} x {} samples, {} networks, {} parameters)", dir.string(),
+               model_->spec().arch, model_->spec().window, model_->members(), model_->parameter_count());
   classifier_.emplace(cfg_.trigger, *model_);
 
   auto pub = participant().create_publisher<hrc_perception::msg::ContactPrimitive>("perception/contact_primitive",

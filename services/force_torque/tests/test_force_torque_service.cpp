@@ -52,6 +52,7 @@ struct Replay {
 struct ForceTorqueServiceTest : testing::Test {
   static inline fs::path dir;
   static inline fs::path model;
+  static inline fs::path ensemble;  // 3 networks in one model directory
   static inline Replay push;
 
   static void SetUpTestSuite() {
@@ -71,6 +72,9 @@ struct ForceTorqueServiceTest : testing::Test {
     tc.threads = 1;
     ft::set_torch_threads(1);
     ft::ContactModel::train(ft::ModelSpec{}, train, tc).save(model);
+    ensemble = dir / "contact_ensemble";
+    tc.ensemble = 3;
+    ft::ContactModel::train(ft::ModelSpec{}, train, tc).save(ensemble);
     // The sensor is tared at rest (zeros); the raw window, gripper weight included, is the interaction.
     for (std::size_t i = 0; i < kRest + push_window->steps; ++i) {
       push.t.push_back(1000.0 + 0.01 * static_cast<double>(i));
@@ -95,8 +99,8 @@ struct ForceTorqueServiceTest : testing::Test {
     return hrc::comm::Participant::create(cfg).value();
   }
   /// What the core itself says about the replay (the service must publish the same).
-  static ft::ContactPrimitive expected() {
-    const auto m = ft::ContactModel::load(model);
+  static ft::ContactPrimitive expected(const fs::path& which = model) {
+    const auto m = ft::ContactModel::load(which);
     ft::ContactClassifier clf(ft::TriggerConfig{}, m);
     clf.armed(true);
     for (std::size_t i = 0; i < push.t.size(); ++i) {
@@ -191,6 +195,41 @@ TEST_F(ForceTorqueServiceTest, AlwaysArmedClassifiesReplayedPush) {
   EXPECT_EQ(c.header.stamp.sec, 1000);
   EXPECT_EQ(c.header.stamp.nanosec, kRest * 10'000'000u);  // onset = first sample of the window
   EXPECT_GT(c.magnitude, 6.0);
+}
+
+TEST_F(ForceTorqueServiceTest, EnsembleModelGivesTheCoreEnsembleAnswer) {
+  const int domain = hrc::testing::unique_domain_id(18);
+  Cell cell(domain);
+  ChildProcess svc({HRC_FORCE_TORQUE_BIN, "--set", "contact.always_armed=true", "--set",
+                    "contact.model=" + ensemble.string()}, env(domain));
+  ASSERT_TRUE(cell.connected(20s)) << svc.transcript();
+  EXPECT_TRUE(wait_for_text(svc, "3 networks", 10s)) << svc.transcript();
+  replay(*cell.wrench);
+  ASSERT_TRUE(hrc::comm::wait_until([&] { return cell.count() > 0; }, 10s)) << svc.transcript();
+  const auto want = expected(ensemble);
+  ASSERT_EQ(want.probs.size(), 4u);
+  std::lock_guard<std::mutex> lock(cell.m);
+  ASSERT_EQ(cell.received.size(), 1u);
+  EXPECT_EQ(static_cast<int>(cell.received.front().kind), static_cast<int>(want.type) + 1);
+  EXPECT_NEAR(cell.received.front().confidence, want.confidence, 1e-4);
+}
+
+TEST_F(ForceTorqueServiceTest, EnsembleWithMissingMemberExitsThreeNamingTheWeights) {
+  const auto bad = dir / "short_ensemble";
+  fs::create_directories(bad);
+  fs::copy(ensemble, bad, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  std::ifstream in(bad / "meta.json");
+  std::string s((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  const std::string from = "\"members\": 3";
+  ASSERT_NE(s.find(from), std::string::npos) << s;
+  s.replace(s.find(from), from.size(), "\"members\": 4");
+  std::ofstream(bad / "meta.json") << s;
+  ChildProcess svc({HRC_FORCE_TORQUE_BIN, "--set", "contact.model=" + bad.string()},
+                   env(hrc::testing::unique_domain_id(19)));
+  EXPECT_EQ(exit_status(svc, 20s), hrc::service::exit_code::kDependencyUnavailable) << svc.transcript();
+  EXPECT_NE(svc.transcript().find((bad / "weights.pt").string()), std::string::npos) << svc.transcript();
+  EXPECT_NE(svc.transcript().find("member_3"), std::string::npos) << svc.transcript();
 }
 
 TEST_F(ForceTorqueServiceTest, NoEventUntilSupervisorArms) {
