@@ -264,3 +264,36 @@ TEST(CdrEncapsulation, WriteEncapsulation) {
   EXPECT_EQ(le, (Bytes{0x00, 0x01, 0x00, 0x00}));
   EXPECT_EQ(be, (Bytes{0x00, 0x00, 0x00, 0x00}));
 }
+
+// The same calls through the three sinks: counting gives the vector's size, a fixed buffer the same
+// bytes, and a buffer one byte too small is refused without writing past it.
+TEST(CdrWriter, CountingAndFixedBufferSinksMatchTheVectorSink) {
+  auto write_all = [](cdr::Writer& w) {
+    w.write(std::uint8_t{0xAB});
+    w.write(std::uint32_t{2});  // 3 bytes of padding before it
+    w.write_string("hé");       // uint32 4, then 'h', 0xC3, 0xA9, NUL
+    w.write(double{1.5});       // at offset 16: already aligned to 8
+    const std::uint8_t raw[3] = {1, 2, 3};
+    w.write_bytes(raw, 3);
+  };
+  Bytes vec;
+  cdr::Writer wv(vec);
+  write_all(wv);
+  ASSERT_EQ(vec.size(), 4u + 4 + 4 + 4 + 8 + 3);  // uint8+pad, uint32, length, "hé" + NUL, double, bytes
+
+  auto wc = cdr::Writer::counting();
+  write_all(wc);
+  EXPECT_EQ(wc.position(), vec.size());
+
+  Bytes buf(vec.size() + 2, 0xEE);
+  auto wb = cdr::Writer::into(buf.data(), vec.size());
+  write_all(wb);
+  EXPECT_EQ(wb.position(), vec.size());
+  EXPECT_EQ(Bytes(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(vec.size())), vec);
+  EXPECT_EQ(buf[vec.size()], 0xEE);
+
+  Bytes small(vec.size(), 0xEE);
+  auto ws = cdr::Writer::into(small.data(), vec.size() - 1);
+  EXPECT_THROW(write_all(ws), cdr::Error);
+  EXPECT_EQ(small.back(), 0xEE);
+}

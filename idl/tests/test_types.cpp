@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "hrc/comm/detail/type_ops.hpp"
 #include "hrc/comm/type_support.hpp"
 #include "hrc_idl/all_samples.hpp"
 #include "hrc_idl/all_types.hpp"
@@ -101,6 +102,30 @@ TEST(IdlTypes, RoundTripEveryTypeInEveryShape) {
 #define HRC_CHECK_ROUND_TRIP(T) check_round_trip<T>();
   HRC_IDL_FOR_EACH_TYPE(HRC_CHECK_ROUND_TRIP)
 #undef HRC_CHECK_ROUND_TRIP
+}
+
+// What backends use to serialize without a vector: the size pass and the fixed-buffer pass agree
+// with serialize() byte for byte, and a buffer one byte short is refused.
+template <class T>
+void check_size_and_buffer_passes() {
+  SCOPED_TRACE(std::string(TypeSupport<T>::idl_name));
+  const auto& ops = hrc::comm::detail::type_ops<T>();
+  for (SampleShape shape : kShapes) {
+    const T sample = make_sample<T>(shape);
+    Bytes expected;
+    ops.serialize(&sample, expected);
+    EXPECT_EQ(ops.serialized_size(&sample), expected.size()) << shape_name(shape);
+    Bytes buf(expected.size());
+    EXPECT_EQ(ops.serialize_into(&sample, buf.data(), buf.size()), expected.size());
+    EXPECT_EQ(buf, expected) << shape_name(shape);
+    EXPECT_THROW(ops.serialize_into(&sample, buf.data(), buf.size() - 1), cdr::Error) << shape_name(shape);
+  }
+}
+
+TEST(IdlTypes, SizePassAndBufferPassMatchSerialize) {
+#define HRC_CHECK_PASSES(T) check_size_and_buffer_passes<T>();
+  HRC_IDL_FOR_EACH_TOPIC_TYPE(HRC_CHECK_PASSES)
+#undef HRC_CHECK_PASSES
 }
 
 TEST(IdlTypes, MalformedInputIsRejectedNotCrashing) {

@@ -68,16 +68,17 @@ ddsi_serdata* from_bytes_done(HrcSerdata* d, const ddsi_sertype* type, ddsi_serd
 
 ddsi_serdata* sd_from_ser(const ddsi_sertype* type, ddsi_serdata_kind kind, const nn_rdata* frag, size_t size) {
   auto* d = new_serdata(type, kind);
-  d->bytes.resize(size);
+  d->bytes.reserve((size + 3) & ~std::size_t{3});  // appended below: no zero-fill of a large sample first
   d->size = static_cast<std::uint32_t>(size);
   std::uint32_t off = 0;
   for (; frag; frag = frag->nextfrag) {  // fragments may overlap: copy only what is new
     if (frag->maxp1 > off) {
       const unsigned char* payload = NN_RMSG_PAYLOADOFF(frag->rmsg, NN_RDATA_PAYLOAD_OFF(frag));
-      std::memcpy(d->bytes.data() + off, payload + (off - frag->min), frag->maxp1 - off);
+      d->bytes.insert(d->bytes.end(), payload + (off - frag->min), payload + (frag->maxp1 - frag->min));
       off = frag->maxp1;
     }
   }
+  d->bytes.resize(size);  // a no-op: Cyclone passes complete samples only
   return from_bytes_done(d, type, kind);
 }
 

@@ -51,8 +51,9 @@ Error vendor_error(const std::string& what) { return make_error(ErrorCode::Vendo
 // first heartbeat when it matches a reader, which a Cyclone reader often receives just before it has
 // matched the writer (and so ignores); the first heartbeat it then sees is one that Fast DDS piggybacks
 // between the fragments of the next large sample, which is lost although acknowledged. hrc therefore
-// sends a heartbeat before each sample that will be fragmented, and the liveliness ticker's heartbeats
-// never interleave with a write (docs/dds-interop.md).
+// sends a heartbeat before each sample that will be fragmented (its size is computed without
+// serializing), and the liveliness ticker's heartbeats never interleave with a write
+// (docs/dds-interop.md).
 constexpr std::size_t kFragmentedSize = 32 * 1024;
 
 class FastWriter final : public Writer, public dds::DataWriterListener {
@@ -78,17 +79,14 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
   }
   Status write(const void* sample) override {
     std::lock_guard<std::mutex> lock(write_mutex_);
-    std::size_t size = 0;
-    try {
-      size = serialize_ahead(type_, sample);
-    } catch (const std::exception& e) {
-      forget_serialized();
-      return make_error(ErrorCode::InvalidArgument, "cannot serialize " + std::string(type_.type_name) + ": " + e.what());
+    if (reliable_) {
+      try {
+        if (payload_size(type_, sample) >= kFragmentedSize) (void)writer_->assert_liveliness();
+      } catch (const std::exception& e) {
+        return make_error(ErrorCode::InvalidArgument, "cannot serialize " + std::string(type_.type_name) + ": " + e.what());
+      }
     }
-    if (reliable_ && size >= kFragmentedSize) (void)writer_->assert_liveliness();
-    const bool ok = writer_->write(const_cast<void*>(sample));
-    forget_serialized();
-    if (!ok) return vendor_error("DataWriter::write failed");
+    if (!writer_->write(const_cast<void*>(sample))) return vendor_error("DataWriter::write failed");
     return {};
   }
   Status dispose(const void* sample) override {

@@ -6,43 +6,14 @@
 namespace hrc::comm::detail::fastdds {
 namespace {
 
-// Fast DDS asks for the size and then serializes, on the same thread, for the same sample:
-// serialize once into this buffer and copy it into the payload.
-struct SerializeCache {
-  const void* sample{nullptr};
-  bool ahead{false};  // filled by serialize_ahead for `sample`: the size provider may use it as is
-  std::vector<std::uint8_t> bytes;
-};
-thread_local SerializeCache t_cache;
-
-const std::vector<std::uint8_t>& serialized(const TypeOps& ops, const void* sample, bool refresh) {
-  if (refresh || t_cache.sample != sample) {
-    t_cache.bytes.clear();
-    ops.serialize(sample, t_cache.bytes);
-    // Pad to a multiple of 4 and record the pad count in the encapsulation options (XTypes 1.3
-    // 7.6.3.1.2), as Cyclone DDS does: Cyclone 0.10 silently drops a fragmented sample whose
-    // size is not a multiple of 4 (found by the interop matrix: JointTrajectory at its bounds).
-    const std::size_t pad = (4 - t_cache.bytes.size() % 4) % 4;
-    t_cache.bytes.resize(t_cache.bytes.size() + pad, 0);
-    t_cache.bytes[3] = static_cast<std::uint8_t>(pad);
-    t_cache.sample = sample;
-  }
-  return t_cache.bytes;
-}
+// Payloads are padded to a multiple of 4 and the pad count is recorded in the encapsulation options
+// (XTypes 1.3 7.6.3.1.2), as Cyclone DDS does: Cyclone 0.10 silently drops a fragmented sample whose
+// size is not a multiple of 4 (found by the interop matrix: JointTrajectory at its bounds).
+std::size_t padded(std::size_t size) { return (size + 3) & ~std::size_t{3}; }
 
 }  // namespace
 
-std::size_t serialize_ahead(const TypeOps& ops, const void* sample) {
-  t_cache.sample = nullptr;
-  const auto size = serialized(ops, sample, true).size();
-  t_cache.ahead = true;
-  return size;
-}
-
-void forget_serialized() {
-  t_cache.sample = nullptr;
-  t_cache.ahead = false;
-}
+std::size_t payload_size(const TypeOps& ops, const void* sample) { return padded(ops.serialized_size(sample)); }
 
 HrcTopicDataType::HrcTopicDataType(const TypeOps& ops) : ops_(ops) {
   setName(std::string(ops.type_name).c_str());
@@ -52,19 +23,19 @@ HrcTopicDataType::HrcTopicDataType(const TypeOps& ops) : ops_(ops) {
   auto_fill_type_information(false);
 }
 
+// Serializes straight into the payload Fast DDS reserved from getSerializedSizeProvider(): no copy.
 bool HrcTopicDataType::serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) {
   try {
-    const auto& bytes = serialized(ops_, data, false);
-    t_cache.sample = nullptr;  // the next write may reuse the same object with new contents
-    t_cache.ahead = false;
-    if (payload->max_size < bytes.size()) payload->reserve(static_cast<uint32_t>(bytes.size()));
-    std::memcpy(payload->data, bytes.data(), bytes.size());
-    payload->length = static_cast<uint32_t>(bytes.size());
+    const std::size_t need = payload_size(ops_, data);
+    if (payload->max_size < need) payload->reserve(static_cast<uint32_t>(need));
+    const std::size_t size = ops_.serialize_into(data, payload->data, payload->max_size);
+    const std::size_t pad = padded(size) - size;
+    std::memset(payload->data + size, 0, pad);
+    payload->data[3] = static_cast<eprosima::fastrtps::rtps::octet>(pad);
+    payload->length = static_cast<uint32_t>(size + pad);
     payload->encapsulation = CDR_LE;
     return true;
   } catch (const std::exception&) {
-    t_cache.sample = nullptr;
-    t_cache.ahead = false;
     return false;
   }
 }
@@ -81,7 +52,7 @@ bool HrcTopicDataType::deserialize(eprosima::fastrtps::rtps::SerializedPayload_t
 std::function<uint32_t()> HrcTopicDataType::getSerializedSizeProvider(void* data) {
   return [this, data]() -> uint32_t {
     try {
-      return static_cast<uint32_t>(serialized(ops_, data, !(t_cache.ahead && t_cache.sample == data)).size());
+      return static_cast<uint32_t>(payload_size(ops_, data));
     } catch (const std::exception&) {
       return 4;
     }

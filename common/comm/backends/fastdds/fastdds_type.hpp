@@ -6,11 +6,9 @@
 
 namespace hrc::comm::detail::fastdds {
 
-/// Serializes `sample` into this thread's buffer ahead of DataWriter::write, which then uses it without
-/// serializing again; returns the payload size. Throws what the type's serializer throws.
-std::size_t serialize_ahead(const TypeOps& ops, const void* sample);
-/// Forgets the buffer of serialize_ahead (the caller may reuse the object with other contents).
-void forget_serialized();
+/// Bytes of the payload of `sample` (encapsulation header and padding included), computed without
+/// serializing. Throws cdr::Error on a bound violation.
+std::size_t payload_size(const TypeOps& ops, const void* sample);
 
 class HrcTopicDataType : public eprosima::fastdds::dds::TopicDataType {
  public:

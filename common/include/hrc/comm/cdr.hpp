@@ -62,18 +62,28 @@ inline T load(const std::uint8_t* src, bool swap) noexcept {
 
 }  // namespace detail
 
-/// Appends classic CDR to a byte vector. Alignment is relative to out.size() at construction, so a caller may
-/// push the encapsulation header first and construct the Writer afterwards.
+/// Writes classic CDR to one of three sinks:
+///   * a byte vector, appended to (alignment is relative to out.size() at construction, so a caller may
+///     push the encapsulation header first and construct the Writer afterwards);
+///   * a fixed buffer (Writer::into): throws cdr::Error rather than write past its capacity;
+///   * nothing (Writer::counting): only computes the size, as a serialized-size pass would.
 class Writer {
  public:
   /// @param out  buffer to append to (kept by reference; must outlive the Writer)
   explicit Writer(std::vector<std::uint8_t>& out, Endian e = Endian::Little)
-      : out_(out), origin_(out.size()), swap_(e != native_endian()), endian_(e) {}
+      : vec_(&out), base_(out.size()), origin_(out.size()), swap_(e != native_endian()), endian_(e) {}
 
-  void write(bool v) { out_.push_back(v ? 1 : 0); }
-  void write(char v) { out_.push_back(static_cast<std::uint8_t>(v)); }
-  void write(std::int8_t v) { out_.push_back(static_cast<std::uint8_t>(v)); }
-  void write(std::uint8_t v) { out_.push_back(v); }
+  /// Writes into [buf, buf + capacity); the stream origin (for alignment) is `buf`.
+  static Writer into(std::uint8_t* buf, std::size_t capacity, Endian e = Endian::Little) {
+    return Writer(buf, capacity, e);
+  }
+  /// Writes nothing; position() is the size the same calls would have produced.
+  static Writer counting(Endian e = Endian::Little) { return Writer(nullptr, 0, e); }
+
+  void write(bool v) { put_byte(v ? 1 : 0); }
+  void write(char v) { put_byte(static_cast<std::uint8_t>(v)); }
+  void write(std::int8_t v) { put_byte(static_cast<std::uint8_t>(v)); }
+  void write(std::uint8_t v) { put_byte(v); }
   void write(std::int16_t v) { put(v); }
   void write(std::uint16_t v) { put(v); }
   void write(std::int32_t v) { put(v); }
@@ -94,8 +104,10 @@ class Writer {
   void write_string(std::string_view s) {
     if (s.size() >= 0xFFFFFFFFu) throw Error("cdr: string too long to encode");
     put(static_cast<std::uint32_t>(s.size() + 1));
-    out_.insert(out_.end(), s.begin(), s.end());
-    out_.push_back(0);
+    if (std::uint8_t* p = claim(s.size() + 1)) {
+      if (!s.empty()) std::memcpy(p, s.data(), s.size());
+      p[s.size()] = 0;
+    }
   }
 
   /// Sequence element count.
@@ -103,30 +115,56 @@ class Writer {
 
   /// Raw bytes (octet arrays and sequences); no alignment.
   void write_bytes(const std::uint8_t* data, std::size_t n) {
-    if (n != 0) out_.insert(out_.end(), data, data + n);
+    if (n == 0) return;
+    if (std::uint8_t* p = claim(n)) std::memcpy(p, data, n);
   }
 
   /// Inserts zero padding so that the next byte is aligned to `n` (1, 2, 4 or 8) relative to the origin.
   void align(std::size_t n) {
     const std::size_t pad = (n - (position() % n)) % n;
-    out_.insert(out_.end(), pad, std::uint8_t{0});
+    if (pad == 0) return;
+    if (std::uint8_t* p = claim(pad)) std::memset(p, 0, pad);
   }
 
   /// Bytes written since the origin.
-  [[nodiscard]] std::size_t position() const noexcept { return out_.size() - origin_; }
+  [[nodiscard]] std::size_t position() const noexcept { return end_ - origin_; }
   [[nodiscard]] Endian endian() const noexcept { return endian_; }
 
  private:
+  Writer(std::uint8_t* buf, std::size_t capacity, Endian e)
+      : buf_(buf), capacity_(capacity), counting_(buf == nullptr), swap_(e != native_endian()), endian_(e) {}
+
+  /// Room for `n` more bytes: where to write them, or nullptr when only counting.
+  std::uint8_t* claim(std::size_t n) {
+    const std::size_t at = end_;
+    end_ += n;
+    if (vec_) {
+      vec_->resize(base_ + (end_ - origin_));
+      return vec_->data() + base_ + (at - origin_);
+    }
+    if (counting_) return nullptr;
+    if (end_ > capacity_) {
+      end_ = at;
+      throw Error("cdr: sample needs more than the " + std::to_string(capacity_) + "-byte buffer");
+    }
+    return buf_ + at;
+  }
+  void put_byte(std::uint8_t v) {
+    if (std::uint8_t* p = claim(1)) *p = v;
+  }
   template <class T>
   void put(T v) {
     align(sizeof(T));
-    const std::size_t at = out_.size();
-    out_.resize(at + sizeof(T));
-    detail::store(out_.data() + at, v, swap_);
+    if (std::uint8_t* p = claim(sizeof(T))) detail::store(p, v, swap_);
   }
 
-  std::vector<std::uint8_t>& out_;
-  std::size_t origin_;
+  std::vector<std::uint8_t>* vec_{nullptr};  // vector sink
+  std::size_t base_{0};                       // vector sink: out.size() at construction
+  std::uint8_t* buf_{nullptr};                // fixed-buffer sink
+  std::size_t capacity_{0};
+  bool counting_{false};
+  std::size_t origin_{0};  // stream position of the origin
+  std::size_t end_{origin_};  // stream position of the next byte
   bool swap_;
   Endian endian_;
 };

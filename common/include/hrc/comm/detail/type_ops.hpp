@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -23,6 +24,10 @@ struct TypeOps {
   void (*destroy)(void*);
   /// Appends the 4-byte CDR_LE encapsulation header and the XCDR1 body.
   void (*serialize)(const void* sample, std::vector<std::uint8_t>& out);
+  /// Size of what serialize() appends, computed without writing (encapsulation header included).
+  std::size_t (*serialized_size)(const void* sample);
+  /// Writes header and body into [buf, buf + capacity) and returns the size; throws cdr::Error if it does not fit.
+  std::size_t (*serialize_into)(const void* sample, std::uint8_t* buf, std::size_t capacity);
   /// Reads a whole payload (encapsulation header included); throws cdr::Error on malformed data.
   void (*deserialize)(void* sample, const std::uint8_t* data, std::size_t size);
   /// The 16-byte key hash (big-endian key CDR, zero padded); all zero for keyless types.
@@ -44,6 +49,18 @@ const TypeOps& type_ops() {
         cdr::write_encapsulation(out, cdr::Endian::Little);
         cdr::Writer w(out, cdr::Endian::Little);
         TS::serialize(*static_cast<const T*>(s), w);
+      },
+      [](const void* s) {
+        auto w = cdr::Writer::counting(cdr::Endian::Little);
+        TS::serialize(*static_cast<const T*>(s), w);
+        return cdr::kEncapsulationSize + w.position();
+      },
+      [](const void* s, std::uint8_t* buf, std::size_t capacity) {
+        if (capacity < cdr::kEncapsulationSize) throw cdr::Error("cdr: buffer smaller than the encapsulation header");
+        std::memcpy(buf, cdr::kCdrLe, cdr::kEncapsulationSize);
+        auto w = cdr::Writer::into(buf + cdr::kEncapsulationSize, capacity - cdr::kEncapsulationSize, cdr::Endian::Little);
+        TS::serialize(*static_cast<const T*>(s), w);
+        return cdr::kEncapsulationSize + w.position();
       },
       [](void* s, const std::uint8_t* data, std::size_t size) {
         const cdr::Endian e = cdr::encapsulation_endian(data, size);
