@@ -35,8 +35,8 @@ options:
   --runtime process|podman  run each service as a child process (default) or as
                          `podman run --rm --network=host ... <image> <executable> <args>` with the
                          same HRC_* environment and its config mounted read-only (docs/containers.md)
-  --image IMAGE          podman runtime: the image (default localhost/hrc-runtime:latest,
-                         built by `tools/hrc compose build`)
+  --image IMAGE          podman runtime: the image of services without `image:`
+                         (default localhost/hrc-runtime:latest, built by `tools/hrc compose build`)
   --grace-ms N           SIGTERM -> SIGKILL delay per service when stopping (default 5000)
   --state-file F         state file (default $XDG_RUNTIME_DIR/hrc/launch-<name>.json,
                          else /tmp/hrc-<uid>/launch-<name>.json)
