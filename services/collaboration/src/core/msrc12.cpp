@@ -129,8 +129,41 @@ MotionClip body_centred(const MotionClip& clip, double tau_s) {
   return out;
 }
 
+double msrc12_trigger_score(std::size_t action_points, std::size_t matched, std::size_t false_detections,
+                            double mean_error_ms) {
+  if (action_points == 0) return 0.0;
+  const double per100 = 100.0 / static_cast<double>(action_points);
+  return per100 * static_cast<double>(matched) - per100 * static_cast<double>(false_detections) - 0.01 * mean_error_ms;
+}
+
+std::map<int, double> choose_per_gesture_a(const std::map<double, std::vector<Msrc12PairResult>>& results_by_a) {
+  std::map<int, std::pair<double, double>> best;  // gesture -> (score, a)
+  for (const auto& [a, rs] : results_by_a) {  // ascending a: a tie keeps the smaller one
+    struct Acc { std::size_t aps = 0, matched = 0, fals = 0; double err = 0; };
+    std::map<int, Acc> acc;
+    for (const auto& r : rs) {
+      auto& x = acc[r.gesture];
+      x.aps += r.action_points;
+      x.matched += r.matched;
+      x.fals += r.false_detections;
+      for (double e : r.errors_s) x.err += e;
+    }
+    for (const auto& [g, x] : acc) {
+      const double mean_ms = x.matched ? 1000.0 * x.err / static_cast<double>(x.matched) : 0.0;
+      const double sc = msrc12_trigger_score(x.aps, x.matched, x.fals, mean_ms);
+      auto it = best.find(g);
+      if (it == best.end() || sc > it->second.first) best[g] = {sc, a};
+    }
+  }
+  std::map<int, double> out;
+  for (const auto& [g, sa] : best) out[g] = sa.second;
+  return out;
+}
+
 Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, const Msrc12Sequence& act_in,
-                                              const Msrc12Protocol& pr) {
+                                              const Msrc12Protocol& pr_in) {
+  Msrc12Protocol pr = pr_in;
+  if (auto it = pr.a_per_gesture.find(author_in.gesture); it != pr.a_per_gesture.end()) pr.trigger.a = it->second;
   Msrc12Sequence centred_a, centred_b;
   if (pr.centre_tau_s > 0.0) {
     centred_a = author_in;
@@ -144,43 +177,89 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   const std::size_t k = pr.author_rep;
   if (k < 1 || k + 1 >= ap.size()) return make_error(ErrorCode::OutOfRange, author.id + ": too few action points");
   const auto& clip = author.clip;
-  const double t_end = ap[k];
-  const double t_start = t_end - pr.template_fraction * (ap[k] - ap[k - 1]);
-  const std::size_t b = clip.index_at(t_start), e = clip.index_at(t_end) + 1;
-  auto trig = pca_project(clip, b, e);
-  if (!trig || e - b < 4) return make_error(ErrorCode::OutOfRange, author.id + ": template too short");
-  TriggerDetector det(trig->projection, trig->curve, pr.trigger, clip.rate_hz);
+  // Trigger templates: repetitions k .. k+templates-1 of A, each from AP_j - f (AP_j - AP_{j-1}) to AP_j.
+  std::vector<std::pair<std::size_t, std::size_t>> ranges;
+  for (std::size_t j = k; j < k + std::max<std::size_t>(pr.templates, 1) && j < ap.size(); ++j) {
+    const double t_start = ap[j] - pr.template_fraction * (ap[j] - ap[j - 1]);
+    const std::size_t b = clip.index_at(t_start), e = clip.index_at(ap[j]) + 1;
+    if (e > b + 3 && e <= clip.size()) ranges.emplace_back(b, e);
+  }
+  if (ranges.empty()) return make_error(ErrorCode::OutOfRange, author.id + ": template too short");
+  std::size_t total = 0;
+  for (auto [b, e] : ranges) total += e - b;
+  Eigen::Matrix<double, 9, Eigen::Dynamic> all(9, static_cast<Eigen::Index>(total));
+  Eigen::Index col = 0;
+  for (auto [b, e] : ranges) {
+    const auto m = to_matrix(clip, b, e);
+    all.middleCols(col, m.cols()) = m;
+    col += m.cols();
+  }
+  const auto fit = pca_project(all);
+  std::vector<std::vector<Vec2>> curves;
+  col = 0;
+  for (auto [b, e] : ranges) {
+    curves.emplace_back(fit.curve.begin() + col, fit.curve.begin() + col + static_cast<Eigen::Index>(e - b));
+    col += static_cast<Eigen::Index>(e - b);
+  }
+  TriggerDetector det(fit.projection, std::move(curves), pr.trigger, clip.rate_hz);
 
-  Msrc12PairResult r{author.id, act.id, author.gesture, author.person, act.action_points.size(), 0, 0, {}, {}, act.clip.size(), 0.0};
+  Msrc12PairResult r{author.id, act.id, author.gesture, author.person, act.action_points.size(), 0, 0, {}, {}, {}, {}, {}, act.clip.size(), 0.0};
   std::vector<double> fired;
   const auto c0 = std::chrono::steady_clock::now();
   for (const auto& f : act.clip.frames)
     if (auto d = det.push(f.t, f.v)) fired.push_back(d->time);
   r.update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
   match_detections(fired, act.action_points, pr.window_s, r);
+  r.detections = fired;
 
-  // Progress over action-point cycles.
-  auto cyc = pca_project(clip, clip.index_at(ap[k]), clip.index_at(ap[k + 1]) + 1);
-  if (!cyc) return cyc.error();
-  ProgressEstimator est(cyc->projection, cyc->curve, pr.progress);
-  const double typical = ap[k + 1] - ap[k];
+  // Progress: each authored cycle AP_j..AP_{j+1} (j = k .. k + max(templates - 1, 1) - 1) is a
+  // Synchronize group with its own estimator; the output is the mean of their estimates.
+  std::vector<ProgressEstimator> ests;
+  double typical = 0.0;
+  for (std::size_t j = k; j < k + std::max<std::size_t>(pr.templates, 2) - 1 && j + 1 < ap.size(); ++j) {
+    auto cyc = pca_project(clip, clip.index_at(ap[j]), clip.index_at(ap[j + 1]) + 1);
+    if (!cyc) return cyc.error();
+    ests.emplace_back(cyc->projection, cyc->curve, pr.progress);
+    typical += ap[j + 1] - ap[j];
+  }
+  typical /= static_cast<double>(ests.size());
   const auto& aps = act.action_points;
   for (std::size_t j = 0; j + 1 < aps.size(); ++j) {
     const double s = aps[j], en = aps[j + 1];
     if (en - s > 2.0 * typical || en - s < 0.5 * typical) continue;  // long pause or missed annotation
-    est.reset();
+    for (auto& e : ests) e.reset();
     std::vector<std::pair<double, double>> tp;
-    for (std::size_t i = act.clip.index_at(s); i < act.clip.size() && act.clip.frames[i].t <= en; ++i)
-      tp.emplace_back(act.clip.frames[i].t, est.push(act.clip.frames[i].v));
+    for (std::size_t i = act.clip.index_at(s); i < act.clip.size() && act.clip.frames[i].t <= en; ++i) {
+      double sum = 0.0;
+      for (auto& e : ests) sum += e.push(act.clip.frames[i].v);
+      tp.emplace_back(act.clip.frames[i].t, sum / static_cast<double>(ests.size()));
+    }
     if (tp.empty()) continue;
     for (int q = 1; q <= 100; ++q) {
       const double t = s + (en - s) * q / 100.0;
       auto it = std::upper_bound(tp.begin(), tp.end(), t, [](double x, auto& p) { return x < p.first; });
       const double estp = it == tp.begin() ? 0.0 : std::prev(it)->second;
       r.progress_errors.push_back(std::abs(estp - q / 100.0));
+      r.progress_signed.push_back(estp - q / 100.0);
+      r.progress_clock_errors.push_back(std::abs(std::min(1.0, (t - s) / typical) - q / 100.0));
     }
   }
   return r;
+}
+
+Result<Msrc12PairResult> evaluate_msrc12_within(const Msrc12Sequence& seq, const Msrc12Protocol& pr) {
+  const auto& ap = seq.action_points;
+  const std::size_t k = pr.author_rep;
+  const std::size_t last = std::max(k + std::max<std::size_t>(pr.templates, 1) - 1, k + 1);  // last authored AP
+  if (k < 1 || last + 2 >= ap.size()) return make_error(ErrorCode::OutOfRange, seq.id + ": too few action points");
+  const double cut = ap[last];
+  Msrc12Sequence act{seq.id, seq.gesture, seq.person, {}, {}};
+  act.clip.rate_hz = seq.clip.rate_hz;
+  for (const auto& f : seq.clip.frames)
+    if (f.t > cut) act.clip.frames.push_back(f);
+  for (double t : ap)
+    if (t > cut) act.action_points.push_back(t);
+  return evaluate_msrc12_pair(seq, act, pr);
 }
 
 }  // namespace hrc::collaboration

@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -37,10 +38,16 @@ struct Msrc12Protocol {
   ProgressConfig progress;
   double template_fraction{0.6};  ///< f: template length as a fraction of the previous AP interval, (0, 1]
   std::size_t author_rep{1};      ///< k: which action point of A is authored (>= 1)
+  /// Number of authored repetitions k, k+1, ... of A used as trigger templates (>= 1; fewer if A
+  /// has fewer). One PCA is fitted on all of them; the detector takes the best-matching one.
+  std::size_t templates{1};
   double window_s{1.0};           ///< a detection within this of an AP matches it
   /// > 0: body-centred features: hands relative to the head, head relative to its exponential
   /// moving average with this time constant (s). Online (causal); removes where the person stands.
   double centre_tau_s{0.0};
+  /// Per-gesture threshold coefficient (gesture id -> a), chosen on the training persons only
+  /// (choose_per_gesture_a); gestures not listed use trigger.a.
+  std::map<int, double> a_per_gesture;
 };
 
 /// Causal body-centring of a clip (see Msrc12Protocol::centre_tau_s).
@@ -52,13 +59,33 @@ struct Msrc12PairResult {
   std::string person;
   std::size_t action_points{0}, matched{0}, false_detections{0};
   std::vector<double> errors_s;         ///< |detection - AP| of matched detections
+  std::vector<double> detections;       ///< firing times (s, act clock)
   std::vector<double> progress_errors;  ///< |est - actual| fractions, 100 per cycle
+  std::vector<double> progress_signed;  ///< est - actual, same order (bias per actual progress)
+  /// Reference, not a model output: |min(1, elapsed / authored cycle duration) - actual|, i.e. a
+  /// clock that assumes the author's tempo. Shows how much of the error DTW removes (or adds).
+  std::vector<double> progress_clock_errors;
   std::size_t frames{0};
   double update_seconds{0};
 };
 
+/// Trigger score used for tuning: % APs matched - false detections per 100 APs - 0.01 x mean error (ms).
+double msrc12_trigger_score(std::size_t action_points, std::size_t matched, std::size_t false_detections,
+                            double mean_error_ms);
+
+/// Per-gesture choice of a: for each gesture, the candidate a with the best msrc12_trigger_score
+/// over the given (training) results, which are keyed by the a they were run with. Ties keep the
+/// smaller a. Only what is passed in is used, so passing training pairs keeps the test split unseen.
+std::map<int, double> choose_per_gesture_a(const std::map<double, std::vector<Msrc12PairResult>>& results_by_a);
+
 /// Evaluates one ordered (author, act) pair. Fails if author has too few action points.
 Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author, const Msrc12Sequence& act,
                                               const Msrc12Protocol& protocol);
+
+/// Within one sequence (the paper's setting: the user acts what they authored, same session):
+/// author from the first repetitions of seq as in evaluate_msrc12_pair, then act with the rest of
+/// seq, starting after the last authored action point (trigger templates and progress cycle), so
+/// no acted frame was seen while authoring. Needs at least 2 acted action points.
+Result<Msrc12PairResult> evaluate_msrc12_within(const Msrc12Sequence& seq, const Msrc12Protocol& protocol);
 
 }  // namespace hrc::collaboration

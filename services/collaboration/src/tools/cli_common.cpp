@@ -11,7 +11,7 @@
 
 namespace hrc::collaboration::cli {
 
-const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete"};
+const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete", "--progress-smooth"};
 const std::vector<std::string> kModelSwitchFlags = {"--no-monotonic", "--spring-confirm", "--no-lookahead"};
 const char* kModelFlagsHelp =
     "  --a X               trigger threshold coefficient, eps = a*n*spread (default see README), (0, 100]\n"
@@ -20,6 +20,7 @@ const char* kModelFlagsHelp =
     "  --spring-confirm    use SPRING's report rule instead of the local-minimum rule\n"
     "  --sync-complete P   progress at which a synchronize group completes, (0, 1]\n"
     "  --no-monotonic      allow the progress estimate to go backwards\n"
+    "  --progress-smooth T alpha-beta smoothing of progress, time constant T x group length (0 = off), [0, 2]\n"
     "  --no-lookahead      do not watch the next trigger during synchronize/empty groups\n";
 
 bool Args::has(const std::string& s) const { return std::find(switches.begin(), switches.end(), s) != switches.end(); }
@@ -72,6 +73,9 @@ Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
   auto sc = number_flag(a, "--sync-complete", cfg.sync_complete, 0.01, 1.0);
   if (!sc) return sc.error();
   cfg.sync_complete = *sc;
+  auto ps = number_flag(a, "--progress-smooth", cfg.progress.smoothing, 0.0, 2.0);
+  if (!ps) return ps.error();
+  cfg.progress.smoothing = *ps;
   if (auto th = a.get("--threshold")) {
     if (*th == "rel") cfg.trigger.threshold = ThresholdMode::RelativeToSpread;
     else if (*th == "abs") cfg.trigger.threshold = ThresholdMode::Absolute;
@@ -91,7 +95,7 @@ nlohmann::json to_json(const ModelConfig& c) {
           {"min_duration_ratio", c.trigger.min_duration_ratio},
           {"max_duration_ratio", c.trigger.max_duration_ratio},
           {"sync_complete", c.sync_complete},
-          {"monotonic_progress", c.progress.monotonic},
+          {"monotonic_progress", c.progress.monotonic}, {"progress_smoothing", c.progress.smoothing},
           {"lookahead_trigger", c.lookahead_trigger}};
 }
 

@@ -15,13 +15,17 @@ inline ModelConfig generated_defaults() {
   return c;
 }
 
-/// MSRC-12 (30 Hz Kinect), tuned on the odd-indexed persons.
+/// MSRC-12 (30 Hz Kinect), tuned on the training persons (within-sequence protocol, 3 templates;
+/// `--tune --per-gesture-a` re-derives these and the per-gesture a from the training split).
 inline Msrc12Protocol msrc12_defaults() {
   Msrc12Protocol p;
-  p.trigger.a = 1.0;
+  p.trigger.a = 0.9;
   p.trigger.confirm_s = 0.3;
+  p.trigger.min_duration_ratio = 0.6;
   p.template_fraction = 0.6;
   p.centre_tau_s = 3.0;
+  p.templates = 3;
+  p.progress.smoothing = 0.8;  // fits linear-in-time truth; costs pause response (README)
   return p;
 }
 
