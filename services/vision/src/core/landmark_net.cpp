@@ -1,6 +1,8 @@
 // The only translation unit of the vision core that includes libtorch.
 #include "landmark_net.hpp"
 
+#include "hand_frame.hpp"
+
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -80,6 +82,8 @@ LandmarkNetSpec parse_spec(const std::filesystem::path& f, const nlohmann::json&
   const auto& in = need("input");
   if (in.value("points", 0) != 21 || in.value("dims", 0) != 3) field_error(f, "input", "{points: 21, dims: 3}", in.dump());
   LandmarkNetSpec s;
+  s.transform = in.value("transform", std::string("none"));
+  if (!known_hand_transform(s.transform)) field_error(f, "input.transform", "\"none\", \"palm\" or \"palm2d\"", '"' + s.transform + '"');
   s.format = format;
   s.arch = need("arch").get<std::string>();
   if (s.arch != "mlp" && s.arch != "cnn") field_error(f, "arch", "\"mlp\" or \"cnn\"", '"' + s.arch + '"');
@@ -128,6 +132,7 @@ LandmarkNet LandmarkNet::create(const LandmarkNetSpec& spec, std::uint64_t seed)
 LandmarkNet LandmarkNet::train(const LandmarkNetSpec& spec, const std::vector<HandLandmarks>& x,
                                const std::vector<std::size_t>& y, const LandmarkTrainConfig& cfg) {
   if (x.empty() || x.size() != y.size()) throw ModelError("training set is empty or labels do not match samples");
+  if (!known_hand_transform(spec.transform)) throw ModelError("unknown hand transform '" + spec.transform + "'");
   torch::set_num_threads(cfg.threads);
   LandmarkNet model = create(spec, cfg.seed);
   auto& net = model.impl_->net;
@@ -145,8 +150,24 @@ LandmarkNet LandmarkNet::train(const LandmarkNetSpec& spec, const std::vector<Ha
       std::vector<std::int64_t> labels;
       for (auto i : idx) labels.push_back(static_cast<std::int64_t>(y[i]));
       opt.zero_grad();
-      auto loss = torch::nn::functional::cross_entropy(net->forward(augment(to_input(x, idx), cfg)),
-                                                       torch::tensor(labels, torch::kLong));
+      torch::Tensor input;
+      if (spec.transform == "none") {
+        input = augment(to_input(x, idx), cfg);
+      } else {
+        // The transform is rotation/scale invariant: jitter the keypoints, then transform them.
+        std::normal_distribution<float> jitter(0.0f, static_cast<float>(cfg.noise));
+        std::vector<HandLandmarks> batch;
+        batch.reserve(idx.size());
+        for (auto i : idx) {
+          HandLandmarks h = x[i];
+          if (cfg.noise > 0) for (auto& p : h) for (auto& v : p) v += jitter(rng);
+          batch.push_back(transform_hand(h, spec.transform));
+        }
+        std::vector<std::size_t> all(batch.size());
+        std::iota(all.begin(), all.end(), 0);
+        input = to_input(batch, all);
+      }
+      auto loss = torch::nn::functional::cross_entropy(net->forward(input), torch::tensor(labels, torch::kLong));
       loss.backward();
       opt.step();
       loss_sum += loss.item<double>() * static_cast<double>(idx.size());
@@ -163,7 +184,7 @@ void LandmarkNet::save(const std::filesystem::path& dir) const {
   std::filesystem::create_directories(dir);
   const auto& s = impl_->spec;
   const nlohmann::json j{{"format", s.format}, {"version", kFormatVersion}, {"arch", s.arch},
-                         {"input", {{"points", 21}, {"dims", 3}}}, {"classes", s.classes},
+                         {"input", {{"points", 21}, {"dims", 3}, {"transform", s.transform}}}, {"classes", s.classes},
                          {"thresholds", s.thresholds}, {"extra", s.extra}};
   std::ofstream meta(dir / "meta.json");
   if (!meta) throw ModelError("cannot write '" + (dir / "meta.json").string() + "'");
@@ -214,7 +235,13 @@ std::vector<std::vector<float>> LandmarkNet::logits(const std::vector<HandLandma
   std::vector<std::size_t> idx(x.size());
   std::iota(idx.begin(), idx.end(), 0);
   torch::NoGradGuard guard;
-  const auto y = impl_->net->forward(to_input(x, idx)).contiguous();
+  const auto& t = impl_->spec.transform;
+  std::vector<HandLandmarks> tx;
+  if (t != "none") {
+    tx.reserve(x.size());
+    for (const auto& h : x) tx.push_back(transform_hand(h, t));
+  }
+  const auto y = impl_->net->forward(to_input(t == "none" ? x : tx, idx)).contiguous();
   auto acc = y.accessor<float, 2>();
   for (std::int64_t i = 0; i < y.size(0); ++i) {
     std::vector<float> row(static_cast<std::size_t>(y.size(1)));

@@ -38,6 +38,9 @@ struct LandmarkNetSpec {
   std::string arch{"cnn"};                   ///< "mlp" or "cnn"
   std::vector<std::string> classes;
   std::vector<float> thresholds;             ///< per-class logit thresholds (empty = none)
+  /// Input transform applied to every sample before the network (hand_frame.hpp: "none", "palm",
+  /// "palm2d"); stored as meta.json input.transform (absent = "none").
+  std::string transform{"none"};
   nlohmann::json extra = nlohmann::json::object();  ///< tool-specific metadata
 };
 
@@ -49,7 +52,8 @@ struct LandmarkTrainConfig {
   double weight_decay{1e-4};
   std::uint64_t seed{1};
   double noise{0.01};        ///< Gaussian jitter on coordinates during training (0 = off)
-  double rotate_deg{10.0};   ///< random in-plane rotation about the centre (0 = off)
+  double rotate_deg{10.0};   ///< random in-plane rotation about the centre (0 = off; not used with a
+                             ///< transform, which is rotation-invariant: jitter is then added before it)
   int threads{2};
   bool verbose{false};
 };
