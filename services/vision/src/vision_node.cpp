@@ -62,6 +62,7 @@ service::CallbackReturn VisionNode::on_configure(config::Reader& cfg) {
   cfg.read("hoi.model", cfg_.hoi.model);
   cfg.read_choice("hoi.select", cfg_.hoi.select, {"pose", "handedness", "any"});
   cfg.read("hoi.min_confidence", cfg_.hoi.min_confidence, 0.0, 1.0);
+  cfg.read("hoi.window", cfg_.hoi.window, std::size_t{1}, std::size_t{100});
   auto& g = cfg_.gesture;
   cfg.read("gesture.enabled", g.enabled);
   cfg.read("gesture.model", g.model);
@@ -183,7 +184,9 @@ void VisionNode::grasp(const msg::HandLandmarks& m, const HandLandmarks& normali
   const bool take = sel == "any" || (sel == "handedness" && m.handedness == msg::Handedness::HANDEDNESS_RIGHT) ||
                     (sel == "pose" && has_pose && right);
   if (!take) return;
-  auto r = hoi_->classify(normalised);
+  if (grasp_smooth_.empty()) grasp_smooth_.assign(2, GraspSmoother(cfg_.hoi.window));
+  auto r = cfg_.hoi.window <= 1 ? hoi_->classify(normalised)
+                                : hoi_->decide(grasp_smooth_[right ? 1 : 0].push(hoi_->net().logits({normalised}).front()));
   if (r.object && r.confidence < cfg_.hoi.min_confidence) {
     r.object.reset();
     r.name = "none";

@@ -30,6 +30,7 @@ struct HoiConfig {
   std::string model;             ///< "": $HRC_MODEL_DIR/hoi, else models/hoi
   std::string select{"pose"};    ///< which hand: pose (nearer the pose's right hand), handedness (RIGHT), any
   double min_confidence{0.0};    ///< softmax below this reports "none" as well (on top of the logit thresholds)
+  std::size_t window{1};         ///< GraspSmoother frames per hand side (1 = every frame on its own)
 };
 
 /// Gesture settings (section `gesture`).
@@ -102,6 +103,7 @@ class VisionNode : public service::ServiceNode {
   std::optional<GestureModel> gestures_;
   std::mutex mutex_;  ///< guards everything below (callbacks run on vendor threads)
   std::optional<PoseLandmarks> pose_;
+  std::vector<GraspSmoother> grasp_smooth_;  ///< [0] left, [1] right hand (hoi.window)
   double pose_time_{0.0};
   std::vector<GestureFilter> filters_;     ///< [0] left, [1] right
   std::array<std::size_t, 2> last_decision_{};

@@ -112,3 +112,30 @@ TEST(CalibrationTest, HandComputed) {
   EXPECT_DOUBLE_EQ(c[0].precision, 1.0);
   EXPECT_FLOAT_EQ(c[1].threshold, 2.f);
 }
+
+TEST(GraspSmootherTest, MeanOfTheLastFramesHandComputed) {
+  hv::GraspSmoother s(3);
+  EXPECT_EQ(s.push({3.f, 0.f}), (std::vector<float>{3.f, 0.f}));
+  EXPECT_EQ(s.push({0.f, 3.f}), (std::vector<float>{1.5f, 1.5f}));
+  EXPECT_EQ(s.push({0.f, 6.f}), (std::vector<float>{1.f, 3.f}));
+  EXPECT_EQ(s.push({6.f, 0.f}), (std::vector<float>{2.f, 3.f}));  // the first frame has left the window
+  s.reset();
+  EXPECT_EQ(s.push({1.f, 2.f}), (std::vector<float>{1.f, 2.f}));
+  hv::GraspSmoother one(1);
+  (void)one.push({9.f, 9.f});
+  EXPECT_EQ(one.push({1.f, 2.f}), (std::vector<float>{1.f, 2.f}));
+}
+
+TEST(GraspSmootherTest, ThresholdsApplyToTheMeanLogits) {
+  hv::LandmarkNetSpec spec;
+  spec.format = hv::kGraspModelFormat;
+  spec.classes = {"bottle", "cube"};
+  spec.thresholds = {4.f, 4.f};
+  const hv::GraspClassifier clf(hv::LandmarkNet::create(spec));
+  hv::GraspSmoother s(2);
+  EXPECT_EQ(clf.decide(s.push({5.f, 0.f})).name, "bottle");  // 5 >= 4
+  const auto r = clf.decide(s.push({2.f, 0.f}));              // mean 3.5 < 4: unsure
+  EXPECT_EQ(r.name, "none");
+  EXPECT_FLOAT_EQ(r.logit, 3.5f);
+  EXPECT_EQ(clf.decide(s.push({6.f, 0.f})).name, "bottle");  // mean 4
+}

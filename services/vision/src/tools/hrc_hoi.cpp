@@ -20,15 +20,18 @@ constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 Me
 
   hrc-hoi train --data <dir> --classes bottle,cube,plier,screwdriver --out <model-dir>
                 [--sessions 1,2] [--negatives ball,phone,woodblock] [--arch cnn|mlp] [--epochs N]
+                [--transform none|palm|palm2d] [--noise SD]
                 [--min-recall 0.9] [--calib 0.1] [--holdout F --report r.json] [--threads N] [--seed S]
   hrc-hoi eval  --model <model-dir> --test <dir> [--sessions 3] [--unknown ball,phone,woodblock]
-                [--json] [--report r.json] [--png cm.png]
+                [--json] [--report r.json] [--png cm.png] [--vote N]
 
 train keeps a stratified `--calib` fraction of the training frames (plus every frame of the
 --negatives objects) to choose per-class logit thresholds maximising precision with recall >=
 --min-recall. --holdout F reproduces the paper protocol (random stratified F hold-out of all frames
 of the selected sessions) and evaluates it. eval reports arg-max metrics and, with thresholds, a
 confusion matrix with a "none" column; frames of --unknown objects must come out as "none".
+--vote N adds the figures of GraspSmoother(N): the mean logits of the last N frames of the same
+recording (causal), what the service publishes with hoi.window = N (default 1 = single frames).
 )";
 
 std::vector<int> sessions(const CommandLine& cl, const std::string& def) {
@@ -44,15 +47,48 @@ std::vector<T> pick(const std::vector<T>& v, const std::vector<std::size_t>& idx
   return out;
 }
 
+/// Reports after GraspSmoother (causal mean of the logits of the last `n` frames of the same
+/// recording; seq = recording id, frames in recording order), as the service does with hoi.window = n.
+nlohmann::json smoothed(const hv::GraspClassifier& clf, const std::vector<std::vector<float>>& logits,
+                        const std::vector<int>& label, const std::vector<std::string>& seq, std::size_t n) {
+  const auto& classes = clf.net().spec().classes;
+  auto with_none = classes;
+  with_none.push_back("none");
+  hrc::ml::ConfusionMatrix argmax(classes), thresh(with_none);
+  hv::GraspSmoother smoother(n);
+  std::size_t known = 0, accepted = 0, accepted_correct = 0;
+  for (std::size_t i = 0; i < logits.size(); ++i) {
+    if (i == 0 || seq[i] != seq[i - 1]) smoother.reset();
+    const auto mean = smoother.push(logits[i]);
+    if (label[i] < 0) continue;
+    const auto truth = static_cast<std::size_t>(label[i]);
+    const auto probs = hv::softmax(mean);
+    argmax.add_probs(truth, probs);
+    const auto r = clf.decide(mean);
+    thresh.add(truth, r.object ? *r.object : classes.size(), r.confidence, probs[truth]);
+    ++known;
+    accepted += r.object ? 1 : 0;
+    accepted_correct += r.object && *r.object == truth ? 1 : 0;
+  }
+  auto a = hrc::ml::to_json(argmax.report());
+  a["title"] = "mean logits of the last " + std::to_string(n) + " frames (arg-max)";
+  auto t = hrc::ml::to_json(thresh.report());
+  t["title"] = "mean logits of the last " + std::to_string(n) + " frames (thresholds)";
+  return {{"frames", n}, {"argmax", a}, {"thresholded", t},
+          {"known_rejected_fraction", known ? 1.0 - double(accepted) / double(known) : 0.0},
+          {"accepted_accuracy", accepted ? double(accepted_correct) / double(accepted) : 0.0}};
+}
+
 /// Evaluates frames (label -1 = unknown object) into {argmax, thresholded} JSON reports.
 nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::HandLandmarks>& x,
-                        const std::vector<int>& label, const std::string& title) {
+                        const std::vector<int>& label, const std::string& title,
+                        const std::vector<std::string>& seq = {}, std::size_t vote = 0) {
   const auto& classes = clf.net().spec().classes;
   auto with_none = classes;
   with_none.push_back("none");
   hrc::ml::ConfusionMatrix argmax(classes), thresh(with_none);
   const auto logits = clf.net().logits(x);
-  std::size_t known = 0, accepted = 0, unknown = 0, rejected = 0;
+  std::size_t known = 0, accepted = 0, accepted_correct = 0, unknown = 0, rejected = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     const auto probs = hv::softmax(logits[i]);
     const auto r = clf.decide(logits[i]);
@@ -62,6 +98,7 @@ nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::Ha
       argmax.add_probs(truth, probs);
       ++known;
       accepted += r.object ? 1 : 0;
+      accepted_correct += r.object && *r.object == truth ? 1 : 0;
     } else {
       ++unknown;
       rejected += r.object ? 0 : 1;
@@ -72,8 +109,12 @@ nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::Ha
   a["title"] = title + " (arg-max)";
   auto t = hrc::ml::to_json(thresh.report());
   t["title"] = title + " (thresholds)";
-  return {{"argmax", a}, {"thresholded", t},
+  nlohmann::json extra = nlohmann::json::object();
+  if (vote > 1 && seq.size() == x.size()) extra = smoothed(clf, logits, label, seq, vote);
+  return {{"argmax", a}, {"thresholded", t}, {"vote", extra},
           {"known_frames", known}, {"known_accepted_fraction", known ? double(accepted) / double(known) : 0.0},
+          {"known_rejected_fraction", known ? 1.0 - double(accepted) / double(known) : 0.0},
+          {"accepted_accuracy", accepted ? double(accepted_correct) / double(accepted) : 0.0},
           {"unknown_frames", unknown}, {"unknown_rejected_fraction", unknown ? double(rejected) / double(unknown) : 0.0},
           {"thresholds", clf.net().spec().thresholds}};
 }
@@ -82,12 +123,22 @@ void print_summary(const nlohmann::json& j) {
   std::printf("arg-max: accuracy %.4f  macro F1 %.4f on %zu frames\n", j["argmax"]["accuracy"].get<double>(),
               j["argmax"]["macro"]["f1"].get<double>(), j["known_frames"].get<std::size_t>());
   const auto& t = j["thresholded"];
-  std::printf("thresholds: known frames accepted %.3f, accuracy over all frames %.4f, precision of accepted:",
-              j["known_accepted_fraction"].get<double>(), t["accuracy"].get<double>());
+  std::printf("thresholds: known frames accepted %.3f (rejected %.3f), accuracy of accepted %.4f, accuracy over all "
+              "frames %.4f, precision of accepted:",
+              j["known_accepted_fraction"].get<double>(), j["known_rejected_fraction"].get<double>(),
+              j["accepted_accuracy"].get<double>(), t["accuracy"].get<double>());
   for (const auto& c : t["per_class"]) {
     if (c["name"] != "none") std::printf(" %s %.3f", c["name"].get<std::string>().c_str(), c["precision"].get<double>());
   }
   std::printf("\n");
+  if (!j["vote"].empty()) {
+    const auto& v = j["vote"];
+    std::printf("window %zu (mean logits of the last frames of each recording): arg-max accuracy %.4f  macro F1 "
+                "%.4f; thresholds: known frames rejected %.3f, accuracy of accepted %.4f\n",
+                v["frames"].get<std::size_t>(), v["argmax"]["accuracy"].get<double>(),
+                v["argmax"]["macro"]["f1"].get<double>(), v["known_rejected_fraction"].get<double>(),
+                v["accepted_accuracy"].get<double>());
+  }
   if (j["unknown_frames"].get<std::size_t>() > 0) {
     std::printf("unknown-object frames rejected as none: %.3f of %zu\n", j["unknown_rejected_fraction"].get<double>(),
                 j["unknown_frames"].get<std::size_t>());
@@ -111,6 +162,7 @@ int train(const CommandLine& cl) {
   hv::LandmarkNetSpec spec;
   spec.format = hv::kGraspModelFormat;
   spec.arch = cl.get("arch", "cnn");
+  spec.transform = cl.get("transform", "none");
   spec.classes = hv::split_list(cl.require("classes"));
   const auto negatives = hv::split_list(cl.get("negatives", ""));
   const auto data = hv::load_grasp_dir(cl.require("data"), spec.classes, negatives, sessions(cl, "1,2"));
@@ -118,6 +170,7 @@ int train(const CommandLine& cl) {
   cfg.epochs = static_cast<int>(cl.number("epochs", 40));
   cfg.seed = static_cast<std::uint64_t>(cl.number("seed", 1));
   cfg.threads = static_cast<int>(cl.number("threads", 2));
+  cfg.noise = cl.number("noise", cfg.noise);
   cfg.verbose = true;
   std::vector<std::size_t> pos_idx, neg_idx, labels;
   for (std::size_t i = 0; i < data.x.size(); ++i) (data.label[i] >= 0 ? pos_idx : neg_idx).push_back(i);
@@ -164,7 +217,10 @@ int eval(const CommandLine& cl) {
   const auto& classes = clf.net().spec().classes;
   const auto data = hv::load_grasp_dir(cl.require("test"), classes, hv::split_list(cl.get("unknown", "")),
                                        sessions(cl, "3"));
-  const auto j = evaluate(clf, data.x, data.label, "hoi " + std::to_string(classes.size()) + " classes");
+  std::vector<std::string> seq;
+  for (std::size_t i = 0; i < data.x.size(); ++i) seq.push_back(data.object[i] + "_" + data.group[i]);
+  const auto j = evaluate(clf, data.x, data.label, "hoi " + std::to_string(classes.size()) + " classes", seq,
+                          static_cast<std::size_t>(cl.number("vote", 0)));
   write_outputs(cl, j);
   if (cl.has("json")) {
     std::cout << j.dump(2) << '\n';

@@ -5,6 +5,19 @@
 
 namespace hrc::vision {
 
+GraspSmoother::GraspSmoother(std::size_t frames) : frames_(frames == 0 ? 1 : frames) {}
+
+std::vector<float> GraspSmoother::push(const std::vector<float>& logits) {
+  if (!rows_.empty() && rows_.front().size() != logits.size()) rows_.clear();
+  rows_.push_back(logits);
+  while (rows_.size() > frames_) rows_.pop_front();
+  std::vector<float> mean(logits.size(), 0.f);
+  for (const auto& r : rows_)
+    for (std::size_t c = 0; c < mean.size(); ++c) mean[c] += r[c];
+  for (auto& v : mean) v /= static_cast<float>(rows_.size());
+  return mean;
+}
+
 GraspClassifier GraspClassifier::load(const std::filesystem::path& dir) {
   return GraspClassifier(LandmarkNet::load(dir, kGraspModelFormat));
 }

@@ -3,9 +3,12 @@
 /// Grasped-object anticipation (Baptista et al. 2024, §4.2): 21 hand keypoints -> held object,
 /// with per-object logit thresholds; below threshold the answer is "none / unsure".
 
+#include <cstddef>
+#include <deque>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "hoi/hand_preprocess.hpp"
 #include "landmark_net.hpp"
@@ -22,6 +25,23 @@ struct GraspResult {
 
 /// Model format tag of grasp models.
 inline constexpr const char* kGraspModelFormat = "hrc-hoi-model";
+
+/// Causal temporal smoothing of one hand's classifications: the mean of the logit rows of the
+/// last `frames` frames (fewer at the start). The model's thresholds are applied to that mean by
+/// GraspClassifier::decide, so a smoothed answer is accepted under the same rule as a single frame.
+/// frames = 1 passes every row through unchanged.
+class GraspSmoother {
+ public:
+  explicit GraspSmoother(std::size_t frames);
+  /// Adds one frame's logits and returns the mean over the window.
+  [[nodiscard]] std::vector<float> push(const std::vector<float>& logits);
+  void reset() { rows_.clear(); }
+  [[nodiscard]] std::size_t frames() const { return frames_; }
+
+ private:
+  std::size_t frames_;
+  std::deque<std::vector<float>> rows_;
+};
 
 /// Wraps a trained LandmarkNet; the node calls classify() per frame.
 class GraspClassifier {
