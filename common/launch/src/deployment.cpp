@@ -167,6 +167,26 @@ void parse_args(Validator& v, const YAML::Node& n, const std::string& p, std::ve
   }
 }
 
+/// `volumes: ["HOST:CONTAINER", "HOST:CONTAINER:ro"]` (read only by --runtime podman).
+void parse_volumes(Validator& v, const YAML::Node& n, const std::string& p, std::vector<std::string>& out) {
+  auto vols = n["volumes"];
+  if (!vols) return;
+  const char* expected = "expected HOST:CONTAINER or HOST:CONTAINER:ro|rw, CONTAINER an absolute path";
+  if (!vols.IsSequence()) return v.fail(vols, p + ".volumes", std::string("expected a sequence of ") + expected);
+  for (std::size_t i = 0; i < vols.size(); ++i) {
+    auto path = fmt::format("{}.volumes[{}]", p, i);
+    if (!vols[i].IsScalar()) { v.fail(vols[i], path, expected); continue; }
+    const auto text = vols[i].Scalar();
+    const auto c1 = text.find(':');
+    const auto c2 = c1 == std::string::npos ? c1 : text.find(':', c1 + 1);
+    const auto target = c1 == std::string::npos ? std::string() : text.substr(c1 + 1, c2 == std::string::npos ? c2 : c2 - c1 - 1);
+    const auto mode = c2 == std::string::npos ? std::string("rw") : text.substr(c2 + 1);
+    if (c1 == 0 || c1 == std::string::npos || target.empty() || target[0] != '/' || (mode != "ro" && mode != "rw"))
+      v.fail(vols[i], path, fmt::format("'{}' is not valid ({})", text, expected));
+    else out.push_back(text);
+  }
+}
+
 void parse_env(Validator& v, const YAML::Node& n, const std::string& p, std::map<std::string, std::string>& out) {
   auto env = n["env"];
   if (!env) return;
@@ -188,7 +208,7 @@ ServiceSpec parse_service(Validator& v, const YAML::Node& n, const std::string& 
     return s;
   }
   v.check_keys(n, p, {"name", "executable", "args", "config", "dds", "namespace", "restart", "max_restarts",
-                      "period_s", "backoff_initial_ms", "backoff_max_ms", "env", "image"});
+                      "period_s", "backoff_initial_ms", "backoff_max_ms", "env", "image", "volumes"});
   s.name = v.string(n, p, "name", true, is_identifier, kIdent).value_or("");
   s.executable = v.string(n, p, "executable", true, any_string, "a program name or path").value_or("");
   parse_args(v, n, p, s.args);
@@ -198,6 +218,7 @@ ServiceSpec parse_service(Validator& v, const YAML::Node& n, const std::string& 
   parse_restart(v, n, p, s.restart);
   parse_env(v, n, p, s.env);
   s.image = v.string(n, p, "image", false, any_string, "a container image name");
+  parse_volumes(v, n, p, s.volumes);
   return s;
 }
 

@@ -68,6 +68,12 @@ ProcessSpec containerize(const Deployment& d, const ServiceSpec& s, ProcessSpec 
                  .string();
     a.insert(a.end(), {"--volume", *config + ":" + *config + ":ro"});
   }
+  for (const auto& vol : s.volumes) {  // a relative HOST path is relative to the launcher's directory
+    const auto colon = vol.find(':');
+    const fs::path host = vol.substr(0, colon);
+    const auto abs = (host.is_absolute() ? host : c.working_dir / host).lexically_normal().string();
+    a.insert(a.end(), {"--volume", abs + vol.substr(colon)});
+  }
   p.image = s.image.value_or(c.image);
   a.push_back(p.image);
   a.push_back(s.executable);

@@ -29,6 +29,7 @@ services:
     backoff_max_ms: 800
     env: {KEY: value, OTHER: 2}
     image: localhost/hrc-runtime:latest
+    volumes: ["models:/models:ro"]
   - name: planner
     executable: /usr/bin/hrc-planner
 )";
@@ -65,6 +66,7 @@ TEST(Deployment, ParsesEveryField) {
   EXPECT_EQ(m.restart.backoff_max, 800ms);
   EXPECT_EQ(m.env.at("OTHER"), "2");
   EXPECT_EQ(m.image, "localhost/hrc-runtime:latest");
+  EXPECT_EQ(m.volumes, (std::vector<std::string>{"models:/models:ro"}));
   EXPECT_FALSE(d.services[1].image);
 }
 
@@ -132,6 +134,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"args_not_list", with_service("    args: --rate 90\n"), {"services[0].args: expected a sequence"}},
         BadCase{"args_item_not_scalar", with_service("    args: [[1]]\n"), {"services[0].args[0]: expected a string"}},
         BadCase{"env_not_map", with_service("    env: [A]\n"), {"services[0].env: expected a mapping"}},
+        BadCase{"volumes_not_list", with_service("    volumes: models:/models\n"), {"services[0].volumes: expected a sequence"}},
+        BadCase{"volume_relative_target", with_service("    volumes: [\"models:models\"]\n"), {"services[0].volumes[0]: 'models:models'", "absolute"}},
+        BadCase{"volume_bad_mode", with_service("    volumes: [\"m:/m:xx\"]\n"), {"services[0].volumes[0]: 'm:/m:xx'", "ro|rw"}},
         BadCase{"env_bad_name", with_service("    env: {1X: v}\n"), {"services[0].env.1X", "[A-Za-z_][A-Za-z0-9_]*"}},
         BadCase{"env_reserved", with_service("    env: {HRC_DDS: fastdds}\n"), {"services[0].env.HRC_DDS: reserved"}},
         BadCase{"empty_config", with_service("    config: ''\n"), {"services[0].config", "a file path"}}),

@@ -100,6 +100,7 @@ TEST_F(PlanTest, PodmanRuntimeWrapsEachServiceInPodmanRun) {
   options.container.image = "localhost/hrc-runtime:test";
   options.container.working_dir = "/work/cell";
   deployment.services[1].image = "localhost/hrc-runtime-torch:latest";  // `image:` wins over --image
+  deployment.services[1].volumes = {"models:/models:ro", "/var/lib/hrc:/state"};
   auto plan = make_plan(deployment, options);
   ASSERT_TRUE(plan) << plan.error().message;
   ASSERT_EQ(plan->size(), 2U);
@@ -125,6 +126,9 @@ TEST_F(PlanTest, PodmanRuntimeWrapsEachServiceInPodmanRun) {
   EXPECT_EQ(a.back(), "/work/cell/cfg.yaml");
   EXPECT_EQ(p.image, "localhost/hrc-runtime:test");
   EXPECT_EQ((*plan)[1].image, "localhost/hrc-runtime-torch:latest");
+  const auto& b = (*plan)[1].argv;
+  EXPECT_NE(std::find(b.begin(), b.end(), "/work/cell/models:/models:ro"), b.end());  // relative: to the cwd
+  EXPECT_NE(std::find(b.begin(), b.end(), "/var/lib/hrc:/state"), b.end());
   EXPECT_EQ((*plan)[1].argv.back(), "/bin/sh");  // the path is taken inside the image, unchanged
   EXPECT_EQ((*plan)[1].argv[(*plan)[1].argv.size() - 2], "localhost/hrc-runtime-torch:latest");
   EXPECT_NE(describe_plan(deployment, *plan).find("container: hrc-hrc-shell"), std::string::npos);

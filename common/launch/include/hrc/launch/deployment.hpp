@@ -34,6 +34,7 @@ struct ServiceSpec {
   RestartPolicy restart;               ///< restart, max_restarts, period_s, backoff_*_ms
   std::map<std::string, std::string> env;  ///< extra environment variables
   std::optional<std::string> image;    ///< --runtime podman: this service's image (else --image)
+  std::vector<std::string> volumes;    ///< --runtime podman: "HOST:CONTAINER[:ro|rw]" bind mounts
 };
 
 /// A whole deployment file.
