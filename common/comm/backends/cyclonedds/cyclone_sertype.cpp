@@ -111,6 +111,7 @@ ddsi_serdata* sd_from_sample(const ddsi_sertype* type, ddsi_serdata_kind kind, c
   try {
     if (ops.keyed) d->key = ops.key_hash(sample);
     if (kind == SDK_DATA) {
+      d->bytes.reserve((ops.serialized_size(sample) + 3) & ~std::size_t{3});  // one allocation, not one per doubling
       ops.serialize(sample, d->bytes);
       d->size = static_cast<std::uint32_t>(d->bytes.size());
       d->bytes.resize((d->bytes.size() + 3) & ~std::size_t{3}, 0);
