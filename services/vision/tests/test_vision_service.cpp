@@ -74,6 +74,8 @@ struct VisionServiceTest : testing::Test {
     hoi.save(dir / "hoi");
     hoi.spec().thresholds.assign(kObjects.size(), 1e9f);  // rejects everything: "none"
     hoi.save(dir / "hoi_strict");
+    hs.transform = "palm";  // untrained, but deterministic: enough to compare service and core
+    hv::LandmarkNet::create(hs, 3).save(dir / "hoi_palm");
     const auto frames = hv::load_preprocessed(g / "bottle_joel_3.json");
     grasp_frames.assign(frames.begin(), frames.begin() + 8);
     // Gestures: synthetic people; identity filter matrix (the filter then votes over the last N).
@@ -216,6 +218,30 @@ TEST_F(VisionServiceTest, GraspedObjectPerFrameMatchesCore) {
     EXPECT_GT(g.confidence, 0.0f);
     EXPECT_LE(g.confidence, 1.0f);
     EXPECT_NEAR(g.confidence, want.confidence, 1e-4);
+  }
+}
+
+TEST_F(VisionServiceTest, PalmModelWithWindowMatchesCoreSmoother) {
+  const int domain = hrc::testing::unique_domain_id(29);
+  Camera cam(domain);
+  ChildProcess svc({HRC_VISION_BIN, "--heartbeat-hz", "20", "--set", "gesture.enabled=false", "--set",
+                    "hoi.model=" + (dir / "hoi_palm").string(), "--set", "hoi.window=3"}, env(domain));
+  ASSERT_TRUE(cam.connected(20s)) << svc.transcript();
+  cam.play(grasp_frames, pose(false));
+  ASSERT_TRUE(hrc::comm::wait_until([&] {
+    std::lock_guard<std::mutex> lock(cam.m);
+    return cam.grasped.size() >= grasp_frames.size();
+  }, 10s)) << svc.transcript();
+  const auto clf = hv::GraspClassifier::load(dir / "hoi_palm");
+  ASSERT_EQ(clf.net().spec().transform, "palm");
+  hv::GraspSmoother smoother(3);  // over the frames the service answered, in order
+  std::lock_guard<std::mutex> lock(cam.m);
+  for (const auto& g : cam.grasped) {
+    const std::size_t i = static_cast<std::size_t>(g.header.stamp.sec - 2000) * 20 + g.header.stamp.nanosec / 50'000'000u;
+    ASSERT_LT(i, grasp_frames.size());
+    const auto want = clf.decide(smoother.push(clf.net().logits({hv::normalise_hand(grasp_frames[i])}).front()));
+    EXPECT_EQ(g.object_id, want.name) << "frame " << i;
+    EXPECT_NEAR(g.confidence, want.confidence, 1e-4) << "frame " << i;
   }
 }
 
