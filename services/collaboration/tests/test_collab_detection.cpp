@@ -207,3 +207,49 @@ TEST(ProgressSmoothingTest, ExactTempoIsTrackedExactlyAndAPauseSlowsTheOutput) {
   EXPECT_LT(during.back(), 0.75);           // ...less far than a clock (which would reach 1.0)
   EXPECT_LT(second_half, first_half);       // and decelerates
 }
+
+TEST(SlopeConstraintTest, TwiceFasterFiresFiveTimesFasterDoesNot) {
+  // Template (i, 0), i = 0..9, 10 Hz: 1 s. Stream: far (-20, 0) frames, the gesture, far (30, 30).
+  std::vector<hc::Vec2> y;
+  for (int i = 0; i < 10; ++i) y.emplace_back(i, 0);
+  const auto fires = [&](const hc::TriggerConfig& c, const std::vector<double>& gesture) {
+    hc::TriggerDetector det(first_two(), y, c, 10.0);
+    std::vector<double> xs{-20, -20};
+    xs.insert(xs.end(), gesture.begin(), gesture.end());
+    std::optional<hc::Detection> first;
+    for (std::size_t i = 0; i < xs.size() + 2; ++i) {
+      auto d = det.push(0.1 * static_cast<double>(i), i < xs.size() ? at(xs[i], 0) : at(30, 30));
+      if (d && !first) first = d;
+    }
+    return first;
+  };
+  const std::vector<double> twice{0.5, 2.5, 4.5, 6.5, 8.5}, five{2, 7};
+  hc::TriggerConfig c = exact_config();
+  c.max_speedup = 3;
+  // 2x: each frame covers two samples at cost 0.5, d = 10 x 0.5 = 5 < eps = 0.6 x 10; after frame 6.5
+  // the best d is 8 (9 matched to 6.5 costs 2.5), so it fires at 8.5 (t = 0.6 s), start 0.5 at t = 0.2 s.
+  c.a = 0.6;
+  auto d2 = fires(c, twice);
+  ASSERT_TRUE(d2.has_value());
+  EXPECT_DOUBLE_EQ(d2->distance, 5.0);
+  EXPECT_NEAR(d2->match_end, 0.6, 1e-12);
+  EXPECT_NEAR(d2->match_start, 0.2, 1e-12);
+  // The duration gate at 0.6 x template would reject it: 0.5 s matched against 1 s.
+  hc::TriggerConfig gated = exact_config();
+  gated.a = 0.6;
+  gated.min_duration_ratio = 0.6;
+  EXPECT_FALSE(fires(gated, twice).has_value());
+  // 5x: two frames, d = 12 unconstrained, below eps = 1.5 x 10 = 15: fires without the constraint,
+  // not with max_speedup 3 (two frames cover at most 6 samples; including a far frame costs > 20).
+  c.a = 1.5;
+  hc::TriggerConfig free = c;
+  free.max_speedup = 0;
+  auto d5 = fires(free, five);
+  ASSERT_TRUE(d5.has_value());
+  EXPECT_DOUBLE_EQ(d5->distance, 12.0);
+  EXPECT_FALSE(fires(c, five).has_value());
+  hc::TriggerConfig bad = c;
+  bad.max_speedup = 11;
+  EXPECT_FALSE(static_cast<bool>(hc::validate(bad)));
+  EXPECT_TRUE(static_cast<bool>(hc::validate(c)));
+}

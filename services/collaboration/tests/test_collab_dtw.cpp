@@ -1,6 +1,7 @@
 // DTW (Algorithm 2) against a hand-computed matrix, SPRING against brute force, PCA (Algorithm 1).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "core/dtw.hpp"
@@ -95,4 +96,77 @@ TEST(PcaTest, RejectsEmptyOrOutOfRangeGroup) {
   EXPECT_EQ(hc::pca_project(clip, 0, 1).error().code, hc::ErrorCode::EmptyClip);
   clip.frames = {{0.0, hc::Vec9::Zero()}, {0.1, hc::Vec9::Ones()}};
   EXPECT_EQ(hc::pca_project(clip, 1, 5).error().code, hc::ErrorCode::OutOfRange);
+}
+
+namespace {
+// Reference for the slope-constrained SPRING: per start s, a full DTW table over (frame, template
+// index, vertical run u <= U), minimised over starts (O(n^2 m U), test only).
+std::vector<double> constrained_subsequence_dtw(const std::vector<hc::Vec2>& x, const std::vector<hc::Vec2>& y,
+                                                std::size_t U) {
+  const std::size_t n = x.size(), m = y.size();
+  std::vector<double> out(n, hc::kInf);
+  for (std::size_t s = 0; s < n; ++s) {
+    // D[i][u] for the current frame; prev for the previous one.
+    std::vector<std::vector<double>> prev(m, std::vector<double>(U + 1, hc::kInf)), cur = prev;
+    for (std::size_t t = s; t < n; ++t) {
+      for (std::size_t i = 0; i < m; ++i) {
+        const double c = (x[t] - y[i]).norm();
+        double b = hc::kInf;  // diagonal or horizontal into run 0
+        if (i == 0 && t == s) b = 0.0;
+        if (i > 0 && t > s) for (double v : prev[i - 1]) b = std::min(b, v);
+        if (t > s) for (double v : prev[i]) b = std::min(b, v);
+        cur[i][0] = b + c;
+        for (std::size_t u = 1; u <= U; ++u) cur[i][u] = i > 0 ? cur[i - 1][u - 1] + c : hc::kInf;
+      }
+      for (double v : cur[m - 1]) out[t] = std::min(out[t], v);
+      std::swap(prev, cur);
+    }
+  }
+  return out;
+}
+}  // namespace
+
+TEST(SpringTest, SlopeConstraintAcceptsTwiceFasterAndRejectsFiveTimesFaster) {
+  std::vector<hc::Vec2> y6, y10;
+  for (int i = 0; i < 6; ++i) y6.emplace_back(i, 0);
+  for (int i = 0; i < 10; ++i) y10.emplace_back(i, 0);
+  // 2x faster: frames 1, 3, 5 against 0..5; best alignment pairs (0,1)->1, (2,3)->3, (4,5)->5,
+  // cost 1 + 0 + 1 + 0 + 1 + 0 = 3, one vertical step per frame (allowed from max_up_run = 1).
+  hc::Spring free6(y6), two6(y6, 0.0, 1), one6(y6, 0.0, 0);
+  double d_free = 0, d_two = 0, d_one = 0;
+  for (double v : {1.0, 3.0, 5.0}) {
+    d_free = free6.push({v, 0});
+    d_two = two6.push({v, 0});
+    d_one = one6.push({v, 0});
+  }
+  EXPECT_DOUBLE_EQ(d_free, 3.0);
+  EXPECT_DOUBLE_EQ(d_two, 3.0);
+  EXPECT_EQ(two6.match_start(), 0);
+  EXPECT_TRUE(std::isinf(d_one));  // no vertical steps: 3 frames cannot cover 6 samples
+  // 5x faster: frames 2, 7 against 0..9: 0..4 -> 2 and 5..9 -> 7, cost 2+1+0+1+2 twice = 12.
+  hc::Spring free10(y10), three10(y10, 0.2, 2), five10(y10, 0.0, 4);
+  for (double v : {2.0, 7.0}) { free10.push({v, 0}); three10.push({v, 0}); five10.push({v, 0}); }
+  EXPECT_DOUBLE_EQ(free10.distance(), 12.0);
+  EXPECT_DOUBLE_EQ(five10.distance(), 12.0);
+  EXPECT_TRUE(std::isinf(three10.distance()));  // at most 3 samples per frame: 2 frames cover 6
+}
+
+TEST(SpringTest, SlopeConstrainedEqualsBruteForceOnRandomData) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<hc::Vec2> x(25), y(3 + trial % 8);
+    for (auto& p : x) p = {n(rng), n(rng)};
+    for (auto& p : y) p = {n(rng), n(rng)};
+    const auto free = hc::subsequence_dtw_bruteforce(x, y);
+    for (std::size_t U : {0u, 1u, 2u, 20u}) {
+      const auto want = U >= y.size() ? free : constrained_subsequence_dtw(x, y, U);
+      hc::Spring s(y, 0.3, static_cast<int>(U));
+      for (std::size_t t = 0; t < x.size(); ++t) {
+        const double got = s.push(x[t]);
+        if (std::isinf(want[t])) { ASSERT_TRUE(std::isinf(got)) << trial << " U " << U << " t " << t; }
+        else { ASSERT_NEAR(got, want[t], 1e-9) << "trial " << trial << " U " << U << " t " << t; }
+      }
+    }
+  }
 }

@@ -7,7 +7,8 @@
 
 namespace hrc::collaboration {
 
-Spring::Spring(std::vector<Vec2> templ, double tail_fraction) : y_(std::move(templ)) {
+Spring::Spring(std::vector<Vec2> templ, double tail_fraction, int max_up_run)
+    : y_(std::move(templ)), max_up_(max_up_run) {
   const auto m = static_cast<double>(y_.size());
   tail_begin_ = tail_fraction > 0.0 ? static_cast<std::size_t>(std::floor(m * (1.0 - std::min(tail_fraction, 1.0))))
                                     : y_.size();
@@ -17,14 +18,22 @@ Spring::Spring(std::vector<Vec2> templ, double tail_fraction) : y_(std::move(tem
 void Spring::reset() {
   d_.assign(y_.size(), kInf);
   s_.assign(y_.size(), 0);
-  if (tail_begin_ < y_.size()) {
+  if (tail_begin_ < y_.size() || max_up_ >= 0) {
     tc_.assign(y_.size(), 0.0);
     tn_.assign(y_.size(), 0.0);
+  }
+  if (max_up_ >= 0) {
+    const std::size_t n = y_.size() * static_cast<std::size_t>(max_up_ + 1);
+    du_.assign(n, kInf);
+    su_.assign(n, 0);
+    tcu_.assign(n, 0.0);
+    tnu_.assign(n, 0.0);
   }
   t_ = 0;
 }
 
 double Spring::push(const Vec2& x) {
+  if (max_up_ >= 0) return push_constrained(x);
   if (!tc_.empty()) return push_with_tail(x);
   // Column update in place: before the write, d_[i] holds d(t-1, i+1) and `diag` d(t-1, i).
   // d(t, 0) = 0 with start t (star padding), which lets a match begin at any sample.
@@ -77,7 +86,46 @@ double Spring::push_with_tail(const Vec2& x) {
   return distance();
 }
 
+double Spring::push_constrained(const Vec2& x) {
+  // d(t, i, 0) = c(t, i) + min(best of cell (t-1, i-1), best of cell (t-1, i))   diagonal / horizontal
+  // d(t, i, u) = c(t, i) + d(t, i-1, u-1), 1 <= u <= U                            vertical
+  // Cell (t, -1) is the star padding (cost 0, start t), reachable only diagonally.
+  const std::size_t m = y_.size();
+  const auto U = static_cast<std::size_t>(max_up_);
+  double diag = 0.0, diag_tc = 0.0, diag_tn = 0.0;  // best of cell (t-1, i-1), read before overwrite
+  std::int64_t diag_s = t_;
+  for (std::size_t i = 0; i < m; ++i) {
+    const double local = (x - y_[i]).norm();
+    const double in_tail = i >= tail_begin_ ? 1.0 : 0.0;
+    const double left = d_[i], left_tc = tc_[i], left_tn = tn_[i];
+    const std::int64_t left_s = s_[i];
+    // Vertical states first, from the current column's i-1 (already updated; u descending).
+    for (std::size_t u = U; u >= 1; --u) {
+      const std::size_t k = u * m + i, p = (u - 1) * m + i - 1;
+      if (i == 0) { du_[k] = kInf; continue; }
+      du_[k] = du_[p] + local;
+      su_[k] = su_[p];
+      tcu_[k] = tcu_[p] + local * in_tail;
+      tnu_[k] = tnu_[p] + in_tail;
+    }
+    const bool from_left = left < diag;
+    du_[i] = local + (from_left ? left : diag);
+    su_[i] = from_left ? left_s : diag_s;
+    tcu_[i] = (from_left ? left_tc : diag_tc) + local * in_tail;
+    tnu_[i] = (from_left ? left_tn : diag_tn) + in_tail;
+    diag = left; diag_s = left_s; diag_tc = left_tc; diag_tn = left_tn;
+    std::size_t b = i;  // best state of the cell
+    for (std::size_t u = 1; u <= U; ++u)
+      if (du_[u * m + i] < du_[b]) b = u * m + i;
+    d_[i] = du_[b]; s_[i] = su_[b]; tc_[i] = tcu_[b]; tn_[i] = tnu_[b];
+  }
+  ++t_;
+  return distance();
+}
+
 bool Spring::can_improve(double dmin, std::int64_t te) const {
+  for (std::size_t k = 0; k < du_.size(); ++k)
+    if (du_[k] < dmin && su_[k] <= te) return true;
   for (std::size_t i = 0; i < d_.size(); ++i)
     if (d_[i] < dmin && s_[i] <= te) return true;
   return false;

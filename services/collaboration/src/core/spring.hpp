@@ -21,7 +21,11 @@ class Spring {
   Spring() = default;
   /// tail_fraction > 0 also tracks the cost of the best path over the last tail_fraction of the
   /// template (tail_cost() / tail_length()), so a detector can demand that the gesture's end matches.
-  explicit Spring(std::vector<Vec2> templ, double tail_fraction = 0.0);
+  /// max_up_run >= 0 limits the template samples a path may consume within one stream sample to
+  /// 1 + max_up_run (at most max_up_run consecutive vertical steps), i.e. a match can be at most
+  /// (1 + max_up_run)x faster than the template; a slope constraint in the spirit of Sakoe & Chiba
+  /// (1978), kept exact by splitting each cell by its current vertical run. -1 = unconstrained.
+  explicit Spring(std::vector<Vec2> templ, double tail_fraction = 0.0, int max_up_run = -1);
 
   /// Forgets the stream; the next push starts a fresh match.
   void reset();
@@ -42,12 +46,18 @@ class Spring {
 
  private:
   double push_with_tail(const Vec2& x);
+  double push_constrained(const Vec2& x);
   std::vector<Vec2> y_;
   std::vector<double> d_;        // d(t, i), i = 1..m (index i-1)
   std::vector<std::int64_t> s_;  // start index of the path reaching (t, i)
   std::size_t tail_begin_{0};    // first template index of the tail
   std::vector<double> tc_, tn_;  // tail cost and tail cell count along the path reaching (t, i)
   std::int64_t t_{0};
+  // Slope-constrained mode: state (i, u), u = vertical steps just taken, at [u * m + i];
+  // d_, s_, tc_, tn_ then hold the best state of each cell.
+  int max_up_{-1};
+  std::vector<double> du_, tcu_, tnu_;
+  std::vector<std::int64_t> su_;
 };
 
 }  // namespace hrc::collaboration

@@ -16,6 +16,8 @@ Status validate(const TriggerConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "trigger.tail_fraction must be in [0, 1]");
   if (!(cfg.tail_factor > 0.0) || cfg.tail_factor > 10.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.tail_factor must be in (0, 10]");
+  if (cfg.max_speedup < 0 || cfg.max_speedup > 10)
+    return make_error(ErrorCode::InvalidArgument, "trigger.max_speedup must be 0 (off) or in [1, 10]");
   if (cfg.max_duration_ratio < 1.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.max_duration_ratio must be >= 1");
   return {};
@@ -38,7 +40,7 @@ TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<std::vect
     const std::size_t n = c.size();
     const double eps = trigger_threshold(cfg, n, proj_.spread);
     const double tail = cfg.tail_factor * eps / static_cast<double>(std::max<std::size_t>(n, 1));
-    templates_.push_back({Spring(std::move(c), cfg.tail_fraction), eps, static_cast<double>(n) / rate_hz, tail});
+    templates_.push_back({Spring(std::move(c), cfg.tail_fraction, cfg.max_speedup - 1), eps, static_cast<double>(n) / rate_hz, tail});
   }
 }
 

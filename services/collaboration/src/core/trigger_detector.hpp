@@ -36,6 +36,9 @@ struct TriggerConfig {
   double confirm_s{0.1};   ///< LocalMin: seconds without improvement before firing, [0, 2]
   double min_duration_ratio{0.4};  ///< reject matches shorter than this x group duration, [0, 1]
   double max_duration_ratio{3.0};  ///< reject matches longer than this x group duration, >= 1
+  /// Slope constraint on the SPRING path: no stretch of the match may be more than this many times
+  /// faster than the template (an integer r consumes <= r template samples per frame). 0 = off.
+  int max_speedup{0};  ///< 0 or [1, 10]
   /// End gate: the last tail_fraction of the group must match with a mean local cost below
   /// tail_factor * (eps / n). Stops early firing when only the gesture's end is missing. 0 = off.
   double tail_fraction{0.2};  ///< [0, 1]

@@ -74,7 +74,7 @@ nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
 
 nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
-          {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
+          {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"a_per_gesture", a_per_gesture_json(p)}};
 }
@@ -82,14 +82,14 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
         << "usage: hrc-collab eval-msrc12 <dir> [--json] [--report out.json] [--png out.png] [--tune]\n"
            "  [--within] [--templates K] [--per-gesture-a] [--a X] [--threshold rel|abs] [--confirm S]\n"
-           "  [--spring-confirm] [--min-duration R] [--fraction F] [--rep K] [--window S] [--max-pairs N]\n"
+           "  [--spring-confirm] [--min-duration R] [--max-speedup R] [--fraction F] [--rep K] [--window S] [--max-pairs N]\n"
            "  [--no-monotonic] [--progress-exp E] [--progress-smooth T] [--centre-tau S]\n"
            "  --centre-tau S: body-centred features (hands - head, head - EMA(head, S)); 0 = raw\n"
            "Protocol (cross, default): for each person and gesture with two sequences A, B: author a\n"
@@ -98,7 +98,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "first repetitions of a sequence and act with its later ones (the paper's setting). A detection\n"
            "within --window s (default 1) of an action point matches it, others are false detections.\n"
            "Persons are split in two: train (1st, 3rd, ... in sorted order) and test; --tune grid-searches\n"
-           "a, confirm, min duration (and with --per-gesture-a one a per gesture) and the progress\n"
+           "a, confirm, min duration, max speed-up (and with --per-gesture-a one a per gesture) and the progress\n"
            "smoothing on train only; figures are reported for both splits.\n";
     return a->has("--help") ? kExitOk : kExitUsage;
   }
@@ -107,10 +107,11 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double rep = static_cast<double>(proto.author_rep);
   double max_pairs = 1e9;
   double templates = static_cast<double>(proto.templates);
+  double speedup = static_cast<double>(proto.trigger.max_speedup);
   for (auto nf : {NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
                   NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--rep", &rep, 1, 8},
                   NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600},
-                  NumFlag{"--templates", &templates, 1, 20},
+                  NumFlag{"--templates", &templates, 1, 20}, NumFlag{"--max-speedup", &speedup, 0, 10},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
@@ -120,6 +121,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   }
   proto.author_rep = static_cast<std::size_t>(rep);
   proto.templates = static_cast<std::size_t>(templates);
+  proto.trigger.max_speedup = static_cast<int>(speedup);
   if (auto th = a->get("--threshold")) {
     if (*th != "rel" && *th != "abs") { std::cerr << "error: option --threshold = '" << *th << "' (allowed: rel, abs)\n"; return kExitUsage; }
     proto.trigger.threshold = *th == "abs" ? ThresholdMode::Absolute : ThresholdMode::RelativeToSpread;
@@ -156,17 +158,20 @@ int cmd_eval_msrc12(int argc, char** argv) {
     double best = -1e9;
     Msrc12Protocol best_p = proto;
     const std::vector<double> a_grid = {0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2};
-    for (double md : {0.4, 0.5, 0.6})
+    // Slope constraint off (0) or at most 2x / 3x faster than a template; with it on, the
+    // min-duration gate may be lower or off (0).
+    for (int sp : {0, 2, 3})
+    for (double md : sp == 0 ? std::vector<double>{0.4, 0.5, 0.6} : std::vector<double>{0.0, 0.4, 0.6})
       for (double av : a_grid)
         for (double cs : {0.1, 0.15, 0.2, 0.3}) {
           Msrc12Protocol p = proto;
-          p.trigger.a = av; p.trigger.confirm_s = cs; p.trigger.min_duration_ratio = md;
+          p.trigger.a = av; p.trigger.confirm_s = cs; p.trigger.min_duration_ratio = md; p.trigger.max_speedup = sp;
           auto s = summarize_msrc(run(train, p, false), p.window_s);
           const double sc = score(s);
-          tuning.push_back({{"a", av}, {"min_duration_ratio", md}, {"confirm_s", cs}, {"score", sc},
+          tuning.push_back({{"a", av}, {"min_duration_ratio", md}, {"max_speedup", sp}, {"confirm_s", cs}, {"score", sc},
                             {"detected_pct", s["triggers"]["detected_pct"]}, {"false_per_100", s["triggers"]["false_per_100_action_points"]},
                             {"mean_error_ms", s["triggers"]["error_ms"]["mean"]}});
-          std::cerr << "tune a=" << av << " min_duration=" << md << " confirm=" << cs << " score=" << sc << "\n";
+          std::cerr << "tune a=" << av << " min_duration=" << md << " max_speedup=" << sp << " confirm=" << cs << " score=" << sc << "\n";
           if (sc > best) { best = sc; best_p = p; }
         }
     proto = best_p;
