@@ -52,9 +52,19 @@ Error vendor_error(const std::string& what) { return make_error(ErrorCode::Vendo
 // matched the writer (and so ignores); the first heartbeat it then sees is one that Fast DDS piggybacks
 // between the fragments of the next large sample, which is lost although acknowledged. hrc therefore
 // sends a heartbeat before each sample that will be fragmented (its size is computed without
-// serializing), and the liveliness ticker's heartbeats never interleave with a write
-// (docs/dds-interop.md).
+// serializing) for kHeartbeatWindow after a Cyclone reader matched (mixed-vendor matching settles
+// within ~1 s), and the ticker sends heartbeats that never interleave with a write
+// (docs/dds-interop.md). Fast DDS readers need neither, and the extra heartbeat costs them ~25 % of
+// a large sample's latency.
 constexpr std::size_t kFragmentedSize = 32 * 1024;
+constexpr auto kHeartbeatWindow = std::chrono::seconds(5);
+constexpr auto kTickWithoutLease = std::chrono::seconds(3);  // ticks every second
+
+// Cyclone DDS starts its GUID prefixes with its RTPS vendor id (0x0110), as the RTPS spec suggests;
+// Fast DDS (0x010f) does the same. A matched reader's handle is its GUID.
+bool is_cyclone_endpoint(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
+  return h.value[0] == 0x01 && h.value[1] == 0x10;
+}
 
 class FastWriter final : public Writer, public dds::DataWriterListener {
  public:
@@ -69,9 +79,9 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
   }
   void attach(dds::DataWriter* w, std::optional<std::chrono::nanoseconds> lease) {
     writer_ = w;
-    if (reliable_ && lease) {
+    if (reliable_) {
       ticking_ = true;
-      ticker_.add(this, *lease, [this] {
+      ticker_.add(this, lease.value_or(kTickWithoutLease), [this] {
         std::lock_guard<std::mutex> lock(write_mutex_);
         (void)writer_->assert_liveliness();
       });
@@ -79,7 +89,7 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
   }
   Status write(const void* sample) override {
     std::lock_guard<std::mutex> lock(write_mutex_);
-    if (reliable_) {
+    if (reliable_ && LivelinessTicker::Clock::now().time_since_epoch().count() < heartbeat_until_.load()) {
       try {
         if (payload_size(type_, sample) >= kFragmentedSize) (void)writer_->assert_liveliness();
       } catch (const std::exception& e) {
@@ -103,6 +113,9 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
   }
   void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
     matched_.store(s.current_count);
+    if (s.current_count_change > 0 && is_cyclone_endpoint(s.last_subscription_handle)) {
+      heartbeat_until_.store((LivelinessTicker::Clock::now() + kHeartbeatWindow).time_since_epoch().count());
+    }
     if (listener_.on_matched) listener_.on_matched({s.current_count, s.current_count_change});
   }
 
@@ -115,6 +128,7 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
   LivelinessTicker& ticker_;
   bool ticking_{false};
   std::mutex write_mutex_;
+  std::atomic<LivelinessTicker::Clock::rep> heartbeat_until_{0};
   std::atomic<std::int32_t> matched_{0};
 };
 
