@@ -23,6 +23,10 @@ foreach(vendor fastdds cyclonedds)
   endif()
 endforeach()
 
+# Request/reply between participants of every vendor pair, in one process (both vendors are linked).
+hrc_add_test(test_comm_request_reply SOURCES conformance/test_request_reply.cpp
+  LINK hrc::comm hrc::idl hrc_test_support LABELS dds TIMEOUT 120)
+
 if(HRC_BUILD_TESTS)
   foreach(t interop_matrix kill_detection)
     add_executable(test_comm_${t} interop/test_${t}.cpp)
