@@ -28,6 +28,16 @@ struct ContactModelTest : testing::Test {
     s.replace(s.find(from), from.size(), to);
     std::ofstream(file) << s;
   }
+  /// The ModelError message of loading `dir`; a failure if it loads.
+  std::string load_error() const {
+    try {
+      (void)ft::ContactModel::load(dir);
+    } catch (const ft::ModelError& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "the model in " << dir << " loaded";
+    return {};
+  }
 };
 
 }  // namespace
@@ -78,11 +88,8 @@ TEST_F(ContactModelTest, MissingModelNamesPath) {
 TEST_F(ContactModelTest, IncompatibleWindowIsReported) {
   ft::ContactModel::create(ft::ModelSpec{}).save(dir);
   rewrite_meta(dir / "meta.json", "\"window\": 20", "\"window\": 30");
-  try {
-    (void)ft::ContactModel::load(dir);
-    FAIL();
-  } catch (const ft::ModelError& e) {
-    const std::string msg = e.what();
+  {
+    const std::string msg = load_error();
     EXPECT_NE(msg.find("weights.pt"), std::string::npos) << msg;
     EXPECT_NE(msg.find("13x30"), std::string::npos) << msg;
   }
@@ -91,11 +98,8 @@ TEST_F(ContactModelTest, IncompatibleWindowIsReported) {
 TEST_F(ContactModelTest, WrongFieldIsReported) {
   ft::ContactModel::create(ft::ModelSpec{}).save(dir);
   rewrite_meta(dir / "meta.json", "\"arch\": \"paper\"", "\"arch\": \"lstm\"");
-  try {
-    (void)ft::ContactModel::load(dir);
-    FAIL();
-  } catch (const ft::ModelError& e) {
-    const std::string msg = e.what();
+  {
+    const std::string msg = load_error();
     EXPECT_NE(msg.find("meta.json"), std::string::npos) << msg;
     EXPECT_NE(msg.find("'arch'"), std::string::npos) << msg;
     EXPECT_NE(msg.find("lstm"), std::string::npos) << msg;
@@ -157,20 +161,14 @@ TEST_F(ContactModelTest, EnsembleWithMissingMemberIsReported) {
   members.push_back(ft::ContactModel::create(ft::ModelSpec{}, 2));
   ft::ContactModel::combine(std::move(members)).save(dir);
   rewrite_meta(dir / "meta.json", "\"members\": 2", "\"members\": 3");
-  try {
-    (void)ft::ContactModel::load(dir);
-    FAIL();
-  } catch (const ft::ModelError& e) {
-    const std::string msg = e.what();
+  {
+    const std::string msg = load_error();
     EXPECT_NE(msg.find("weights.pt"), std::string::npos) << msg;
     EXPECT_NE(msg.find("member_2"), std::string::npos) << msg;
   }
   rewrite_meta(dir / "meta.json", "\"members\": 3", "\"members\": 0");
-  try {
-    (void)ft::ContactModel::load(dir);
-    FAIL();
-  } catch (const ft::ModelError& e) {
-    const std::string msg = e.what();
+  {
+    const std::string msg = load_error();
     EXPECT_NE(msg.find("meta.json"), std::string::npos) << msg;
     EXPECT_NE(msg.find("'members'"), std::string::npos) << msg;
   }

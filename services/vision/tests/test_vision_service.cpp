@@ -157,6 +157,16 @@ struct Camera {
     std::lock_guard<std::mutex> lock(m);
     return samples_in;
   }
+  bool received_grasps(std::size_t n, std::chrono::seconds timeout) {
+    return hrc::comm::wait_until([&] {
+      std::lock_guard<std::mutex> lock(m);
+      return grasped.size() >= n;
+    }, timeout);
+  }
+  /// Index of the played frame a GraspedObject answers (stamp() gives frame i 2000 s + i / 20 s).
+  static std::size_t frame_of(const hrc_common::msg::Header& h) {
+    return static_cast<std::size_t>(h.stamp.sec - 2000) * 20 + h.stamp.nanosec / 50'000'000u;
+  }
   static void stamp(hrc_common::msg::Header& h, std::size_t i) {
     h.stamp.sec = 2000 + static_cast<std::int32_t>(i / 20);
     h.stamp.nanosec = static_cast<std::uint32_t>(i % 20) * 50'000'000u;  // 20 FPS
@@ -202,14 +212,11 @@ TEST_F(VisionServiceTest, GraspedObjectPerFrameMatchesCore) {
   ChildProcess svc({HRC_VISION_BIN, "--heartbeat-hz", "20", "--set", "gesture.enabled=false"}, env(domain));
   ASSERT_TRUE(cam.connected(20s)) << svc.transcript();
   cam.play(grasp_frames, pose(false));
-  ASSERT_TRUE(hrc::comm::wait_until([&] {
-    std::lock_guard<std::mutex> lock(cam.m);
-    return cam.grasped.size() >= grasp_frames.size();
-  }, 10s)) << svc.transcript();
+  ASSERT_TRUE(cam.received_grasps(grasp_frames.size(), 10s)) << svc.transcript();
   const auto clf = hv::GraspClassifier::load(dir / "hoi");
   std::lock_guard<std::mutex> lock(cam.m);
   for (const auto& g : cam.grasped) {
-    const std::size_t i = static_cast<std::size_t>(g.header.stamp.sec - 2000) * 20 + g.header.stamp.nanosec / 50'000'000u;
+    const std::size_t i = Camera::frame_of(g.header);
     ASSERT_LT(i, grasp_frames.size());
     const auto want = clf.classify(hv::normalise_hand(grasp_frames[i]));
     EXPECT_EQ(g.object_id, want.name) << "frame " << i;
@@ -228,16 +235,13 @@ TEST_F(VisionServiceTest, PalmModelWithWindowMatchesCoreSmoother) {
                     "hoi.model=" + (dir / "hoi_palm").string(), "--set", "hoi.window=3"}, env(domain));
   ASSERT_TRUE(cam.connected(20s)) << svc.transcript();
   cam.play(grasp_frames, pose(false));
-  ASSERT_TRUE(hrc::comm::wait_until([&] {
-    std::lock_guard<std::mutex> lock(cam.m);
-    return cam.grasped.size() >= grasp_frames.size();
-  }, 10s)) << svc.transcript();
+  ASSERT_TRUE(cam.received_grasps(grasp_frames.size(), 10s)) << svc.transcript();
   const auto clf = hv::GraspClassifier::load(dir / "hoi_palm");
   ASSERT_EQ(clf.net().spec().transform, "palm");
   hv::GraspSmoother smoother(3);  // over the frames the service answered, in order
   std::lock_guard<std::mutex> lock(cam.m);
   for (const auto& g : cam.grasped) {
-    const std::size_t i = static_cast<std::size_t>(g.header.stamp.sec - 2000) * 20 + g.header.stamp.nanosec / 50'000'000u;
+    const std::size_t i = Camera::frame_of(g.header);
     ASSERT_LT(i, grasp_frames.size());
     const auto want = clf.decide(smoother.push(clf.net().logits({hv::normalise_hand(grasp_frames[i])}).front()));
     EXPECT_EQ(g.object_id, want.name) << "frame " << i;
