@@ -52,10 +52,12 @@ Error vendor_error(const std::string& what) { return make_error(ErrorCode::Vendo
 // matched the writer (and so ignores); the first heartbeat it then sees is one that Fast DDS piggybacks
 // between the fragments of the next large sample, which is lost although acknowledged. hrc therefore
 // sends a heartbeat before each sample that will be fragmented (its size is computed without
-// serializing) for kHeartbeatWindow after a Cyclone reader matched (mixed-vendor matching settles
-// within ~1 s), and the ticker sends heartbeats that never interleave with a write
-// (docs/dds-interop.md). Fast DDS readers need neither, and the extra heartbeat costs them ~25 % of
-// a large sample's latency.
+// serializing) after a Cyclone reader matched, and the ticker sends heartbeats that never interleave
+// with a write (docs/dds-interop.md). The guard ends as soon as every reader has acknowledged a sample
+// written after that match (a Cyclone reader acknowledges only in answer to a heartbeat it processed
+// for a known writer, so its first heartbeat is behind it), and at the latest kHeartbeatWindow after
+// the match (mixed-vendor matching settles within ~1 s). The extra heartbeat costs ~25 % of a large
+// sample's latency, so Fast DDS readers never get it and Cyclone readers only until they are in sync.
 constexpr std::size_t kFragmentedSize = 32 * 1024;
 constexpr auto kHeartbeatWindow = std::chrono::seconds(5);
 constexpr auto kTickWithoutLease = std::chrono::seconds(3);  // ticks every second
@@ -89,7 +91,8 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
   }
   Status write(const void* sample) override {
     std::lock_guard<std::mutex> lock(write_mutex_);
-    if (reliable_ && LivelinessTicker::Clock::now().time_since_epoch().count() < heartbeat_until_.load()) {
+    const auto generation = match_generation_.load();
+    if (reliable_ && heartbeat_guard_active(generation)) {
       try {
         if (payload_size(type_, sample) >= kFragmentedSize) (void)writer_->assert_liveliness();
       } catch (const std::exception& e) {
@@ -97,6 +100,7 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
       }
     }
     if (!writer_->write(const_cast<void*>(sample))) return vendor_error("DataWriter::write failed");
+    written_generation_ = generation;  // this sample was written while every reader of `generation` was matched
     return {};
   }
   Status dispose(const void* sample) override {
@@ -114,12 +118,30 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
   void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
     matched_.store(s.current_count);
     if (s.current_count_change > 0 && is_cyclone_endpoint(s.last_subscription_handle)) {
+      ++match_generation_;
       heartbeat_until_.store((LivelinessTicker::Clock::now() + kHeartbeatWindow).time_since_epoch().count());
     }
     if (listener_.on_matched) listener_.on_matched({s.current_count, s.current_count_change});
   }
 
  private:
+  // Called under write_mutex_. True while a Cyclone reader may not yet have processed a heartbeat.
+  bool heartbeat_guard_active(std::uint64_t generation) {
+    const auto until = heartbeat_until_.load();
+    if (until == 0) return false;
+    if (LivelinessTicker::Clock::now().time_since_epoch().count() >= until ||
+        (written_generation_ == generation &&
+         writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) == ReturnCode_t::RETCODE_OK &&
+         match_generation_.load() == generation)) {
+      // A match counts its generation before it sets its window, so a match during this check either
+      // fails the generation test or replaces `until` (and the exchange below fails).
+      auto expected = until;
+      heartbeat_until_.compare_exchange_strong(expected, 0);
+      return false;
+    }
+    return true;
+  }
+
   dds::Publisher* pub_;
   const TypeOps& type_;
   dds::DataWriter* writer_{nullptr};
@@ -128,7 +150,9 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
   LivelinessTicker& ticker_;
   bool ticking_{false};
   std::mutex write_mutex_;
-  std::atomic<LivelinessTicker::Clock::rep> heartbeat_until_{0};
+  std::atomic<LivelinessTicker::Clock::rep> heartbeat_until_{0};  ///< 0: no guard
+  std::atomic<std::uint64_t> match_generation_{0};                  ///< Cyclone reader matches so far
+  std::uint64_t written_generation_{~std::uint64_t{0}};             ///< under write_mutex_
   std::atomic<std::int32_t> matched_{0};
 };
 
