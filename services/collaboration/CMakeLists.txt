@@ -36,6 +36,12 @@ foreach(t dtw detection authoring persistence msrc12)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
 
+# Service configuration of the core's parameters (src/model_config.cpp), testable without DDS.
+add_library(hrc_collaboration_config STATIC src/model_config.cpp)
+target_include_directories(hrc_collaboration_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(hrc_collaboration_config PUBLIC hrc::collaboration_core hrc::config PRIVATE hrc_warnings)
+hrc_add_test(test_collab_config SOURCES tests/test_collab_config.cpp LINK hrc_collaboration_config TIMEOUT 60)
+
 if(HRC_BUILD_BENCHMARKS)
   add_executable(bench_collab_update bench/bench_collab_update.cpp)
   target_link_libraries(bench_collab_update PRIVATE hrc::collaboration_core hrc_warnings)
@@ -44,7 +50,7 @@ endif()
 # The DDS service (README "The service"): a thin adapter over the core.
 if(TARGET hrc::comm)
   hrc_add_tool(hrc-collaboration SOURCES src/main.cpp src/collaboration_node.cpp
-    LINK hrc::collaboration_core hrc::service)
+    LINK hrc::collaboration_core hrc_collaboration_config hrc::service)
   hrc_add_test(test_collab_service SOURCES tests/test_collab_service.cpp
     LINK hrc::service hrc_test_support hrc::idl hrc::collaboration_core LABELS dds TIMEOUT 120)
   if(HRC_BUILD_TESTS)

@@ -18,6 +18,7 @@ collaboration:
     confirm_s: 0.05           # seconds without improvement before a trigger fires, [0, 2]
     min_duration_ratio: 0.4   # reject matches shorter than this x group duration, [0, 1]
     max_duration_ratio: 3.0   # reject matches longer than this x group duration, [1, 100]
+    max_speedup: 0            # slope constraint: a match at most R x faster than the group; 0 = off, else [1, 10]
     tail_fraction: 0.2        # end gate over the last fraction of the group, [0, 1] (0 = off)
     tail_factor: 1.0          # end gate limit in units of a*spread, (0, 10]
     monotonic_progress: true  # never report a lower progress than before

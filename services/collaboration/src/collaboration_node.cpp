@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "hrc/comm/qos_profiles.hpp"
+#include "model_config.hpp"
 
 namespace hrc::collaboration {
 
@@ -108,24 +109,7 @@ service::CallbackReturn CollaborationNode::on_configure(config::Reader& cfg) {
   cfg.read("collaboration.robots", cfg_.robots);
   if (cfg_.robots.empty()) cfg.fail("collaboration.robots", "must name at least one robot");
   cfg.read("collaboration.clip_rate_hz", cfg_.clip_rate_hz, 10.0, 1000.0);
-  auto& t = cfg_.model.trigger;
-  cfg.read("collaboration.model.a", t.a, 1e-6, 100.0);
-  std::string threshold = "relative", confirm = "local_min";
-  cfg.read_choice("collaboration.model.threshold", threshold, {"relative", "absolute"});
-  cfg.read_choice("collaboration.model.confirm", confirm, {"local_min", "spring"});
-  t.threshold = threshold == "absolute" ? ThresholdMode::Absolute : ThresholdMode::RelativeToSpread;
-  t.confirm = confirm == "spring" ? ConfirmMode::Spring : ConfirmMode::LocalMin;
-  cfg.read("collaboration.model.confirm_s", t.confirm_s, 0.0, 2.0);
-  cfg.read("collaboration.model.min_duration_ratio", t.min_duration_ratio, 0.0, 1.0);
-  cfg.read("collaboration.model.max_duration_ratio", t.max_duration_ratio, 1.0, 100.0);
-  cfg.read("collaboration.model.tail_fraction", t.tail_fraction, 0.0, 1.0);
-  cfg.read("collaboration.model.tail_factor", t.tail_factor, 1e-6, 10.0);
-  cfg.read("collaboration.model.monotonic_progress", cfg_.model.progress.monotonic);
-  cfg.read("collaboration.model.sqrt_exponent", cfg_.model.progress.sqrt_exponent, 0.0, 1.0);
-  cfg.read("collaboration.model.sync_complete", cfg_.model.sync_complete, 0.01, 1.0);
-  cfg.read("collaboration.model.lookahead_trigger", cfg_.model.lookahead_trigger);
-  cfg.read("collaboration.model.resample_stream", cfg_.model.resample_stream);
-  if (auto st = validate(cfg_.model); !st) cfg.fail("collaboration.model", st.error().message);
+  read_model_config(cfg, "collaboration.model", cfg_.model);
   set_tick_hz(2.0);
   return CallbackReturn::Success;
 }

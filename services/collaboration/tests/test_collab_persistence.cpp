@@ -72,6 +72,38 @@ TEST(TaskJsonTest, ErrorsNameTheField) {
   EXPECT_NE(hc::task_from_json(j.dump()).error().message.find("clip.frames[2]"), std::string::npos);
 }
 
+TEST(TaskJsonTest, MaxSpeedupRoundTripsAndIsRangeChecked) {
+  auto t = make_task();
+  EXPECT_EQ(nlohmann::json::parse(hc::task_to_json(t)).count("trigger"), 0u);  // unset: not written
+  EXPECT_FALSE(hc::task_from_json(hc::task_to_json(t))->max_speedup.has_value());
+  t.max_speedup = 2;
+  auto back = hc::task_from_json(hc::task_to_json(t));
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_TRUE(back->max_speedup.has_value());
+  EXPECT_EQ(*back->max_speedup, 2);
+  auto j = nlohmann::json::parse(hc::task_to_json(t));
+  for (const nlohmann::json& bad : {nlohmann::json(11), nlohmann::json(-1), nlohmann::json(2.5), nlohmann::json("2")}) {
+    j["trigger"]["max_speedup"] = bad;
+    auto r = hc::task_from_json(j.dump());
+    ASSERT_FALSE(r) << bad.dump();
+    EXPECT_NE(r.error().message.find("trigger.max_speedup"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("[1, 10]"), std::string::npos) << r.error().message;
+  }
+  j["trigger"] = {{"max_speedp", 2}};
+  EXPECT_NE(hc::task_from_json(j.dump()).error().message.find("trigger.max_speedp"), std::string::npos);
+  // The task's value overrides the model configuration (a valid task with 0 = off is accepted too).
+  j["trigger"] = {{"max_speedup", 0}};
+  ASSERT_TRUE(hc::task_from_json(j.dump()));
+  t.max_speedup = 3;
+  hc::ModelConfig cfg;
+  cfg.trigger.max_speedup = 11;  // invalid in the config, but the task's 3 replaces it
+  EXPECT_TRUE(hc::CollaborationModel::create(t, cfg));
+  t.max_speedup.reset();
+  auto bad = hc::CollaborationModel::create(t, cfg);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("max_speedup"), std::string::npos);
+}
+
 TEST(TaskStoreTest, SaveLoadListRemove) {
   TempDb db;
   {

@@ -2,6 +2,7 @@
 /// @file authored_task.hpp
 /// Everything authored for one HRC task: the shared human clip and one TaskSequence per robot.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,9 @@ struct AuthoredTask {
   MotionClip clip;
   std::vector<TaskSequence> robots;       ///< each robot shares the clip with its own sequence
   std::vector<std::size_t> current_group; ///< per robot: index into full_sequence(); may be empty
+  /// Slope constraint authored with the task (TriggerConfig::max_speedup: 0 = off, else [1, 10]);
+  /// when set it overrides the model configuration's value. JSON: "trigger": {"max_speedup": R}.
+  std::optional<int> max_speedup;
 };
 
 /// Finds the robot's sequence by name.

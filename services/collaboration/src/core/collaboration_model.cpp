@@ -117,6 +117,7 @@ CollaborationModel& CollaborationModel::operator=(CollaborationModel&&) noexcept
 CollaborationModel::~CollaborationModel() = default;
 
 Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, ModelConfig cfg) {
+  if (task.max_speedup) cfg.trigger.max_speedup = *task.max_speedup;  // authored with the task
   if (auto st = validate(cfg); !st) return st.error();
   if (task.clip.size() < 2) return make_error(ErrorCode::EmptyClip, "task '" + task.name + "' has no clip");
   if (task.robots.empty()) return make_error(ErrorCode::InvalidArgument, "task has no robot");

@@ -74,7 +74,7 @@ Result<PairEval> evaluate_pair(const Take& author, const Take& act, const ModelC
   if (!clip) return clip.error();
   auto seq = sequence_from_labels(*clip, author.labels, "robot");
   if (!seq) return make_error(seq.error().code, author.name + ": " + seq.error().message);
-  AuthoredTask task{author.name, std::move(*clip), {std::move(*seq)}, {}};
+  AuthoredTask task{author.name, std::move(*clip), {std::move(*seq)}, {}, std::nullopt};
   auto model = CollaborationModel::create(task, cfg);
   if (!model) return model.error();
   const auto& full = model->sequence(0);

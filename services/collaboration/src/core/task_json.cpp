@@ -113,6 +113,7 @@ std::string task_to_json(const AuthoredTask& task) {
          {"clip", {{"rate_hz", task.clip.rate_hz}, {"frames", frames}}},
          {"robots", robots},
          {"current_group", task.current_group}};
+  if (task.max_speedup) j["trigger"] = {{"max_speedup", *task.max_speedup}};
   return j.dump();
 }
 
@@ -150,6 +151,20 @@ Result<AuthoredTask> parse_task(const std::string& text) {
   }
   if (!task.current_group.empty() && task.current_group.size() != task.robots.size())
     return field_error("current_group", "needs one entry per robot");
+  if (j.contains("trigger")) {  // optional per-task trigger parameters
+    const auto& tr = j["trigger"];
+    if (!tr.is_object()) return field_error("trigger", "expected an object {max_speedup}");
+    for (const auto& [k, v] : tr.items())
+      if (k != "max_speedup") return field_error("trigger." + k, "unknown field (allowed: max_speedup)");
+    if (tr.contains("max_speedup")) {
+      const auto& v = tr["max_speedup"];
+      constexpr const char* range = "must be an integer, 0 (off) or in [1, 10]";
+      if (!v.is_number_integer()) return field_error("trigger.max_speedup", range);
+      const auto r = v.get<long long>();
+      if (r < 0 || r > 10) return field_error("trigger.max_speedup", std::string("is ") + std::to_string(r) + ", " + range);
+      task.max_speedup = static_cast<int>(r);
+    }
+  }
   return task;
 }
 

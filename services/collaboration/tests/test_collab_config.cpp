@@ -1,0 +1,63 @@
+// Reading the core's parameters from a service configuration (model_config.hpp): values, ranges,
+// and error messages that name the field and the allowed range.
+#include <gtest/gtest.h>
+
+#include "model_config.hpp"
+
+namespace hc = hrc::collaboration;
+
+namespace {
+
+struct Read {
+  hc::ModelConfig model;
+  hrc::Status status;
+};
+
+Read read_yaml(const std::string& yaml, const std::vector<std::string>& overrides = {}) {
+  auto r = hrc::config::Reader::from_string(yaml, "test.yaml", overrides);
+  EXPECT_TRUE(r) << r.error().message;
+  Read out;
+  hc::read_model_config(*r, "collaboration.model", out.model);
+  out.status = r->finish();
+  return out;
+}
+
+}  // namespace
+
+TEST(ModelConfigTest, ReadsEveryTriggerKeyIncludingMaxSpeedup) {
+  const auto r = read_yaml(
+      "collaboration:\n  model:\n    a: 0.6\n    confirm_s: 0.2\n    min_duration_ratio: 0.0\n"
+      "    max_speedup: 2\n    threshold: absolute\n    confirm: spring\n");
+  ASSERT_TRUE(r.status) << r.status.error().message;
+  EXPECT_DOUBLE_EQ(r.model.trigger.a, 0.6);
+  EXPECT_DOUBLE_EQ(r.model.trigger.confirm_s, 0.2);
+  EXPECT_DOUBLE_EQ(r.model.trigger.min_duration_ratio, 0.0);
+  EXPECT_EQ(r.model.trigger.max_speedup, 2);
+  EXPECT_EQ(r.model.trigger.threshold, hc::ThresholdMode::Absolute);
+  EXPECT_EQ(r.model.trigger.confirm, hc::ConfirmMode::Spring);
+}
+
+TEST(ModelConfigTest, AbsentKeysKeepTheDefaults) {
+  const auto r = read_yaml("collaboration:\n  model: {}\n");
+  ASSERT_TRUE(r.status) << r.status.error().message;
+  EXPECT_EQ(r.model.trigger.max_speedup, 0);
+  EXPECT_DOUBLE_EQ(r.model.trigger.a, hc::TriggerConfig{}.a);
+}
+
+TEST(ModelConfigTest, MaxSpeedupOutOfRangeOrNotAnIntegerNamesFieldAndRange) {
+  for (const char* bad : {"11", "-1", "2.5", "fast"}) {
+    const auto r = read_yaml("collaboration:\n  model:\n    max_speedup: 1\n",
+                             {std::string("collaboration.model.max_speedup=") + bad});
+    ASSERT_FALSE(r.status) << bad;
+    const auto& m = r.status.error().message;
+    EXPECT_NE(m.find("collaboration.model.max_speedup"), std::string::npos) << m;
+    EXPECT_NE(m.find("0..10"), std::string::npos) << m;
+  }
+}
+
+TEST(ModelConfigTest, OtherRangeErrorsNameTheirField) {
+  const auto r = read_yaml("collaboration:\n  model:\n    a: 0\n    tail_fraction: 2\n");
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(r.status.error().message.find("collaboration.model.a"), std::string::npos) << r.status.error().message;
+  EXPECT_NE(r.status.error().message.find("collaboration.model.tail_fraction"), std::string::npos);
+}
