@@ -152,7 +152,8 @@ TEST(Containers, MixedVendorCellInContainersTalksAcrossContainersAndRestarts) {
     return seen[name];
   };
 
-  const std::string mocap_ctr = "hrc-" + ns + "-mocap", collab_ctr = "hrc-" + ns + "-collaboration";
+  const std::string prefix = "hrc-d" + std::to_string(domain) + "-" + ns;
+  const std::string mocap_ctr = prefix + "-mocap", collab_ctr = prefix + "-collaboration";
   struct RemoveContainers {  // whatever happens below, no container of this test outlives it
     std::vector<std::string> argv;
     ~RemoveContainers() { run(argv, 30s); }
@@ -188,6 +189,21 @@ TEST(Containers, MixedVendorCellInContainersTalksAcrossContainersAndRestarts) {
   EXPECT_EQ(ps_rc, 0);
   EXPECT_NE(ps_out.find(mocap_ctr), std::string::npos) << ps_out;
   EXPECT_NE(ps_out.find(collab_ctr), std::string::npos) << ps_out;
+
+  // 3b. A second launcher of the same cell is refused and does not replace the running containers.
+  {
+    auto [rc2, out2] = run({HRC_LAUNCH, deployment, "--runtime", "podman", "--image", kImage, "--state-file",
+                            state + ".second", "--no-color"},
+                           30s);
+    EXPECT_EQ(rc2, 2) << out2;
+    EXPECT_NE(out2.find("is already run by another hrc-launch (pid " + std::to_string(launcher.pid())),
+              std::string::npos)
+        << out2;
+    const auto frames_b = snapshot("collaboration").samples_in;
+    EXPECT_TRUE(hrc::comm::wait_until([&] { pump(); return snapshot("collaboration").samples_in >= frames_b + 30; }, 20s))
+        << "the first cell stopped after a second launcher was refused\n" << launcher.transcript();
+    EXPECT_EQ(launcher.transcript().find("exited with code"), std::string::npos) << launcher.transcript();
+  }
 
   // 4. podman kill the mocap container: the launcher sees `podman run` exit 137 and restarts it; the
   //    restarted mocap (a new service id) heartbeats and collaboration receives its frames again.

@@ -52,7 +52,7 @@ ProcessSpec make_process(const Deployment& d, const ServiceSpec& s, const PlanOp
 /// memory and DDS GUIDs (made from host id + pid) behave as they do for plain processes.
 ProcessSpec containerize(const Deployment& d, const ServiceSpec& s, ProcessSpec p, fs::path podman,
                          const ContainerOptions& c) {
-  p.container = container_name(d.namespace_of(s), s.name);
+  p.container = container_name(d.domain_id, d.namespace_of(s), s.name);
   std::vector<std::string> a{"podman"};
   for (auto& g : podman_global_args()) a.push_back(std::move(g));
   for (const char* opt : {"run", "--rm", "--replace", "--sig-proxy=true", "--network=host", "--ipc=host",
@@ -96,8 +96,8 @@ std::optional<Runtime> parse_runtime(std::string_view text) {
 
 std::vector<std::string> podman_global_args() { return {"--runtime", "runc", "--cgroup-manager", "cgroupfs"}; }
 
-std::string container_name(const std::string& ns, const std::string& service) {
-  std::string n = "hrc-" + ns + "-" + service;
+std::string container_name(int domain_id, const std::string& ns, const std::string& service) {
+  std::string n = "hrc-d" + std::to_string(domain_id) + "-" + ns + "-" + service;
   std::replace(n.begin(), n.end(), '/', '-');
   return n;
 }

@@ -106,8 +106,8 @@ TEST_F(PlanTest, PodmanRuntimeWrapsEachServiceInPodmanRun) {
   ASSERT_EQ(plan->size(), 2U);
   const auto& p = (*plan)[0];
   EXPECT_EQ(p.program, dir / "podman");
-  EXPECT_EQ(p.container, "hrc-hrc-shell");
-  EXPECT_EQ((*plan)[1].container, "hrc-lab-abs");
+  EXPECT_EQ(p.container, "hrc-d3-hrc-shell");
+  EXPECT_EQ((*plan)[1].container, "hrc-d3-lab-abs");
   const auto& a = p.argv;
   auto has = [&a](const std::vector<std::string>& seq) {
     return std::search(a.begin(), a.end(), seq.begin(), seq.end()) != a.end();
@@ -115,7 +115,7 @@ TEST_F(PlanTest, PodmanRuntimeWrapsEachServiceInPodmanRun) {
   EXPECT_TRUE(has({"podman", "--runtime", "runc", "--cgroup-manager", "cgroupfs", "run", "--rm", "--replace"}));
   EXPECT_TRUE(has({"--network=host"}));
   EXPECT_TRUE(has({"--ulimit=nofile=1024:1024", "--ulimit=nproc=4096:4096"}));
-  EXPECT_TRUE(has({"--name", "hrc-hrc-shell"}));
+  EXPECT_TRUE(has({"--name", "hrc-d3-hrc-shell"}));
   EXPECT_TRUE(has({"--env", "HRC_DDS=cyclonedds"}));
   EXPECT_TRUE(has({"--env", "HRC_DOMAIN_ID=3"}));
   EXPECT_TRUE(has({"--env", "HRC_SERVICE_NAME=shell"}));
@@ -131,7 +131,7 @@ TEST_F(PlanTest, PodmanRuntimeWrapsEachServiceInPodmanRun) {
   EXPECT_NE(std::find(b.begin(), b.end(), "/var/lib/hrc:/state"), b.end());
   EXPECT_EQ((*plan)[1].argv.back(), "/bin/sh");  // the path is taken inside the image, unchanged
   EXPECT_EQ((*plan)[1].argv[(*plan)[1].argv.size() - 2], "localhost/hrc-runtime-torch:latest");
-  EXPECT_NE(describe_plan(deployment, *plan).find("container: hrc-hrc-shell"), std::string::npos);
+  EXPECT_NE(describe_plan(deployment, *plan).find("container: hrc-d3-hrc-shell"), std::string::npos);
   fs::remove_all(dir);
 }
 
@@ -148,7 +148,7 @@ TEST(Runtime, ParsesAndNamesContainers) {
   EXPECT_EQ(parse_runtime("podman"), Runtime::Podman);
   EXPECT_EQ(parse_runtime("process"), Runtime::Process);
   EXPECT_FALSE(parse_runtime("docker"));
-  EXPECT_EQ(container_name("lab/a", "mocap"), "hrc-lab-a-mocap");
+  EXPECT_EQ(container_name(7, "lab/a", "mocap"), "hrc-d7-lab-a-mocap");
 }
 
 TEST(StateFile, DefaultPathPrefersXdgRuntimeDir) {

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "child_process.hpp"
+#include "hrc/launch/container_lock.hpp"
 #include "hrc/launch/exit_codes.hpp"
 #include "hrc/launch/plan.hpp"
 #include "hrc/launch/state_file.hpp"
@@ -176,6 +177,16 @@ int main(int argc, char** argv) {
         return std::cerr << "hrc-launch: --runtime podman: image " << p.image << " (service " << p.name
                          << ") not found; build it with: tools/hrc compose build\n",
                exit_code::kDependencyUnavailable;
+    }
+  // --runtime podman: one launcher per container name (container_lock.hpp), held until we exit.
+  std::vector<hrc::launch::ContainerLock> locks;
+  const auto lock_dir = 
+      default_state_file(deployment->name, std::getenv("XDG_RUNTIME_DIR"), ::getuid()).parent_path() / "containers";
+  for (const auto& p : *plan)
+    if (!p.container.empty()) {
+      auto lock = hrc::launch::ContainerLock::acquire(lock_dir, p.container);
+      if (!lock) return std::cerr << "hrc-launch: " << lock.error().message << "\n", lock.error().exit_code;
+      locks.push_back(std::move(*lock));
     }
   hrc::launch::tool::SupervisorOptions options{Millis{args->grace_ms}, state_path(*args, deployment->name),
                                                args->color.value_or(::isatty(STDOUT_FILENO) == 1)};

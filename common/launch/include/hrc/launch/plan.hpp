@@ -54,8 +54,9 @@ struct ProcessSpec {
 /// The global podman options of every podman call of hrc: runc as OCI runtime, cgroupfs cgroups.
 std::vector<std::string> podman_global_args();
 
-/// The container name of a service: "hrc-<namespace>-<service>", '/' in the namespace as '-'.
-std::string container_name(const std::string& ns, const std::string& service);
+/// The container name of a service: "hrc-d<domain>-<namespace>-<service>", '/' in the namespace as '-'.
+/// Cells on different DDS domains never share a name; one launcher per name (container_lock.hpp).
+std::string container_name(int domain_id, const std::string& ns, const std::string& service);
 
 /// Finds a program: a name with a '/' is taken as a path; a bare name is searched in
 /// `bin_dir`, then in each directory of `path_env`. Returns nothing when no executable file is found.
