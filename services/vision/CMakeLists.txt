@@ -16,6 +16,7 @@ hrc_add_core(vision
   SOURCES
     src/core/landmark_net.cpp
     src/core/hand_frame.cpp
+    src/core/hand_augment.cpp
     src/core/calibration.cpp
     src/core/hoi/hand_preprocess.cpp
     src/core/hoi/grasp_dataset.cpp
@@ -30,6 +31,8 @@ hrc_add_tool(hrc-hoi SOURCES src/tools/hrc_hoi.cpp LINK hrc::vision_core)
 hrc_add_test(test_hoi_preprocess SOURCES tests/test_hoi_preprocess.cpp LINK hrc::vision_core)
 hrc_add_test(test_hoi_model SOURCES tests/test_hoi_model.cpp LINK hrc::vision_core TIMEOUT 120)
 hrc_add_test(test_hoi_hand_frame SOURCES tests/test_hoi_hand_frame.cpp LINK hrc::vision_core)
+hrc_add_test(test_hoi_augment SOURCES tests/test_hoi_augment.cpp LINK hrc::vision_core)
+hrc_add_test(test_hoi_ensemble SOURCES tests/test_hoi_ensemble.cpp LINK hrc::vision_core)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/tools/hrc_gesture.cpp)
   hrc_add_tool(hrc-gesture SOURCES src/tools/hrc_gesture.cpp LINK hrc::vision_core)

@@ -1,6 +1,7 @@
 // The only translation unit of the vision core that includes libtorch.
 #include "landmark_net.hpp"
 
+#include "hand_augment.hpp"
 #include "hand_frame.hpp"
 
 #include <torch/torch.h>
@@ -16,24 +17,74 @@ namespace hrc::vision {
 
 namespace {
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;  // written for ensembles / extra features; 1 otherwise
 namespace nn = torch::nn;
 
-nn::Sequential make_net(const LandmarkNetSpec& s) {
+/// One network: trunk over the [N, 3, 21] keypoints; with extra features a head over
+/// cat(trunk output, extra features). Without extra features the trunk is the whole network (the
+/// version-1 layout, parameter names "0.weight", ...).
+struct Member {
+  nn::Sequential trunk{nullptr};
+  nn::Sequential head{nullptr};
+  torch::Tensor forward(const torch::Tensor& pts, const torch::Tensor& extra) const {
+    nn::Sequential t = trunk, h = head;  // holders share the module; forward() is not const
+    if (!h) return t->forward(pts);
+    return h->forward(torch::cat({t->forward(pts), extra}, 1));
+  }
+  std::vector<torch::Tensor> parameters() const {
+    auto p = trunk->parameters();
+    if (head) for (const auto& q : head->parameters()) p.push_back(q);
+    return p;
+  }
+  void train(bool on) {
+    trunk->train(on);
+    if (head) head->train(on);
+  }
+  std::vector<std::pair<std::string, std::vector<std::int64_t>>> shapes() const {
+    std::vector<std::pair<std::string, std::vector<std::int64_t>>> out;
+    for (const auto& p : trunk->named_parameters()) out.emplace_back((head ? "trunk." : "") + p.key(), p.value().sizes().vec());
+    if (head) for (const auto& p : head->named_parameters()) out.emplace_back("head." + p.key(), p.value().sizes().vec());
+    return out;
+  }
+};
+
+Member make_net(const LandmarkNetSpec& s) {
   const auto k = static_cast<std::int64_t>(s.classes.size());
   if (k < 2) throw ModelError("a landmark model needs at least 2 classes, found " + std::to_string(k));
+  if (!known_features(s.features)) throw ModelError("unknown input features '" + s.features + "' (expected xyz, xyz+dist, xyz+angles or xyz+dist+angles)");
+  const auto e = static_cast<std::int64_t>(extra_feature_count(s.features));
+  Member m;
   if (s.arch == "mlp") {
-    return nn::Sequential(nn::Flatten(), nn::Linear(63, 256), nn::ReLU(), nn::Dropout(0.3), nn::Linear(256, 128),
-                          nn::ReLU(), nn::Dropout(0.3), nn::Linear(128, k));
+    if (e == 0) {
+      m.trunk = nn::Sequential(nn::Flatten(), nn::Linear(63, 256), nn::ReLU(), nn::Dropout(0.3), nn::Linear(256, 128),
+                               nn::ReLU(), nn::Dropout(0.3), nn::Linear(128, k));
+    } else {
+      m.trunk = nn::Sequential(nn::Flatten());
+      m.head = nn::Sequential(nn::Linear(63 + e, 256), nn::ReLU(), nn::Dropout(0.3), nn::Linear(256, 128), nn::ReLU(),
+                              nn::Dropout(0.3), nn::Linear(128, k));
+    }
+    return m;
   }
   if (s.arch == "cnn") {
-    return nn::Sequential(nn::Conv1d(nn::Conv1dOptions(3, 32, 3).padding(1)), nn::BatchNorm1d(32), nn::ReLU(),
-                          nn::Conv1d(nn::Conv1dOptions(32, 64, 3).padding(1)), nn::BatchNorm1d(64), nn::ReLU(),
-                          nn::Flatten(), nn::Dropout(0.3), nn::Linear(64 * 21, 128), nn::ReLU(), nn::Dropout(0.3),
-                          nn::Linear(128, k));
+    if (e == 0) {
+      m.trunk = nn::Sequential(nn::Conv1d(nn::Conv1dOptions(3, 32, 3).padding(1)), nn::BatchNorm1d(32), nn::ReLU(),
+                               nn::Conv1d(nn::Conv1dOptions(32, 64, 3).padding(1)), nn::BatchNorm1d(64), nn::ReLU(),
+                               nn::Flatten(), nn::Dropout(0.3), nn::Linear(64 * 21, 128), nn::ReLU(), nn::Dropout(0.3),
+                               nn::Linear(128, k));
+    } else {
+      m.trunk = nn::Sequential(nn::Conv1d(nn::Conv1dOptions(3, 32, 3).padding(1)), nn::BatchNorm1d(32), nn::ReLU(),
+                               nn::Conv1d(nn::Conv1dOptions(32, 64, 3).padding(1)), nn::BatchNorm1d(64), nn::ReLU(),
+                               nn::Flatten());
+      m.head = nn::Sequential(nn::Dropout(0.3), nn::Linear(64 * 21 + e, 128), nn::ReLU(), nn::Dropout(0.3),
+                              nn::Linear(128, k));
+    }
+    return m;
   }
   throw ModelError("unknown architecture '" + s.arch + "' (expected mlp or cnn)");
 }
+
+/// Transformed hands -> ([N, 3, 21] keypoints, [N, E] extra features or undefined).
+std::pair<torch::Tensor, torch::Tensor> make_inputs(const std::vector<HandLandmarks>& x, const std::string& features);
 
 /// [N, 3, 21] tensor (coordinates as channels, keypoints as the sequence).
 torch::Tensor to_input(const std::vector<HandLandmarks>& x, const std::vector<std::size_t>& idx) {
@@ -45,6 +96,22 @@ torch::Tensor to_input(const std::vector<HandLandmarks>& x, const std::vector<st
     }
   }
   return t.permute({0, 2, 1}).contiguous();
+}
+
+std::pair<torch::Tensor, torch::Tensor> make_inputs(const std::vector<HandLandmarks>& x, const std::string& features) {
+  std::vector<std::size_t> all(x.size());
+  std::iota(all.begin(), all.end(), 0);
+  const auto e = static_cast<std::int64_t>(extra_feature_count(features));
+  torch::Tensor extra;
+  if (e > 0) {
+    extra = torch::empty({static_cast<std::int64_t>(x.size()), e});
+    auto acc = extra.accessor<float, 2>();
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const auto f = extra_features(x[i], features);
+      for (std::int64_t c = 0; c < e; ++c) acc[static_cast<std::int64_t>(i)][c] = f[static_cast<std::size_t>(c)];
+    }
+  }
+  return {to_input(x, all), extra};
 }
 
 /// Random in-plane rotation about (0.5, 0.5), isotropic scale and jitter.
@@ -78,12 +145,14 @@ LandmarkNetSpec parse_spec(const std::filesystem::path& f, const nlohmann::json&
     return j.at(key);
   };
   if (need("format") != format) field_error(f, "format", '"' + format + '"', j["format"].dump());
-  if (need("version") != kFormatVersion) field_error(f, "version", std::to_string(kFormatVersion), j["version"].dump());
+  if (need("version") != 1 && j["version"] != kFormatVersion) field_error(f, "version", "1 or " + std::to_string(kFormatVersion), j["version"].dump());
   const auto& in = need("input");
   if (in.value("points", 0) != 21 || in.value("dims", 0) != 3) field_error(f, "input", "{points: 21, dims: 3}", in.dump());
   LandmarkNetSpec s;
   s.transform = in.value("transform", std::string("none"));
   if (!known_hand_transform(s.transform)) field_error(f, "input.transform", "\"none\", \"palm\" or \"palm2d\"", '"' + s.transform + '"');
+  s.features = in.value("features", std::string("xyz"));
+  if (!known_features(s.features)) field_error(f, "input.features", "\"xyz\", \"xyz+dist\", \"xyz+angles\" or \"xyz+dist+angles\"", '"' + s.features + '"');
   s.format = format;
   s.arch = need("arch").get<std::string>();
   if (s.arch != "mlp" && s.arch != "cnn") field_error(f, "arch", "\"mlp\" or \"cnn\"", '"' + s.arch + '"');
@@ -100,8 +169,67 @@ LandmarkNetSpec parse_spec(const std::filesystem::path& f, const nlohmann::json&
 
 struct LandmarkNet::Impl {
   LandmarkNetSpec spec;
-  nn::Sequential net{nullptr};
+  std::vector<Member> members;
+  /// [N, K] output of member m on transformed hands.
+  torch::Tensor forward(std::size_t m, const std::pair<torch::Tensor, torch::Tensor>& in) const {
+    return members[m].forward(in.first, in.second);
+  }
 };
+
+namespace {
+
+std::vector<std::string> member_files(std::size_t k) {
+  if (k <= 1) return {"weights.pt"};
+  std::vector<std::string> f;
+  for (std::size_t i = 0; i < k; ++i) f.push_back("member_" + std::to_string(i) + ".pt");
+  return f;
+}
+
+void save_member(const Member& m, const std::filesystem::path& file) {
+  if (!m.head) {
+    torch::save(m.trunk, file.string());
+    return;
+  }
+  torch::serialize::OutputArchive ar, t, h;
+  m.trunk->save(t);
+  m.head->save(h);
+  ar.write("trunk", t);
+  ar.write("head", h);
+  ar.save_to(file.string());
+}
+
+void load_member(Member& m, const std::filesystem::path& file, const LandmarkNetSpec& spec) {
+  if (!std::filesystem::exists(file)) throw ModelError("model file '" + file.string() + "' is missing");
+  const auto expected = m.shapes();
+  try {
+    if (!m.head) {
+      torch::load(m.trunk, file.string());
+    } else {
+      torch::serialize::InputArchive ar, t, h;
+      ar.load_from(file.string());
+      ar.read("trunk", t);
+      ar.read("head", h);
+      m.trunk->load(t);
+      m.head->load(h);
+    }
+  } catch (const c10::Error& e) {
+    throw ModelError("model file '" + file.string() + "': cannot load weights for '" + spec.arch + "' with features '" +
+                     spec.features + "': " + e.what_without_backtrace());
+  }
+  const auto loaded = m.shapes();
+  for (const auto& [name, shape] : expected) {  // torch::load does not check shapes
+    std::vector<std::int64_t> found;
+    for (const auto& [n2, s2] : loaded) if (n2 == name) found = s2;
+    if (found != shape) {
+      throw ModelError("model file '" + file.string() + "': weights do not match architecture '" + spec.arch +
+                       "' with " + std::to_string(spec.classes.size()) + " classes: parameter '" + name +
+                       "' expected shape " + shape_str(shape) + ", found " + shape_str(found));
+    }
+  }
+  m.train(false);
+}
+
+}  // namespace
 
 LandmarkNet::LandmarkNet(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 LandmarkNet::LandmarkNet(LandmarkNet&&) noexcept = default;
@@ -120,12 +248,25 @@ std::vector<float> softmax(const std::vector<float>& logits) {
   return p;
 }
 
+std::vector<float> ensemble_logits(const std::vector<std::vector<float>>& rows) {
+  if (rows.empty()) return {};
+  std::vector<double> mean(rows.front().size(), 0.0);
+  for (const auto& r : rows) {
+    if (r.size() != mean.size()) throw ModelError("ensemble members disagree on the number of classes");
+    const auto p = softmax(r);
+    for (std::size_t c = 0; c < p.size(); ++c) mean[c] += p[c] / static_cast<double>(rows.size());
+  }
+  std::vector<float> out(mean.size());
+  for (std::size_t c = 0; c < mean.size(); ++c) out[c] = static_cast<float>(std::log(std::max(mean[c], 1e-30)));
+  return out;
+}
+
 LandmarkNet LandmarkNet::create(const LandmarkNetSpec& spec, std::uint64_t seed) {
   torch::manual_seed(seed);
   auto impl = std::make_unique<Impl>();
   impl->spec = spec;
-  impl->net = make_net(spec);
-  impl->net->eval();
+  impl->members.push_back(make_net(spec));
+  impl->members.back().train(false);
   return LandmarkNet(std::move(impl));
 }
 
@@ -133,68 +274,109 @@ LandmarkNet LandmarkNet::train(const LandmarkNetSpec& spec, const std::vector<Ha
                                const std::vector<std::size_t>& y, const LandmarkTrainConfig& cfg) {
   if (x.empty() || x.size() != y.size()) throw ModelError("training set is empty or labels do not match samples");
   if (!known_hand_transform(spec.transform)) throw ModelError("unknown hand transform '" + spec.transform + "'");
+  if (cfg.ensemble < 1) throw ModelError("ensemble size must be at least 1");
   torch::set_num_threads(cfg.threads);
-  LandmarkNet model = create(spec, cfg.seed);
-  auto& net = model.impl_->net;
-  net->train();
-  torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
-  std::mt19937_64 rng(cfg.seed);
-  std::vector<std::size_t> order(x.size());
-  std::iota(order.begin(), order.end(), 0);
-  for (int epoch = 0; epoch < cfg.epochs; ++epoch) {
-    std::shuffle(order.begin(), order.end(), rng);
-    double loss_sum = 0;
-    for (std::size_t b = 0; b < order.size(); b += cfg.batch) {
-      const std::vector<std::size_t> idx(order.begin() + static_cast<std::ptrdiff_t>(b),
-                                         order.begin() + static_cast<std::ptrdiff_t>(std::min(order.size(), b + cfg.batch)));
-      std::vector<std::int64_t> labels;
-      for (auto i : idx) labels.push_back(static_cast<std::int64_t>(y[i]));
-      opt.zero_grad();
-      torch::Tensor input;
-      if (spec.transform == "none") {
-        input = augment(to_input(x, idx), cfg);
-      } else {
-        // The transform is rotation/scale invariant: jitter the keypoints, then transform them.
-        std::normal_distribution<float> jitter(0.0f, static_cast<float>(cfg.noise));
-        std::vector<HandLandmarks> batch;
-        batch.reserve(idx.size());
-        for (auto i : idx) {
-          HandLandmarks h = x[i];
-          if (cfg.noise > 0) for (auto& p : h) for (auto& v : p) v += jitter(rng);
-          batch.push_back(transform_hand(h, spec.transform));
+  std::vector<LandmarkNet> parts;
+  HandAugment aug;
+  aug.finger = cfg.finger;
+  aug.depth = cfg.depth;
+  aug.rotate = cfg.rotate3d_deg;
+  aug.scale = cfg.scale;
+  aug.noise = cfg.noise;
+  const bool legacy_aug = spec.transform == "none" && spec.features == "xyz" && cfg.finger <= 0 && cfg.depth <= 0 &&
+                          cfg.rotate3d_deg <= 0 && cfg.scale <= 0;
+  const double eps = cfg.label_smoothing;
+  for (int member = 0; member < cfg.ensemble; ++member) {
+    const std::uint64_t seed = cfg.seed + static_cast<std::uint64_t>(member);
+    LandmarkNet model = create(spec, seed);
+    auto& net = model.impl_->members.front();
+    net.train(true);
+    torch::optim::AdamW opt(net.parameters(), torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
+    std::mt19937_64 rng(seed);
+    std::vector<std::size_t> order(x.size());
+    std::iota(order.begin(), order.end(), 0);
+    for (int epoch = 0; epoch < cfg.epochs; ++epoch) {
+      std::shuffle(order.begin(), order.end(), rng);
+      double loss_sum = 0;
+      for (std::size_t b = 0; b < order.size(); b += cfg.batch) {
+        const std::vector<std::size_t> idx(order.begin() + static_cast<std::ptrdiff_t>(b),
+                                           order.begin() + static_cast<std::ptrdiff_t>(std::min(order.size(), b + cfg.batch)));
+        std::vector<std::int64_t> labels;
+        for (auto i : idx) labels.push_back(static_cast<std::int64_t>(y[i]));
+        opt.zero_grad();
+        std::pair<torch::Tensor, torch::Tensor> input;
+        if (legacy_aug) {
+          input.first = augment(to_input(x, idx), cfg);
+        } else {
+          // augment the keypoints, then transform them and compute the features
+          std::vector<HandLandmarks> batch;
+          batch.reserve(idx.size());
+          for (auto i : idx) batch.push_back(transform_hand(aug.active() ? augment_hand(x[i], aug, rng) : x[i], spec.transform));
+          input = make_inputs(batch, spec.features);
         }
-        std::vector<std::size_t> all(batch.size());
-        std::iota(all.begin(), all.end(), 0);
-        input = to_input(batch, all);
+        const auto out = net.forward(input.first, input.second);
+        const auto target = torch::tensor(labels, torch::kLong);
+        torch::Tensor loss;
+        if (eps > 0) {
+          const auto logp = torch::log_softmax(out, 1);
+          loss = (1 - eps) * torch::nll_loss(logp, target) - eps * logp.mean(1).mean();
+        } else {
+          loss = torch::nn::functional::cross_entropy(out, target);
+        }
+        loss.backward();
+        opt.step();
+        loss_sum += loss.item<double>() * static_cast<double>(idx.size());
       }
-      auto loss = torch::nn::functional::cross_entropy(net->forward(input), torch::tensor(labels, torch::kLong));
-      loss.backward();
-      opt.step();
-      loss_sum += loss.item<double>() * static_cast<double>(idx.size());
+      if (cfg.verbose && (epoch % 10 == 9 || epoch == cfg.epochs - 1)) {
+        std::fprintf(stderr, "member %d epoch %d loss %.4f\n", member, epoch + 1, loss_sum / static_cast<double>(x.size()));
+      }
     }
-    if (cfg.verbose && (epoch % 10 == 9 || epoch == cfg.epochs - 1)) {
-      std::fprintf(stderr, "epoch %d loss %.4f\n", epoch + 1, loss_sum / static_cast<double>(x.size()));
-    }
+    net.train(false);
+    parts.push_back(std::move(model));
   }
-  net->eval();
-  return model;
+  return parts.size() == 1 ? std::move(parts.front()) : combine(std::move(parts));
+}
+
+LandmarkNet LandmarkNet::combine(std::vector<LandmarkNet> parts) {
+  if (parts.empty()) throw ModelError("nothing to combine");
+  auto impl = std::make_unique<Impl>();
+  impl->spec = parts.front().spec();
+  const auto& s = impl->spec;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const auto& o = parts[i].spec();
+    auto differs = [&](const std::string& what, const std::string& a, const std::string& b) {
+      throw ModelError("cannot combine model " + std::to_string(i) + ": " + what + " '" + b + "' differs from '" + a + "'");
+    };
+    if (o.format != s.format) differs("format", s.format, o.format);
+    if (o.arch != s.arch) differs("arch", s.arch, o.arch);
+    if (o.transform != s.transform) differs("input.transform", s.transform, o.transform);
+    if (o.features != s.features) differs("input.features", s.features, o.features);
+    if (o.classes != s.classes) {
+      nlohmann::json a = s.classes, b = o.classes;
+      differs("classes", a.dump(), b.dump());
+    }
+    for (auto& m : parts[i].impl_->members) impl->members.push_back(std::move(m));
+  }
+  return LandmarkNet(std::move(impl));
 }
 
 void LandmarkNet::save(const std::filesystem::path& dir) const {
   std::filesystem::create_directories(dir);
   const auto& s = impl_->spec;
-  const nlohmann::json j{{"format", s.format}, {"version", kFormatVersion}, {"arch", s.arch},
-                         {"input", {{"points", 21}, {"dims", 3}, {"transform", s.transform}}}, {"classes", s.classes},
-                         {"thresholds", s.thresholds}, {"extra", s.extra}};
+  const auto files = member_files(impl_->members.size());
+  const bool v1 = impl_->members.size() == 1 && s.features == "xyz";
+  nlohmann::json j{{"format", s.format}, {"version", v1 ? 1 : kFormatVersion}, {"arch", s.arch},
+                   {"input", {{"points", 21}, {"dims", 3}, {"transform", s.transform}, {"features", s.features}}},
+                   {"classes", s.classes}, {"thresholds", s.thresholds}, {"extra", s.extra}};
+  if (impl_->members.size() > 1) j["members"] = files;
+  for (std::size_t m = 0; m < files.size(); ++m) save_member(impl_->members[m], dir / files[m]);
   std::ofstream meta(dir / "meta.json");
   if (!meta) throw ModelError("cannot write '" + (dir / "meta.json").string() + "'");
   meta << j.dump(2) << '\n';
-  torch::save(impl_->net, (dir / "weights.pt").string());
 }
 
 LandmarkNet LandmarkNet::load(const std::filesystem::path& dir, const std::string& expected_format) {
   const auto meta_file = dir / "meta.json";
-  const auto weights = dir / "weights.pt";
   if (!std::filesystem::is_directory(dir)) throw ModelError("model directory '" + dir.string() + "' does not exist");
   std::ifstream in(meta_file);
   if (!in) throw ModelError("model file '" + meta_file.string() + "' is missing");
@@ -204,44 +386,44 @@ LandmarkNet LandmarkNet::load(const std::filesystem::path& dir, const std::strin
   } catch (const nlohmann::json::exception& e) {
     throw ModelError("model file '" + meta_file.string() + "' is not valid JSON: " + e.what());
   }
-  LandmarkNet model = create(parse_spec(meta_file, j, expected_format));
-  if (!std::filesystem::exists(weights)) throw ModelError("model file '" + weights.string() + "' is missing");
-  std::vector<std::pair<std::string, std::vector<std::int64_t>>> expected;
-  for (const auto& p : model.impl_->net->named_parameters()) expected.emplace_back(p.key(), p.value().sizes().vec());
-  try {
-    torch::load(model.impl_->net, weights.string());
-  } catch (const c10::Error& e) {
-    throw ModelError("model file '" + weights.string() + "': cannot load weights for '" + model.spec().arch +
-                     "': " + e.what_without_backtrace());
+  const auto spec = parse_spec(meta_file, j, expected_format);
+  std::vector<std::string> files{"weights.pt"};
+  if (j.contains("members")) {
+    const auto& m = j["members"];
+    bool ok = m.is_array() && !m.empty();
+    if (ok) for (const auto& f : m) ok = ok && f.is_string() && !f.get<std::string>().empty() &&
+                                         f.get<std::string>().find('/') == std::string::npos;
+    if (!ok) field_error(meta_file, "members", "a non-empty list of file names in the model directory", m.dump());
+    files = m.get<std::vector<std::string>>();
   }
-  const auto loaded = model.impl_->net->named_parameters();
-  for (const auto& [name, shape] : expected) {  // torch::load does not check shapes
-    const auto* p = loaded.find(name);
-    const auto found = p ? p->sizes().vec() : std::vector<std::int64_t>{};
-    if (found != shape) {
-      throw ModelError("model file '" + weights.string() + "': weights do not match architecture '" +
-                       model.spec().arch + "' with " + std::to_string(model.spec().classes.size()) +
-                       " classes: parameter '" + name + "' expected shape " + shape_str(shape) + ", found " +
-                       shape_str(found));
-    }
+  auto impl = std::make_unique<Impl>();
+  impl->spec = spec;
+  torch::manual_seed(1);
+  for (const auto& f : files) {
+    impl->members.push_back(make_net(spec));
+    load_member(impl->members.back(), dir / f, spec);
   }
-  model.impl_->net->eval();
-  return model;
+  return LandmarkNet(std::move(impl));
 }
 
 std::vector<std::vector<float>> LandmarkNet::logits(const std::vector<HandLandmarks>& x) const {
   std::vector<std::vector<float>> out;
   if (x.empty()) return out;
-  std::vector<std::size_t> idx(x.size());
-  std::iota(idx.begin(), idx.end(), 0);
   torch::NoGradGuard guard;
   const auto& t = impl_->spec.transform;
   std::vector<HandLandmarks> tx;
-  if (t != "none") {
-    tx.reserve(x.size());
-    for (const auto& h : x) tx.push_back(transform_hand(h, t));
+  tx.reserve(x.size());
+  for (const auto& h : x) tx.push_back(t == "none" ? h : transform_hand(h, t));
+  const auto in = make_inputs(tx, impl_->spec.features);
+  torch::Tensor y;
+  const auto k = impl_->members.size();
+  if (k == 1) {
+    y = impl_->forward(0, in).contiguous();
+  } else {  // log of the mean softmax over the members
+    std::vector<torch::Tensor> lp;
+    for (std::size_t m = 0; m < k; ++m) lp.push_back(torch::log_softmax(impl_->forward(m, in), 1));
+    y = (torch::logsumexp(torch::stack(lp, 0), 0) - std::log(static_cast<double>(k))).contiguous();
   }
-  const auto y = impl_->net->forward(to_input(t == "none" ? x : tx, idx)).contiguous();
   auto acc = y.accessor<float, 2>();
   for (std::int64_t i = 0; i < y.size(0); ++i) {
     std::vector<float> row(static_cast<std::size_t>(y.size(1)));
@@ -253,16 +435,19 @@ std::vector<std::vector<float>> LandmarkNet::logits(const std::vector<HandLandma
 
 const LandmarkNetSpec& LandmarkNet::spec() const { return impl_->spec; }
 LandmarkNetSpec& LandmarkNet::spec() { return impl_->spec; }
+std::size_t LandmarkNet::members() const { return impl_->members.size(); }
 
 std::size_t LandmarkNet::parameter_count() const {
   std::size_t n = 0;
-  for (const auto& p : impl_->net->parameters()) n += static_cast<std::size_t>(p.numel());
+  for (const auto& m : impl_->members)
+    for (const auto& p : m.parameters()) n += static_cast<std::size_t>(p.numel());
   return n;
 }
 
 std::vector<std::int64_t> LandmarkNet::output_shape(std::int64_t n) const {
   torch::NoGradGuard guard;
-  return impl_->net->forward(torch::zeros({n, 3, 21})).sizes().vec();
+  const auto e = static_cast<std::int64_t>(extra_feature_count(impl_->spec.features));
+  return impl_->members.front().forward(torch::zeros({n, 3, 21}), e > 0 ? torch::zeros({n, e}) : torch::Tensor()).sizes().vec();
 }
 
 }  // namespace hrc::vision

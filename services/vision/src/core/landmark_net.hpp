@@ -10,6 +10,17 @@
 ///
 /// A model is a directory: meta.json (format tag, architecture, input shape, classes, per-class
 /// logit thresholds, extra tool metadata) and weights.pt (torch::save of the parameters).
+///
+/// Input features (meta.json input.features, hand_augment.hpp): "xyz" (default) or "xyz+dist",
+/// "xyz+angles", "xyz+dist+angles": rotation-invariant values computed from the transformed hand and
+/// concatenated after the convolutions (cnn) or to the 63 coordinates (mlp).
+///
+/// Ensembles: a model of K > 1 networks (same spec, trained with seeds seed, seed+1, ...) lists its
+/// member files in meta.json "members" (member_0.pt ... member_{K-1}.pt, each like weights.pt); its
+/// logits are log(mean over members of softmax(member logits)), so softmax(logits) is the members'
+/// mean probability and the per-class thresholds apply to that mean (calibrated on it). K = 1 stores
+/// weights.pt and returns the network's own logits, as before. Format version 1 = one network with
+/// "xyz" features (readable by older builds), 2 = anything else.
 
 #include <array>
 #include <cstdint>
@@ -41,6 +52,8 @@ struct LandmarkNetSpec {
   /// Input transform applied to every sample before the network (hand_frame.hpp: "none", "palm",
   /// "palm2d"); stored as meta.json input.transform (absent = "none").
   std::string transform{"none"};
+  /// Input features (see above), meta.json input.features (absent = "xyz").
+  std::string features{"xyz"};
   nlohmann::json extra = nlohmann::json::object();  ///< tool-specific metadata
 };
 
@@ -54,6 +67,15 @@ struct LandmarkTrainConfig {
   double noise{0.01};        ///< Gaussian jitter on coordinates during training (0 = off)
   double rotate_deg{10.0};   ///< random in-plane rotation about the centre (0 = off; not used with a
                              ///< transform, which is rotation-invariant: jitter is then added before it)
+  // Augmentation before the transform (hand_augment.hpp; all off by default). With any of these, or
+  // with a transform or extra features, `noise` is the per-coordinate jitter of augment_hand and
+  // rotate_deg is not used.
+  double finger{0.0};         ///< per-finger bone-length range
+  double depth{0.0};          ///< z-scale range
+  double rotate3d_deg{0.0};   ///< random 3-D rotation, max angle
+  double scale{0.0};          ///< isotropic scale range
+  double label_smoothing{0.0};
+  int ensemble{1};            ///< number of networks (seeds seed, seed+1, ...)
   int threads{2};
   bool verbose{false};
 };
@@ -72,12 +94,18 @@ class LandmarkNet {
   [[nodiscard]] static LandmarkNet load(const std::filesystem::path& dir, const std::string& expected_format);
   void save(const std::filesystem::path& dir) const;
 
-  /// Raw logits (inputs of the softmax), one row per sample.
+  /// Combines trained models with the same spec (format, arch, classes, transform, features) into one
+  /// ensemble (the members of all, in order; thresholds and extra of the first). Throws ModelError
+  /// naming the first difference.
+  [[nodiscard]] static LandmarkNet combine(std::vector<LandmarkNet> parts);
+
+  /// Raw logits (inputs of the softmax), one row per sample; for an ensemble log of the mean softmax.
   [[nodiscard]] std::vector<std::vector<float>> logits(const std::vector<HandLandmarks>& x) const;
 
   [[nodiscard]] const LandmarkNetSpec& spec() const;
   [[nodiscard]] LandmarkNetSpec& spec();
   [[nodiscard]] std::size_t parameter_count() const;
+  [[nodiscard]] std::size_t members() const;
   [[nodiscard]] std::vector<std::int64_t> output_shape(std::int64_t n) const;
 
  private:
@@ -88,6 +116,9 @@ class LandmarkNet {
 
 /// Sets libtorch's intra-op thread count (1 in tests).
 void set_torch_threads(int n);
+
+/// log(mean_k softmax(rows[k])): the ensemble logits of one sample from its members' logits.
+[[nodiscard]] std::vector<float> ensemble_logits(const std::vector<std::vector<float>>& member_logits);
 
 /// Softmax of one logit row.
 [[nodiscard]] std::vector<float> softmax(const std::vector<float>& logits);

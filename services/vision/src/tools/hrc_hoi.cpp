@@ -20,10 +20,13 @@ constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 Me
 
   hrc-hoi train --data <dir> --classes bottle,cube,plier,screwdriver --out <model-dir>
                 [--sessions 1,2] [--negatives ball,phone,woodblock] [--arch cnn|mlp] [--epochs N]
-                [--transform none|palm|palm2d] [--noise SD]
+                [--transform none|palm|palm2d] [--noise SD] [--features xyz|xyz+dist|xyz+angles|xyz+dist+angles]
+                [--ensemble K] [--finger F] [--depth D] [--rotate3d DEG] [--scale S] [--label-smoothing E]
+                [--lr LR] [--weight-decay WD]
                 [--min-recall 0.9] [--calib 0.1] [--holdout F --report r.json] [--threads N] [--seed S]
   hrc-hoi eval  --model <model-dir> --test <dir> [--sessions 3] [--unknown ball,phone,woodblock]
                 [--json] [--report r.json] [--png cm.png] [--vote N]
+  hrc-hoi combine --models <model-dir> <model-dir> ... --out <model-dir>
 
 train keeps a stratified `--calib` fraction of the training frames (plus every frame of the
 --negatives objects) to choose per-class logit thresholds maximising precision with recall >=
@@ -32,6 +35,12 @@ of the selected sessions) and evaluates it. eval reports arg-max metrics and, wi
 confusion matrix with a "none" column; frames of --unknown objects must come out as "none".
 --vote N adds the figures of GraspSmoother(N): the mean logits of the last N frames of the same
 recording (causal), what the service publishes with hoi.window = N (default 1 = single frames).
+--ensemble K trains K networks (seeds seed .. seed+K-1) into one model directory (member_<i>.pt);
+the model answers log(mean softmax) and the thresholds are calibrated on that. Augmentation
+before the transform (hand_augment.hpp): --finger (per-finger bone-length range), --depth (z-scale
+range), --rotate3d (max 3-D rotation, degrees), --scale (isotropic range), --noise (per-coordinate SD).
+combine joins trained models of the same spec into one ensemble and recalibrates nothing (the
+thresholds of the first model are kept; retrain with --ensemble for calibrated ones).
 )";
 
 std::vector<int> sessions(const CommandLine& cl, const std::string& def) {
@@ -163,6 +172,7 @@ int train(const CommandLine& cl) {
   spec.format = hv::kGraspModelFormat;
   spec.arch = cl.get("arch", "cnn");
   spec.transform = cl.get("transform", "none");
+  spec.features = cl.get("features", "xyz");
   spec.classes = hv::split_list(cl.require("classes"));
   const auto negatives = hv::split_list(cl.get("negatives", ""));
   const auto data = hv::load_grasp_dir(cl.require("data"), spec.classes, negatives, sessions(cl, "1,2"));
@@ -171,7 +181,15 @@ int train(const CommandLine& cl) {
   cfg.seed = static_cast<std::uint64_t>(cl.number("seed", 1));
   cfg.threads = static_cast<int>(cl.number("threads", 2));
   cfg.noise = cl.number("noise", cfg.noise);
-  cfg.verbose = true;
+  cfg.ensemble = static_cast<int>(cl.number("ensemble", 1));
+  cfg.finger = cl.number("finger", 0.0);
+  cfg.depth = cl.number("depth", 0.0);
+  cfg.rotate3d_deg = cl.number("rotate3d", 0.0);
+  cfg.scale = cl.number("scale", 0.0);
+  cfg.label_smoothing = cl.number("label-smoothing", 0.0);
+  cfg.lr = cl.number("lr", cfg.lr);
+  cfg.weight_decay = cl.number("weight-decay", cfg.weight_decay);
+  cfg.verbose = cl.has("verbose");
   std::vector<std::size_t> pos_idx, neg_idx, labels;
   for (std::size_t i = 0; i < data.x.size(); ++i) (data.label[i] >= 0 ? pos_idx : neg_idx).push_back(i);
   for (auto i : pos_idx) labels.push_back(static_cast<std::size_t>(data.label[i]));
@@ -194,9 +212,15 @@ int train(const CommandLine& cl) {
                                                 spec.classes.size(), cl.number("min-recall", 0.9));
   net.spec().thresholds = hv::threshold_values(choices);
   net.spec().extra = {{"train_sessions", sessions(cl, "1,2")}, {"negatives", negatives},
-                      {"train_frames", fit.size()}, {"calib_frames", calib.size()}};
+                      {"train_frames", fit.size()}, {"calib_frames", calib.size()},
+                      {"train", {{"epochs", cfg.epochs}, {"seed", cfg.seed}, {"ensemble", cfg.ensemble},
+                                 {"noise", cfg.noise}, {"finger", cfg.finger}, {"depth", cfg.depth},
+                                 {"rotate3d", cfg.rotate3d_deg}, {"scale", cfg.scale},
+                                 {"label_smoothing", cfg.label_smoothing}, {"lr", cfg.lr},
+                                 {"weight_decay", cfg.weight_decay}}}};
   net.save(cl.require("out"));
-  std::printf("trained %s (%zu parameters) on %zu frames; thresholds:", spec.arch.c_str(), net.parameter_count(), fit.size());
+  std::printf("trained %s x %zu (%zu parameters) on %zu frames; thresholds:", spec.arch.c_str(), net.members(),
+              net.parameter_count(), fit.size());
   for (std::size_t c = 0; c < choices.size(); ++c) {
     std::printf(" %s %.2f (P %.3f R %.3f)", spec.classes[c].c_str(), choices[c].threshold, choices[c].precision,
                 choices[c].recall);
@@ -230,8 +254,18 @@ int eval(const CommandLine& cl) {
   return 0;
 }
 
+int combine(const CommandLine& cl) {
+  std::vector<hv::LandmarkNet> parts;
+  for (const auto& d : cl.values("models")) parts.push_back(hv::LandmarkNet::load(d, hv::kGraspModelFormat));
+  if (parts.size() < 2) throw std::runtime_error("combine needs at least two model directories");
+  auto net = hv::LandmarkNet::combine(std::move(parts));
+  net.save(cl.require("out"));
+  std::printf("combined %zu members into %s\n", net.members(), cl.require("out").c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  return hrc::ml::run_subcommands(argc, argv, "hrc-hoi", kHelp, {{"train", train}, {"eval", eval}});
+  return hrc::ml::run_subcommands(argc, argv, "hrc-hoi", kHelp, {{"train", train}, {"eval", eval}, {"combine", combine}});
 }
