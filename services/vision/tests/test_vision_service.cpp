@@ -76,6 +76,13 @@ struct VisionServiceTest : testing::Test {
     hoi.save(dir / "hoi_strict");
     hs.transform = "palm";  // untrained, but deterministic: enough to compare service and core
     hv::LandmarkNet::create(hs, 3).save(dir / "hoi_palm");
+    hs.features = "xyz+dist";  // an ensemble of 3 (untrained, deterministic) palm + distance networks
+    std::vector<hv::LandmarkNet> members;
+    for (std::uint64_t seed = 4; seed < 7; ++seed) members.push_back(hv::LandmarkNet::create(hs, seed));
+    auto ens = hv::LandmarkNet::combine(std::move(members));
+    ens.save(dir / "hoi_ensemble");
+    ens.save(dir / "hoi_ensemble_broken");
+    fs::remove(dir / "hoi_ensemble_broken" / "member_1.pt");
     const auto frames = hv::load_preprocessed(g / "bottle_joel_3.json");
     grasp_frames.assign(frames.begin(), frames.begin() + 8);
     // Gestures: synthetic people; identity filter matrix (the filter then votes over the last N).
@@ -247,6 +254,34 @@ TEST_F(VisionServiceTest, PalmModelWithWindowMatchesCoreSmoother) {
     EXPECT_EQ(g.object_id, want.name) << "frame " << i;
     EXPECT_NEAR(g.confidence, want.confidence, 1e-4) << "frame " << i;
   }
+}
+
+TEST_F(VisionServiceTest, EnsembleModelPerFrameMatchesCore) {
+  const int domain = hrc::testing::unique_domain_id(30);
+  Camera cam(domain);
+  ChildProcess svc({HRC_VISION_BIN, "--heartbeat-hz", "20", "--set", "gesture.enabled=false", "--set",
+                    "hoi.model=" + (dir / "hoi_ensemble").string()}, env(domain));
+  ASSERT_TRUE(cam.connected(20s)) << svc.transcript();
+  cam.play(grasp_frames, pose(false));
+  ASSERT_TRUE(cam.received_grasps(grasp_frames.size(), 10s)) << svc.transcript();
+  const auto clf = hv::GraspClassifier::load(dir / "hoi_ensemble");
+  ASSERT_EQ(clf.net().members(), 3u);
+  std::lock_guard<std::mutex> lock(cam.m);
+  for (const auto& g : cam.grasped) {
+    const std::size_t i = Camera::frame_of(g.header);
+    ASSERT_LT(i, grasp_frames.size());
+    const auto want = clf.classify(hv::normalise_hand(grasp_frames[i]));
+    EXPECT_EQ(g.object_id, want.name) << "frame " << i;
+    EXPECT_NEAR(g.confidence, want.confidence, 1e-4) << "frame " << i;
+  }
+}
+
+TEST_F(VisionServiceTest, EnsembleWithMissingMemberExitsThreeNamingTheFile) {
+  ChildProcess svc({HRC_VISION_BIN, "--set", "gesture.enabled=false", "--set",
+                    "hoi.model=" + (dir / "hoi_ensemble_broken").string()}, env(hrc::testing::unique_domain_id(31)));
+  EXPECT_EQ(exit_status(svc, 20s), hrc::service::exit_code::kDependencyUnavailable) << svc.transcript();
+  EXPECT_NE(svc.transcript().find((dir / "hoi_ensemble_broken" / "member_1.pt").string() + "' is missing"),
+            std::string::npos) << svc.transcript();
 }
 
 TEST_F(VisionServiceTest, BelowThresholdIsNone) {
