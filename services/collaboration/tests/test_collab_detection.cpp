@@ -1,6 +1,8 @@
 // Trigger detection and progress estimation on generated GhostAR-protocol takes (seeded).
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "core/eval_metrics.hpp"
 #include "core/take_generator.hpp"
 
@@ -252,4 +254,127 @@ TEST(SlopeConstraintTest, TwiceFasterFiresFiveTimesFasterDoesNot) {
   bad.max_speedup = 11;
   EXPECT_FALSE(static_cast<bool>(hc::validate(bad)));
   EXPECT_TRUE(static_cast<bool>(hc::validate(c)));
+}
+
+TEST(VelocityFeatureTest, CurveVelocityIsTheHandComputedDifference) {
+  const std::vector<hc::Vec2> c{{0, 0}, {1, 0}, {3, 1}, {6, 3}};
+  const auto v1 = hc::curve_velocity(c, 10.0, 1);  // (y_i - y_{i-1}) x 10 Hz, v_0 = v_1
+  ASSERT_EQ(v1.size(), 4u);
+  EXPECT_TRUE(v1[0].isApprox(hc::Vec2(10, 0)));
+  EXPECT_TRUE(v1[1].isApprox(hc::Vec2(10, 0)));
+  EXPECT_TRUE(v1[2].isApprox(hc::Vec2(20, 10)));
+  EXPECT_TRUE(v1[3].isApprox(hc::Vec2(30, 20)));
+  const auto v2 = hc::curve_velocity(c, 10.0, 2);  // (y_i - y_{i-2}) x 10 / 2
+  EXPECT_TRUE(v2[2].isApprox(hc::Vec2(15, 5)));
+  EXPECT_TRUE(v2[3].isApprox(hc::Vec2(25, 15)));
+  EXPECT_TRUE(v2[0].isApprox(hc::Vec2(15, 5)));
+  EXPECT_TRUE(v2[1].isApprox(hc::Vec2(15, 5)));
+  for (const auto& v : hc::curve_velocity({{1, 1}}, 10.0, 1)) EXPECT_TRUE(v.isZero());
+}
+
+TEST(VelocityFeatureTest, SpringAddsTheWeightedVelocityCost) {
+  // One-sample template y = (0, 0), dy = (1, 0), w = 2: d = |x| + 2 |dx - (1, 0)| (no warping possible).
+  hc::Spring one({{0, 0}});
+  one.set_velocity({{1, 0}}, 2.0);
+  EXPECT_DOUBLE_EQ(one.push(hc::Vec2(0, 0), hc::Vec2(0, 0)), 2.0);
+  EXPECT_DOUBLE_EQ(one.push(hc::Vec2(3, 4), hc::Vec2(1, 0)), 5.0);
+  // Two samples y = (0,0), (1,0), dy = (10,0) both, w = 0.5; stream (0,0) dx (0,0), then (1,0) dx (10,0).
+  // d(1,1) = 0 + 0.5 x 10 = 5; d(2,1) = 1 + 0 (star) = 1; d(2,2) = 0 + min(5, d(1,2) = 1 + 5 + 5, 1) = 1.
+  hc::Spring two({{0, 0}, {1, 0}});
+  two.set_velocity({{10, 0}, {10, 0}}, 0.5);
+  two.push(hc::Vec2(0, 0), hc::Vec2(0, 0));
+  EXPECT_DOUBLE_EQ(two.push(hc::Vec2(1, 0), hc::Vec2(10, 0)), 1.0);
+  // Without the channel, push(x, dx) is push(x); a size mismatch turns it off.
+  hc::Spring plain({{0, 0}, {1, 0}});
+  plain.set_velocity({{10, 0}}, 0.5);
+  EXPECT_FALSE(plain.has_velocity());
+  EXPECT_DOUBLE_EQ(plain.push(hc::Vec2(5, 0), hc::Vec2(99, 0)), 9.0);  // 5 + 4
+}
+
+TEST(VelocityFeatureTest, AllSpringVariantsAgreeWithTheVelocityChannel) {
+  // Unconstrained, with tail tracking, and slope-constrained with R >= m (no effective limit).
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01;
+  std::vector<hc::Vec2> y, yv;
+  for (int i = 0; i < 12; ++i) { y.emplace_back(n01(rng), n01(rng)); yv.emplace_back(n01(rng), n01(rng)); }
+  hc::Spring a(y), b(y, 0.3), c(y, 0.3, 12);
+  for (auto* s : {&a, &b, &c}) s->set_velocity(yv, 0.7);
+  for (int t = 0; t < 60; ++t) {
+    const hc::Vec2 x(n01(rng), n01(rng)), dx(n01(rng), n01(rng));
+    const double da = a.push(x, dx), db = b.push(x, dx), dc = c.push(x, dx);
+    EXPECT_NEAR(da, db, 1e-9) << t;
+    EXPECT_NEAR(da, dc, 1e-9) << t;
+  }
+}
+
+TEST(VelocityFeatureTest, DetectorUsesStreamDifferencesAndScalesEps) {
+  // Template (i, 0), i = 0..9 at 10 Hz: velocity (10, 0) everywhere, vspread = 10, spread 1, so the
+  // velocity weight is w x 1 / 10. Stream at the template's speed (led in by (-2,0), (-1,0)): every
+  // position and velocity matches, d = 0. At twice the speed, the positions still match on a path
+  // but the velocities (20, 0) cost w / 10 x 10 = w per matched frame.
+  std::vector<hc::Vec2> y;
+  for (int i = 0; i < 10; ++i) y.emplace_back(i, 0);
+  hc::TriggerConfig c = exact_config();
+  c.confirm_s = 10.0;  // never fire: look at the distance
+  c.velocity_weight = 1.0;
+  hc::TriggerDetector det(first_two(), y, c, 10.0);
+  EXPECT_NEAR(det.threshold(), 2.0 * 0.5 * 10, 1e-12);  // (1 + w) a n
+  int k = 0;
+  for (int i = -2; i < 10; ++i) det.push(0.1 * k++, at(i, 0));
+  EXPECT_NEAR(det.last_distance(), 0.0, 1e-12);
+  hc::TriggerDetector fast(first_two(), y, c, 10.0);
+  hc::TriggerConfig c0 = c;
+  c0.velocity_weight = 0.0;
+  hc::TriggerDetector fast0(first_two(), y, c0, 10.0);
+  k = 0;
+  for (int i = -4; i < 10; i += 2) { fast.push(0.1 * k, at(i, 0)); fast0.push(0.1 * k, at(i, 0)); ++k; }
+  // Positions alone: stream 0, 2, 4, 6, 8 against 0..9: samples 1, 3, 5, 7 cost 1 each, 9 costs 1: d = 5.
+  EXPECT_NEAR(fast0.last_distance(), 5.0, 1e-12);
+  // With velocities: each of the >= 10 cells of a path costs 1 more; the 10-cell path above: 5 + 10.
+  EXPECT_NEAR(fast.last_distance(), 15.0, 1e-12);
+  hc::TriggerConfig bad = c;
+  bad.velocity_weight = 11;
+  EXPECT_FALSE(static_cast<bool>(hc::validate(bad)));
+  bad = c;
+  bad.velocity_lag = 0;
+  EXPECT_FALSE(static_cast<bool>(hc::validate(bad)));
+}
+
+TEST(TimeScaleTest, ResampledCurvesKeepEndsAndInterpolate) {
+  const std::vector<hc::Vec2> c{{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}};
+  const auto half = hc::time_scaled(c, 0.5);  // round(2.5) = 3 samples at index 0, 2, 4
+  ASSERT_EQ(half.size(), 3u);
+  EXPECT_TRUE(half[1].isApprox(hc::Vec2(2, 0)));
+  EXPECT_TRUE(half[2].isApprox(hc::Vec2(4, 0)));
+  const auto twice = hc::time_scaled(c, 2.0);  // 10 samples, step 4 / 9
+  ASSERT_EQ(twice.size(), 10u);
+  EXPECT_TRUE(twice[0].isApprox(hc::Vec2(0, 0)));
+  EXPECT_NEAR(twice[1](0), 4.0 / 9.0, 1e-12);
+  EXPECT_NEAR(twice[9](0), 4.0, 1e-12);
+  EXPECT_EQ(hc::time_scaled(c, 1.0).size(), 5u);
+}
+
+TEST(TimeScaleTest, HalfLengthTemplateCatchesATwiceFasterGestureThroughTheDurationGate) {
+  // As SlopeConstraintTest: the 2x faster repetition 0.5, 2.5, .., 8.5 is rejected by the 0.6
+  // duration gate against the 1 s template. A 0.5x template (0, 2.25, 4.5, 6.75, 9; 0.5 s) matches it
+  // diagonally with d = 0.5 + 0.25 + 0 + 0.25 + 0.5 = 1.5 < eps = 0.6 x 5, and 0.5 s >= 0.6 x 0.5 s.
+  std::vector<hc::Vec2> y;
+  for (int i = 0; i < 10; ++i) y.emplace_back(i, 0);
+  hc::TriggerConfig c = exact_config();
+  c.a = 0.6;
+  c.min_duration_ratio = 0.6;
+  c.time_scales = {0.5};
+  hc::TriggerDetector det(first_two(), y, c, 10.0);
+  EXPECT_EQ(det.template_count(), 2u);
+  const std::vector<double> xs{-20, -20, 0.5, 2.5, 4.5, 6.5, 8.5, 30, 30};
+  std::optional<hc::Detection> first;
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    if (auto d = det.push(0.1 * static_cast<double>(i), at(xs[i], xs[i] == 30 ? 30 : 0)); d && !first) first = d;
+  ASSERT_TRUE(first.has_value());
+  EXPECT_DOUBLE_EQ(first->distance, 1.5);
+  EXPECT_NEAR(first->match_end, 0.6, 1e-12);
+  EXPECT_EQ(det.best_template(), 1u);
+  hc::TriggerConfig bad = c;
+  bad.time_scales = {0.1};
+  EXPECT_FALSE(static_cast<bool>(hc::validate(bad)));
 }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -108,6 +109,16 @@ void match_detections(const std::vector<double>& det, const std::vector<double>&
   }
   r.matched = r.errors_s.size();
   r.false_detections = det.size() - r.matched;
+  const auto nearest = [](double t, const std::vector<double>& xs) {
+    double best = std::numeric_limits<double>::quiet_NaN();
+    for (double x : xs)
+      if (std::isnan(best) || std::abs(x - t) < std::abs(best)) best = x - t;
+    return best;
+  };
+  for (std::size_t j = 0; j < aps.size(); ++j)
+    if (!used_a[j]) { r.missed_aps.push_back(aps[j]); r.missed_nearest_firing_s.push_back(nearest(aps[j], det)); }
+  for (std::size_t i = 0; i < det.size(); ++i)
+    if (!used_d[i]) { r.false_firings.push_back(det[i]); r.false_nearest_ap_s.push_back(nearest(det[i], aps)); }
 }
 
 }  // namespace
@@ -203,14 +214,30 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   }
   TriggerDetector det(fit.projection, std::move(curves), pr.trigger, clip.rate_hz);
 
-  Msrc12PairResult r{author.id, act.id, author.gesture, author.person, act.action_points.size(), 0, 0, {}, {}, {}, {}, {}, act.clip.size(), 0.0};
+  Msrc12PairResult r;
+  r.author = author.id;
+  r.act = act.id;
+  r.gesture = author.gesture;
+  r.person = author.person;
+  r.action_points = act.action_points.size();
+  r.frames = act.clip.size();
   std::vector<double> fired;
+  std::vector<double> scores;  // detector score per act frame (diagnostics of misses)
+  scores.reserve(act.clip.size());
   const auto c0 = std::chrono::steady_clock::now();
-  for (const auto& f : act.clip.frames)
+  for (const auto& f : act.clip.frames) {
     if (auto d = det.push(f.t, f.v)) fired.push_back(d->time);
+    scores.push_back(det.last_score());
+  }
   r.update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
   match_detections(fired, act.action_points, pr.window_s, r);
   r.detections = fired;
+  for (double apt : r.missed_aps) {
+    double lo = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < act.clip.size(); ++i)
+      if (std::abs(act.clip.frames[i].t - apt) <= pr.window_s) lo = std::min(lo, scores[i]);
+    r.missed_min_score.push_back(lo);
+  }
 
   // Progress: each authored cycle AP_j..AP_{j+1} (j = k .. k + max(templates - 1, 1) - 1) is a
   // Synchronize group with its own estimator; the output is the mean of their estimates.

@@ -60,6 +60,13 @@ struct Msrc12PairResult {
   std::size_t action_points{0}, matched{0}, false_detections{0};
   std::vector<double> errors_s;         ///< |detection - AP| of matched detections
   std::vector<double> detections;       ///< firing times (s, act clock)
+  /// Diagnostics of each action point that no firing matched: its time, the lowest detector
+  /// score min_k d_k / eps_k within window_s of it (< 1: below threshold, but gated, not a local
+  /// minimum long enough, or the detector re-armed), and the signed offset of the nearest firing
+  /// (firing - AP; NaN if none).
+  std::vector<double> missed_aps, missed_min_score, missed_nearest_firing_s;
+  /// Firings that matched no action point, and the signed offset to the nearest AP.
+  std::vector<double> false_firings, false_nearest_ap_s;
   std::vector<double> progress_errors;  ///< |est - actual| fractions, 100 per cycle
   std::vector<double> progress_signed;  ///< est - actual, same order (bias per actual progress)
   /// Reference, not a model output: |min(1, elapsed / authored cycle duration) - actual|, i.e. a

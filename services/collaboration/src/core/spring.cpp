@@ -33,8 +33,32 @@ void Spring::reset() {
 }
 
 double Spring::push(const Vec2& x) {
-  if (max_up_ >= 0) return push_constrained(x);
-  if (!tc_.empty()) return push_with_tail(x);
+  const auto cost = [&](std::size_t i) { return (x - y_[i]).norm(); };
+  if (max_up_ >= 0) return push_constrained(cost);
+  if (!tc_.empty()) return push_with_tail(cost);
+  return push_plain(cost);
+}
+
+double Spring::push(const Vec2& x, const Vec2& dx) {
+  if (yv_.empty()) return push(x);
+  const auto cost = [&](std::size_t i) { return (x - y_[i]).norm() + wv_ * (dx - yv_[i]).norm(); };
+  if (max_up_ >= 0) return push_constrained(cost);
+  if (!tc_.empty()) return push_with_tail(cost);
+  return push_plain(cost);
+}
+
+void Spring::set_velocity(std::vector<Vec2> template_velocity, double weight) {
+  if (template_velocity.size() != y_.size() || !(weight > 0.0)) {
+    yv_.clear();
+    wv_ = 0.0;
+    return;
+  }
+  yv_ = std::move(template_velocity);
+  wv_ = weight;
+}
+
+template <class Cost>
+double Spring::push_plain(const Cost& local_cost) {
   // Column update in place: before the write, d_[i] holds d(t-1, i+1) and `diag` d(t-1, i).
   // d(t, 0) = 0 with start t (star padding), which lets a match begin at any sample.
   double diag = 0.0;
@@ -49,7 +73,7 @@ double Spring::push(const Vec2& x) {
     std::int64_t best_s = diag_s;
     if (left < best) { best = left; best_s = left_s; }
     if (up < best) { best = up; best_s = up_s; }
-    const double cost = (x - y_[i]).norm() + best;
+    const double cost = local_cost(i) + best;
     diag = left;
     diag_s = left_s;
     d_[i] = cost;
@@ -61,7 +85,8 @@ double Spring::push(const Vec2& x) {
   return distance();
 }
 
-double Spring::push_with_tail(const Vec2& x) {
+template <class Cost>
+double Spring::push_with_tail(const Cost& local_cost) {
   // Same recurrence as push(), carrying the tail cost/count of the chosen predecessor.
   double diag = 0.0, diag_tc = 0.0, diag_tn = 0.0;
   std::int64_t diag_s = t_;
@@ -74,7 +99,7 @@ double Spring::push_with_tail(const Vec2& x) {
     std::int64_t best_s = diag_s;
     if (left < best) { best = left; best_s = left_s; btc = left_tc; btn = left_tn; }
     if (up < best) { best = up; best_s = up_s; btc = up_tc; btn = up_tn; }
-    const double local = (x - y_[i]).norm();
+    const double local = local_cost(i);
     if (i >= tail_begin_) { btc += local; btn += 1.0; }
     diag = left; diag_s = left_s; diag_tc = left_tc; diag_tn = left_tn;
     d_[i] = up = local + best;
@@ -86,7 +111,8 @@ double Spring::push_with_tail(const Vec2& x) {
   return distance();
 }
 
-double Spring::push_constrained(const Vec2& x) {
+template <class Cost>
+double Spring::push_constrained(const Cost& local_cost) {
   // d(t, i, 0) = c(t, i) + min(best of cell (t-1, i-1), best of cell (t-1, i))   diagonal / horizontal
   // d(t, i, u) = c(t, i) + d(t, i-1, u-1), 1 <= u <= U                            vertical
   // Cell (t, -1) is the star padding (cost 0, start t), reachable only diagonally.
@@ -95,7 +121,7 @@ double Spring::push_constrained(const Vec2& x) {
   double diag = 0.0, diag_tc = 0.0, diag_tn = 0.0;  // best of cell (t-1, i-1), read before overwrite
   std::int64_t diag_s = t_;
   for (std::size_t i = 0; i < m; ++i) {
-    const double local = (x - y_[i]).norm();
+    const double local = local_cost(i);
     const double in_tail = i >= tail_begin_ ? 1.0 : 0.0;
     const double left = d_[i], left_tc = tc_[i], left_tn = tn_[i];
     const std::int64_t left_s = s_[i];

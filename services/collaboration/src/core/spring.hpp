@@ -31,6 +31,13 @@ class Spring {
   void reset();
   /// Adds one sample; returns d(t, m), the best subsequence distance ending now.
   double push(const Vec2& x);
+  /// Same with a velocity channel (after set_velocity): local cost |x - y_i| + w |dx - dy_i|
+  /// (derivative features alongside positions). Without set_velocity it equals push(x).
+  double push(const Vec2& x, const Vec2& dx);
+  /// Template velocities dy_i (one per template sample) and their weight w > 0; a size mismatch
+  /// or w <= 0 turns the channel off.
+  void set_velocity(std::vector<Vec2> template_velocity, double weight);
+  bool has_velocity() const { return !yv_.empty(); }
 
   double distance() const { return d_.empty() ? 0.0 : d_.back(); }
   /// Stream index (0-based, counting pushes since reset) where the best match ending now starts.
@@ -45,9 +52,12 @@ class Spring {
   double tail_mean_cost() const { return tn_.empty() || tn_.back() == 0 ? 0.0 : tc_.back() / tn_.back(); }
 
  private:
-  double push_with_tail(const Vec2& x);
-  double push_constrained(const Vec2& x);
+  template <class Cost> double push_plain(const Cost& local_cost);
+  template <class Cost> double push_with_tail(const Cost& local_cost);
+  template <class Cost> double push_constrained(const Cost& local_cost);
   std::vector<Vec2> y_;
+  std::vector<Vec2> yv_;  // template velocities (empty: no velocity channel)
+  double wv_{0.0};
   std::vector<double> d_;        // d(t, i), i = 1..m (index i-1)
   std::vector<std::int64_t> s_;  // start index of the path reaching (t, i)
   std::size_t tail_begin_{0};    // first template index of the tail

@@ -20,6 +20,13 @@ Status validate(const TriggerConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "trigger.max_speedup must be 0 (off) or in [1, 10]");
   if (cfg.max_duration_ratio < 1.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.max_duration_ratio must be >= 1");
+  if (!(cfg.velocity_weight >= 0.0) || cfg.velocity_weight > 10.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.velocity_weight must be in [0, 10] (0 = off)");
+  if (cfg.velocity_lag < 1 || cfg.velocity_lag > 10)
+    return make_error(ErrorCode::InvalidArgument, "trigger.velocity_lag must be in [1, 10]");
+  for (double sc : cfg.time_scales)
+    if (!(sc >= 0.25) || sc > 4.0)
+      return make_error(ErrorCode::InvalidArgument, "trigger.time_scales: each scale must be in [0.25, 4]");
   return {};
 }
 
@@ -32,16 +39,71 @@ TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<Vec2> cur
                                  TriggerConfig cfg, double rate_hz)
     : TriggerDetector(std::move(projection), std::vector<std::vector<Vec2>>{std::move(curve)}, cfg, rate_hz) {}
 
+std::vector<Vec2> time_scaled(const std::vector<Vec2>& curve, double scale) {
+  if (curve.size() < 2) return curve;
+  const auto n = static_cast<std::size_t>(std::max(2.0, std::round(scale * static_cast<double>(curve.size()))));
+  std::vector<Vec2> out(n);
+  const double step = static_cast<double>(curve.size() - 1) / static_cast<double>(n - 1);
+  for (std::size_t j = 0; j < n; ++j) {
+    const double pos = std::min(step * static_cast<double>(j), static_cast<double>(curve.size() - 1));
+    const auto i0 = static_cast<std::size_t>(std::floor(pos));
+    const std::size_t i1 = std::min(i0 + 1, curve.size() - 1);
+    const double w = pos - static_cast<double>(i0);
+    out[j] = (1.0 - w) * curve[i0] + w * curve[i1];
+  }
+  return out;
+}
+
+std::vector<Vec2> curve_velocity(const std::vector<Vec2>& curve, double rate_hz, int lag) {
+  const auto L = static_cast<std::size_t>(std::max(lag, 1));
+  std::vector<Vec2> v(curve.size(), Vec2::Zero());
+  if (curve.size() <= L) return v;
+  const double k = rate_hz / static_cast<double>(L);
+  for (std::size_t i = L; i < curve.size(); ++i) v[i] = (curve[i] - curve[i - L]) * k;
+  for (std::size_t i = 0; i < L; ++i) v[i] = v[L];
+  return v;
+}
+
 TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<std::vector<Vec2>> curves,
                                  TriggerConfig cfg, double rate_hz)
     : proj_(std::move(projection)), cfg_(cfg), rate_hz_(rate_hz) {
   if (curves.empty()) curves.emplace_back();
+  const std::size_t authored = curves.size();
+  for (std::size_t k = 0; k < authored; ++k)
+    for (double sc : cfg.time_scales) curves.push_back(time_scaled(curves[k], sc));
+  // Velocity weight relative to the authored templates' RMS velocity (w dimensionless).
+  const bool vel = cfg.velocity_weight > 0.0;
+  double vw = 0.0;
+  if (vel) {
+    double ss = 0.0;
+    std::size_t cnt = 0;
+    for (std::size_t k = 0; k < authored; ++k)
+      for (const auto& v : curve_velocity(curves[k], rate_hz, cfg.velocity_lag)) { ss += v.squaredNorm(); ++cnt; }
+    const double vspread = cnt ? std::sqrt(ss / static_cast<double>(cnt)) : 0.0;
+    vw = cfg.velocity_weight * std::max(proj_.spread, 1e-3) / std::max(vspread, 1e-6);
+    recent_.assign(static_cast<std::size_t>(cfg.velocity_lag), Vec2::Zero());
+  }
+  const double scale = 1.0 + (vel ? cfg.velocity_weight : 0.0);
   for (auto& c : curves) {
     const std::size_t n = c.size();
-    const double eps = trigger_threshold(cfg, n, proj_.spread);
+    const double eps = scale * trigger_threshold(cfg, n, proj_.spread);
     const double tail = cfg.tail_factor * eps / static_cast<double>(std::max<std::size_t>(n, 1));
-    templates_.push_back({Spring(std::move(c), cfg.tail_fraction, cfg.max_speedup - 1), eps, static_cast<double>(n) / rate_hz, tail});
+    auto velocity = vel ? curve_velocity(c, rate_hz, cfg.velocity_lag) : std::vector<Vec2>{};
+    Spring sp(std::move(c), cfg.tail_fraction, cfg.max_speedup - 1);
+    if (vel) sp.set_velocity(std::move(velocity), vw);
+    templates_.push_back({std::move(sp), eps, static_cast<double>(n) / rate_hz, tail});
   }
+}
+
+Vec2 TriggerDetector::stream_velocity(const Vec2& x) {
+  // recent_ holds the last L frames; the oldest is at recent_n_ % L. Before L frames were seen
+  // the velocity is 0.
+  const std::size_t L = recent_.size();
+  const std::size_t slot = recent_n_ % L;
+  const Vec2 v = recent_n_ >= L ? Vec2((x - recent_[slot]) * (rate_hz_ / static_cast<double>(L))) : Vec2(Vec2::Zero());
+  recent_[slot] = x;
+  ++recent_n_;
+  return v;
 }
 
 void TriggerDetector::reset() {
@@ -54,9 +116,19 @@ void TriggerDetector::reset() {
 std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   times_.push_back(t);
   const Vec2 x = proj_.project(v);
-  for (auto& tp : templates_) tp.spring.push(x);
+  if (recent_.empty()) {
+    for (auto& tp : templates_) tp.spring.push(x);
+  } else {
+    const Vec2 dx = stream_velocity(x);
+    for (auto& tp : templates_) tp.spring.push(x, dx);
+  }
   auto det = decide(t);
-  if (det) reset();
+  if (det) {  // re-arm; last_distance()/last_score() still describe this push
+    const double d = last_d_, sc = last_score_;
+    reset();
+    last_d_ = d;
+    last_score_ = sc;
+  }
   return det;
 }
 

@@ -43,6 +43,16 @@ struct TriggerConfig {
   /// tail_factor * (eps / n). Stops early firing when only the gesture's end is missing. 0 = off.
   double tail_fraction{0.2};  ///< [0, 1]
   double tail_factor{1.0};    ///< (0, 10]
+  /// Velocity (first-difference) features alongside positions: local cost
+  /// |x - y| + w (spread / vspread) |dx - dy|, dx = (x_t - x_{t-lag}) * rate / lag of the projected
+  /// stream, dy the same on each template, vspread the RMS template velocity (so w is
+  /// dimensionless); eps and the end gate are scaled by (1 + w). 0 = off.
+  double velocity_weight{0.0};  ///< [0, 10]
+  int velocity_lag{1};          ///< frames, [1, 10]
+  /// Extra templates: every authored template is also resampled (linearly) to s x its length for
+  /// each s here (s < 1: a faster performance), each with its own eps = a * n_s * spread and
+  /// duration. Empty = only the authored templates. Each s in [0.25, 4].
+  std::vector<double> time_scales;
 };
 
 Status validate(const TriggerConfig& cfg);
@@ -88,6 +98,7 @@ class TriggerDetector {
     Spring spring;
     double eps, duration, tail_limit;
   };
+  Vec2 stream_velocity(const Vec2& x);
   std::optional<Detection> decide(double t);
 
   PcaProjection proj_;
@@ -95,6 +106,8 @@ class TriggerDetector {
   double rate_hz_;
   std::vector<Template> templates_;
   std::vector<double> times_;  // stream time of each push since reset
+  std::vector<Vec2> recent_;   // last velocity_lag projected frames (ring; kept across re-arms)
+  std::size_t recent_n_{0};
   double last_d_{0.0}, last_score_{0.0};
   std::optional<Detection> cand_;
   double cand_score_{0.0};
@@ -124,6 +137,13 @@ class NaiveTriggerDetector {
   double last_d_{0.0};
   std::optional<Detection> cand_;
 };
+
+/// Curve resampled linearly (by sample index) to max(2, round(scale x size)) samples; the first and
+/// last samples are kept.
+std::vector<Vec2> time_scaled(const std::vector<Vec2>& curve, double scale);
+/// Velocity of a curve at rate_hz: v_i = (y_i - y_{i-lag}) * rate_hz / lag for i >= lag, and
+/// v_i = v_lag for i < lag (all zero if the curve has at most lag samples).
+std::vector<Vec2> curve_velocity(const std::vector<Vec2>& curve, double rate_hz, int lag);
 
 /// eps for a group of n frames.
 double trigger_threshold(const TriggerConfig& cfg, std::size_t n, double spread);

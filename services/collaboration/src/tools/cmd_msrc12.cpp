@@ -1,5 +1,7 @@
 /// hrc-collab eval-msrc12: trigger detection and progress on real Kinect data (MSRC-12).
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -60,6 +62,43 @@ std::vector<Msrc12PairResult> run(const std::vector<Pair>& pairs, const Msrc12Pr
   return out;
 }
 
+/// Where misses and false detections come from: misses by the lowest score near the AP and by
+/// whether a firing was close (early/late, outside the window); false detections by the offset to
+/// the nearest AP; the sequences with the most misses / false detections.
+nlohmann::json diagnostics(const std::vector<Msrc12PairResult>& rs, double window_s) {
+  std::size_t never_below = 0, below = 0, fired_early = 0, fired_late = 0, no_firing_near = 0;
+  std::size_t f_before = 0, f_after = 0, f_far = 0;
+  std::vector<std::pair<std::size_t, std::string>> worst_miss, worst_false;
+  std::vector<double> min_scores;
+  for (const auto& r : rs) {
+    for (std::size_t j = 0; j < r.missed_aps.size(); ++j) {
+      const double sc = r.missed_min_score[j], off = r.missed_nearest_firing_s[j];
+      (sc < 1.0 ? below : never_below)++;
+      min_scores.push_back(sc);
+      if (std::isnan(off) || std::abs(off) > 3.0 * window_s) ++no_firing_near;
+      else (off < 0 ? fired_early : fired_late)++;
+    }
+    for (double off : r.false_nearest_ap_s) {
+      if (std::isnan(off) || std::abs(off) > 3.0 * window_s) ++f_far;
+      else (off < 0 ? f_before : f_after)++;
+    }
+    if (!r.missed_aps.empty()) worst_miss.emplace_back(r.missed_aps.size(), r.act);
+    if (r.false_detections) worst_false.emplace_back(r.false_detections, r.act);
+  }
+  const auto top = [](auto v) {
+    std::sort(v.begin(), v.end(), [](auto& x, auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
+    nlohmann::json j = nlohmann::json::array();
+    for (std::size_t i = 0; i < v.size() && i < 10; ++i) j.push_back({{"sequence", v[i].second}, {"count", v[i].first}});
+    return j;
+  };
+  return {{"missed", {{"never_below_threshold", never_below}, {"below_threshold_not_fired", below},
+                      {"nearest_firing_early_by_1_to_3_windows", fired_early}, {"nearest_firing_late_by_1_to_3_windows", fired_late},
+                      {"no_firing_within_3_windows", no_firing_near}, {"min_score", to_json(compute_stats(min_scores), 1.0)},
+                      {"sequences_with_misses", worst_miss.size()}, {"worst_sequences", top(worst_miss)}}},
+          {"false", {{"before_nearest_ap", f_before}, {"after_nearest_ap", f_after}, {"farther_than_3_windows", f_far},
+                     {"sequences_with_false", worst_false.size()}, {"worst_sequences", top(worst_false)}}}};
+}
+
 double score(const nlohmann::json& s) {
   const auto& t = s["triggers"];
   return msrc12_trigger_score(t["total"].get<std::size_t>(), t["detected"].get<std::size_t>(),
@@ -74,7 +113,8 @@ nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
 
 nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
-          {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
+          {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup},
+          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"time_scales", p.trigger.time_scales}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"a_per_gesture", a_per_gesture_json(p)}};
 }
@@ -82,8 +122,8 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -91,6 +131,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  [--within] [--templates K] [--per-gesture-a] [--a X] [--threshold rel|abs] [--confirm S]\n"
            "  [--spring-confirm] [--min-duration R] [--max-speedup R] [--fraction F] [--rep K] [--window S] [--max-pairs N]\n"
            "  [--no-monotonic] [--progress-exp E] [--progress-smooth T] [--centre-tau S]\n"
+           "  [--velocity W] [--velocity-lag L] [--time-scales s1,s2,..]\n"
+           "  --velocity W: velocity (first-difference) features alongside positions, weight W (0 = off)\n"
+           "  --tune-quick: smaller grid (max speed-up 2, min duration 0 / 0.6, confirm 0.15 / 0.2 / 0.3)\n"
+           "  --time-scales: extra templates resampled to s x length (e.g. 0.5,0.7,1.4)\n"
            "  --centre-tau S: body-centred features (hands - head, head - EMA(head, S)); 0 = raw\n"
            "Protocol (cross, default): for each person and gesture with two sequences A, B: author a\n"
            "trigger from repetitions K.. K+templates-1 of A (each ending at its action point, starting F x\n"
@@ -108,10 +152,12 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double max_pairs = 1e9;
   double templates = static_cast<double>(proto.templates);
   double speedup = static_cast<double>(proto.trigger.max_speedup);
+  double vlag = static_cast<double>(proto.trigger.velocity_lag);
   for (auto nf : {NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
                   NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--rep", &rep, 1, 8},
                   NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600},
                   NumFlag{"--templates", &templates, 1, 20}, NumFlag{"--max-speedup", &speedup, 0, 10},
+                  NumFlag{"--velocity", &proto.trigger.velocity_weight, 0, 10}, NumFlag{"--velocity-lag", &vlag, 1, 10},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
@@ -122,6 +168,20 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.author_rep = static_cast<std::size_t>(rep);
   proto.templates = static_cast<std::size_t>(templates);
   proto.trigger.max_speedup = static_cast<int>(speedup);
+  proto.trigger.velocity_lag = static_cast<int>(vlag);
+  if (auto ts = a->get("--time-scales")) {
+    std::stringstream ss(*ts);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (cell.empty() || *end != '\0' || !(v >= 0.25) || v > 4.0) {
+        std::cerr << "error: option --time-scales: '" << cell << "' is not a number in [0.25, 4]\n";
+        return kExitUsage;
+      }
+      proto.trigger.time_scales.push_back(v);
+    }
+  }
   if (auto th = a->get("--threshold")) {
     if (*th != "rel" && *th != "abs") { std::cerr << "error: option --threshold = '" << *th << "' (allowed: rel, abs)\n"; return kExitUsage; }
     proto.trigger.threshold = *th == "abs" ? ThresholdMode::Absolute : ThresholdMode::RelativeToSpread;
@@ -160,10 +220,12 @@ int cmd_eval_msrc12(int argc, char** argv) {
     const std::vector<double> a_grid = {0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2};
     // Slope constraint off (0) or at most 2x / 3x faster than a template; with it on, the
     // min-duration gate may be lower or off (0).
-    for (int sp : {0, 2, 3})
-    for (double md : sp == 0 ? std::vector<double>{0.4, 0.5, 0.6} : std::vector<double>{0.0, 0.4, 0.6})
+    // --tune-quick (exploration of costlier features): R = 2 only, min duration 0 / 0.6, confirm 0.15-0.3.
+    const bool quick = a->has("--tune-quick");
+    for (int sp : quick ? std::vector<int>{2} : std::vector<int>{0, 2, 3})
+    for (double md : quick ? std::vector<double>{0.0, 0.6} : sp == 0 ? std::vector<double>{0.4, 0.5, 0.6} : std::vector<double>{0.0, 0.4, 0.6})
       for (double av : a_grid)
-        for (double cs : {0.1, 0.15, 0.2, 0.3}) {
+        for (double cs : quick ? std::vector<double>{0.15, 0.2, 0.3} : std::vector<double>{0.1, 0.15, 0.2, 0.3}) {
           Msrc12Protocol p = proto;
           p.trigger.a = av; p.trigger.confirm_s = cs; p.trigger.min_duration_ratio = md; p.trigger.max_speedup = sp;
           auto s = summarize_msrc(run(train, p, false), p.window_s);
@@ -209,8 +271,12 @@ int cmd_eval_msrc12(int argc, char** argv) {
   for (const auto& r : rtest)
     per_pair.push_back({{"author", r.author}, {"act", r.act}, {"action_points", r.action_points},
                         {"matched", r.matched}, {"false_detections", r.false_detections},
-                        {"detections_s", r.detections}});
+                        {"detections_s", r.detections}, {"missed_s", r.missed_aps},
+                        {"missed_min_score", r.missed_min_score}, {"missed_nearest_firing_s", r.missed_nearest_firing_s},
+                        {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s}});
   report["test_pairs"] = per_pair;
+  report["train_diagnostics"] = diagnostics(rtrain, proto.window_s);
+  report["test_diagnostics"] = diagnostics(rtest, proto.window_s);
   std::vector<double> bias(100, 0.0), mae(100, 0.0);  // held-out progress error by actual progress 1..100 %
   std::size_t cycles = 0;
   for (const auto& r : rtest)
