@@ -220,6 +220,7 @@ int run_ping(const Options& o, const char* impl, const char* vendor, PingState& 
   // keep-last writer always arrives).
   std::uint64_t sent = 0, tx_errors = 0;
   const auto t_end = steady_clock::now() + duration<double>(o.duration_s);
+  const double tx_cpu0 = process_cpu_us();
   const std::int64_t tx0 = now_ns();
   std::uint64_t i = 0;
   while (steady_clock::now() < t_end) {
@@ -227,6 +228,9 @@ int run_ping(const Options& o, const char* impl, const char* vendor, PingState& 
     else ++tx_errors;
   }
   const double tx_s = static_cast<double>(now_ns() - tx0) / 1e9;
+  // CPU of the writing process per sample sent back to back: the writer's cost, nearly independent of
+  // how the two cores were shared during the phase (the received rate is not).
+  const double tx_cpu_per_sample = sent ? (process_cpu_us() - tx_cpu0) / static_cast<double>(sent) : 0.0;
   std::uint64_t count = 0;
   std::int64_t window_ns = 0;
   bool got = false;
@@ -241,12 +245,12 @@ int run_ping(const Options& o, const char* impl, const char* vendor, PingState& 
       "{\"impl\":\"%s\",\"vendor\":\"%s\",\"size\":%zu,\"rounds\":%zu,\"timeouts\":%d,\"send_errors\":%d,"
       "\"match_ms\":%.1f,\"rtt_median_us\":%.2f,\"rtt_p99_us\":%.2f,\"rtt_min_us\":%.2f,\"one_way_median_us\":%.2f,"
       "\"one_way_p99_us\":%.2f,\"tx_sent\":%llu,\"tx_errors\":%llu,\"tx_per_s\":%.1f,\"rx_count\":%llu,\"rx_window_s\":%.3f,"
-      "\"samples_per_s\":%.1f,\"mb_per_s\":%.3f,\"ping_cpu_us_per_rtt\":%.2f}\n",
+      "\"samples_per_s\":%.1f,\"mb_per_s\":%.3f,\"ping_cpu_us_per_rtt\":%.2f,\"tx_cpu_us_per_sample\":%.2f}\n",
       impl, vendor, o.size, rtt_us.size(), timeouts, send_errors, match_ms, rtt_med, percentile(rtt_us, 0.99),
       percentile(rtt_us, 0.0), rtt_med / 2.0, percentile(rtt_us, 0.99) / 2.0, static_cast<unsigned long long>(sent),
       static_cast<unsigned long long>(tx_errors), tx_s > 0 ? static_cast<double>(sent) / tx_s : 0.0,
       static_cast<unsigned long long>(count), static_cast<double>(window_ns) / 1e9, samples_per_s,
-      samples_per_s * static_cast<double>(o.size) / 1e6, cpu_per_rtt);
+      samples_per_s * static_cast<double>(o.size) / 1e6, cpu_per_rtt, tx_cpu_per_sample);
   std::fflush(stdout);
   return (rtt_us.empty() || !got) ? 4 : 0;
 }

@@ -208,7 +208,7 @@ def aggregate(runs):
     if not runs:
         return None
     keys = ["rtt_median_us", "rtt_p99_us", "one_way_median_us", "one_way_p99_us", "samples_per_s", "mb_per_s",
-            "match_ms", "ping_cpu_us_per_rtt"]
+            "match_ms", "ping_cpu_us_per_rtt", "tx_cpu_us_per_sample"]
     med = {k: statistics.median(r[k] for r in runs) for k in keys}
     return {
         "median_us": round(med["rtt_median_us"], 2),
@@ -218,6 +218,7 @@ def aggregate(runs):
         "samples_per_s": round(med["samples_per_s"], 1),
         "mb_per_s": round(med["mb_per_s"], 3),
         "ping_cpu_us_per_rtt": round(med["ping_cpu_us_per_rtt"], 2),
+        "tx_cpu_us_per_sample": round(med["tx_cpu_us_per_sample"], 2),
         "rounds": runs[0]["rounds"],
         "runs": len(runs),
         "per_run": [{k: r[k] for k in ("rtt_median_us", "rtt_p99_us", "samples_per_s", "rx_count", "tx_sent",
@@ -285,6 +286,7 @@ def main():
                         log(f"{pair:26s} {size_label(size):>7s} {impl}: rtt median {r['rtt_median_us']:9.1f} us"
                             f"  p99 {r['rtt_p99_us']:9.1f} us  {r['samples_per_s']:10.1f} samples/s"
                             f"  {r['mb_per_s']:9.2f} MB/s  cpu {r['ping_cpu_us_per_rtt']:7.1f} us/rtt"
+                            f" {r['tx_cpu_us_per_sample']:6.1f} us/tx"
                             f"  (match {r['match_ms']:.0f} ms)")
             entry = {i: aggregate(runs[i]) for i in impls}
             entry["size_bytes"] = size
@@ -295,7 +297,9 @@ def main():
                 entry["ratio"] = {"latency": round(lat, 3), "throughput": round(thr, 3),
                                   "latency_p99": round(h["p99_us"] / w["p99_us"], 3) if w["p99_us"] else None,
                                   "ping_cpu": round(h["ping_cpu_us_per_rtt"] / w["ping_cpu_us_per_rtt"], 3)
-                                  if w["ping_cpu_us_per_rtt"] else None}
+                                  if w["ping_cpu_us_per_rtt"] else None,
+                                  "tx_cpu": round(h["tx_cpu_us_per_sample"] / w["tx_cpu_us_per_sample"], 3)
+                                  if w["tx_cpu_us_per_sample"] else None}
                 entry["pass"] = {"latency": lat <= GOALS["latency_ratio_max"],
                                  "throughput": thr >= GOALS["throughput_ratio_min"]}
                 entry["pass"]["all"] = entry["pass"]["latency"] and entry["pass"]["throughput"]
@@ -320,6 +324,8 @@ def main():
                   "one_way_*": "round trip / 2", "samples_per_s": "received by the pong side, reliable keep-last 10",
                   "mb_per_s": "payload bytes received per second / 1e6",
                   "ping_cpu_us_per_rtt": "CPU (user+sys, all threads) of the ping process per measured round trip",
+                  "tx_cpu_us_per_sample": "CPU of the ping process per sample written in the throughput phase",
+                  "ratio.tx_cpu": "hrc / raw tx_cpu_us_per_sample (the writer's cost; < 1 = hrc cheaper)",
                   "ratio.latency": "hrc / raw round-trip median", "ratio.throughput": "hrc / raw samples_per_s"},
         "goals": GOALS,
         "results": results,

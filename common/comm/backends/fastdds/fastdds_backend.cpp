@@ -92,9 +92,9 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
   Status write(const void* sample) override {
     std::lock_guard<std::mutex> lock(write_mutex_);
     const auto generation = match_generation_.load();
-    if (reliable_ && heartbeat_guard_active(generation)) {
+    if (reliable_ && heartbeat_until_.load() != 0) {  // one atomic load while no guard is active
       try {
-        if (payload_size(type_, sample) >= kFragmentedSize) (void)writer_->assert_liveliness();
+        if (needs_heartbeat(sample, generation)) (void)writer_->assert_liveliness();
       } catch (const std::exception& e) {
         return make_error(ErrorCode::InvalidArgument, "cannot serialize " + std::string(type_.type_name) + ": " + e.what());
       }
@@ -125,11 +125,16 @@ class FastWriter final : public Writer, public dds::DataWriterListener {
   }
 
  private:
-  // Called under write_mutex_. True while a Cyclone reader may not yet have processed a heartbeat.
-  bool heartbeat_guard_active(std::uint64_t generation) {
+  // Called under write_mutex_ while a guard is set: true when `sample` will be fragmented and a Cyclone
+  // reader may not yet have processed a heartbeat. Ends the guard when its time is up or every reader
+  // acknowledged a sample written after the match (checked only before large samples: cheap writes stay
+  // cheap).
+  bool needs_heartbeat(const void* sample, std::uint64_t generation) {
     const auto until = heartbeat_until_.load();
     if (until == 0) return false;
-    if (LivelinessTicker::Clock::now().time_since_epoch().count() >= until ||
+    const bool expired = LivelinessTicker::Clock::now().time_since_epoch().count() >= until;
+    if (!expired && payload_size(type_, sample) < kFragmentedSize) return false;
+    if (expired ||
         (written_generation_ == generation &&
          writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) == ReturnCode_t::RETCODE_OK &&
          match_generation_.load() == generation)) {
