@@ -223,20 +223,32 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   r.frames = act.clip.size();
   std::vector<double> fired;
   std::vector<double> scores;  // detector score per act frame (diagnostics of misses)
+  std::vector<TriggerDetector::Gate> gates;
   scores.reserve(act.clip.size());
+  gates.reserve(act.clip.size());
   const auto c0 = std::chrono::steady_clock::now();
   for (const auto& f : act.clip.frames) {
     if (auto d = det.push(f.t, f.v)) fired.push_back(d->time);
     scores.push_back(det.last_score());
+    gates.push_back(det.last_gate());
   }
   r.update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
   match_detections(fired, act.action_points, pr.window_s, r);
   r.detections = fired;
   for (double apt : r.missed_aps) {
     double lo = std::numeric_limits<double>::infinity();
+    int gt = 0, gs = 0, gl = 0;
     for (std::size_t i = 0; i < act.clip.size(); ++i)
-      if (std::abs(act.clip.frames[i].t - apt) <= pr.window_s) lo = std::min(lo, scores[i]);
+      if (std::abs(act.clip.frames[i].t - apt) <= pr.window_s) {
+        lo = std::min(lo, scores[i]);
+        gt += gates[i] == TriggerDetector::Gate::Tail;
+        gs += gates[i] == TriggerDetector::Gate::TooShort;
+        gl += gates[i] == TriggerDetector::Gate::TooLong;
+      }
     r.missed_min_score.push_back(lo);
+    r.missed_gate_tail.push_back(gt);
+    r.missed_gate_short.push_back(gs);
+    r.missed_gate_long.push_back(gl);
   }
 
   // Progress: each authored cycle AP_j..AP_{j+1} (j = k .. k + max(templates - 1, 1) - 1) is a

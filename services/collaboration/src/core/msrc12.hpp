@@ -65,6 +65,9 @@ struct Msrc12PairResult {
   /// minimum long enough, or the detector re-armed), and the signed offset of the nearest firing
   /// (firing - AP; NaN if none).
   std::vector<double> missed_aps, missed_min_score, missed_nearest_firing_s;
+  /// Per missed AP: frames within window_s where the best below-threshold template was rejected
+  /// by the end gate / as too short / as too long (TriggerDetector::last_gate()).
+  std::vector<int> missed_gate_tail, missed_gate_short, missed_gate_long;
   /// Firings that matched no action point, and the signed offset to the nearest AP.
   std::vector<double> false_firings, false_nearest_ap_s;
   std::vector<double> progress_errors;  ///< |est - actual| fractions, 100 per cycle

@@ -137,18 +137,27 @@ std::optional<Detection> TriggerDetector::decide(double t) {
   double best = kInf;
   std::size_t best_k = 0;
   last_score_ = kInf;
+  last_gate_ = Gate::None;
+  double gated_score = kInf;
   for (std::size_t k = 0; k < templates_.size(); ++k) {
     const auto& tp = templates_[k];
     const double d = tp.spring.distance();
     const double score = d / tp.eps;
     if (score < last_score_) { last_score_ = score; last_d_ = d; }
     if (!(score < 1.0) || score >= best) continue;
-    if (cfg_.tail_fraction > 0.0 && tp.spring.tail_mean_cost() > tp.tail_limit) continue;
+    Gate g = Gate::None;
     const double len = t - times_[static_cast<std::size_t>(tp.spring.match_start())] + 1.0 / rate_hz_;
-    if (len < cfg_.min_duration_ratio * tp.duration || len > cfg_.max_duration_ratio * tp.duration) continue;
+    if (cfg_.tail_fraction > 0.0 && tp.spring.tail_mean_cost() > tp.tail_limit) g = Gate::Tail;
+    else if (len < cfg_.min_duration_ratio * tp.duration) g = Gate::TooShort;
+    else if (len > cfg_.max_duration_ratio * tp.duration) g = Gate::TooLong;
+    if (g != Gate::None) {
+      if (score < gated_score) { gated_score = score; last_gate_ = g; }
+      continue;
+    }
     best = score;
     best_k = k;
   }
+  if (best <= gated_score) last_gate_ = Gate::None;
   if (best < 1.0 && (!cand_ || best < cand_score_)) {
     const auto& sp = templates_[best_k].spring;
     cand_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance()};

@@ -90,6 +90,10 @@ class TriggerDetector {
   double last_score() const { return last_score_; }
   std::size_t template_size() const { return templates_.front().spring.size(); }
   std::size_t template_count() const { return templates_.size(); }
+  /// Diagnostics: why the lowest-scoring template below threshold was not admissible at the last
+  /// push (None: it was, or no template was below 1).
+  enum class Gate { None, Tail, TooShort, TooLong };
+  Gate last_gate() const { return last_gate_; }
   /// Template that produced the candidate or the last detection.
   std::size_t best_template() const { return cand_template_; }
 
@@ -109,6 +113,7 @@ class TriggerDetector {
   std::vector<Vec2> recent_;   // last velocity_lag projected frames (ring; kept across re-arms)
   std::size_t recent_n_{0};
   double last_d_{0.0}, last_score_{0.0};
+  Gate last_gate_{Gate::None};
   std::optional<Detection> cand_;
   double cand_score_{0.0};
   std::size_t cand_template_{0};

@@ -11,7 +11,8 @@
 
 namespace hrc::collaboration::cli {
 
-const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete", "--progress-smooth"};
+const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete", "--progress-smooth",
+                                                   "--velocity", "--max-speedup"};
 const std::vector<std::string> kModelSwitchFlags = {"--no-monotonic", "--spring-confirm", "--no-lookahead"};
 const char* kModelFlagsHelp =
     "  --a X               trigger threshold coefficient, eps = a*n*spread (default see README), (0, 100]\n"
@@ -21,7 +22,9 @@ const char* kModelFlagsHelp =
     "  --sync-complete P   progress at which a synchronize group completes, (0, 1]\n"
     "  --no-monotonic      allow the progress estimate to go backwards\n"
     "  --progress-smooth T alpha-beta smoothing of progress, time constant T x group length (0 = off), [0, 2]\n"
-    "  --no-lookahead      do not watch the next trigger during synchronize/empty groups\n";
+    "  --no-lookahead      do not watch the next trigger during synchronize/empty groups\n"
+    "  --velocity W        velocity (first-difference) features alongside positions, weight W (0 = off), [0, 10]\n"
+    "  --max-speedup R     slope constraint: a match at most R x faster than the group (0 = off), [0, 10]\n";
 
 bool Args::has(const std::string& s) const { return std::find(switches.begin(), switches.end(), s) != switches.end(); }
 
@@ -76,6 +79,12 @@ Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
   auto ps = number_flag(a, "--progress-smooth", cfg.progress.smoothing, 0.0, 2.0);
   if (!ps) return ps.error();
   cfg.progress.smoothing = *ps;
+  auto vw = number_flag(a, "--velocity", cfg.trigger.velocity_weight, 0.0, 10.0);
+  if (!vw) return vw.error();
+  cfg.trigger.velocity_weight = *vw;
+  auto ms = number_flag(a, "--max-speedup", cfg.trigger.max_speedup, 0.0, 10.0);
+  if (!ms) return ms.error();
+  cfg.trigger.max_speedup = static_cast<int>(*ms);
   if (auto th = a.get("--threshold")) {
     if (*th == "rel") cfg.trigger.threshold = ThresholdMode::RelativeToSpread;
     else if (*th == "abs") cfg.trigger.threshold = ThresholdMode::Absolute;
@@ -94,6 +103,7 @@ nlohmann::json to_json(const ModelConfig& c) {
           {"confirm_s", c.trigger.confirm_s},
           {"min_duration_ratio", c.trigger.min_duration_ratio},
           {"max_duration_ratio", c.trigger.max_duration_ratio},
+          {"max_speedup", c.trigger.max_speedup}, {"velocity_weight", c.trigger.velocity_weight},
           {"sync_complete", c.sync_complete},
           {"monotonic_progress", c.progress.monotonic}, {"progress_smoothing", c.progress.smoothing},
           {"lookahead_trigger", c.lookahead_trigger}};

@@ -67,14 +67,17 @@ std::vector<Msrc12PairResult> run(const std::vector<Pair>& pairs, const Msrc12Pr
 /// the nearest AP; the sequences with the most misses / false detections.
 nlohmann::json diagnostics(const std::vector<Msrc12PairResult>& rs, double window_s) {
   std::size_t never_below = 0, below = 0, fired_early = 0, fired_late = 0, no_firing_near = 0;
-  std::size_t f_before = 0, f_after = 0, f_far = 0;
+  std::size_t f_before = 0, f_after = 0, f_far = 0, g_tail = 0, g_short = 0, g_long = 0;
   std::vector<std::pair<std::size_t, std::string>> worst_miss, worst_false;
   std::vector<double> min_scores;
   for (const auto& r : rs) {
     for (std::size_t j = 0; j < r.missed_aps.size(); ++j) {
       const double sc = r.missed_min_score[j], off = r.missed_nearest_firing_s[j];
       (sc < 1.0 ? below : never_below)++;
-      min_scores.push_back(sc);
+      if (std::isfinite(sc)) min_scores.push_back(sc);
+      g_tail += r.missed_gate_tail[j] > 0;
+      g_short += r.missed_gate_short[j] > 0;
+      g_long += r.missed_gate_long[j] > 0;
       if (std::isnan(off) || std::abs(off) > 3.0 * window_s) ++no_firing_near;
       else (off < 0 ? fired_early : fired_late)++;
     }
@@ -93,7 +96,8 @@ nlohmann::json diagnostics(const std::vector<Msrc12PairResult>& rs, double windo
   };
   return {{"missed", {{"never_below_threshold", never_below}, {"below_threshold_not_fired", below},
                       {"nearest_firing_early_by_1_to_3_windows", fired_early}, {"nearest_firing_late_by_1_to_3_windows", fired_late},
-                      {"no_firing_within_3_windows", no_firing_near}, {"min_score", to_json(compute_stats(min_scores), 1.0)},
+                      {"no_firing_within_3_windows", no_firing_near},
+                      {"end_gate_rejected_near_ap", g_tail}, {"too_short_rejected_near_ap", g_short}, {"too_long_rejected_near_ap", g_long}, {"min_score", to_json(compute_stats(min_scores), 1.0)},
                       {"sequences_with_misses", worst_miss.size()}, {"worst_sequences", top(worst_miss)}}},
           {"false", {{"before_nearest_ap", f_before}, {"after_nearest_ap", f_after}, {"farther_than_3_windows", f_far},
                      {"sequences_with_false", worst_false.size()}, {"worst_sequences", top(worst_false)}}}};
@@ -113,7 +117,7 @@ nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
 
 nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
-          {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup},
+          {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
           {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"time_scales", p.trigger.time_scales}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"a_per_gesture", a_per_gesture_json(p)}};
@@ -122,8 +126,8 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -133,6 +137,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  [--no-monotonic] [--progress-exp E] [--progress-smooth T] [--centre-tau S]\n"
            "  [--velocity W] [--velocity-lag L] [--time-scales s1,s2,..]\n"
            "  --velocity W: velocity (first-difference) features alongside positions, weight W (0 = off)\n"
+           "  --tune-tail: also tune the end gate's limit --tail-factor (1 / 1.5 / 2; default 1)\n"
            "  --tune-quick: smaller grid (max speed-up 2, min duration 0 / 0.6, confirm 0.15 / 0.2 / 0.3)\n"
            "  --time-scales: extra templates resampled to s x length (e.g. 0.5,0.7,1.4)\n"
            "  --centre-tau S: body-centred features (hands - head, head - EMA(head, S)); 0 = raw\n"
@@ -157,7 +162,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                   NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--rep", &rep, 1, 8},
                   NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600},
                   NumFlag{"--templates", &templates, 1, 20}, NumFlag{"--max-speedup", &speedup, 0, 10},
-                  NumFlag{"--velocity", &proto.trigger.velocity_weight, 0, 10}, NumFlag{"--velocity-lag", &vlag, 1, 10},
+                  NumFlag{"--velocity", &proto.trigger.velocity_weight, 0, 10}, NumFlag{"--tail-factor", &proto.trigger.tail_factor, 0.01, 10}, NumFlag{"--velocity-lag", &vlag, 1, 10},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
@@ -222,18 +227,22 @@ int cmd_eval_msrc12(int argc, char** argv) {
     // min-duration gate may be lower or off (0).
     // --tune-quick (exploration of costlier features): R = 2 only, min duration 0 / 0.6, confirm 0.15-0.3.
     const bool quick = a->has("--tune-quick");
+    // --tune-tail: the end gate's limit (tail_factor) is tuned too, over 1 / 1.5 / 2.
+    const std::vector<double> tail_grid = a->has("--tune-tail") ? std::vector<double>{1.0, 1.5, 2.0} : std::vector<double>{proto.trigger.tail_factor};
+    for (double tf : tail_grid)
     for (int sp : quick ? std::vector<int>{2} : std::vector<int>{0, 2, 3})
     for (double md : quick ? std::vector<double>{0.0, 0.6} : sp == 0 ? std::vector<double>{0.4, 0.5, 0.6} : std::vector<double>{0.0, 0.4, 0.6})
       for (double av : a_grid)
         for (double cs : quick ? std::vector<double>{0.15, 0.2, 0.3} : std::vector<double>{0.1, 0.15, 0.2, 0.3}) {
           Msrc12Protocol p = proto;
           p.trigger.a = av; p.trigger.confirm_s = cs; p.trigger.min_duration_ratio = md; p.trigger.max_speedup = sp;
+          p.trigger.tail_factor = tf;
           auto s = summarize_msrc(run(train, p, false), p.window_s);
           const double sc = score(s);
-          tuning.push_back({{"a", av}, {"min_duration_ratio", md}, {"max_speedup", sp}, {"confirm_s", cs}, {"score", sc},
+          tuning.push_back({{"a", av}, {"min_duration_ratio", md}, {"max_speedup", sp}, {"confirm_s", cs}, {"tail_factor", tf}, {"score", sc},
                             {"detected_pct", s["triggers"]["detected_pct"]}, {"false_per_100", s["triggers"]["false_per_100_action_points"]},
                             {"mean_error_ms", s["triggers"]["error_ms"]["mean"]}});
-          std::cerr << "tune a=" << av << " min_duration=" << md << " max_speedup=" << sp << " confirm=" << cs << " score=" << sc << "\n";
+          std::cerr << "tune tail_factor=" << tf << " a=" << av << " min_duration=" << md << " max_speedup=" << sp << " confirm=" << cs << " score=" << sc << "\n";
           if (sc > best) { best = sc; best_p = p; }
         }
     proto = best_p;
@@ -267,14 +276,19 @@ int cmd_eval_msrc12(int argc, char** argv) {
   std::vector<double> es;
   for (const auto& r : rtest) for (double e : r.errors_s) es.push_back(1000.0 * e);
   report["samples"] = {{"trigger_abs_error_ms_test", es}};
-  nlohmann::json per_pair = nlohmann::json::array();  // held-out pairs, to see where misses come from
-  for (const auto& r : rtest)
-    per_pair.push_back({{"author", r.author}, {"act", r.act}, {"action_points", r.action_points},
-                        {"matched", r.matched}, {"false_detections", r.false_detections},
-                        {"detections_s", r.detections}, {"missed_s", r.missed_aps},
-                        {"missed_min_score", r.missed_min_score}, {"missed_nearest_firing_s", r.missed_nearest_firing_s},
-                        {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s}});
-  report["test_pairs"] = per_pair;
+  const auto pairs_json = [](const std::vector<Msrc12PairResult>& rs) {  // to see where misses come from
+    nlohmann::json per_pair = nlohmann::json::array();
+    for (const auto& r : rs)
+      per_pair.push_back({{"author", r.author}, {"act", r.act}, {"action_points", r.action_points},
+                          {"matched", r.matched}, {"false_detections", r.false_detections},
+                          {"detections_s", r.detections}, {"missed_s", r.missed_aps},
+                          {"missed_min_score", r.missed_min_score}, {"missed_nearest_firing_s", r.missed_nearest_firing_s},
+                          {"missed_end_gate_frames", r.missed_gate_tail}, {"missed_too_short_frames", r.missed_gate_short},
+                          {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s}});
+    return per_pair;
+  };
+  report["test_pairs"] = pairs_json(rtest);
+  report["train_pairs"] = pairs_json(rtrain);
   report["train_diagnostics"] = diagnostics(rtrain, proto.window_s);
   report["test_diagnostics"] = diagnostics(rtest, proto.window_s);
   std::vector<double> bias(100, 0.0), mae(100, 0.0);  // held-out progress error by actual progress 1..100 %
