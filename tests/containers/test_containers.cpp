@@ -192,8 +192,9 @@ TEST(Containers, MixedVendorCellInContainersTalksAcrossContainersAndRestarts) {
 
   // 3b. A second launcher of the same cell is refused and does not replace the running containers.
   {
-    auto [rc2, out2] = run({HRC_LAUNCH, deployment, "--runtime", "podman", "--image", kImage, "--state-file",
-                            state + ".second", "--no-color"},
+    // Through sh for its stderr (ChildProcess reads stdout only).
+    auto [rc2, out2] = run({"/bin/sh", "-c", "exec \"$0\" \"$@\" 2>&1", HRC_LAUNCH, deployment, "--runtime", "podman",
+                            "--image", kImage, "--state-file", state + ".second", "--no-color"},
                            30s);
     EXPECT_EQ(rc2, 2) << out2;
     EXPECT_NE(out2.find("is already run by another hrc-launch (pid " + std::to_string(launcher.pid())),
