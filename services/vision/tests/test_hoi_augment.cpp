@@ -178,3 +178,20 @@ TEST(HandFeatures, DistancesAreRotationAndScaleInvariant) {
   const auto a = hv::extra_features(h, "xyz+dist+angles"), b = hv::extra_features(r, "xyz+dist+angles");
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-4) << i;
 }
+
+TEST(HandAugment, JointBendKeepsBoneLengthsAndThePalm) {
+  const auto h = random_hand(23);
+  hv::HandAugment a;
+  a.bend = 30;
+  std::mt19937_64 rng(2);
+  const auto r = hv::augment_hand(h, a, rng);
+  for (std::size_t base : {1u, 5u, 9u, 13u, 17u}) {
+    for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(r[base][k], h[base][k]);  // joints at the base do not move
+    EXPECT_NEAR(dist(r, 0, base), dist(h, 0, base), 1e-6);
+    for (std::size_t i = base + 1; i < base + 4; ++i) EXPECT_NEAR(dist(r, i - 1, i), dist(h, i - 1, i), 1e-5);
+  }
+  for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(r[0][k], h[0][k]);
+  double moved = 0;
+  for (int k = 0; k < 3; ++k) moved += std::abs(r[8][k] - h[8][k]);
+  EXPECT_GT(moved, 1e-4);
+}

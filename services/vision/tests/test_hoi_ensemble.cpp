@@ -125,12 +125,55 @@ TEST_F(EnsembleTest, CombineRejectsDifferentSpecs) {
   } catch (const hv::ModelError& e) {
     EXPECT_NE(std::string(e.what()).find("classes"), std::string::npos) << e.what();
   }
-  auto f = spec;
-  f.features = "xyz+dist";
+  auto g = spec;
+  g.format = "hrc-gesture-model";
   std::vector<hv::LandmarkNet> p2;
   p2.push_back(hv::LandmarkNet::create(spec));
-  p2.push_back(hv::LandmarkNet::create(f));
+  p2.push_back(hv::LandmarkNet::create(g));
   EXPECT_THROW((void)hv::LandmarkNet::combine(std::move(p2)), hv::ModelError);
+}
+
+TEST_F(EnsembleTest, MembersWithDifferentPipelinesRoundTrip) {
+  // cnn/palm/xyz + mlp/none/xyz+dist + cnn/palm2d/xyz+angles: each member sees its own input
+  std::vector<hv::LandmarkNetSpec> specs(3, spec);
+  specs[1].arch = "mlp";
+  specs[1].transform = "none";
+  specs[1].features = "xyz+dist";
+  specs[2].transform = "palm2d";
+  specs[2].features = "xyz+angles";
+  std::vector<hv::LandmarkNet> parts;
+  std::vector<std::vector<std::vector<float>>> single;
+  const auto x = hands();
+  for (std::size_t i = 0; i < 3; ++i) {
+    parts.push_back(hv::LandmarkNet::create(specs[i], 10 + i));
+    single.push_back(parts.back().logits(x));
+  }
+  const auto ens = hv::LandmarkNet::combine(std::move(parts));
+  EXPECT_EQ(ens.member_pipeline(0), "cnn/palm/xyz");
+  EXPECT_EQ(ens.member_pipeline(1), "mlp/none/xyz+dist");
+  EXPECT_EQ(ens.member_pipeline(2), "cnn/palm2d/xyz+angles");
+  ens.save(dir);
+  const auto j = meta(dir);
+  EXPECT_EQ(j["members"][1]["file"], "member_1.pt");
+  EXPECT_EQ(j["members"][1]["transform"], "none");
+  EXPECT_EQ(j["members"][2]["features"], "xyz+angles");
+  const auto back = hv::GraspClassifier::load(dir);
+  EXPECT_EQ(back.net().member_pipeline(1), "mlp/none/xyz+dist");
+  const auto l = back.net().logits(x);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const auto want = hv::ensemble_logits({single[0][i], single[1][i], single[2][i]});
+    for (std::size_t c = 0; c < 3; ++c) EXPECT_NEAR(l[i][c], want[c], 1e-5);
+  }
+  // a member entry with an unknown transform is named
+  auto bad = j;
+  bad["members"][2]["transform"] = "spin";
+  std::ofstream(dir / "meta.json") << bad.dump();
+  try {
+    (void)hv::GraspClassifier::load(dir);
+    FAIL();
+  } catch (const hv::ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("members[2].transform"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(EnsembleTest, SingleXyzModelKeepsTheVersion1Layout) {

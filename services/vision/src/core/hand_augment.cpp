@@ -72,6 +72,27 @@ HandLandmarks augment_hand(const HandLandmarks& hand, const HandAugment& a, std:
       }
     }
   }
+  if (a.bend > 0) {
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (std::size_t f = 0; f < 5; ++f) {
+      for (std::size_t j = 0; j < 3; ++j) {  // joint at base + j moves the points after it
+        const std::size_t joint = kFingerBase[f] + j;
+        double ax = g(rng), ay = g(rng), az = g(rng);
+        const double n = std::sqrt(ax * ax + ay * ay + az * az);
+        if (n < kEps) continue;
+        ax /= n, ay /= n, az /= n;
+        const double t = a.bend * u(rng) * M_PI / 180.0, c = std::cos(t), s = std::sin(t), C = 1 - c;
+        const double r[3][3] = {{c + ax * ax * C, ax * ay * C - az * s, ax * az * C + ay * s},
+                                {ay * ax * C + az * s, c + ay * ay * C, ay * az * C - ax * s},
+                                {az * ax * C - ay * s, az * ay * C + ax * s, c + az * az * C}};
+        const V3 o = at(h, joint);
+        for (std::size_t i = joint + 1; i < kFingerBase[f] + 4; ++i) {
+          const V3 d = sub(at(h, i), o);
+          for (int k = 0; k < 3; ++k) h[i][k] = static_cast<float>(o[k] + r[k][0] * d[0] + r[k][1] * d[1] + r[k][2] * d[2]);
+        }
+      }
+    }
+  }
   if (a.rotate > 0) {
     std::normal_distribution<double> g(0.0, 1.0);
     const double ax = g(rng), ay = g(rng), az = g(rng);

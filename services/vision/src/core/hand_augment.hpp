@@ -9,6 +9,9 @@
 ///     pinky 17-20; the bone from the wrist or the finger's base included) is multiplied by
 ///     1 + U(-finger, finger), one factor per finger; the points of that finger move with their bones
 ///     (another hand size / proportions);
+///  1b. joint bend: at each finger joint (the finger's base point and the next two), the points
+///     after it rotate about it by U(-bend, bend) degrees about a random axis (another grasp of the
+///     same object; bone lengths are kept);
 ///  2. random 3-D rotation about the centroid: axis uniform on the sphere, angle U(-rotate, rotate) deg
 ///     (a camera-pose change; a rigid motion, pairwise distances are kept);
 ///  3. depth scale: z about the hand's mean z multiplied by 1 + U(-depth, depth) (MediaPipe's relative
@@ -30,10 +33,11 @@ namespace hrc::vision {
 struct HandAugment {
   double finger{0.0};  ///< per-finger bone-length factor range (e.g. 0.1 = +-10 %)
   double depth{0.0};   ///< z scale range about the mean z
+  double bend{0.0};    ///< max joint bend angle in degrees
   double rotate{0.0};  ///< max 3-D rotation angle in degrees
   double scale{0.0};   ///< isotropic scale range
   double noise{0.0};   ///< per-coordinate Gaussian SD
-  [[nodiscard]] bool active() const { return finger > 0 || depth > 0 || rotate > 0 || scale > 0 || noise > 0; }
+  [[nodiscard]] bool active() const { return finger > 0 || bend > 0 || depth > 0 || rotate > 0 || scale > 0 || noise > 0; }
 };
 
 /// One random augmentation of a hand (see the file comment).

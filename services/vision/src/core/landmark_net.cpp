@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <numeric>
 #include <random>
 
@@ -24,6 +25,7 @@ namespace nn = torch::nn;
 /// cat(trunk output, extra features). Without extra features the trunk is the whole network (the
 /// version-1 layout, parameter names "0.weight", ...).
 struct Member {
+  std::string arch, transform, features;  // this network's input pipeline (members may differ)
   nn::Sequential trunk{nullptr};
   nn::Sequential head{nullptr};
   torch::Tensor forward(const torch::Tensor& pts, const torch::Tensor& extra) const {
@@ -53,7 +55,11 @@ Member make_net(const LandmarkNetSpec& s) {
   if (k < 2) throw ModelError("a landmark model needs at least 2 classes, found " + std::to_string(k));
   if (!known_features(s.features)) throw ModelError("unknown input features '" + s.features + "' (expected xyz, xyz+dist, xyz+angles or xyz+dist+angles)");
   const auto e = static_cast<std::int64_t>(extra_feature_count(s.features));
+  if (!known_hand_transform(s.transform)) throw ModelError("unknown hand transform '" + s.transform + "' (expected none, palm or palm2d)");
   Member m;
+  m.arch = s.arch;
+  m.transform = s.transform;
+  m.features = s.features;
   if (s.arch == "mlp") {
     if (e == 0) {
       m.trunk = nn::Sequential(nn::Flatten(), nn::Linear(63, 256), nn::ReLU(), nn::Dropout(0.3), nn::Linear(256, 128),
@@ -198,7 +204,7 @@ void save_member(const Member& m, const std::filesystem::path& file) {
   ar.save_to(file.string());
 }
 
-void load_member(Member& m, const std::filesystem::path& file, const LandmarkNetSpec& spec) {
+void load_member(Member& m, const std::filesystem::path& file, const LandmarkNetSpec& spec) {  // spec: this member's
   if (!std::filesystem::exists(file)) throw ModelError("model file '" + file.string() + "' is missing");
   const auto expected = m.shapes();
   try {
@@ -280,10 +286,11 @@ LandmarkNet LandmarkNet::train(const LandmarkNetSpec& spec, const std::vector<Ha
   HandAugment aug;
   aug.finger = cfg.finger;
   aug.depth = cfg.depth;
+  aug.bend = cfg.bend;
   aug.rotate = cfg.rotate3d_deg;
   aug.scale = cfg.scale;
   aug.noise = cfg.noise;
-  const bool legacy_aug = spec.transform == "none" && spec.features == "xyz" && cfg.finger <= 0 && cfg.depth <= 0 &&
+  const bool legacy_aug = spec.transform == "none" && spec.features == "xyz" && cfg.finger <= 0 && cfg.bend <= 0 && cfg.depth <= 0 &&
                           cfg.rotate3d_deg <= 0 && cfg.scale <= 0;
   const double eps = cfg.label_smoothing;
   for (int member = 0; member < cfg.ensemble; ++member) {
@@ -348,9 +355,6 @@ LandmarkNet LandmarkNet::combine(std::vector<LandmarkNet> parts) {
       throw ModelError("cannot combine model " + std::to_string(i) + ": " + what + " '" + b + "' differs from '" + a + "'");
     };
     if (o.format != s.format) differs("format", s.format, o.format);
-    if (o.arch != s.arch) differs("arch", s.arch, o.arch);
-    if (o.transform != s.transform) differs("input.transform", s.transform, o.transform);
-    if (o.features != s.features) differs("input.features", s.features, o.features);
     if (o.classes != s.classes) {
       nlohmann::json a = s.classes, b = o.classes;
       differs("classes", a.dump(), b.dump());
@@ -364,11 +368,18 @@ void LandmarkNet::save(const std::filesystem::path& dir) const {
   std::filesystem::create_directories(dir);
   const auto& s = impl_->spec;
   const auto files = member_files(impl_->members.size());
-  const bool v1 = impl_->members.size() == 1 && s.features == "xyz";
-  nlohmann::json j{{"format", s.format}, {"version", v1 ? 1 : kFormatVersion}, {"arch", s.arch},
-                   {"input", {{"points", 21}, {"dims", 3}, {"transform", s.transform}, {"features", s.features}}},
+  const auto& m0 = impl_->members.front();
+  const bool v1 = impl_->members.size() == 1 && m0.features == "xyz";
+  nlohmann::json j{{"format", s.format}, {"version", v1 ? 1 : kFormatVersion}, {"arch", m0.arch},
+                   {"input", {{"points", 21}, {"dims", 3}, {"transform", m0.transform}, {"features", m0.features}}},
                    {"classes", s.classes}, {"thresholds", s.thresholds}, {"extra", s.extra}};
-  if (impl_->members.size() > 1) j["members"] = files;
+  if (impl_->members.size() > 1) {
+    j["members"] = nlohmann::json::array();
+    for (std::size_t m = 0; m < files.size(); ++m) {
+      const auto& mm = impl_->members[m];
+      j["members"].push_back({{"file", files[m]}, {"arch", mm.arch}, {"transform", mm.transform}, {"features", mm.features}});
+    }
+  }
   for (std::size_t m = 0; m < files.size(); ++m) save_member(impl_->members[m], dir / files[m]);
   std::ofstream meta(dir / "meta.json");
   if (!meta) throw ModelError("cannot write '" + (dir / "meta.json").string() + "'");
@@ -387,21 +398,44 @@ LandmarkNet LandmarkNet::load(const std::filesystem::path& dir, const std::strin
     throw ModelError("model file '" + meta_file.string() + "' is not valid JSON: " + e.what());
   }
   const auto spec = parse_spec(meta_file, j, expected_format);
-  std::vector<std::string> files{"weights.pt"};
+  // members: absent = one network in weights.pt; else a list of file names (same pipeline as the
+  // top level) or of {file, arch, transform, features} (absent fields = the top level's)
+  std::vector<std::pair<std::string, LandmarkNetSpec>> members{{"weights.pt", spec}};
   if (j.contains("members")) {
     const auto& m = j["members"];
-    bool ok = m.is_array() && !m.empty();
-    if (ok) for (const auto& f : m) ok = ok && f.is_string() && !f.get<std::string>().empty() &&
-                                         f.get<std::string>().find('/') == std::string::npos;
-    if (!ok) field_error(meta_file, "members", "a non-empty list of file names in the model directory", m.dump());
-    files = m.get<std::vector<std::string>>();
+    if (!m.is_array() || m.empty()) field_error(meta_file, "members", "a non-empty list", m.dump());
+    members.clear();
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const std::string key = "members[" + std::to_string(i) + "]";
+      LandmarkNetSpec ms = spec;
+      std::string file;
+      if (m[i].is_string()) {
+        file = m[i].get<std::string>();
+      } else if (m[i].is_object() && m[i].contains("file") && m[i]["file"].is_string()) {
+        file = m[i]["file"].get<std::string>();
+        try {
+          ms.arch = m[i].value("arch", spec.arch);
+          ms.transform = m[i].value("transform", spec.transform);
+          ms.features = m[i].value("features", spec.features);
+        } catch (const nlohmann::json::exception&) {
+          field_error(meta_file, key, "string fields arch, transform, features", m[i].dump());
+        }
+      } else {
+        field_error(meta_file, key, "a file name or {file, arch, transform, features}", m[i].dump());
+      }
+      if (file.empty() || file.find('/') != std::string::npos) field_error(meta_file, key + ".file", "a file name in the model directory", '"' + file + '"');
+      if (ms.arch != "mlp" && ms.arch != "cnn") field_error(meta_file, key + ".arch", "\"mlp\" or \"cnn\"", '"' + ms.arch + '"');
+      if (!known_hand_transform(ms.transform)) field_error(meta_file, key + ".transform", "\"none\", \"palm\" or \"palm2d\"", '"' + ms.transform + '"');
+      if (!known_features(ms.features)) field_error(meta_file, key + ".features", "\"xyz\", \"xyz+dist\", \"xyz+angles\" or \"xyz+dist+angles\"", '"' + ms.features + '"');
+      members.emplace_back(file, ms);
+    }
   }
   auto impl = std::make_unique<Impl>();
   impl->spec = spec;
   torch::manual_seed(1);
-  for (const auto& f : files) {
-    impl->members.push_back(make_net(spec));
-    load_member(impl->members.back(), dir / f, spec);
+  for (const auto& [file, ms] : members) {
+    impl->members.push_back(make_net(ms));
+    load_member(impl->members.back(), dir / file, ms);
   }
   return LandmarkNet(std::move(impl));
 }
@@ -410,18 +444,24 @@ std::vector<std::vector<float>> LandmarkNet::logits(const std::vector<HandLandma
   std::vector<std::vector<float>> out;
   if (x.empty()) return out;
   torch::NoGradGuard guard;
-  const auto& t = impl_->spec.transform;
-  std::vector<HandLandmarks> tx;
-  tx.reserve(x.size());
-  for (const auto& h : x) tx.push_back(t == "none" ? h : transform_hand(h, t));
-  const auto in = make_inputs(tx, impl_->spec.features);
+  // inputs per (transform, features) pipeline, shared by the members that use it
+  std::map<std::string, std::pair<torch::Tensor, torch::Tensor>> inputs;
+  auto input_of = [&](const Member& m) -> const std::pair<torch::Tensor, torch::Tensor>& {
+    const auto key = m.transform + "|" + m.features;
+    auto it = inputs.find(key);
+    if (it != inputs.end()) return it->second;
+    std::vector<HandLandmarks> tx;
+    tx.reserve(x.size());
+    for (const auto& h : x) tx.push_back(m.transform == "none" ? h : transform_hand(h, m.transform));
+    return inputs.emplace(key, make_inputs(tx, m.features)).first->second;
+  };
   torch::Tensor y;
   const auto k = impl_->members.size();
   if (k == 1) {
-    y = impl_->forward(0, in).contiguous();
+    y = impl_->forward(0, input_of(impl_->members[0])).contiguous();
   } else {  // log of the mean softmax over the members
     std::vector<torch::Tensor> lp;
-    for (std::size_t m = 0; m < k; ++m) lp.push_back(torch::log_softmax(impl_->forward(m, in), 1));
+    for (std::size_t m = 0; m < k; ++m) lp.push_back(torch::log_softmax(impl_->forward(m, input_of(impl_->members[m])), 1));
     y = (torch::logsumexp(torch::stack(lp, 0), 0) - std::log(static_cast<double>(k))).contiguous();
   }
   auto acc = y.accessor<float, 2>();
@@ -436,6 +476,10 @@ std::vector<std::vector<float>> LandmarkNet::logits(const std::vector<HandLandma
 const LandmarkNetSpec& LandmarkNet::spec() const { return impl_->spec; }
 LandmarkNetSpec& LandmarkNet::spec() { return impl_->spec; }
 std::size_t LandmarkNet::members() const { return impl_->members.size(); }
+std::string LandmarkNet::member_pipeline(std::size_t i) const {
+  const auto& m = impl_->members.at(i);
+  return m.arch + "/" + m.transform + "/" + m.features;
+}
 
 std::size_t LandmarkNet::parameter_count() const {
   std::size_t n = 0;
@@ -446,7 +490,7 @@ std::size_t LandmarkNet::parameter_count() const {
 
 std::vector<std::int64_t> LandmarkNet::output_shape(std::int64_t n) const {
   torch::NoGradGuard guard;
-  const auto e = static_cast<std::int64_t>(extra_feature_count(impl_->spec.features));
+  const auto e = static_cast<std::int64_t>(extra_feature_count(impl_->members.front().features));
   return impl_->members.front().forward(torch::zeros({n, 3, 21}), e > 0 ? torch::zeros({n, e}) : torch::Tensor()).sizes().vec();
 }
 

@@ -15,8 +15,9 @@
 /// "xyz+angles", "xyz+dist+angles": rotation-invariant values computed from the transformed hand and
 /// concatenated after the convolutions (cnn) or to the 63 coordinates (mlp).
 ///
-/// Ensembles: a model of K > 1 networks (same spec, trained with seeds seed, seed+1, ...) lists its
-/// member files in meta.json "members" (member_0.pt ... member_{K-1}.pt, each like weights.pt); its
+/// Ensembles: a model of K > 1 networks (trained with seeds seed, seed+1, ...; members may differ in
+/// arch, transform and features) lists them in meta.json "members" ({file: member_<i>.pt, arch,
+/// transform, features}; each file like weights.pt; the top-level fields = member 0's); its
 /// logits are log(mean over members of softmax(member logits)), so softmax(logits) is the members'
 /// mean probability and the per-class thresholds apply to that mean (calibrated on it). K = 1 stores
 /// weights.pt and returns the network's own logits, as before. Format version 1 = one network with
@@ -71,6 +72,7 @@ struct LandmarkTrainConfig {
   // with a transform or extra features, `noise` is the per-coordinate jitter of augment_hand and
   // rotate_deg is not used.
   double finger{0.0};         ///< per-finger bone-length range
+  double bend{0.0};           ///< max joint bend, degrees
   double depth{0.0};          ///< z-scale range
   double rotate3d_deg{0.0};   ///< random 3-D rotation, max angle
   double scale{0.0};          ///< isotropic scale range
@@ -94,9 +96,9 @@ class LandmarkNet {
   [[nodiscard]] static LandmarkNet load(const std::filesystem::path& dir, const std::string& expected_format);
   void save(const std::filesystem::path& dir) const;
 
-  /// Combines trained models with the same spec (format, arch, classes, transform, features) into one
-  /// ensemble (the members of all, in order; thresholds and extra of the first). Throws ModelError
-  /// naming the first difference.
+  /// Combines trained models with the same format and classes into one ensemble (the members of all,
+  /// in order, each keeping its own arch, transform and features; thresholds and extra of the first,
+  /// spec().arch/transform/features = the first member's). Throws ModelError naming the difference.
   [[nodiscard]] static LandmarkNet combine(std::vector<LandmarkNet> parts);
 
   /// Raw logits (inputs of the softmax), one row per sample; for an ensemble log of the mean softmax.
@@ -106,6 +108,8 @@ class LandmarkNet {
   [[nodiscard]] LandmarkNetSpec& spec();
   [[nodiscard]] std::size_t parameter_count() const;
   [[nodiscard]] std::size_t members() const;
+  /// "arch/transform/features" of member i (e.g. "cnn/palm/xyz").
+  [[nodiscard]] std::string member_pipeline(std::size_t i) const;
   [[nodiscard]] std::vector<std::int64_t> output_shape(std::int64_t n) const;
 
  private:

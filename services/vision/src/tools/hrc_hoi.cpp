@@ -1,6 +1,8 @@
 // hrc-hoi: train and evaluate the grasped-object classifier (hand keypoints -> object).
 #include <cstdio>
 #include <iostream>
+#include <optional>
+#include <sstream>
 
 #include "calibration.hpp"
 #include "hoi/grasp_classifier.hpp"
@@ -21,11 +23,11 @@ constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 Me
   hrc-hoi train --data <dir> --classes bottle,cube,plier,screwdriver --out <model-dir>
                 [--sessions 1,2] [--negatives ball,phone,woodblock] [--arch cnn|mlp] [--epochs N]
                 [--transform none|palm|palm2d] [--noise SD] [--features xyz|xyz+dist|xyz+angles|xyz+dist+angles]
-                [--ensemble K] [--finger F] [--depth D] [--rotate3d DEG] [--scale S] [--label-smoothing E]
+                [--ensemble K] [--members arch/transform[/features],...] [--finger F] [--bend DEG] [--depth D] [--rotate3d DEG] [--scale S] [--label-smoothing E]
                 [--lr LR] [--weight-decay WD]
                 [--min-recall 0.9] [--calib 0.1] [--holdout F --report r.json] [--threads N] [--seed S]
   hrc-hoi eval  --model <model-dir> --test <dir> [--sessions 3] [--unknown ball,phone,woodblock]
-                [--json] [--report r.json] [--png cm.png] [--vote N]
+                [--json] [--report r.json] [--png cm.png] [--vote N] [--dump logits.json]
   hrc-hoi combine --models <model-dir> <model-dir> ... --out <model-dir>
 
 train keeps a stratified `--calib` fraction of the training frames (plus every frame of the
@@ -36,8 +38,9 @@ confusion matrix with a "none" column; frames of --unknown objects must come out
 --vote N adds the figures of GraspSmoother(N): the mean logits of the last N frames of the same
 recording (causal), what the service publishes with hoi.window = N (default 1 = single frames).
 --ensemble K trains K networks (seeds seed .. seed+K-1) into one model directory (member_<i>.pt);
-the model answers log(mean softmax) and the thresholds are calibrated on that. Augmentation
-before the transform (hand_augment.hpp): --finger (per-finger bone-length range), --depth (z-scale
+the model answers log(mean softmax) and the thresholds are calibrated on that. --members
+cnn/palm,mlp/palm,cnn/none,... makes one network per entry instead (repeated --ensemble times). Augmentation
+before the transform (hand_augment.hpp): --finger (per-finger bone-length range), --bend (max joint bend, degrees), --depth (z-scale
 range), --rotate3d (max 3-D rotation, degrees), --scale (isotropic range), --noise (per-coordinate SD).
 combine joins trained models of the same spec into one ensemble and recalibrates nothing (the
 thresholds of the first model are kept; retrain with --ensemble for calibrated ones).
@@ -184,6 +187,7 @@ int train(const CommandLine& cl) {
   cfg.ensemble = static_cast<int>(cl.number("ensemble", 1));
   cfg.finger = cl.number("finger", 0.0);
   cfg.depth = cl.number("depth", 0.0);
+  cfg.bend = cl.number("bend", 0.0);
   cfg.rotate3d_deg = cl.number("rotate3d", 0.0);
   cfg.scale = cl.number("scale", 0.0);
   cfg.label_smoothing = cl.number("label-smoothing", 0.0);
@@ -206,21 +210,52 @@ int train(const CommandLine& cl) {
   std::vector<std::size_t> fit = pick(train_idx, cal.train), calib = pick(train_idx, cal.test);
   std::vector<std::size_t> y_fit;
   for (auto i : fit) y_fit.push_back(static_cast<std::size_t>(data.label[i]));
-  auto net = hv::LandmarkNet::train(spec, pick(data.x, fit), y_fit, cfg);
+  // --members arch/transform[/features],...: one network per entry (repeated --ensemble times),
+  // seeds seed, seed+1, ... in that order; otherwise --ensemble networks of --arch/--transform/--features
+  std::vector<hv::LandmarkNetSpec> member_specs;
+  for (const auto& m : hv::split_list(cl.get("members", ""))) {
+    std::vector<std::string> f;
+    std::stringstream ss(m);
+    for (std::string part; std::getline(ss, part, '/');) f.push_back(part);
+    if (f.size() < 2 || f.size() > 3) throw std::invalid_argument("--members entry '" + m + "': expected arch/transform[/features]");
+    auto ms = spec;
+    ms.arch = f[0];
+    ms.transform = f[1];
+    ms.features = f.size() == 3 ? f[2] : "xyz";
+    member_specs.push_back(ms);
+  }
+  std::optional<hv::LandmarkNet> trained;
+  if (member_specs.empty()) {
+    trained.emplace(hv::LandmarkNet::train(spec, pick(data.x, fit), y_fit, cfg));
+  } else {
+    std::vector<hv::LandmarkNet> parts;
+    auto mc = cfg;
+    mc.ensemble = 1;
+    for (int r = 0; r < cfg.ensemble; ++r) {
+      for (const auto& ms : member_specs) {
+        parts.push_back(hv::LandmarkNet::train(ms, pick(data.x, fit), y_fit, mc));
+        ++mc.seed;
+      }
+    }
+    trained.emplace(parts.size() == 1 ? std::move(parts.front()) : hv::LandmarkNet::combine(std::move(parts)));
+  }
+  auto net = std::move(*trained);
+  spec = net.spec();
   calib.insert(calib.end(), neg_idx.begin(), neg_idx.end());
   const auto choices = hv::calibrate_thresholds(net.logits(pick(data.x, calib)), pick(data.label, calib),
                                                 spec.classes.size(), cl.number("min-recall", 0.9));
   net.spec().thresholds = hv::threshold_values(choices);
   net.spec().extra = {{"train_sessions", sessions(cl, "1,2")}, {"negatives", negatives},
                       {"train_frames", fit.size()}, {"calib_frames", calib.size()},
-                      {"train", {{"epochs", cfg.epochs}, {"seed", cfg.seed}, {"ensemble", cfg.ensemble},
-                                 {"noise", cfg.noise}, {"finger", cfg.finger}, {"depth", cfg.depth},
+                      {"train", {{"members", cl.get("members", "")}, {"epochs", cfg.epochs}, {"seed", cfg.seed}, {"ensemble", cfg.ensemble},
+                                 {"noise", cfg.noise}, {"finger", cfg.finger}, {"bend", cfg.bend}, {"depth", cfg.depth},
                                  {"rotate3d", cfg.rotate3d_deg}, {"scale", cfg.scale},
                                  {"label_smoothing", cfg.label_smoothing}, {"lr", cfg.lr},
                                  {"weight_decay", cfg.weight_decay}}}};
   net.save(cl.require("out"));
-  std::printf("trained %s x %zu (%zu parameters) on %zu frames; thresholds:", spec.arch.c_str(), net.members(),
-              net.parameter_count(), fit.size());
+  std::printf("trained");
+  for (std::size_t m = 0; m < net.members(); ++m) std::printf("%s %s", m ? "," : "", net.member_pipeline(m).c_str());
+  std::printf(" (%zu parameters) on %zu frames; thresholds:", net.parameter_count(), fit.size());
   for (std::size_t c = 0; c < choices.size(); ++c) {
     std::printf(" %s %.2f (P %.3f R %.3f)", spec.classes[c].c_str(), choices[c].threshold, choices[c].precision,
                 choices[c].recall);
@@ -245,6 +280,10 @@ int eval(const CommandLine& cl) {
   for (std::size_t i = 0; i < data.x.size(); ++i) seq.push_back(data.object[i] + "_" + data.group[i]);
   const auto j = evaluate(clf, data.x, data.label, "hoi " + std::to_string(classes.size()) + " classes", seq,
                           static_cast<std::size_t>(cl.number("vote", 0)));
+  if (cl.has("dump")) {  // per-frame logits, e.g. to compare models or combinations offline
+    hrc::ml::write_json(cl.get("dump"), {{"classes", classes}, {"label", data.label}, {"recording", seq},
+                                         {"logits", clf.net().logits(data.x)}});
+  }
   write_outputs(cl, j);
   if (cl.has("json")) {
     std::cout << j.dump(2) << '\n';
