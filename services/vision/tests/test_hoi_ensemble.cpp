@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -252,4 +253,15 @@ TEST_F(EnsembleTest, TrainingAnEnsembleGivesKMembers) {
     for (float v : row) p += std::exp(v);
     EXPECT_NEAR(p, 1.0, 1e-5);  // log of a mean of probabilities
   }
+}
+
+TEST_F(EnsembleTest, InfiniteThresholdsSurviveSaveAndLoad) {
+  auto s = spec;
+  s.thresholds = {-std::numeric_limits<float>::infinity(), 1.f, std::numeric_limits<float>::infinity()};
+  hv::LandmarkNet::create(s).save(dir);
+  const auto back = hv::GraspClassifier::load(dir);
+  EXPECT_EQ(back.net().spec().thresholds[0], std::numeric_limits<float>::lowest());
+  EXPECT_EQ(back.net().spec().thresholds[2], std::numeric_limits<float>::max());
+  EXPECT_EQ(back.decide({5.f, 0.f, 0.f}).name, "bottle");  // -inf: every arg-max accepted
+  EXPECT_EQ(back.decide({0.f, 0.f, 5.f}).name, "none");
 }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <random>
@@ -370,9 +371,14 @@ void LandmarkNet::save(const std::filesystem::path& dir) const {
   const auto files = member_files(impl_->members.size());
   const auto& m0 = impl_->members.front();
   const bool v1 = impl_->members.size() == 1 && m0.features == "xyz";
+  // JSON has no infinities: a threshold of -inf (a class never confirmed on the calibration set)
+  // is stored as the lowest float, which accepts every arg-max the same way
+  std::vector<float> thresholds = s.thresholds;
+  for (auto& t : thresholds)
+    if (!std::isfinite(t)) t = t > 0 ? std::numeric_limits<float>::max() : std::numeric_limits<float>::lowest();
   nlohmann::json j{{"format", s.format}, {"version", v1 ? 1 : kFormatVersion}, {"arch", m0.arch},
                    {"input", {{"points", 21}, {"dims", 3}, {"transform", m0.transform}, {"features", m0.features}}},
-                   {"classes", s.classes}, {"thresholds", s.thresholds}, {"extra", s.extra}};
+                   {"classes", s.classes}, {"thresholds", thresholds}, {"extra", s.extra}};
   if (impl_->members.size() > 1) {
     j["members"] = nlohmann::json::array();
     for (std::size_t m = 0; m < files.size(); ++m) {
