@@ -28,6 +28,9 @@ std::vector<hc::Vec9> random_walk(std::size_t n, std::uint64_t seed) {
   return out;
 }
 
+// Trigger parameters of the streaming detector (--velocity W, --max-speedup R; default: the model's).
+hc::TriggerConfig g_cfg;
+
 template <class Detector>
 double us_per_frame_per_group(std::size_t groups, std::size_t n, std::size_t warm, std::size_t frames,
                               const std::vector<hc::Vec9>& stream, std::size_t& fired) {
@@ -37,7 +40,7 @@ double us_per_frame_per_group(std::size_t groups, std::size_t n, std::size_t war
     Eigen::Matrix<double, 9, Eigen::Dynamic> m(9, static_cast<Eigen::Index>(n));
     for (std::size_t i = 0; i < n; ++i) m.col(static_cast<Eigen::Index>(i)) = templ[i];
     auto pg = hc::pca_project(m);
-    hc::TriggerConfig cfg;
+    hc::TriggerConfig cfg = g_cfg;
     cfg.a = 1e-6;  // never fire: measure the steady-state update
     dets.emplace_back(pg.projection, pg.curve, cfg, 90.0);
   }
@@ -77,6 +80,9 @@ int main(int argc, char** argv) {
   const std::size_t n = arg(argc, argv, "--n", 600);
   const std::size_t frames = arg(argc, argv, "--frames", 3000);
   const std::size_t naive_frames = arg(argc, argv, "--naive-frames", 60);
+  g_cfg.max_speedup = static_cast<int>(arg(argc, argv, "--max-speedup", 0));
+  for (int i = 1; i + 1 < argc; ++i)
+    if (!std::strcmp(argv[i], "--velocity")) g_cfg.velocity_weight = std::strtod(argv[i + 1], nullptr);
   const auto stream = random_walk(5000, 1);
   std::size_t fired = 0;
   std::string rows;
@@ -91,8 +97,9 @@ int main(int argc, char** argv) {
     rows += buf;
   }
   std::printf("{\n  \"benchmark\": \"bench_collab_update\",\n  \"detector\": \"SPRING with end gate (tail 0.2) vs full DTW of last n frames\",\n"
+              "  \"max_speedup\": %d, \"velocity_weight\": %g,\n"
               "  \"frames_streaming\": %zu, \"frames_naive\": %zu,\n  \"results\": [\n%s\n  ],\n"
               "  \"progress_estimator_us_per_frame\": %.3f,\n  \"fired\": %zu\n}\n",
-              frames, naive_frames, rows.c_str(), progress_us(n, frames, stream), fired);
+              g_cfg.max_speedup, g_cfg.velocity_weight, frames, naive_frames, rows.c_str(), progress_us(n, frames, stream), fired);
   return 0;
 }
