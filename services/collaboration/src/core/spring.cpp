@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Core>
+
 #include "core/dtw.hpp"
 
 namespace hrc::collaboration {
@@ -41,7 +43,16 @@ double Spring::push(const Vec2& x) {
 
 double Spring::push(const Vec2& x, const Vec2& dx) {
   if (yv_.empty()) return push(x);
-  const auto cost = [&](std::size_t i) { return (x - y_[i]).norm() + wv_ * (dx - yv_[i]).norm(); };
+  // Local costs first, over the template in structure-of-arrays form (Eigen packet sqrt), then
+  // the recurrence.
+  const auto m = static_cast<Eigen::Index>(y_.size());
+  c_.resize(y_.size());
+  using Arr = Eigen::Map<const Eigen::ArrayXd>;
+  const Arr yx(soa_.data(), m), yy(soa_.data() + m, m), vx(soa_.data() + 2 * m, m), vy(soa_.data() + 3 * m, m);
+  Eigen::Map<Eigen::ArrayXd>(c_.data(), m) =
+      ((yx - x(0)).square() + (yy - x(1)).square()).sqrt() + wv_ * ((vx - dx(0)).square() + (vy - dx(1)).square()).sqrt();
+  const double* c = c_.data();
+  const auto cost = [c](std::size_t i) { return c[i]; };
   if (max_up_ >= 0) return push_constrained(cost);
   if (!tc_.empty()) return push_with_tail(cost);
   return push_plain(cost);
@@ -55,6 +66,14 @@ void Spring::set_velocity(std::vector<Vec2> template_velocity, double weight) {
   }
   yv_ = std::move(template_velocity);
   wv_ = weight;
+  const std::size_t m = y_.size();
+  soa_.resize(4 * m);
+  for (std::size_t i = 0; i < m; ++i) {
+    soa_[i] = y_[i](0);
+    soa_[m + i] = y_[i](1);
+    soa_[2 * m + i] = yv_[i](0);
+    soa_[3 * m + i] = yv_[i](1);
+  }
 }
 
 template <class Cost>

@@ -58,6 +58,8 @@ class Spring {
   std::vector<Vec2> y_;
   std::vector<Vec2> yv_;  // template velocities (empty: no velocity channel)
   double wv_{0.0};
+  std::vector<double> c_;    // local costs of the current sample (velocity mode)
+  std::vector<double> soa_;  // velocity mode: template x, y, dx, dy as four arrays of m
   std::vector<double> d_;        // d(t, i), i = 1..m (index i-1)
   std::vector<std::int64_t> s_;  // start index of the path reaching (t, i)
   std::size_t tail_begin_{0};    // first template index of the tail
