@@ -5,6 +5,7 @@ hoi:
   select: pose             # hand to classify: pose (nearer the pose's right hand, upstream), handedness (RIGHT), any
   min_confidence: 0.0      # softmax 0..1 below which "none" is reported too (the model's logit thresholds apply first)
   window: 1                # frames 1..100: mean logits of the last N frames of each hand side before the thresholds (1 = single frames)
+  reset_after_s: 0.5       # 0..60 s: a hand side unseen this long (header stamps) starts a new window; 0 = never
 gesture:
   enabled: true            # publish perception/gesture
   model: ""                # model directory (hrc-gesture train); "": $HRC_MODEL_DIR/gesture, else models/gesture

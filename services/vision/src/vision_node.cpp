@@ -63,6 +63,7 @@ service::CallbackReturn VisionNode::on_configure(config::Reader& cfg) {
   cfg.read_choice("hoi.select", cfg_.hoi.select, {"pose", "handedness", "any"});
   cfg.read("hoi.min_confidence", cfg_.hoi.min_confidence, 0.0, 1.0);
   cfg.read("hoi.window", cfg_.hoi.window, std::size_t{1}, std::size_t{100});
+  cfg.read("hoi.reset_after_s", cfg_.hoi.reset_after_s, 0.0, 60.0);
   auto& g = cfg_.gesture;
   cfg.read("gesture.enabled", g.enabled);
   cfg.read("gesture.model", g.model);
@@ -185,8 +186,15 @@ void VisionNode::grasp(const msg::HandLandmarks& m, const HandLandmarks& normali
                     (sel == "pose" && has_pose && right);
   if (!take) return;
   if (grasp_smooth_.empty()) grasp_smooth_.assign(2, GraspSmoother(cfg_.hoi.window));
+  auto& smoother = grasp_smooth_[right ? 1 : 0];
+  // A hand that was out of sight (or a stream that went back in time) starts a new window, so its
+  // first answers are not averaged with what it held before.
+  const double t = seconds(m.header.stamp);
+  double& last_t = grasp_last_t_[right ? 1 : 0];
+  if (cfg_.hoi.reset_after_s > 0.0 && (t - last_t > cfg_.hoi.reset_after_s || t < last_t)) smoother.reset();
+  last_t = t;
   auto r = cfg_.hoi.window <= 1 ? hoi_->classify(normalised)
-                                : hoi_->decide(grasp_smooth_[right ? 1 : 0].push(hoi_->net().logits({normalised}).front()));
+                                : hoi_->decide(smoother.push(hoi_->net().logits({normalised}).front()));
   if (r.object && r.confidence < cfg_.hoi.min_confidence) {
     r.object.reset();
     r.name = "none";

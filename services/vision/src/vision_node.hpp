@@ -31,6 +31,7 @@ struct HoiConfig {
   std::string select{"pose"};    ///< which hand: pose (nearer the pose's right hand), handedness (RIGHT), any
   double min_confidence{0.0};    ///< softmax below this reports "none" as well (on top of the logit thresholds)
   std::size_t window{1};         ///< GraspSmoother frames per hand side (1 = every frame on its own)
+  double reset_after_s{0.5};     ///< a hand side unseen this long (stamps) starts a new window; 0 = never
 };
 
 /// Gesture settings (section `gesture`).
@@ -104,6 +105,7 @@ class VisionNode : public service::ServiceNode {
   std::mutex mutex_;  ///< guards everything below (callbacks run on vendor threads)
   std::optional<PoseLandmarks> pose_;
   std::vector<GraspSmoother> grasp_smooth_;  ///< [0] left, [1] right hand (hoi.window)
+  double grasp_last_t_[2]{-1e300, -1e300};   ///< stamp of each side's last classified frame, s
   double pose_time_{0.0};
   std::vector<GestureFilter> filters_;     ///< [0] left, [1] right
   std::array<std::size_t, 2> last_decision_{};

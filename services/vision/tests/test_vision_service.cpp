@@ -185,14 +185,17 @@ struct Camera {
     for (std::size_t k = 0; k < 33; ++k) out.landmarks[k] = {p[k][0], p[k][1], p[k][2], 1.0f};
     ASSERT_TRUE(poses->publish(out));
   }
-  /// Sends the pose first and waits until the service has it, then pose + hand per frame.
-  void play(const std::vector<hv::HandLandmarks>& frames, const hv::PoseLandmarks& p) {
+  /// Sends the pose first and waits until the service has it, then pose + hand per frame. Frames from
+  /// `gap_at` on are stamped `gap_frames` frames later (the hand was out of sight meanwhile).
+  void play(const std::vector<hv::HandLandmarks>& frames, const hv::PoseLandmarks& p,
+            std::size_t gap_at = SIZE_MAX, std::size_t gap_frames = 0) {
     send_pose(p, 0);
     ASSERT_TRUE(hrc::comm::wait_until([&] { return in() >= 1; }, 10s));
     for (std::size_t i = 0; i < frames.size(); ++i) {
-      send_pose(p, i);
+      const std::size_t at = i >= gap_at ? i + gap_frames : i;
+      send_pose(p, at);
       msg::HandLandmarks h;
-      stamp(h.header, i);
+      stamp(h.header, at);
       h.handedness = msg::Handedness::HANDEDNESS_RIGHT;
       h.score = 1;
       for (std::size_t k = 0; k < 21; ++k) h.landmarks[k] = {frames[i][k][0], frames[i][k][1], frames[i][k][2], 1.0f};
@@ -254,6 +257,36 @@ TEST_F(VisionServiceTest, PalmModelWithWindowMatchesCoreSmoother) {
     EXPECT_EQ(g.object_id, want.name) << "frame " << i;
     EXPECT_NEAR(g.confidence, want.confidence, 1e-4) << "frame " << i;
   }
+}
+
+TEST_F(VisionServiceTest, WindowStartsAfreshWhenTheHandWasOutOfSight) {
+  const int domain = hrc::testing::unique_domain_id(31);
+  Camera cam(domain);
+  ChildProcess svc({HRC_VISION_BIN, "--heartbeat-hz", "20", "--set", "gesture.enabled=false", "--set",
+                    "hoi.model=" + (dir / "hoi_palm").string(), "--set", "hoi.window=3", "--set",
+                    "hoi.reset_after_s=0.5"}, env(domain));
+  ASSERT_TRUE(cam.connected(20s)) << svc.transcript();
+  const std::size_t gap_at = grasp_frames.size() / 2, gap = 20;  // 1 s unseen at 20 FPS
+  cam.play(grasp_frames, pose(false), gap_at, gap);
+  ASSERT_TRUE(cam.received_grasps(grasp_frames.size(), 10s)) << svc.transcript();
+  const auto clf = hv::GraspClassifier::load(dir / "hoi_palm");
+  hv::GraspSmoother smoother(3);
+  std::size_t last = 0, resets = 0;
+  std::lock_guard<std::mutex> lock(cam.m);
+  for (const auto& g : cam.grasped) {
+    const std::size_t at = Camera::frame_of(g.header);
+    const std::size_t i = at >= gap_at + gap ? at - gap : at;
+    ASSERT_LT(i, grasp_frames.size());
+    if (at - last > 10) {  // more than 0.5 s since the last answered frame: a new window
+      smoother.reset();
+      ++resets;
+    }
+    last = at;
+    const auto want = clf.decide(smoother.push(clf.net().logits({hv::normalise_hand(grasp_frames[i])}).front()));
+    EXPECT_EQ(g.object_id, want.name) << "frame " << i;
+    EXPECT_NEAR(g.confidence, want.confidence, 1e-4) << "frame " << i;
+  }
+  EXPECT_EQ(resets, 1u);
 }
 
 TEST_F(VisionServiceTest, EnsembleModelPerFrameMatchesCore) {
