@@ -378,3 +378,18 @@ TEST(TimeScaleTest, HalfLengthTemplateCatchesATwiceFasterGestureThroughTheDurati
   bad.time_scales = {0.1};
   EXPECT_FALSE(static_cast<bool>(hc::validate(bad)));
 }
+
+TEST(VelocityFeatureTest, EndGateOnPositionsOnlyLeavesTheVelocityTermOut) {
+  // One-sample template, tail = whole template: tail mean cost = the local cost of the last cell.
+  // x = (3, 4), y = (0, 0): position cost 5; velocity cost 2 x |(1, 0) - (0, 0)| = 2.
+  for (bool positions_only : {false, true}) {
+    hc::Spring sp({{0, 0}}, 1.0);
+    sp.set_velocity({{0, 0}}, 2.0, positions_only);
+    EXPECT_DOUBLE_EQ(sp.push(hc::Vec2(3, 4), hc::Vec2(1, 0)), 7.0);
+    EXPECT_DOUBLE_EQ(sp.tail_mean_cost(), positions_only ? 5.0 : 7.0);
+    hc::Spring sc({{0, 0}}, 1.0, 2);  // slope-constrained variant
+    sc.set_velocity({{0, 0}}, 2.0, positions_only);
+    EXPECT_DOUBLE_EQ(sc.push(hc::Vec2(3, 4), hc::Vec2(1, 0)), 7.0);
+    EXPECT_DOUBLE_EQ(sc.tail_mean_cost(), positions_only ? 5.0 : 7.0);
+  }
+}

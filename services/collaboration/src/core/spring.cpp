@@ -36,8 +36,9 @@ void Spring::reset() {
 
 double Spring::push(const Vec2& x) {
   const auto cost = [&](std::size_t i) { return (x - y_[i]).norm(); };
-  if (max_up_ >= 0) return push_constrained(cost);
-  if (!tc_.empty()) return push_with_tail(cost);
+  const auto same = [](std::size_t, double local) { return local; };
+  if (max_up_ >= 0) return push_constrained(cost, same);
+  if (!tc_.empty()) return push_with_tail(cost, same);
   return push_plain(cost);
 }
 
@@ -53,12 +54,21 @@ double Spring::push(const Vec2& x, const Vec2& dx) {
       ((yx - x(0)).square() + (yy - x(1)).square()).sqrt() + wv_ * ((vx - dx(0)).square() + (vy - dx(1)).square()).sqrt();
   const double* c = c_.data();
   const auto cost = [c](std::size_t i) { return c[i]; };
-  if (max_up_ >= 0) return push_constrained(cost);
-  if (!tc_.empty()) return push_with_tail(cost);
+  // End gate on positions only (tail_positions_): the tail cost leaves the velocity term out.
+  const auto same = [](std::size_t, double local) { return local; };
+  const double* yp = soa_.data();
+  const double x0 = x(0), x1 = x(1);
+  const auto pos = [yp, x0, x1, m](std::size_t i, double) {
+    const double a0 = x0 - yp[i], a1 = x1 - yp[static_cast<std::size_t>(m) + i];
+    return std::sqrt(a0 * a0 + a1 * a1);
+  };
+  if (max_up_ >= 0) return tail_positions_ ? push_constrained(cost, pos) : push_constrained(cost, same);
+  if (!tc_.empty()) return tail_positions_ ? push_with_tail(cost, pos) : push_with_tail(cost, same);
   return push_plain(cost);
 }
 
-void Spring::set_velocity(std::vector<Vec2> template_velocity, double weight) {
+void Spring::set_velocity(std::vector<Vec2> template_velocity, double weight, bool tail_positions_only) {
+  tail_positions_ = tail_positions_only;
   if (template_velocity.size() != y_.size() || !(weight > 0.0)) {
     yv_.clear();
     wv_ = 0.0;
@@ -104,8 +114,8 @@ double Spring::push_plain(const Cost& local_cost) {
   return distance();
 }
 
-template <class Cost>
-double Spring::push_with_tail(const Cost& local_cost) {
+template <class Cost, class TailCost>
+double Spring::push_with_tail(const Cost& local_cost, const TailCost& tail_cost) {
   // Same recurrence as push(), carrying the tail cost/count of the chosen predecessor.
   double diag = 0.0, diag_tc = 0.0, diag_tn = 0.0;
   std::int64_t diag_s = t_;
@@ -119,7 +129,7 @@ double Spring::push_with_tail(const Cost& local_cost) {
     if (left < best) { best = left; best_s = left_s; btc = left_tc; btn = left_tn; }
     if (up < best) { best = up; best_s = up_s; btc = up_tc; btn = up_tn; }
     const double local = local_cost(i);
-    if (i >= tail_begin_) { btc += local; btn += 1.0; }
+    if (i >= tail_begin_) { btc += tail_cost(i, local); btn += 1.0; }
     diag = left; diag_s = left_s; diag_tc = left_tc; diag_tn = left_tn;
     d_[i] = up = local + best;
     s_[i] = up_s = best_s;
@@ -130,8 +140,8 @@ double Spring::push_with_tail(const Cost& local_cost) {
   return distance();
 }
 
-template <class Cost>
-double Spring::push_constrained(const Cost& local_cost) {
+template <class Cost, class TailCost>
+double Spring::push_constrained(const Cost& local_cost, const TailCost& tail_cost) {
   // d(t, i, 0) = c(t, i) + min(best of cell (t-1, i-1), best of cell (t-1, i))   diagonal / horizontal
   // d(t, i, u) = c(t, i) + d(t, i-1, u-1), 1 <= u <= U                            vertical
   // Cell (t, -1) is the star padding (cost 0, start t), reachable only diagonally.
@@ -142,6 +152,7 @@ double Spring::push_constrained(const Cost& local_cost) {
   for (std::size_t i = 0; i < m; ++i) {
     const double local = local_cost(i);
     const double in_tail = i >= tail_begin_ ? 1.0 : 0.0;
+    const double tail_local = in_tail > 0.0 ? tail_cost(i, local) : 0.0;
     const double left = d_[i], left_tc = tc_[i], left_tn = tn_[i];
     const std::int64_t left_s = s_[i];
     // Vertical states first, from the current column's i-1 (already updated; u descending).
@@ -150,13 +161,13 @@ double Spring::push_constrained(const Cost& local_cost) {
       if (i == 0) { du_[k] = kInf; continue; }
       du_[k] = du_[p] + local;
       su_[k] = su_[p];
-      tcu_[k] = tcu_[p] + local * in_tail;
+      tcu_[k] = tcu_[p] + tail_local;
       tnu_[k] = tnu_[p] + in_tail;
     }
     const bool from_left = left < diag;
     du_[i] = local + (from_left ? left : diag);
     su_[i] = from_left ? left_s : diag_s;
-    tcu_[i] = (from_left ? left_tc : diag_tc) + local * in_tail;
+    tcu_[i] = (from_left ? left_tc : diag_tc) + tail_local;
     tnu_[i] = (from_left ? left_tn : diag_tn) + in_tail;
     diag = left; diag_s = left_s; diag_tc = left_tc; diag_tn = left_tn;
     std::size_t b = i;  // best state of the cell

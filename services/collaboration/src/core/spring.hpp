@@ -36,7 +36,8 @@ class Spring {
   double push(const Vec2& x, const Vec2& dx);
   /// Template velocities dy_i (one per template sample) and their weight w > 0; a size mismatch
   /// or w <= 0 turns the channel off.
-  void set_velocity(std::vector<Vec2> template_velocity, double weight);
+  /// tail_positions_only: the tail cost (end gate) uses |x - y_i| alone.
+  void set_velocity(std::vector<Vec2> template_velocity, double weight, bool tail_positions_only = false);
   bool has_velocity() const { return !yv_.empty(); }
 
   double distance() const { return d_.empty() ? 0.0 : d_.back(); }
@@ -53,11 +54,12 @@ class Spring {
 
  private:
   template <class Cost> double push_plain(const Cost& local_cost);
-  template <class Cost> double push_with_tail(const Cost& local_cost);
-  template <class Cost> double push_constrained(const Cost& local_cost);
+  template <class Cost, class TailCost> double push_with_tail(const Cost& local_cost, const TailCost& tail_cost);
+  template <class Cost, class TailCost> double push_constrained(const Cost& local_cost, const TailCost& tail_cost);
   std::vector<Vec2> y_;
   std::vector<Vec2> yv_;  // template velocities (empty: no velocity channel)
   double wv_{0.0};
+  bool tail_positions_{false};
   std::vector<double> c_;    // local costs of the current sample (velocity mode)
   std::vector<double> soa_;  // velocity mode: template x, y, dx, dy as four arrays of m
   std::vector<double> d_;        // d(t, i), i = 1..m (index i-1)

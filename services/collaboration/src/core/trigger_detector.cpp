@@ -87,10 +87,11 @@ TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<std::vect
   for (auto& c : curves) {
     const std::size_t n = c.size();
     const double eps = scale * trigger_threshold(cfg, n, proj_.spread);
-    const double tail = cfg.tail_factor * eps / static_cast<double>(std::max<std::size_t>(n, 1));
+    const double tail = cfg.tail_factor * (cfg.velocity_tail_positions ? eps / scale : eps) /
+                        static_cast<double>(std::max<std::size_t>(n, 1));
     auto velocity = vel ? curve_velocity(c, rate_hz, cfg.velocity_lag) : std::vector<Vec2>{};
     Spring sp(std::move(c), cfg.tail_fraction, cfg.max_speedup - 1);
-    if (vel) sp.set_velocity(std::move(velocity), vw);
+    if (vel) sp.set_velocity(std::move(velocity), vw, cfg.velocity_tail_positions);
     templates_.push_back({std::move(sp), eps, static_cast<double>(n) / rate_hz, tail});
   }
 }

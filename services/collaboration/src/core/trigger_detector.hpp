@@ -49,6 +49,9 @@ struct TriggerConfig {
   /// dimensionless); eps and the end gate are scaled by (1 + w). 0 = off.
   double velocity_weight{0.0};  ///< [0, 10]
   int velocity_lag{1};          ///< frames, [1, 10]
+  /// With velocity: the end gate compares the tail's position cost alone with tail_factor x a x
+  /// spread (as without velocity) instead of the full cost with (1 + w) x that.
+  bool velocity_tail_positions{false};
   /// Extra templates: every authored template is also resampled (linearly) to s x its length for
   /// each s here (s < 1: a faster performance), each with its own eps = a * n_s * spread and
   /// duration. Empty = only the authored templates. Each s in [0.25, 4].

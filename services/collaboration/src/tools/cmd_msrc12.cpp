@@ -118,7 +118,7 @@ nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
 nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
           {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
-          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"time_scales", p.trigger.time_scales}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
+          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"a_per_gesture", a_per_gesture_json(p)}};
 }
@@ -127,7 +127,7 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
 
 int cmd_eval_msrc12(int argc, char** argv) {
   const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -137,6 +137,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  [--no-monotonic] [--progress-exp E] [--progress-smooth T] [--centre-tau S]\n"
            "  [--velocity W] [--velocity-lag L] [--time-scales s1,s2,..]\n"
            "  --velocity W: velocity (first-difference) features alongside positions, weight W (0 = off)\n"
+           "  --velocity-tail-positions: with --velocity, the end gate uses the position cost alone\n"
            "  --tune-tail: also tune the end gate's limit --tail-factor (1 / 1.5 / 2; default 1)\n"
            "  --tune-quick: smaller grid (max speed-up 2, min duration 0 / 0.6, confirm 0.15 / 0.2 / 0.3)\n"
            "  --time-scales: extra templates resampled to s x length (e.g. 0.5,0.7,1.4)\n"
@@ -192,6 +193,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
     proto.trigger.threshold = *th == "abs" ? ThresholdMode::Absolute : ThresholdMode::RelativeToSpread;
   }
   if (a->has("--spring-confirm")) proto.trigger.confirm = ConfirmMode::Spring;
+  if (a->has("--velocity-tail-positions")) proto.trigger.velocity_tail_positions = true;
   if (a->has("--no-monotonic")) proto.progress.monotonic = false;
   const std::filesystem::path dir = a->positional[0];
   if (!std::filesystem::exists(dir / "sequences.csv")) {
