@@ -4,6 +4,7 @@
 #include <dds/ddsrt/md5.h>
 #include <dds/ddsrt/mh3.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 
@@ -68,30 +69,35 @@ ddsi_serdata* from_bytes_done(HrcSerdata* d, const ddsi_sertype* type, ddsi_serd
 
 ddsi_serdata* sd_from_ser(const ddsi_sertype* type, ddsi_serdata_kind kind, const nn_rdata* frag, size_t size) {
   auto* d = new_serdata(type, kind);
-  d->bytes.reserve((size + 3) & ~std::size_t{3});  // appended below: no zero-fill of a large sample first
+  // Sized once without zero-filling, each byte copied once with memcpy (a range insert through the
+  // default-init allocator would copy byte by byte); only the padding is cleared.
+  d->bytes.resize((size + 3) & ~std::size_t{3});
   d->size = static_cast<std::uint32_t>(size);
   std::uint32_t off = 0;
-  for (; frag; frag = frag->nextfrag) {  // fragments may overlap: copy only what is new
-    if (frag->maxp1 > off) {
+  for (; frag && off < size; frag = frag->nextfrag) {  // fragments may overlap: copy only what is new
+    const std::uint32_t end = std::min(frag->maxp1, static_cast<std::uint32_t>(size));
+    if (end > off) {
       const unsigned char* payload = NN_RMSG_PAYLOADOFF(frag->rmsg, NN_RDATA_PAYLOAD_OFF(frag));
-      d->bytes.insert(d->bytes.end(), payload + (off - frag->min), payload + (frag->maxp1 - frag->min));
-      off = frag->maxp1;
+      std::memcpy(d->bytes.data() + off, payload + (off - frag->min), end - off);
+      off = end;
     }
   }
-  d->bytes.resize(size);  // a no-op: Cyclone passes complete samples only
+  std::fill(d->bytes.begin() + off, d->bytes.end(), std::uint8_t{0});  // padding (and, defensively, a short chain)
   return from_bytes_done(d, type, kind);
 }
 
 ddsi_serdata* sd_from_ser_iov(const ddsi_sertype* type, ddsi_serdata_kind kind, ddsrt_msg_iovlen_t niov,
                               const ddsrt_iovec_t* iov, size_t size) {
   auto* d = new_serdata(type, kind);
-  d->bytes.reserve(size);
-  for (ddsrt_msg_iovlen_t i = 0; i < niov; ++i) {
-    const auto* p = static_cast<const std::uint8_t*>(iov[i].iov_base);
-    d->bytes.insert(d->bytes.end(), p, p + iov[i].iov_len);
+  d->bytes.resize((size + 3) & ~std::size_t{3});
+  std::size_t off = 0;
+  for (ddsrt_msg_iovlen_t i = 0; i < niov && off < size; ++i) {
+    const std::size_t n = std::min(static_cast<std::size_t>(iov[i].iov_len), size - off);
+    std::memcpy(d->bytes.data() + off, iov[i].iov_base, n);
+    off += n;
   }
+  std::fill(d->bytes.begin() + static_cast<std::ptrdiff_t>(off), d->bytes.end(), std::uint8_t{0});
   d->size = static_cast<std::uint32_t>(size);
-  d->bytes.resize(size);
   return from_bytes_done(d, type, kind);
 }
 
@@ -111,10 +117,12 @@ ddsi_serdata* sd_from_sample(const ddsi_sertype* type, ddsi_serdata_kind kind, c
   try {
     if (ops.keyed) d->key = ops.key_hash(sample);
     if (kind == SDK_DATA) {
-      d->bytes.reserve((ops.serialized_size(sample) + 3) & ~std::size_t{3});  // one allocation, not one per doubling
-      ops.serialize(sample, d->bytes);
-      d->size = static_cast<std::uint32_t>(d->bytes.size());
-      d->bytes.resize((d->bytes.size() + 3) & ~std::size_t{3}, 0);
+      // Sized once, written once: no zero-fill before the body, only the padding is cleared.
+      const std::size_t n = ops.serialized_size(sample);
+      d->bytes.resize((n + 3) & ~std::size_t{3});
+      const std::size_t written = ops.serialize_into(sample, d->bytes.data(), n);
+      std::fill(d->bytes.begin() + static_cast<std::ptrdiff_t>(written), d->bytes.end(), std::uint8_t{0});
+      d->size = static_cast<std::uint32_t>(written);
     } else {
       set_key_payload(d, ops.max_key_size);
     }

@@ -7,6 +7,10 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
+#include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "hrc/comm/detail/type_ops.hpp"
@@ -18,9 +22,28 @@ struct HrcSertype {
   const TypeOps* ops;
 };
 
+/// Leaves new elements uninitialised on resize(n) (resize(n, value) still fills): a sample serialized
+/// into its buffer is written once, not zero-filled first (~10 % of a 1 MiB write).
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  using std::allocator<T>::allocator;
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
 struct HrcSerdata {
   ddsi_serdata c;
-  std::vector<std::uint8_t> bytes;  ///< encapsulation header + body, padded to a multiple of 4
+  std::vector<std::uint8_t, DefaultInitAllocator<std::uint8_t>> bytes;  ///< encapsulation header + body, padded to a multiple of 4
   std::uint32_t size{0};            ///< logical size (encapsulation header included)
   std::array<std::uint8_t, 16> key{};
 };
