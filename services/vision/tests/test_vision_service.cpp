@@ -216,6 +216,19 @@ struct Camera {
   std::uint64_t samples_in{0};
 };
 
+/// Every answer the service published equals the core's classification of that frame.
+void expect_answers_match_core(Camera& cam, const hv::GraspClassifier& clf) {
+  const auto& frames = VisionServiceTest::grasp_frames;
+  std::lock_guard<std::mutex> lock(cam.m);
+  for (const auto& g : cam.grasped) {
+    const std::size_t i = Camera::frame_of(g.header);
+    ASSERT_LT(i, frames.size());
+    const auto want = clf.classify(hv::normalise_hand(frames[i]));
+    EXPECT_EQ(g.object_id, want.name) << "frame " << i;
+    EXPECT_NEAR(g.confidence, want.confidence, 1e-4) << "frame " << i;
+  }
+}
+
 TEST_F(VisionServiceTest, GraspedObjectPerFrameMatchesCore) {
   const int domain = hrc::testing::unique_domain_id(21);
   Camera cam(domain);
@@ -223,18 +236,13 @@ TEST_F(VisionServiceTest, GraspedObjectPerFrameMatchesCore) {
   ASSERT_TRUE(cam.connected(20s)) << svc.transcript();
   cam.play(grasp_frames, pose(false));
   ASSERT_TRUE(cam.received_grasps(grasp_frames.size(), 10s)) << svc.transcript();
-  const auto clf = hv::GraspClassifier::load(dir / "hoi");
+  expect_answers_match_core(cam, hv::GraspClassifier::load(dir / "hoi"));
   std::lock_guard<std::mutex> lock(cam.m);
   for (const auto& g : cam.grasped) {
-    const std::size_t i = Camera::frame_of(g.header);
-    ASSERT_LT(i, grasp_frames.size());
-    const auto want = clf.classify(hv::normalise_hand(grasp_frames[i]));
-    EXPECT_EQ(g.object_id, want.name) << "frame " << i;
     EXPECT_TRUE(g.grasped);
     EXPECT_EQ(g.hand, msg::Handedness::HANDEDNESS_RIGHT);
     EXPECT_GT(g.confidence, 0.0f);
     EXPECT_LE(g.confidence, 1.0f);
-    EXPECT_NEAR(g.confidence, want.confidence, 1e-4);
   }
 }
 
@@ -299,14 +307,7 @@ TEST_F(VisionServiceTest, EnsembleModelPerFrameMatchesCore) {
   ASSERT_TRUE(cam.received_grasps(grasp_frames.size(), 10s)) << svc.transcript();
   const auto clf = hv::GraspClassifier::load(dir / "hoi_ensemble");
   ASSERT_EQ(clf.net().members(), 3u);
-  std::lock_guard<std::mutex> lock(cam.m);
-  for (const auto& g : cam.grasped) {
-    const std::size_t i = Camera::frame_of(g.header);
-    ASSERT_LT(i, grasp_frames.size());
-    const auto want = clf.classify(hv::normalise_hand(grasp_frames[i]));
-    EXPECT_EQ(g.object_id, want.name) << "frame " << i;
-    EXPECT_NEAR(g.confidence, want.confidence, 1e-4) << "frame " << i;
-  }
+  expect_answers_match_core(cam, clf);
 }
 
 TEST_F(VisionServiceTest, EnsembleWithMissingMemberExitsThreeNamingTheFile) {
