@@ -1,6 +1,8 @@
 // Trigger detection and progress estimation on generated GhostAR-protocol takes (seeded).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "core/eval_metrics.hpp"
@@ -392,4 +394,108 @@ TEST(VelocityFeatureTest, EndGateOnPositionsOnlyLeavesTheVelocityTermOut) {
     EXPECT_DOUBLE_EQ(sc.push(hc::Vec2(3, 4), hc::Vec2(1, 0)), 7.0);
     EXPECT_DOUBLE_EQ(sc.tail_mean_cost(), positions_only ? 5.0 : 7.0);
   }
+}
+
+namespace {
+// Semicircle of radius r through n samples: (r cos(pi s), r sin(pi s)), s = 0..1.
+std::vector<hc::Vec2> semicircle(double r, int n) {
+  std::vector<hc::Vec2> c;
+  for (int i = 0; i < n; ++i) {
+    const double s = 3.14159265358979 * i / (n - 1);
+    c.emplace_back(r * std::cos(s), r * std::sin(s));
+  }
+  return c;
+}
+// Stream at 10 Hz: rest at (0, -5) for 6 frames, then repetitions k = 0..reps-1 of the semicircle
+// with radius 1.1^k (the user's motion drifts 10 % per repetition), each followed by the rest.
+// Returns the repetitions detected (by the frame index of the firing) and calls check() each push.
+template <class Check>
+std::vector<int> drifting_session(hc::TriggerDetector& det, int reps, const Check& check) {
+  std::vector<int> detected;
+  int frame = 0;
+  const auto push = [&](const hc::Vec2& p, int rep) {
+    if (det.push(0.1 * frame++, at(p.x(), p.y()))) detected.push_back(rep);
+    check();
+  };
+  for (int i = 0; i < 6; ++i) push({0, -5}, -1);
+  for (int k = 0; k < reps; ++k) {
+    for (const auto& p : semicircle(std::pow(1.1, k), 20)) push(p, k);
+    for (int i = 0; i < 6; ++i) push({0, -5}, k);  // the firing comes during the rest (confirm 0.2 s)
+  }
+  return detected;
+}
+hc::TriggerConfig drift_config() {
+  hc::TriggerConfig c = exact_config();
+  c.a = 0.25;  // eps = 0.25 x 20 = 5; a repetition at radius r costs >= 20 |r - 1|
+  c.confirm_s = 0.2;
+  return c;
+}
+}  // namespace
+
+TEST(AdaptationTest, DriftingRepetitionsAreFollowedOnlyWithAdaptation) {
+  // Every point of a repetition at radius r is >= |r - 1| from every template point, so the
+  // authored template (r = 1) accepts radius <= 1.25: repetitions 0, 1, 2 (1, 1.1, 1.21), not 3..7
+  // (1.33 .. 1.95). With adaptation, repetition k is compared with the adopted match of k - 1,
+  // 10 % of r_{k-1} <= 0.2 away: all eight fire.
+  const auto tmpl = semicircle(1.0, 20);
+  const auto none = [] {};
+  hc::TriggerDetector off(first_two(), tmpl, drift_config(), 10.0);
+  EXPECT_EQ(drifting_session(off, 8, none), (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(off.template_count(), 1u);
+  EXPECT_EQ(off.adapted_count(), 0u);
+
+  hc::TriggerConfig c = drift_config();
+  c.adapt_max = 2;
+  hc::TriggerDetector on(first_two(), tmpl, c, 10.0);
+  EXPECT_EQ(drifting_session(on, 8, none), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
+  EXPECT_EQ(on.adapted_count(), 2u);
+  EXPECT_EQ(on.template_count(), 3u);
+  // Adopted templates have their own eps = a x (matched length); the authored one is unchanged.
+  EXPECT_NEAR(on.threshold(), 5.0, 1e-12);
+  on.clear_adapted();
+  EXPECT_EQ(on.template_count(), 1u);
+
+  // Confidence bar 0.3: only repetition 0 (an exact copy of the template, score 0) is adopted;
+  // repetitions 1 and 2 fire with scores 0.4 and 0.84 but are not adopted, so the drift is lost
+  // as without adaptation.
+  c.adapt_confidence = 0.3;
+  hc::TriggerDetector strict(first_two(), tmpl, c, 10.0);
+  EXPECT_EQ(drifting_session(strict, 8, none), (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(strict.adapted_count(), 1u);
+
+  // Authored-only adoption (no chains): repetitions 1 and 2 (fired by the authored template) are
+  // the adapted pair; 3 (1.33, 0.12 from 1.21) fires on an adapted one and is not adopted; 4
+  // (1.46: d >= 20 x 0.254 = 5.08 > eps = 5 from 1.21) and the later ones are lost.
+  c.adapt_confidence = 1.0;
+  c.adapt_authored_only = true;
+  hc::TriggerDetector anchored(first_two(), tmpl, c, 10.0);
+  EXPECT_EQ(drifting_session(anchored, 8, none), (std::vector<int>{0, 1, 2, 3}));
+}
+
+TEST(AdaptationTest, AdaptedTemplateCountNeverExceedsTheLimit) {
+  const auto tmpl = semicircle(1.0, 20);
+  for (int m : {1, 2, 3}) {
+    hc::TriggerConfig c = drift_config();
+    c.adapt_max = m;
+    // Two authored templates plus one time-scaled copy each: 4 authored rows that are never replaced.
+    c.time_scales = {1.2};
+    hc::TriggerDetector det(first_two(), std::vector<std::vector<hc::Vec2>>{tmpl, semicircle(1.05, 20)}, c, 10.0);
+    std::size_t most = 0;
+    const auto check = [&] {
+      most = std::max(most, det.adapted_count());
+      EXPECT_LE(det.adapted_count(), static_cast<std::size_t>(m));
+      EXPECT_EQ(det.template_count(), 4u + det.adapted_count());
+    };
+    const auto fired = drifting_session(det, 10, check);
+    EXPECT_EQ(fired.size(), 10u) << "M = " << m;
+    EXPECT_EQ(most, static_cast<std::size_t>(m));  // the limit is reached (10 firings) and held
+  }
+  hc::TriggerConfig bad = drift_config();
+  bad.adapt_max = 11;
+  EXPECT_FALSE(static_cast<bool>(hc::validate(bad)));
+  bad.adapt_max = 2;
+  bad.adapt_confidence = 0.0;
+  EXPECT_FALSE(static_cast<bool>(hc::validate(bad)));
+  bad.adapt_confidence = 1.0;
+  EXPECT_TRUE(static_cast<bool>(hc::validate(bad)));
 }

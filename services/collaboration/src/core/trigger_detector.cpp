@@ -27,6 +27,12 @@ Status validate(const TriggerConfig& cfg) {
   for (double sc : cfg.time_scales)
     if (!(sc >= 0.25) || sc > 4.0)
       return make_error(ErrorCode::InvalidArgument, "trigger.time_scales: each scale must be in [0.25, 4]");
+  if (cfg.adapt_max < 0 || cfg.adapt_max > 10)
+    return make_error(ErrorCode::InvalidArgument, "trigger.adapt_max must be in [0, 10] (0 = off)");
+  if (!(cfg.adapt_confidence > 0.0) || cfg.adapt_confidence > 1.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.adapt_confidence must be in (0, 1]");
+  if (!(cfg.adapt_eps_factor > 0.0) || cfg.adapt_eps_factor > 1.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.adapt_eps_factor must be in (0, 1]");
   return {};
 }
 
@@ -83,17 +89,43 @@ TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<std::vect
     vw = cfg.velocity_weight * std::max(proj_.spread, 1e-3) / std::max(vspread, 1e-6);
     recent_.assign(static_cast<std::size_t>(cfg.velocity_lag), Vec2::Zero());
   }
-  const double scale = 1.0 + (vel ? cfg.velocity_weight : 0.0);
-  for (auto& c : curves) {
-    const std::size_t n = c.size();
-    const double eps = scale * trigger_threshold(cfg, n, proj_.spread);
-    const double tail = cfg.tail_factor * (cfg.velocity_tail_positions ? eps / scale : eps) /
-                        static_cast<double>(std::max<std::size_t>(n, 1));
-    auto velocity = vel ? curve_velocity(c, rate_hz, cfg.velocity_lag) : std::vector<Vec2>{};
-    Spring sp(std::move(c), cfg.tail_fraction, cfg.max_speedup - 1);
-    if (vel) sp.set_velocity(std::move(velocity), vw, cfg.velocity_tail_positions);
-    templates_.push_back({std::move(sp), eps, static_cast<double>(n) / rate_hz, tail});
+  vw_ = vw;
+  for (auto& c : curves) templates_.push_back(make_template(std::move(c)));
+  authored_ = templates_.size();
+  if (cfg.adapt_max > 0) templates_.reserve(authored_ + static_cast<std::size_t>(cfg.adapt_max));
+}
+
+TriggerDetector::Template TriggerDetector::make_template(std::vector<Vec2> c) const {
+  const bool vel = cfg_.velocity_weight > 0.0;
+  const double scale = 1.0 + (vel ? cfg_.velocity_weight : 0.0);
+  const std::size_t n = c.size();
+  const double eps = scale * trigger_threshold(cfg_, n, proj_.spread);
+  const double tail = cfg_.tail_factor * (cfg_.velocity_tail_positions ? eps / scale : eps) /
+                      static_cast<double>(std::max<std::size_t>(n, 1));
+  auto velocity = vel ? curve_velocity(c, rate_hz_, cfg_.velocity_lag) : std::vector<Vec2>{};
+  Spring sp(std::move(c), cfg_.tail_fraction, cfg_.max_speedup - 1);
+  if (vel) sp.set_velocity(std::move(velocity), vw_, cfg_.velocity_tail_positions);
+  return {std::move(sp), eps, static_cast<double>(n) / rate_hz_, tail};
+}
+
+void TriggerDetector::adopt(std::int64_t start, std::int64_t end) {
+  if (start < 0 || end < start || static_cast<std::size_t>(end) >= frames_.size()) return;
+  std::vector<Vec2> c(frames_.begin() + start, frames_.begin() + end + 1);
+  if (c.size() < 4) return;
+  auto tp = make_template(std::move(c));
+  tp.eps *= cfg_.adapt_eps_factor;
+  const auto cap = static_cast<std::size_t>(cfg_.adapt_max);
+  if (adapted_count() < cap) {
+    templates_.push_back(std::move(tp));
+  } else {
+    templates_[authored_ + adapt_next_] = std::move(tp);
+    adapt_next_ = (adapt_next_ + 1) % cap;
   }
+}
+
+void TriggerDetector::clear_adapted() {
+  templates_.erase(templates_.begin() + static_cast<std::ptrdiff_t>(authored_), templates_.end());
+  adapt_next_ = 0;
 }
 
 Vec2 TriggerDetector::stream_velocity(const Vec2& x) {
@@ -110,6 +142,7 @@ Vec2 TriggerDetector::stream_velocity(const Vec2& x) {
 void TriggerDetector::reset() {
   for (auto& tp : templates_) tp.spring.reset();
   times_.clear();
+  frames_.clear();
   cand_.reset();
   last_d_ = last_score_ = 0.0;
 }
@@ -117,6 +150,7 @@ void TriggerDetector::reset() {
 std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   times_.push_back(t);
   const Vec2 x = proj_.project(v);
+  if (cfg_.adapt_max > 0) frames_.push_back(x);
   if (recent_.empty()) {
     for (auto& tp : templates_) tp.spring.push(x);
   } else {
@@ -125,6 +159,9 @@ std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   }
   auto det = decide(t);
   if (det) {  // re-arm; last_distance()/last_score() still describe this push
+    if (cfg_.adapt_max > 0 && cand_score_ <= cfg_.adapt_confidence &&
+        (!cfg_.adapt_authored_only || cand_template_ < authored_))
+      adopt(cand_start_, cand_end_);
     const double d = last_d_, sc = last_score_;
     reset();
     last_d_ = d;
@@ -165,6 +202,7 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     cand_score_ = best;
     cand_template_ = best_k;
     cand_end_ = sp.now();
+    cand_start_ = sp.match_start();
   }
   if (!cand_) return std::nullopt;
   bool confirmed = (t - cand_->match_end) >= cfg_.confirm_s - 1e-9;

@@ -56,6 +56,20 @@ struct TriggerConfig {
   /// each s here (s < 1: a faster performance), each with its own eps = a * n_s * spread and
   /// duration. Empty = only the authored templates. Each s in [0.25, 4].
   std::vector<double> time_scales;
+  /// Online template adaptation (self-training, no labels): when the detector fires with a score
+  /// min_k d_k / eps_k <= adapt_confidence, the matched stretch of the live stream (SPRING match
+  /// start .. end, projected with the group's PCA) becomes an extra template with its own
+  /// eps = a * n * spread (x (1 + w) with velocity) and duration, so a user whose motion drifts over
+  /// a session is followed. At most adapt_max such templates (FIFO: the oldest is replaced); the
+  /// authored ones are never replaced. They survive re-arming (reset()); clear_adapted() drops them.
+  /// 0 = off (default).
+  int adapt_max{0};              ///< [0, 10]
+  double adapt_confidence{1.0};  ///< (0, 1]
+  /// Adopt only firings of an authored template (not of an adapted one): no chains of adopted
+  /// matches, so errors in where a match ends do not compound (but drift is followed one step only).
+  bool adapt_authored_only{false};
+  /// eps of an adapted template = this x the authored rule's eps for its length, (0, 1].
+  double adapt_eps_factor{1.0};
 };
 
 Status validate(const TriggerConfig& cfg);
@@ -81,8 +95,12 @@ class TriggerDetector {
   /// Several templates (at least one, none empty); all use the same projection.
   TriggerDetector(PcaProjection projection, std::vector<std::vector<Vec2>> curves, TriggerConfig cfg,
                   double rate_hz);
-  /// Re-arms: forgets the stream and any candidate.
+  /// Re-arms: forgets the stream and any candidate (adapted templates are kept).
   void reset();
+  /// Drops the adapted templates (TriggerConfig::adapt_max), keeping the authored ones.
+  void clear_adapted();
+  /// Number of adapted templates currently held (<= adapt_max).
+  std::size_t adapted_count() const { return templates_.size() - authored_; }
   /// Feeds one frame; returns a detection when the trigger fires (then the detector re-arms).
   std::optional<Detection> push(double t, const Vec9& v);
   /// eps of the first template.
@@ -107,11 +125,17 @@ class TriggerDetector {
   };
   Vec2 stream_velocity(const Vec2& x);
   std::optional<Detection> decide(double t);
+  Template make_template(std::vector<Vec2> c) const;
+  void adopt(std::int64_t start, std::int64_t end);
 
   PcaProjection proj_;
   TriggerConfig cfg_;
   double rate_hz_;
-  std::vector<Template> templates_;
+  std::vector<Template> templates_;  // authored (incl. time-scaled) first, then adapted ones
+  std::size_t authored_{0};          // templates_[0, authored_) are never replaced
+  std::size_t adapt_next_{0};        // FIFO: adapted slot replaced next once adapt_max are held
+  double vw_{0.0};                   // velocity weight of the Spring rows (0: off)
+  std::vector<Vec2> frames_;         // adaptation on: projected frames since reset
   std::vector<double> times_;  // stream time of each push since reset
   std::vector<Vec2> recent_;   // last velocity_lag projected frames (ring; kept across re-arms)
   std::size_t recent_n_{0};
@@ -121,6 +145,7 @@ class TriggerDetector {
   double cand_score_{0.0};
   std::size_t cand_template_{0};
   std::int64_t cand_end_{0};
+  std::int64_t cand_start_{0};
 };
 
 /// The paper's detector: full DTW of the last n frames against the group at each frame (O(n^2)).
