@@ -12,7 +12,7 @@
 namespace hrc::collaboration::cli {
 
 const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete", "--progress-smooth",
-                                                   "--velocity", "--max-speedup"};
+                                                   "--velocity", "--max-speedup", "--adapt", "--adapt-confidence"};
 const std::vector<std::string> kModelSwitchFlags = {"--no-monotonic", "--spring-confirm", "--no-lookahead"};
 const char* kModelFlagsHelp =
     "  --a X               trigger threshold coefficient, eps = a*n*spread (default see README), (0, 100]\n"
@@ -24,7 +24,9 @@ const char* kModelFlagsHelp =
     "  --progress-smooth T alpha-beta smoothing of progress, time constant T x group length (0 = off), [0, 2]\n"
     "  --no-lookahead      do not watch the next trigger during synchronize/empty groups\n"
     "  --velocity W        velocity (first-difference) features alongside positions, weight W (0 = off), [0, 10]\n"
-    "  --max-speedup R     slope constraint: a match at most R x faster than the group (0 = off), [0, 10]\n";
+    "  --max-speedup R     slope constraint: a match at most R x faster than the group (0 = off), [0, 10]\n"
+    "  --adapt M           online template adaptation: keep up to M fired matches as extra templates (0 = off), [0, 10]\n"
+    "  --adapt-confidence C  adopt a fired match only if its score d / eps <= C, (0, 1]\n";
 
 bool Args::has(const std::string& s) const { return std::find(switches.begin(), switches.end(), s) != switches.end(); }
 
@@ -85,6 +87,12 @@ Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
   auto ms = number_flag(a, "--max-speedup", cfg.trigger.max_speedup, 0.0, 10.0);
   if (!ms) return ms.error();
   cfg.trigger.max_speedup = static_cast<int>(*ms);
+  auto am = number_flag(a, "--adapt", cfg.trigger.adapt_max, 0.0, 10.0);
+  if (!am) return am.error();
+  cfg.trigger.adapt_max = static_cast<int>(*am);
+  auto ac = number_flag(a, "--adapt-confidence", cfg.trigger.adapt_confidence, 1e-6, 1.0);
+  if (!ac) return ac.error();
+  cfg.trigger.adapt_confidence = *ac;
   if (auto th = a.get("--threshold")) {
     if (*th == "rel") cfg.trigger.threshold = ThresholdMode::RelativeToSpread;
     else if (*th == "abs") cfg.trigger.threshold = ThresholdMode::Absolute;

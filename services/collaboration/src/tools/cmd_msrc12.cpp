@@ -20,6 +20,13 @@ namespace {
 
 using Pair = std::pair<const Msrc12Sequence*, const Msrc12Sequence*>;
 
+// "G<id>"; built with append, not operator+ on a literal (GCC 12 -Wrestrict false positive).
+std::string gesture_key(int g) {
+  std::string k = "G";
+  k += std::to_string(g);
+  return k;
+}
+
 nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double window_s) {
   std::size_t aps = 0, matched = 0, fals = 0, frames = 0;
   double secs = 0;
@@ -32,7 +39,7 @@ nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double wi
     frames += r.frames;
     secs += r.update_seconds;
     err.insert(err.end(), r.errors_s.begin(), r.errors_s.end());
-    auto& g = per_g["G" + std::to_string(r.gesture)];
+    auto& g = per_g[gesture_key(r.gesture)];
     g.insert(g.end(), r.errors_s.begin(), r.errors_s.end());
     perr.insert(perr.end(), r.progress_errors.begin(), r.progress_errors.end());
     clock.insert(clock.end(), r.progress_clock_errors.begin(), r.progress_clock_errors.end());
@@ -111,14 +118,14 @@ double score(const nlohmann::json& s) {
 
 nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
   nlohmann::json j = nlohmann::json::object();
-  for (const auto& [g, av] : p.a_per_gesture) j["G" + std::to_string(g)] = av;
+  for (const auto& [g, av] : p.a_per_gesture) j[gesture_key(g)] = av;
   return j;
 }
 
 nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
           {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
-          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
+          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"a_per_gesture", a_per_gesture_json(p)}};
 }
@@ -126,8 +133,8 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -135,7 +142,12 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  [--within] [--templates K] [--per-gesture-a] [--a X] [--threshold rel|abs] [--confirm S]\n"
            "  [--spring-confirm] [--min-duration R] [--max-speedup R] [--fraction F] [--rep K] [--window S] [--max-pairs N]\n"
            "  [--no-monotonic] [--progress-exp E] [--progress-smooth T] [--centre-tau S]\n"
-           "  [--velocity W] [--velocity-lag L] [--time-scales s1,s2,..]\n"
+           "  [--velocity W] [--velocity-lag L] [--time-scales s1,s2,..] [--adapt M] [--adapt-confidence C] [--tune-adapt]\n"
+           "  --adapt M: online template adaptation, up to M fired matches become extra templates (0 = off)\n"
+           "  --adapt-confidence C: adopt a fired match only if its score d / eps <= C (default 1)\n"
+           "  --adapt-authored-only: adopt only firings of an authored template (no chains)\n"
+           "  --adapt-eps F: eps of an adapted template = F x the authored rule's (default 1)\n"
+           "  --tune-adapt: with --tune, also choose adaptation on train after per-gesture a: off or M 1-3 x C 0.3 / 0.6 / 1 x authored-only x eps factor 1 / 0.7\n"
            "  --velocity W: velocity (first-difference) features alongside positions, weight W (0 = off)\n"
            "  --velocity-tail-positions: with --velocity, the end gate uses the position cost alone\n"
            "  --tune-tail: also tune the end gate's limit --tail-factor (1 / 1.5 / 2; default 1)\n"
@@ -159,11 +171,14 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double templates = static_cast<double>(proto.templates);
   double speedup = static_cast<double>(proto.trigger.max_speedup);
   double vlag = static_cast<double>(proto.trigger.velocity_lag);
+  double adapt = static_cast<double>(proto.trigger.adapt_max);
   for (auto nf : {NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
                   NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--rep", &rep, 1, 8},
                   NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600},
                   NumFlag{"--templates", &templates, 1, 20}, NumFlag{"--max-speedup", &speedup, 0, 10},
                   NumFlag{"--velocity", &proto.trigger.velocity_weight, 0, 10}, NumFlag{"--tail-factor", &proto.trigger.tail_factor, 0.01, 10}, NumFlag{"--velocity-lag", &vlag, 1, 10},
+                  NumFlag{"--adapt", &adapt, 0, 10}, NumFlag{"--adapt-confidence", &proto.trigger.adapt_confidence, 1e-6, 1},
+                  NumFlag{"--adapt-eps", &proto.trigger.adapt_eps_factor, 1e-6, 1},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
@@ -175,6 +190,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.templates = static_cast<std::size_t>(templates);
   proto.trigger.max_speedup = static_cast<int>(speedup);
   proto.trigger.velocity_lag = static_cast<int>(vlag);
+  proto.trigger.adapt_max = static_cast<int>(adapt);
   if (auto ts = a->get("--time-scales")) {
     std::stringstream ss(*ts);
     std::string cell;
@@ -194,6 +210,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   }
   if (a->has("--spring-confirm")) proto.trigger.confirm = ConfirmMode::Spring;
   if (a->has("--velocity-tail-positions")) proto.trigger.velocity_tail_positions = true;
+  if (a->has("--adapt-authored-only")) proto.trigger.adapt_authored_only = true;
   if (a->has("--no-monotonic")) proto.progress.monotonic = false;
   const std::filesystem::path dir = a->positional[0];
   if (!std::filesystem::exists(dir / "sequences.csv")) {
@@ -256,6 +273,32 @@ int cmd_eval_msrc12(int argc, char** argv) {
         by_a[av] = run(train, p, false);
       }
       proto.a_per_gesture = choose_per_gesture_a(by_a);
+    }
+    if (a->has("--tune-adapt")) {  // online template adaptation at the chosen setting (M = 0: off)
+      double best_ad = score(summarize_msrc(run(train, proto, false), proto.window_s));
+      tuning.push_back({{"adapt_max", proto.trigger.adapt_max}, {"adapt_confidence", proto.trigger.adapt_confidence}, {"score", best_ad}});
+      std::cerr << "tune adapt=" << proto.trigger.adapt_max << " score=" << best_ad << "\n";
+      Msrc12Protocol best_ad_p = proto;
+      for (int m : {1, 2, 3})
+        for (double c : {0.3, 0.6, 1.0})
+          for (bool anchored : {false, true})
+            for (double ef : {1.0, 0.7}) {
+              Msrc12Protocol p = proto;
+              p.trigger.adapt_max = m;
+              p.trigger.adapt_confidence = c;
+              p.trigger.adapt_authored_only = anchored;
+              p.trigger.adapt_eps_factor = ef;
+              auto s = summarize_msrc(run(train, p, false), p.window_s);
+              const double sc = score(s);
+              tuning.push_back({{"adapt_max", m}, {"adapt_confidence", c}, {"adapt_authored_only", anchored}, {"adapt_eps_factor", ef},
+                                {"score", sc}, {"detected_pct", s["triggers"]["detected_pct"]},
+                                {"false_per_100", s["triggers"]["false_per_100_action_points"]}, {"mean_error_ms", s["triggers"]["error_ms"]["mean"]}});
+              std::cerr << "tune adapt=" << m << " confidence=" << c << " authored_only=" << anchored << " eps_factor=" << ef
+                        << " score=" << sc << " detected=" << s["triggers"]["detected_pct"] << " false=" << s["triggers"]["false_detections"]
+                        << " mean_ms=" << s["triggers"]["error_ms"]["mean"] << "\n";
+              if (sc > best_ad) { best_ad = sc; best_ad_p = p; }
+            }
+      proto = best_ad_p;
     }
     double best_prog = 1e9;  // progress smoothing: lowest mean error on train
     for (double sm : {0.0, 0.2, 0.4, 0.8, 1.2}) {
