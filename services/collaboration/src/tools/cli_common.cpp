@@ -112,6 +112,7 @@ nlohmann::json to_json(const ModelConfig& c) {
           {"min_duration_ratio", c.trigger.min_duration_ratio},
           {"max_duration_ratio", c.trigger.max_duration_ratio},
           {"max_speedup", c.trigger.max_speedup}, {"velocity_weight", c.trigger.velocity_weight},
+          {"adapt_max", c.trigger.adapt_max}, {"adapt_confidence", c.trigger.adapt_confidence},
           {"sync_complete", c.sync_complete},
           {"monotonic_progress", c.progress.monotonic}, {"progress_smoothing", c.progress.smoothing},
           {"lookahead_trigger", c.lookahead_trigger}};
