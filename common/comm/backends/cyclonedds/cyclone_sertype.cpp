@@ -24,10 +24,10 @@ HrcSerdata* new_serdata(const ddsi_sertype* type, ddsi_serdata_kind kind) {
 // Key-only payload: CDR_BE encapsulation followed by the big-endian key, which for fixed-size keys of
 // at most 16 bytes is exactly the key hash prefix (the interop rule of DDS-INTEROP §1.4).
 void set_key_payload(HrcSerdata* d, std::size_t key_size) {
-  d->bytes.assign(4, 0);
-  d->bytes.insert(d->bytes.end(), d->key.begin(), d->key.begin() + static_cast<std::ptrdiff_t>(key_size));
-  d->size = static_cast<std::uint32_t>(d->bytes.size());
-  d->bytes.resize((d->bytes.size() + 3) & ~std::size_t{3}, 0);
+  d->size = static_cast<std::uint32_t>(4 + key_size);
+  std::uint8_t* p = d->bytes.reset((d->size + 3u) & ~3u);
+  std::fill_n(p, d->bytes.size(), std::uint8_t{0});
+  std::copy_n(d->key.begin(), key_size, p + 4);
 }
 
 void finish(HrcSerdata* d, const ddsi_sertype* type) {
@@ -52,16 +52,15 @@ bool compute_key(HrcSerdata* d, const TypeOps& ops) {
 
 ddsi_serdata* from_bytes_done(HrcSerdata* d, const ddsi_sertype* type, ddsi_serdata_kind kind) {
   const auto& ops = *st_of(type).ops;
-  d->bytes.resize((d->size + 3u) & ~3u, 0);
   if (kind == SDK_DATA) {
     if (!compute_key(d, ops)) {
       delete d;
       return nullptr;  // malformed: Cyclone drops the sample
     }
-  } else if (ops.keyed && d->size >= 4 && d->bytes[1] == 0x00) {
+  } else if (ops.keyed && d->size >= 4 && d->bytes.data()[1] == 0x00) {
     // Key-only payload in big endian: the key bytes follow the header.
     const std::size_t n = std::min<std::size_t>(ops.max_key_size, d->size - 4);
-    std::copy_n(d->bytes.begin() + 4, n, d->key.begin());
+    std::copy_n(d->bytes.data() + 4, n, d->key.begin());
   }
   finish(d, type);
   return &d->c;
@@ -69,34 +68,33 @@ ddsi_serdata* from_bytes_done(HrcSerdata* d, const ddsi_sertype* type, ddsi_serd
 
 ddsi_serdata* sd_from_ser(const ddsi_sertype* type, ddsi_serdata_kind kind, const nn_rdata* frag, size_t size) {
   auto* d = new_serdata(type, kind);
-  // Sized once without zero-filling, each byte copied once with memcpy (a range insert through the
-  // default-init allocator would copy byte by byte); only the padding is cleared.
-  d->bytes.resize((size + 3) & ~std::size_t{3});
+  // Sized once without zero-filling, each byte copied once with memcpy; only the padding is cleared.
+  std::uint8_t* p = d->bytes.reset((size + 3) & ~std::size_t{3});
   d->size = static_cast<std::uint32_t>(size);
   std::uint32_t off = 0;
   for (; frag && off < size; frag = frag->nextfrag) {  // fragments may overlap: copy only what is new
     const std::uint32_t end = std::min(frag->maxp1, static_cast<std::uint32_t>(size));
     if (end > off) {
       const unsigned char* payload = NN_RMSG_PAYLOADOFF(frag->rmsg, NN_RDATA_PAYLOAD_OFF(frag));
-      std::memcpy(d->bytes.data() + off, payload + (off - frag->min), end - off);
+      std::memcpy(p + off, payload + (off - frag->min), end - off);
       off = end;
     }
   }
-  std::fill(d->bytes.begin() + off, d->bytes.end(), std::uint8_t{0});  // padding (and, defensively, a short chain)
+  std::fill(p + off, p + d->bytes.size(), std::uint8_t{0});  // padding (and, defensively, a short chain)
   return from_bytes_done(d, type, kind);
 }
 
 ddsi_serdata* sd_from_ser_iov(const ddsi_sertype* type, ddsi_serdata_kind kind, ddsrt_msg_iovlen_t niov,
                               const ddsrt_iovec_t* iov, size_t size) {
   auto* d = new_serdata(type, kind);
-  d->bytes.resize((size + 3) & ~std::size_t{3});
+  std::uint8_t* p = d->bytes.reset((size + 3) & ~std::size_t{3});
   std::size_t off = 0;
   for (ddsrt_msg_iovlen_t i = 0; i < niov && off < size; ++i) {
     const std::size_t n = std::min(static_cast<std::size_t>(iov[i].iov_len), size - off);
-    std::memcpy(d->bytes.data() + off, iov[i].iov_base, n);
+    std::memcpy(p + off, iov[i].iov_base, n);
     off += n;
   }
-  std::fill(d->bytes.begin() + static_cast<std::ptrdiff_t>(off), d->bytes.end(), std::uint8_t{0});
+  std::fill(p + off, p + d->bytes.size(), std::uint8_t{0});
   d->size = static_cast<std::uint32_t>(size);
   return from_bytes_done(d, type, kind);
 }
@@ -119,9 +117,9 @@ ddsi_serdata* sd_from_sample(const ddsi_sertype* type, ddsi_serdata_kind kind, c
     if (kind == SDK_DATA) {
       // Sized once, written once: no zero-fill before the body, only the padding is cleared.
       const std::size_t n = ops.serialized_size(sample);
-      d->bytes.resize((n + 3) & ~std::size_t{3});
-      const std::size_t written = ops.serialize_into(sample, d->bytes.data(), n);
-      std::fill(d->bytes.begin() + static_cast<std::ptrdiff_t>(written), d->bytes.end(), std::uint8_t{0});
+      std::uint8_t* p = d->bytes.reset((n + 3) & ~std::size_t{3});
+      const std::size_t written = ops.serialize_into(sample, p, n);
+      std::fill(p + written, p + d->bytes.size(), std::uint8_t{0});
       d->size = static_cast<std::uint32_t>(written);
     } else {
       set_key_payload(d, ops.max_key_size);

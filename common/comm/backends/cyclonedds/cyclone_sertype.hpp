@@ -8,10 +8,6 @@
 #include <array>
 #include <cstdint>
 #include <memory>
-#include <new>
-#include <type_traits>
-#include <utility>
-#include <vector>
 
 #include "hrc/comm/detail/type_ops.hpp"
 
@@ -22,28 +18,40 @@ struct HrcSertype {
   const TypeOps* ops;
 };
 
-/// Leaves new elements uninitialised on resize(n) (resize(n, value) still fills): a sample serialized
-/// into its buffer is written once, not zero-filled first (~10 % of a 1 MiB write).
-template <class T>
-struct DefaultInitAllocator : std::allocator<T> {
-  template <class U>
-  struct rebind {
-    using other = DefaultInitAllocator<U>;
-  };
-  using std::allocator<T>::allocator;
-  template <class U>
-  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
-    ::new (static_cast<void*>(p)) U;
+/// The serialized bytes of one serdata: up to kInline bytes live inside the serdata itself, so a small
+/// sample costs one allocation as in Cyclone's own serdata; larger ones take one heap block. reset()
+/// never zero-fills: every caller writes the whole buffer (body, then padding) right after.
+class SerBuffer {
+ public:
+  static constexpr std::size_t kInline = 192;
+
+  SerBuffer() = default;
+  SerBuffer(const SerBuffer&) = delete;
+  SerBuffer& operator=(const SerBuffer&) = delete;
+
+  /// Discards the contents and returns room for n bytes (uninitialised).
+  std::uint8_t* reset(std::size_t n) {
+    if (n > kInline && n > heap_capacity_) {
+      heap_.reset(new std::uint8_t[n]);  // default-initialised: no zero-fill
+      heap_capacity_ = n;
+    }
+    size_ = n;
+    return data();
   }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
+  std::uint8_t* data() { return size_ > kInline ? heap_.get() : inline_; }
+  const std::uint8_t* data() const { return size_ > kInline ? heap_.get() : inline_; }
+  std::size_t size() const { return size_; }
+
+ private:
+  std::uint8_t inline_[kInline];
+  std::unique_ptr<std::uint8_t[]> heap_;
+  std::size_t heap_capacity_{0};
+  std::size_t size_{0};
 };
 
 struct HrcSerdata {
   ddsi_serdata c;
-  std::vector<std::uint8_t, DefaultInitAllocator<std::uint8_t>> bytes;  ///< encapsulation header + body, padded to a multiple of 4
+  SerBuffer bytes;                  ///< encapsulation header + body, padded to a multiple of 4
   std::uint32_t size{0};            ///< logical size (encapsulation header included)
   std::array<std::uint8_t, 16> key{};
 };
