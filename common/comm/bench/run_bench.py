@@ -86,6 +86,7 @@ class Runner:
         self.domain = args.domain_base
         self.workdir = tempfile.mkdtemp(prefix="hrc_bench_")
         self.any_killed = False
+        self.spinners = []
 
     def next_domain(self):
         d = self.domain
@@ -115,19 +116,43 @@ class Runner:
                 "--warmup", str(warmup), "--duration", str(duration), "--timeout", str(timeout),
                 "--domain", str(domain)]
 
-    def start(self, cmd, env):
+    def start(self, cmd, env, cpu=None):
+        pin = None
+        if cpu is not None:
+            pin = lambda: os.sched_setaffinity(0, {cpu})  # noqa: E731 (runs in the child before exec)
         p = subprocess.Popen(cmd, env=env, cwd=self.workdir, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True, start_new_session=True)
+                             text=True, start_new_session=True, preexec_fn=pin)
         _children.append(p)
         return p
+
+    def keep_cpus_awake(self, cpus):
+        """One SCHED_IDLE busy loop per CPU: it runs only when nothing else wants that CPU, so a benchmark
+        thread that blocks never lets its vCPU halt (on this VM, waking a halted vCPU costs tens of µs and
+        varies from run to run, which dominated the round-trip medians)."""
+        for cpu in cpus:
+            def setup(c=cpu):
+                os.sched_setaffinity(0, {c})
+                os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+            # The loop ends by itself when the driver is gone, even if the driver was SIGKILLed.
+            p = subprocess.Popen(["sh", "-c", f"while kill -0 {os.getpid()} 2>/dev/null; do :; done"],
+                                 preexec_fn=setup, start_new_session=True)
+            self.spinners.append(p)
+
+    def stop_spinners(self):
+        for p in self.spinners:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+        self.spinners.clear()
 
     def measure_once(self, impl, ping_vendor, pong_vendor, size, rounds, warmup, duration):
         domain = self.next_domain()
         timeout = self.args.process_timeout
+        ping_cpu, pong_cpu = self.args.pin_cpus if self.args.pin_cpus else (None, None)
         pong = self.start(self.command(impl, pong_vendor, "pong", size, rounds, warmup, duration, timeout, domain),
-                          self.env(pong_vendor, domain, impl == "raw"))
+                          self.env(pong_vendor, domain, impl == "raw"), pong_cpu)
         ping = self.start(self.command(impl, ping_vendor, "ping", size, rounds, warmup, duration, timeout, domain),
-                          self.env(ping_vendor, domain, impl == "raw"))
+                          self.env(ping_vendor, domain, impl == "raw"), ping_cpu)
         result, err = None, None
         try:
             out, perr = ping.communicate(timeout=timeout + 10)
@@ -163,9 +188,10 @@ class Runner:
         dur = self.args.ddsperf_duration
         domain = self.next_domain()
         env = self.env("cyclonedds", domain, True)
-        pong = self.start([exe, "-i", str(domain), "-D", str(dur + 3), "pong"], env)
+        ping_cpu, pong_cpu = self.args.pin_cpus if self.args.pin_cpus else (None, None)
+        pong = self.start([exe, "-i", str(domain), "-D", str(dur + 3), "pong"], env, pong_cpu)
         time.sleep(0.2)
-        ping = self.start([exe, "-i", str(domain), "-D", str(dur), "ping", "size", "1k"], env)
+        ping = self.start([exe, "-i", str(domain), "-D", str(dur), "ping", "size", "1k"], env, ping_cpu)
         try:
             out, _ = ping.communicate(timeout=dur + 15)
         except subprocess.TimeoutExpired:
@@ -242,6 +268,11 @@ def main():
     ap.add_argument("--domain-base", type=int, default=160)
     ap.add_argument("--domain-max", type=int, default=229)
     ap.add_argument("--process-timeout", type=float, default=40.0)
+    ap.add_argument("--placement", choices=["stable", "pinned", "free"], default="stable",
+                    help="stable (default with 2+ CPUs): ping on the first CPU, pong on the second, and a "
+                         "SCHED_IDLE busy loop on each of them so that no vCPU halts while a thread waits; "
+                         "pinned: the same CPUs without the busy loops; free: the scheduler places everything. "
+                         "hrc and raw are always placed alike (docs/benchmarks.md)")
     ap.add_argument("--no-ddsperf", action="store_true")
     ap.add_argument("--ddsperf-duration", type=int, help="ddsperf -D (default 10, quick 3)")
     ap.add_argument("--output", help="also write the JSON document to this file")
@@ -255,6 +286,11 @@ def main():
         if p not in PAIRS:
             ap.error(f"unknown pair {p}; allowed: {', '.join(PAIRS)}")
     impls = args.impls.split(",")
+    avail = sorted(os.sched_getaffinity(0))
+    if args.placement != "free" and len(avail) < 2:
+        log(f"--placement {args.placement} needs 2 CPUs, this process may use {avail}: using free")
+        args.placement = "free"
+    args.pin_cpus = (avail[0], avail[1]) if args.placement != "free" else None
     duration = args.duration if args.duration is not None else (0.5 if args.quick else 2.0)
     if args.ddsperf_duration is None:
         args.ddsperf_duration = 3 if args.quick else 10
@@ -265,6 +301,9 @@ def main():
         signal.signal(sig, lambda *_: (kill_children(), sys.exit(130)))
 
     runner = Runner(args)
+    atexit.register(runner.stop_spinners)
+    if args.placement == "stable":
+        runner.keep_cpus_awake(args.pin_cpus)
     t0 = time.time()
     load0 = os.getloadavg()
     results = {}
@@ -277,24 +316,38 @@ def main():
             if args.rounds:
                 rounds, warmup = args.rounds, max(1, args.rounds // 10)
             runs = {i: [] for i in impls}
+            pairs_lat, pairs_thr = [], []  # hrc/raw of the two runs of one repetition (measured back to back)
             for rep in range(args.repeat):
                 order = impls if (pi + si + rep) % 2 == 0 else list(reversed(impls))  # alternate who goes first
+                this_rep = {}
                 for impl in order:
                     r = runner.measure(impl, ping_v, pong_v, size, rounds, warmup, duration)
                     if r is not None:
                         runs[impl].append(r)
+                        this_rep[impl] = r
                         log(f"{pair:26s} {size_label(size):>7s} {impl}: rtt median {r['rtt_median_us']:9.1f} us"
                             f"  p99 {r['rtt_p99_us']:9.1f} us  {r['samples_per_s']:10.1f} samples/s"
                             f"  {r['mb_per_s']:9.2f} MB/s  cpu {r['ping_cpu_us_per_rtt']:7.1f} us/rtt"
                             f" {r['tx_cpu_us_per_sample']:6.1f} us/tx"
                             f"  (match {r['match_ms']:.0f} ms)")
+                h_r, w_r = this_rep.get("hrc"), this_rep.get("raw")
+                if h_r and w_r and w_r["rtt_median_us"] > 0 and w_r["samples_per_s"] > 0:
+                    pairs_lat.append(h_r["rtt_median_us"] / w_r["rtt_median_us"])
+                    pairs_thr.append(h_r["samples_per_s"] / w_r["samples_per_s"])
             entry = {i: aggregate(runs[i]) for i in impls}
             entry["size_bytes"] = size
             h, w = entry.get("hrc"), entry.get("raw")
             if h and w and w["median_us"] > 0 and w["samples_per_s"] > 0:
-                lat = h["median_us"] / w["median_us"]
-                thr = h["samples_per_s"] / w["samples_per_s"]
+                lat_m = h["median_us"] / w["median_us"]
+                thr_m = h["samples_per_s"] / w["samples_per_s"]
+                # The goal is judged on the median of the per-repetition ratios: hrc and raw of one repetition
+                # run back to back, so drift of the machine between repetitions cancels out of each ratio.
+                lat = statistics.median(pairs_lat) if pairs_lat else lat_m
+                thr = statistics.median(pairs_thr) if pairs_thr else thr_m
                 entry["ratio"] = {"latency": round(lat, 3), "throughput": round(thr, 3),
+                                  "latency_of_medians": round(lat_m, 3), "throughput_of_medians": round(thr_m, 3),
+                                  "latency_per_repetition": [round(x, 3) for x in pairs_lat],
+                                  "throughput_per_repetition": [round(x, 3) for x in pairs_thr],
                                   "latency_p99": round(h["p99_us"] / w["p99_us"], 3) if w["p99_us"] else None,
                                   "ping_cpu": round(h["ping_cpu_us_per_rtt"] / w["ping_cpu_us_per_rtt"], 3)
                                   if w["ping_cpu_us_per_rtt"] else None,
@@ -319,6 +372,8 @@ def main():
         "config": {"quick": args.quick, "sizes": sizes, "repeat": args.repeat, "throughput_duration_s": duration,
                    "qos": "reliable, volatile, keep_last(10); XCDR1; Fast writer heartbeat 100 ms",
                    "profiles": "deploy/dds/{fastdds,cyclonedds}_localhost.xml (loopback only)",
+                   "placement": args.placement,
+                   "cpus": {"ping": args.pin_cpus[0], "pong": args.pin_cpus[1]} if args.pin_cpus else None,
                    "rounds": {size_label(s): list(table.get(s, (200, 20))) for s in sizes}},
         "units": {"median_us": "round-trip median, us", "p99_us": "round-trip 99th percentile, us",
                   "one_way_*": "round trip / 2", "samples_per_s": "received by the pong side, reliable keep-last 10",
@@ -326,13 +381,17 @@ def main():
                   "ping_cpu_us_per_rtt": "CPU (user+sys, all threads) of the ping process per measured round trip",
                   "tx_cpu_us_per_sample": "CPU of the ping process per sample written in the throughput phase",
                   "ratio.tx_cpu": "hrc / raw tx_cpu_us_per_sample (the writer's cost; < 1 = hrc cheaper)",
-                  "ratio.latency": "hrc / raw round-trip median", "ratio.throughput": "hrc / raw samples_per_s"},
+                  "ratio.latency": "median over repetitions of hrc / raw round-trip median (the two runs of a "
+                                   "repetition are back to back; the goals are judged on this)",
+                  "ratio.throughput": "median over repetitions of hrc / raw samples_per_s",
+                  "ratio.*_of_medians": "hrc median over runs / raw median over runs"},
         "goals": GOALS,
         "results": results,
         "summary": {"entries": n_entries, "passed": n_pass, "failed": n_entries - n_pass},
     }
     if not args.no_ddsperf:
         doc["ddsperf"] = runner.ddsperf()
+    runner.stop_spinners()
     doc["elapsed_s"] = round(time.time() - t0, 1)
     if runner.any_killed and shutil.which("fastdds"):
         subprocess.run(["fastdds", "shm", "clean"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

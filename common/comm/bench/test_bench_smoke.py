@@ -28,6 +28,9 @@ def main():
             for f in FIGURES:
                 if not isinstance(figs.get(f), (int, float)) or figs[f] <= 0:
                     errors.append(f"{pair}/{impl}: {f} = {figs.get(f)!r}")
+        ratio = entry.get("ratio") or {}
+        if len(ratio.get("latency_per_repetition", [])) != 1 or not ratio.get("latency", 0) > 0:
+            errors.append(f"{pair}: ratio per repetition missing or zero: {ratio!r}")
     if proc.returncode != 0:
         errors.append(f"driver exit code {proc.returncode}")
     for e in errors:
