@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "backend_factory.hpp"
+#include "hrc/comm/participant.hpp"
 
 namespace hrc::comm {
 namespace {
@@ -82,21 +83,30 @@ Result<dds_entity_t> join(const ParticipantConfig& config) {
   return p;
 }
 
-}  // namespace
-
-Result<std::vector<TopicInfo>> discover_topics(const ParticipantConfig& config, std::chrono::milliseconds duration,
-                                               const DiscoveryDone& done) {
+Result<std::vector<TopicInfo>> check_domain(const ParticipantConfig& config) {
   if (config.domain_id < 0 || config.domain_id > 232) {
     return make_error(ErrorCode::InvalidArgument,
                       "dds.domain_id = " + std::to_string(config.domain_id) + " is outside 0..232");
   }
-  auto part = join(config);
-  if (!part) return part.error();
-  const dds_entity_t p = *part;
+  return std::vector<TopicInfo>{};
+}
+
+/// Reads the builtin topics through participant p (whose own endpoints are left out) until `done` or
+/// `duration`; deletes the readers it made, and p too when `own`.
+Result<std::vector<TopicInfo>> discover_on(dds_entity_t p, bool own, std::chrono::milliseconds duration,
+                                           const DiscoveryDone& done) {
   const dds_entity_t pubs = dds_create_reader(p, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
   const dds_entity_t subs = dds_create_reader(p, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
+  auto cleanup = [&] {
+    if (own) {
+      dds_delete(p);
+      return;
+    }
+    if (pubs > 0) dds_delete(pubs);
+    if (subs > 0) dds_delete(subs);
+  };
   if (pubs < 0 || subs < 0) {
-    dds_delete(p);
+    cleanup();
     return vendor_error("dds_create_reader on the builtin topics", pubs < 0 ? pubs : subs);
   }
   dds_guid_t self{};
@@ -110,8 +120,27 @@ Result<std::vector<TopicInfo>> discover_topics(const ParticipantConfig& config, 
     if (std::chrono::steady_clock::now() >= end) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  dds_delete(p);
+  cleanup();
   return group(eps);
+}
+
+}  // namespace
+
+Result<std::vector<TopicInfo>> discover_topics(const ParticipantConfig& config, std::chrono::milliseconds duration,
+                                               const DiscoveryDone& done) {
+  if (auto ok = check_domain(config); !ok) return ok.error();
+  auto part = join(config);
+  if (!part) return part.error();
+  return discover_on(*part, true, duration, done);
+}
+
+Result<std::vector<TopicInfo>> discover_topics(const Participant& participant, std::chrono::milliseconds duration,
+                                               const DiscoveryDone& done) {
+  const std::int64_t native = participant.detail_backend().native_participant();
+  if (participant.vendor() != Vendor::CycloneDds || native <= 0) {
+    return discover_topics(participant.config(), duration, done);
+  }
+  return discover_on(static_cast<dds_entity_t>(native), false, duration, done);
 }
 
 }  // namespace hrc::comm

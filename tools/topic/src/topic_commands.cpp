@@ -30,18 +30,19 @@ int discovery_failure(const Error& e) {
 }
 
 /// The type of `topic`: --type if given, else the first discovered type name that hrc::idl knows.
-const TopicType* resolve_type(const Args& args, const std::string& topic, milliseconds wait, int& code) {
+/// Discovery runs on `part`, the participant the caller subscribes with: a second Cyclone participant in
+/// this process could leave it blind to Fast DDS writers (comm::discover_topics, docs/dds-interop.md).
+const TopicType* resolve_type(const Args& args, const std::string& topic, milliseconds wait,
+                              const comm::Participant& part, int& code) {
   if (auto t = args.get("type")) {
     const TopicType* type = find_topic_type(*t);
     if (!type) code = usage_error(kTool, "--type " + *t + " is not a topic type of hrc::idl (see hrc-topic types)");
     return type;
   }
-  auto cfg = environment_config(kTool, code);
-  if (!cfg) return nullptr;
-  const std::string name = dds_topic_name(topic, cfg->ns);
+  const std::string name = dds_topic_name(topic, part.config().ns);
   const TopicType* found = nullptr;
   std::string unknown;
-  auto r = comm::discover_topics(*cfg, wait, [&](const std::vector<comm::TopicInfo>& topics) {
+  auto r = comm::discover_topics(part, wait, [&](const std::vector<comm::TopicInfo>& topics) {
     for (const auto& t : topics) {
       if (t.name != name) continue;
       if ((found = find_topic_type(t.type_name))) return true;
@@ -109,10 +110,10 @@ int topic_echo(const Args& args) {
   if (!qos) return usage_error(kTool, qos.error().message);
   const std::string& topic = args.positional[0];
   int code = kOk;
-  const TopicType* type = resolve_type(args, topic, milliseconds(*timeout ? *timeout : 5000), code);
-  if (!type) return code;
   auto part = make_participant(kTool, code);
   if (!part) return code;
+  const TopicType* type = resolve_type(args, topic, milliseconds(*timeout ? *timeout : 5000), *part, code);
+  if (!type) return code;
 
   std::mutex m;
   long long received = 0;
@@ -203,10 +204,10 @@ int topic_hz(const Args& args) {
   if (!qos) return usage_error(kTool, qos.error().message);
   const std::string& topic = args.positional[0];
   int code = kOk;
-  const TopicType* type = resolve_type(args, topic, milliseconds(5000), code);
-  if (!type) return code;
   auto part = make_participant(kTool, code);
   if (!part) return code;
+  const TopicType* type = resolve_type(args, topic, milliseconds(5000), *part, code);
+  if (!type) return code;
   std::mutex m;
   Window current;
   auto sink = [&](const nlohmann::json*, const comm::SampleInfo&) {

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -13,6 +14,7 @@
 #include "hrc/comm/discovery.hpp"
 #include "hrc/comm/participant.hpp"
 #include "hrc/comm/qos_profiles.hpp"
+#include "hrc/comm/wait.hpp"
 #include "hrc_idl/all_json.hpp"
 #include "hrc_idl/robot.hpp"
 #include "type_registry.hpp"
@@ -107,6 +109,32 @@ TEST_F(CliTopicTest, EchoPrintsSampleOfFastDdsWriterFoundByDiscovery) {
   ASSERT_EQ(from_json_value(nlohmann::json::parse(*line), back), std::nullopt) << *line;
   EXPECT_EQ(back, js);
   EXPECT_EQ(comm::to_cdr(back), comm::to_cdr(js));  // -0.0 and extreme doubles bit-exact
+}
+
+// The cell's layout: a Fast DDS writer (mocap) and a Cyclone DDS reader of the same topic (collaboration),
+// each its own process, already run when a Cyclone echo starts. The echo learns the type from the Cyclone
+// reader within ms, before the Fast participant's endpoints arrive. With discovery on a second Cyclone
+// participant of the echo's process, 5 of 8 such echoes never received a sample (Cyclone 0.10; see
+// comm::discover_topics and docs/dds-interop.md); with discovery on the echo's participant, none failed.
+TEST_F(CliTopicTest, CycloneEchoReceivesFastWriterWhenTypeIsFoundThroughAnotherReader) {
+  const std::string type = "hrc_robot::msg::JointState";
+  ::setenv("HRC_DDS", "fastdds", 1);
+  Child writer({HRC_TOPIC_EXE, "pub", "cli_test/mixed", "--type", type, "--json", R"({"robot_id":3})", "--rate", "90",
+                "--count", "0"});
+  ::setenv("HRC_DDS", "cyclonedds", 1);
+  Child other_reader({HRC_TOPIC_EXE, "echo", "cli_test/mixed", "--type", type, "--timeout-ms", "0"});
+  ASSERT_TRUE(writer.started() && other_reader.started());
+  ASSERT_TRUE(other_reader.read_line(15s)) << "the Cyclone reader never received the Fast writer";
+  int ok = 0;
+  constexpr int kEchoes = 8;
+  for (int i = 0; i < kEchoes; ++i) {
+    Child echo({HRC_TOPIC_EXE, "echo", "cli_test/mixed", "--count", "1", "--timeout-ms", "4000"});
+    if (!echo.started()) break;
+    auto line = echo.read_line(8s);
+    ok += (line && echo.wait(5s) == 0) ? 1 : 0;
+  }
+  ::unsetenv("HRC_DDS");
+  EXPECT_EQ(ok, kEchoes);
 }
 
 TEST_F(CliTopicTest, PubDeliversParsedSample) {

@@ -212,6 +212,8 @@ class CycBackend final : public Backend {
     return std::unique_ptr<Reader>(std::move(r));
   }
 
+  std::int64_t native_participant() const override { return participant_; }
+
   Guid guid() const override {
     dds_guid_t g;
     dds_get_guid(participant_, &g);

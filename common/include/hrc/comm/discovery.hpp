@@ -14,6 +14,8 @@
 
 namespace hrc::comm {
 
+class Participant;
+
 /// One (topic name, type name) pair seen in the domain.
 struct TopicInfo {
   std::string name;       ///< full DDS name, e.g. "rt/hrc/robot/joint_states"
@@ -32,6 +34,14 @@ using DiscoveryDone = std::function<bool(const std::vector<TopicInfo>&)>;
 /// topic and type, sorted by name. Endpoints that disappear within the window are not counted.
 /// Unavailable when the participant cannot be created.
 Result<std::vector<TopicInfo>> discover_topics(const ParticipantConfig& config, std::chrono::milliseconds duration,
+                                               const DiscoveryDone& done = {});
+
+/// The same, for a process that already has `participant` and will use it afterwards. On Cyclone DDS the
+/// discovery runs on that participant: a second Cyclone participant of the same process must not join
+/// while a Fast DDS peer's endpoints are being fetched (Cyclone 0.10 then marks one of the two as already
+/// in sync, and if the other leaves first, the process never learns the Fast endpoints; DDS-INTEROP
+/// defects in docs/dds-interop.md). On Fast DDS it runs on a discovery-only Cyclone participant, as above.
+Result<std::vector<TopicInfo>> discover_topics(const Participant& participant, std::chrono::milliseconds duration,
                                                const DiscoveryDone& done = {});
 
 }  // namespace hrc::comm

@@ -28,6 +28,8 @@ class Participant {
   const ParticipantConfig& config() const { return config_; }
   Vendor vendor() const { return config_.vendor; }
   Guid guid() const { return backend_->guid(); }
+  /// For common/ only (discovery on this participant).
+  const detail::Backend& detail_backend() const { return *backend_; }
 
   /// ROS 2 naming: "a/b" -> "rt/<ns>/a/b"; "/a/b" -> "rt/a/b".
   std::string resolve_topic(std::string_view name) const;

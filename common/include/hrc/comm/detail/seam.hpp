@@ -48,6 +48,9 @@ class Backend {
                                                         const Qos& qos, DataCallback on_data,
                                                         SubscriberListener listener) = 0;
   virtual Guid guid() const = 0;
+  /// The vendor's participant handle where another part of common/ must act on the same participant
+  /// (Cyclone DDS: its dds_entity_t; 0 for a vendor without one).
+  virtual std::int64_t native_participant() const { return 0; }
 };
 
 }  // namespace hrc::comm::detail
