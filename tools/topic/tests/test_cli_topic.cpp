@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <mutex>
 #include <optional>
@@ -135,6 +136,37 @@ TEST_F(CliTopicTest, CycloneEchoReceivesFastWriterWhenTypeIsFoundThroughAnotherR
   }
   ::unsetenv("HRC_DDS");
   EXPECT_EQ(ok, kEchoes);
+}
+
+// Two transient-local readers of one Fast DDS writer in one Cyclone participant, the second created after
+// the first has the writer's sample: the second must get the history too (the late-joiner rule across
+// vendors, inside one process). The writer publishes every 5 s, so only the history can arrive in time.
+TEST_F(CliTopicTest, SecondLatchedCycloneReaderInOneProcessGetsFastWritersHistory) {
+  ::setenv("HRC_DDS", "fastdds", 1);
+  Child writer({HRC_TOPIC_EXE, "pub", "cli_test/latched", "--type", "hrc_robot::msg::JointState", "--json",
+                R"({"robot_id":9})", "--qos", "state", "--rate", "0.2", "--count", "0"});
+  ::unsetenv("HRC_DDS");
+  ASSERT_TRUE(writer.started());
+  auto cyc = participant(comm::Vendor::CycloneDds);
+  std::atomic<int> first{0}, second{0};
+  auto a = cyc->create_subscriber<JointState>("cli_test/latched", comm::qos::state_latched(),
+                                              [&](const JointState& m, const comm::SampleInfo&) {
+                                                if (m.robot_id == 9) ++first;
+                                              })
+               .value();
+  ASSERT_TRUE(comm::wait_until([&] { return first.load() > 0; }, 15s));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto b = cyc->create_subscriber<JointState>("cli_test/latched", comm::qos::state_latched(),
+                                              [&](const JointState& m, const comm::SampleInfo&) {
+                                                if (m.robot_id == 9) ++second;
+                                              })
+               .value();
+  EXPECT_TRUE(comm::wait_until([&] { return second.load() > 0; }, 2500ms))
+      << "the second reader got nothing from the history within 2.5 s";
+  std::printf("second latched reader: %lld ms\n",
+              static_cast<long long>(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                         std::chrono::steady_clock::now() - t0)
+                                         .count()));
 }
 
 TEST_F(CliTopicTest, PubDeliversParsedSample) {
