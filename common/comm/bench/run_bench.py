@@ -87,6 +87,7 @@ class Runner:
         self.workdir = tempfile.mkdtemp(prefix="hrc_bench_")
         self.any_killed = False
         self.spinners = []
+        self.cpus = args.pin_cpus or (None, None)  # (ping CPU, pong CPU); None: the scheduler places it
 
     def next_domain(self):
         d = self.domain
@@ -148,7 +149,7 @@ class Runner:
     def measure_once(self, impl, ping_vendor, pong_vendor, size, rounds, warmup, duration):
         domain = self.next_domain()
         timeout = self.args.process_timeout
-        ping_cpu, pong_cpu = self.args.pin_cpus if self.args.pin_cpus else (None, None)
+        ping_cpu, pong_cpu = self.cpus
         pong = self.start(self.command(impl, pong_vendor, "pong", size, rounds, warmup, duration, timeout, domain),
                           self.env(pong_vendor, domain, impl == "raw"), pong_cpu)
         ping = self.start(self.command(impl, ping_vendor, "ping", size, rounds, warmup, duration, timeout, domain),
@@ -188,7 +189,7 @@ class Runner:
         dur = self.args.ddsperf_duration
         domain = self.next_domain()
         env = self.env("cyclonedds", domain, True)
-        ping_cpu, pong_cpu = self.args.pin_cpus if self.args.pin_cpus else (None, None)
+        ping_cpu, pong_cpu = self.cpus
         pong = self.start([exe, "-i", str(domain), "-D", str(dur + 3), "pong"], env, pong_cpu)
         time.sleep(0.2)
         ping = self.start([exe, "-i", str(domain), "-D", str(dur), "ping", "size", "1k"], env, ping_cpu)

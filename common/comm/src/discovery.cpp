@@ -83,14 +83,6 @@ Result<dds_entity_t> join(const ParticipantConfig& config) {
   return p;
 }
 
-Result<std::vector<TopicInfo>> check_domain(const ParticipantConfig& config) {
-  if (config.domain_id < 0 || config.domain_id > 232) {
-    return make_error(ErrorCode::InvalidArgument,
-                      "dds.domain_id = " + std::to_string(config.domain_id) + " is outside 0..232");
-  }
-  return std::vector<TopicInfo>{};
-}
-
 /// Reads the builtin topics through participant p (whose own endpoints are left out) until `done` or
 /// `duration`; deletes the readers it made, and p too when `own`.
 Result<std::vector<TopicInfo>> discover_on(dds_entity_t p, bool own, std::chrono::milliseconds duration,
@@ -128,7 +120,10 @@ Result<std::vector<TopicInfo>> discover_on(dds_entity_t p, bool own, std::chrono
 
 Result<std::vector<TopicInfo>> discover_topics(const ParticipantConfig& config, std::chrono::milliseconds duration,
                                                const DiscoveryDone& done) {
-  if (auto ok = check_domain(config); !ok) return ok.error();
+  if (config.domain_id < 0 || config.domain_id > 232) {
+    return make_error(ErrorCode::InvalidArgument,
+                      "dds.domain_id = " + std::to_string(config.domain_id) + " is outside 0..232");
+  }
   auto part = join(config);
   if (!part) return part.error();
   return discover_on(*part, true, duration, done);
