@@ -1,5 +1,6 @@
 // hrc-hoi: train and evaluate the grasped-object classifier (hand keypoints -> object).
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -7,6 +8,7 @@
 #include "calibration.hpp"
 #include "hoi/grasp_classifier.hpp"
 #include "hoi/grasp_dataset.hpp"
+#include "hoi/grasp_stream.hpp"
 #include "hrc/ml/cli.hpp"
 #include "hrc/ml/plot.hpp"
 #include "hrc/ml/report.hpp"
@@ -27,7 +29,8 @@ constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 Me
                 [--lr LR] [--weight-decay WD]
                 [--min-recall 0.9] [--calib 0.1] [--holdout F --report r.json] [--threads N] [--seed S]
   hrc-hoi eval  --model <model-dir> --test <dir> [--sessions 3] [--unknown ball,phone,woodblock]
-                [--json] [--report r.json] [--png cm.png] [--vote N] [--dump logits.json]
+                [--json] [--report r.json] [--png cm.png] [--vote N[,N...]] [--dump logits.json]
+                [--stream-orders K] [--stream-seed S] [--fps F]
   hrc-hoi combine --models <model-dir> <model-dir> ... --out <model-dir>
 
 train keeps a stratified `--calib` fraction of the training frames (plus every frame of the
@@ -36,7 +39,13 @@ train keeps a stratified `--calib` fraction of the training frames (plus every f
 of the selected sessions) and evaluates it. eval reports arg-max metrics and, with thresholds, a
 confusion matrix with a "none" column; frames of --unknown objects must come out as "none".
 --vote N adds the figures of GraspSmoother(N): the mean logits of the last N frames of the same
-recording (causal), what the service publishes with hoi.window = N (default 1 = single frames).
+recording (causal), what the service publishes with hoi.window = N (default 1 = single frames);
+a list (--vote 1,5,10,20; each 1..100) evaluates every window on the same logits in one pass. For each
+N it also plays the known-object recordings back to back (--stream-orders K random orders, default
+10, seeds --stream-seed S.. (default 1); 0 = no stream) through one window that is never reset, as
+the service sees a hand that never leaves the camera: stream accuracy and switch latency = frames
+after a change of object until the answer is the new object (mean / median; seconds at --fps F,
+default 12.5 = the raw sessions' 250 frames in 20 s of capture).
 --ensemble K trains K networks (seeds seed .. seed+K-1) into one model directory (member_<i>.pt);
 the model answers log(mean softmax) and the thresholds are calibrated on that. --members
 cnn/palm,mlp/palm,cnn/none,... makes one network per entry instead (repeated --ensemble times). Augmentation
@@ -59,10 +68,49 @@ std::vector<T> pick(const std::vector<T>& v, const std::vector<std::size_t>& idx
   return out;
 }
 
+/// Options of the back-to-back stream of recordings (eval --stream-orders/--stream-seed/--fps).
+struct StreamOptions {
+  std::size_t orders{10};
+  std::uint64_t seed{1};
+  double fps{12.5};
+};
+
+/// Plays the known-object recordings in `orders` fixed-seed random orders through one GraspSmoother(n)
+/// that is never reset, pooled: accuracy and switch latency (frames, seconds at opt.fps).
+nlohmann::json stream_report(const hv::GraspClassifier& clf, const std::vector<std::vector<float>>& logits,
+                             const std::vector<int>& label, const std::vector<std::string>& seq, std::size_t n,
+                             const StreamOptions& opt) {
+  std::vector<hv::Recording> known;
+  for (const auto& r : hv::split_recordings(seq)) {
+    if (label[r.begin] >= 0) known.push_back(r);
+  }
+  hv::StreamStats total;
+  for (std::size_t k = 0; k < opt.orders; ++k) {
+    total.add(hv::play_stream(logits, label, known, hv::shuffled_order(known.size(), opt.seed + k), n,
+                              clf.net().spec().thresholds));
+  }
+  const auto ratio = [](std::size_t a, std::size_t b) { return b ? double(a) / double(b) : 0.0; };
+  const auto latency = [&](const std::vector<double>& v, std::size_t never) {
+    double mean = 0.0;
+    for (double x : v) mean += x / double(v.size());
+    const double med = hv::median(v);
+    return nlohmann::json{{"mean_frames", mean}, {"median_frames", med}, {"mean_s", mean / opt.fps},
+                          {"median_s", med / opt.fps}, {"answered_switches", v.size()}, {"never", never}};
+  };
+  return {{"orders", opt.orders}, {"seed", opt.seed}, {"fps", opt.fps}, {"recordings", known.size()},
+          {"frames", total.frames}, {"switches", total.switches},
+          {"argmax_accuracy", ratio(total.argmax_correct, total.frames)},
+          {"thresholded_accuracy", ratio(total.thresholded_correct, total.frames)},
+          {"argmax_latency", latency(total.argmax_latency, total.argmax_never)},
+          {"thresholded_latency", latency(total.thresholded_latency, total.thresholded_never)}};
+}
+
 /// Reports after GraspSmoother (causal mean of the logits of the last `n` frames of the same
-/// recording; seq = recording id, frames in recording order), as the service does with hoi.window = n.
+/// recording; seq = recording id, frames in recording order), as the service does with hoi.window = n,
+/// and the back-to-back stream (stream_report) when opt.orders > 0.
 nlohmann::json smoothed(const hv::GraspClassifier& clf, const std::vector<std::vector<float>>& logits,
-                        const std::vector<int>& label, const std::vector<std::string>& seq, std::size_t n) {
+                        const std::vector<int>& label, const std::vector<std::string>& seq, std::size_t n,
+                        const StreamOptions& opt) {
   const auto& classes = clf.net().spec().classes;
   auto with_none = classes;
   with_none.push_back("none");
@@ -86,15 +134,19 @@ nlohmann::json smoothed(const hv::GraspClassifier& clf, const std::vector<std::v
   a["title"] = "mean logits of the last " + std::to_string(n) + " frames (arg-max)";
   auto t = hrc::ml::to_json(thresh.report());
   t["title"] = "mean logits of the last " + std::to_string(n) + " frames (thresholds)";
-  return {{"frames", n}, {"argmax", a}, {"thresholded", t},
-          {"known_rejected_fraction", known ? 1.0 - double(accepted) / double(known) : 0.0},
-          {"accepted_accuracy", accepted ? double(accepted_correct) / double(accepted) : 0.0}};
+  nlohmann::json j{{"frames", n}, {"argmax", a}, {"thresholded", t},
+                   {"known_rejected_fraction", known ? 1.0 - double(accepted) / double(known) : 0.0},
+                   {"accepted_accuracy", accepted ? double(accepted_correct) / double(accepted) : 0.0}};
+  if (opt.orders > 0) j["stream"] = stream_report(clf, logits, label, seq, n, opt);
+  return j;
 }
 
-/// Evaluates frames (label -1 = unknown object) into {argmax, thresholded} JSON reports.
+/// Evaluates frames (label -1 = unknown object) into {argmax, thresholded} JSON reports; with windows
+/// (and seq), "votes" = smoothed() for each window length and "vote" = the first of them.
 nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::HandLandmarks>& x,
                         const std::vector<int>& label, const std::string& title,
-                        const std::vector<std::string>& seq = {}, std::size_t vote = 0) {
+                        const std::vector<std::string>& seq = {}, const std::vector<std::size_t>& windows = {},
+                        const StreamOptions& opt = {}) {
   const auto& classes = clf.net().spec().classes;
   auto with_none = classes;
   with_none.push_back("none");
@@ -121,9 +173,12 @@ nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::Ha
   a["title"] = title + " (arg-max)";
   auto t = hrc::ml::to_json(thresh.report());
   t["title"] = title + " (thresholds)";
-  nlohmann::json extra = nlohmann::json::object();
-  if (vote > 1 && seq.size() == x.size()) extra = smoothed(clf, logits, label, seq, vote);
-  return {{"argmax", a}, {"thresholded", t}, {"vote", extra},
+  nlohmann::json extra = nlohmann::json::object(), all = nlohmann::json::array();
+  if (seq.size() == x.size()) {
+    for (auto n : windows) all.push_back(smoothed(clf, logits, label, seq, n, opt));
+  }
+  if (!all.empty()) extra = all.front();
+  return {{"argmax", a}, {"thresholded", t}, {"vote", extra}, {"votes", all},
           {"known_frames", known}, {"known_accepted_fraction", known ? double(accepted) / double(known) : 0.0},
           {"known_rejected_fraction", known ? 1.0 - double(accepted) / double(known) : 0.0},
           {"accepted_accuracy", accepted ? double(accepted_correct) / double(accepted) : 0.0},
@@ -143,13 +198,25 @@ void print_summary(const nlohmann::json& j) {
     if (c["name"] != "none") std::printf(" %s %.3f", c["name"].get<std::string>().c_str(), c["precision"].get<double>());
   }
   std::printf("\n");
-  if (!j["vote"].empty()) {
-    const auto& v = j["vote"];
+  for (const auto& v : j.value("votes", nlohmann::json::array())) {
     std::printf("window %zu (mean logits of the last frames of each recording): arg-max accuracy %.4f  macro F1 "
                 "%.4f; thresholds: known frames rejected %.3f, accuracy of accepted %.4f\n",
                 v["frames"].get<std::size_t>(), v["argmax"]["accuracy"].get<double>(),
                 v["argmax"]["macro"]["f1"].get<double>(), v["known_rejected_fraction"].get<double>(),
                 v["accepted_accuracy"].get<double>());
+    if (!v.contains("stream")) continue;
+    const auto& s = v["stream"];
+    const auto& la = s["argmax_latency"];
+    const auto& lt = s["thresholded_latency"];
+    std::printf("  stream (%zu orders of %zu recordings, %zu switches, no reset): arg-max accuracy %.4f, switch "
+                "latency mean %.2f / median %.1f frames (%.2f / %.2f s), never %zu; thresholds: accuracy %.4f, "
+                "latency mean %.2f / median %.1f frames (%.2f / %.2f s), never %zu\n",
+                s["orders"].get<std::size_t>(), s["recordings"].get<std::size_t>(), s["switches"].get<std::size_t>(),
+                s["argmax_accuracy"].get<double>(), la["mean_frames"].get<double>(), la["median_frames"].get<double>(),
+                la["mean_s"].get<double>(), la["median_s"].get<double>(), la["never"].get<std::size_t>(),
+                s["thresholded_accuracy"].get<double>(), lt["mean_frames"].get<double>(),
+                lt["median_frames"].get<double>(), lt["mean_s"].get<double>(), lt["median_s"].get<double>(),
+                lt["never"].get<std::size_t>());
   }
   if (j["unknown_frames"].get<std::size_t>() > 0) {
     std::printf("unknown-object frames rejected as none: %.3f of %zu\n", j["unknown_rejected_fraction"].get<double>(),
@@ -270,8 +337,42 @@ int train(const CommandLine& cl) {
   return 0;
 }
 
+/// A whole number in [lo, hi] given to --key (def when absent); the error names the option and range.
+std::size_t whole_option(const CommandLine& cl, const std::string& key, std::size_t def, std::size_t lo, std::size_t hi) {
+  if (!cl.has(key)) return def;
+  const auto v = cl.get(key);
+  const auto range = std::to_string(lo) + ".." + std::to_string(hi);
+  if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos || std::stoul(v) < lo ||
+      std::stoul(v) > hi) {
+    throw std::invalid_argument("--" + key + " '" + v + "': expected a whole number in " + range);
+  }
+  return std::stoul(v);
+}
+
+/// The eval window options: --vote N[,N...] (one value) and the stream options.
+std::vector<std::size_t> vote_windows(const CommandLine& cl, StreamOptions& opt) {
+  opt.orders = whole_option(cl, "stream-orders", opt.orders, 0, 1000);
+  opt.seed = whole_option(cl, "stream-seed", opt.seed, 0, 999999999);
+  if (cl.has("fps")) {
+    const auto v = cl.get("fps");
+    char* end = nullptr;
+    const double fps = std::strtod(v.c_str(), &end);
+    if (end == v.c_str() || *end != '\0' || !(fps > 0.0) || fps > 1000.0) {
+      throw std::invalid_argument("--fps '" + v + "': expected frames per second, a number in (0, 1000]");
+    }
+    opt.fps = fps;
+  }
+  if (!cl.has("vote")) return {};
+  if (cl.values("vote").size() > 1) {
+    throw std::invalid_argument("--vote takes one comma-separated list of window lengths (e.g. --vote 1,5,10)");
+  }
+  return hv::parse_windows(cl.get("vote"), "--vote");
+}
+
 int eval(const CommandLine& cl) {
   hv::set_torch_threads(static_cast<int>(cl.number("threads", 2)));
+  StreamOptions opt;
+  const auto windows = vote_windows(cl, opt);
   const auto clf = hv::GraspClassifier::load(cl.require("model"));
   const auto& classes = clf.net().spec().classes;
   const auto data = hv::load_grasp_dir(cl.require("test"), classes, hv::split_list(cl.get("unknown", "")),
@@ -279,7 +380,7 @@ int eval(const CommandLine& cl) {
   std::vector<std::string> seq;
   for (std::size_t i = 0; i < data.x.size(); ++i) seq.push_back(data.object[i] + "_" + data.group[i]);
   const auto j = evaluate(clf, data.x, data.label, "hoi " + std::to_string(classes.size()) + " classes", seq,
-                          static_cast<std::size_t>(cl.number("vote", 0)));
+                          windows, opt);
   if (cl.has("dump")) {  // per-frame logits, e.g. to compare models or combinations offline
     hrc::ml::write_json(cl.get("dump"), {{"classes", classes}, {"label", data.label}, {"recording", seq},
                                          {"logits", clf.net().logits(data.x)}});

@@ -1,0 +1,183 @@
+// Evaluation of the grasp window: recordings, window lists, fixed-seed orders, back-to-back
+// streams and switch latency (hand-computed cases), and the eval options' error messages.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+
+#include "hoi/grasp_stream.hpp"
+
+namespace hv = hrc::vision;
+
+namespace {
+
+using Rows = std::vector<std::vector<float>>;
+
+// Two recordings of three frames: A (object 0) then B (object 1), each frame sure of its object.
+const Rows kLogits = {{2, 0}, {2, 0}, {2, 0}, {0, 2}, {0, 2}, {0, 2}};
+const std::vector<int> kLabel = {0, 0, 0, 1, 1, 1};
+const std::vector<hv::Recording> kRecs = {{0, 3}, {3, 6}};
+
+void expect_recordings(const std::vector<hv::Recording>& got, const std::vector<hv::Recording>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].begin, want[i].begin) << i;
+    EXPECT_EQ(got[i].end, want[i].end) << i;
+  }
+}
+
+}  // namespace
+
+TEST(GraspStreamTest, RecordingsAreRunsOfEqualIds) {
+  expect_recordings(hv::split_recordings({"a", "a", "b", "a"}), {{0, 2}, {2, 3}, {3, 4}});
+  expect_recordings(hv::split_recordings({}), {});
+}
+
+TEST(GraspStreamTest, WindowListParsed) {
+  EXPECT_EQ(hv::parse_windows("1,5,10", "--vote"), (std::vector<std::size_t>{1, 5, 10}));
+  EXPECT_EQ(hv::parse_windows("10", "--vote"), (std::vector<std::size_t>{10}));
+  EXPECT_EQ(hv::parse_windows("100", "--vote"), (std::vector<std::size_t>{100}));
+  for (const std::string bad : {"", "0", "101", "5,5", "a", "1,,2", "-3", "1.5", "1,", "99999999999"}) {
+    try {
+      (void)hv::parse_windows(bad, "--vote");
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("--vote '" + bad + "'"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("1..100"), std::string::npos) << msg;
+    }
+  }
+}
+
+TEST(GraspStreamTest, FixedSeedOrderIsAPermutation) {
+  const auto a = hv::shuffled_order(12, 1);
+  EXPECT_EQ(a, hv::shuffled_order(12, 1));
+  EXPECT_NE(a, hv::shuffled_order(12, 2));
+  auto sorted = a;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t i = 0; i < sorted.size(); ++i) EXPECT_EQ(sorted[i], i);
+  EXPECT_TRUE(hv::shuffled_order(0, 1).empty());
+  EXPECT_EQ(hv::shuffled_order(1, 7), (std::vector<std::size_t>{0}));
+}
+
+TEST(GraspStreamTest, MedianHandComputed) {
+  EXPECT_DOUBLE_EQ(hv::median({3, 1, 2}), 2.0);
+  EXPECT_DOUBLE_EQ(hv::median({4, 1, 3, 2}), 2.5);
+  EXPECT_DOUBLE_EQ(hv::median({}), 0.0);
+}
+
+TEST(GraspStreamTest, SingleFramesSwitchAtOnce) {
+  const auto s = hv::play_stream(kLogits, kLabel, kRecs, {0, 1}, 1, {});
+  EXPECT_EQ(s.frames, 6u);
+  EXPECT_EQ(s.argmax_correct, 6u);
+  EXPECT_EQ(s.switches, 1u);
+  EXPECT_EQ(s.argmax_latency, (std::vector<double>{0}));
+}
+
+TEST(GraspStreamTest, WindowCarriesThePreviousObjectOverTheSwitch) {
+  // window 3 over A then B: B's frame 0 averages {2,0},{2,0},{0,2} = {4/3, 2/3} (still A, wrong);
+  // frame 1 {2/3, 4/3} is B: latency 1, 5 of 6 frames right.
+  const auto s = hv::play_stream(kLogits, kLabel, kRecs, {0, 1}, 3, {});
+  EXPECT_EQ(s.argmax_correct, 5u);
+  EXPECT_EQ(s.argmax_latency, (std::vector<double>{1}));
+  EXPECT_EQ(s.argmax_never, 0u);
+  // empty thresholds accept every arg-max
+  EXPECT_EQ(s.thresholded_correct, 5u);
+  EXPECT_EQ(s.thresholded_latency, (std::vector<double>{1}));
+  // the other order is symmetric
+  const auto r = hv::play_stream(kLogits, kLabel, kRecs, {1, 0}, 3, {});
+  EXPECT_EQ(r.argmax_correct, 5u);
+  EXPECT_EQ(r.argmax_latency, (std::vector<double>{1}));
+}
+
+TEST(GraspStreamTest, ThresholdsDelayTheAnswer) {
+  // thresholds 1.5: B's frame 1 has the window mean {2/3, 4/3}, arg-max B but 4/3 < 1.5: "none";
+  // frame 2's mean is {0, 2}: accepted.
+  const auto s = hv::play_stream(kLogits, kLabel, kRecs, {0, 1}, 3, {1.5f, 1.5f});
+  EXPECT_EQ(s.argmax_correct, 5u);
+  EXPECT_EQ(s.thresholded_correct, 4u);  // A: 3 (logit 2), B: frame 2 only
+  EXPECT_EQ(s.thresholded_latency, (std::vector<double>{2}));
+}
+
+TEST(GraspStreamTest, ResetEachRecordingIsTheWithinRecordingFigure) {
+  const auto s = hv::play_stream(kLogits, kLabel, kRecs, {0, 1}, 3, {}, true);
+  EXPECT_EQ(s.argmax_correct, 6u);
+  EXPECT_EQ(s.argmax_latency, (std::vector<double>{0}));
+}
+
+TEST(GraspStreamTest, SameObjectIsNoSwitchAndUnansweredSwitchesCounted) {
+  // A, A' (object 0 again), C (object 1, one frame that still says 0)
+  const Rows logits = {{2, 0}, {2, 0}, {1, 0}};
+  const std::vector<int> label = {0, 0, 1};
+  const std::vector<hv::Recording> recs = {{0, 1}, {1, 2}, {2, 3}};
+  const auto s = hv::play_stream(logits, label, recs, {0, 1, 2}, 1, {});
+  EXPECT_EQ(s.switches, 1u);
+  EXPECT_TRUE(s.argmax_latency.empty());
+  EXPECT_EQ(s.argmax_never, 1u);
+  EXPECT_EQ(s.thresholded_never, 1u);
+  EXPECT_EQ(s.argmax_correct, 2u);
+}
+
+TEST(GraspStreamTest, PooledStreamsAddUp) {
+  auto a = hv::play_stream(kLogits, kLabel, kRecs, {0, 1}, 3, {});
+  a.add(hv::play_stream(kLogits, kLabel, kRecs, {1, 0}, 1, {}));
+  EXPECT_EQ(a.frames, 12u);
+  EXPECT_EQ(a.argmax_correct, 11u);
+  EXPECT_EQ(a.switches, 2u);
+  EXPECT_EQ(a.argmax_latency, (std::vector<double>{1, 0}));
+  EXPECT_DOUBLE_EQ(hv::median(a.argmax_latency), 0.5);
+}
+
+TEST(GraspStreamTest, UnknownOrMixedRecordingsRefused) {
+  EXPECT_THROW((void)hv::play_stream({{1, 0}}, {-1}, {{0, 1}}, {0}, 1, {}), std::invalid_argument);
+  EXPECT_THROW((void)hv::play_stream({{1, 0}, {1, 0}}, {0, 1}, {{0, 2}}, {0}, 1, {}), std::invalid_argument);
+}
+
+#ifdef HRC_HOI_BIN
+namespace {
+
+/// Runs hrc-hoi with args; returns {exit code, stdout + stderr}.
+std::pair<int, std::string> run_hoi(const std::string& args) {
+  const std::string cmd = std::string(HRC_HOI_BIN) + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return {-1, ""};
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int status = ::pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+}  // namespace
+
+TEST(HoiCliTest, WindowAndStreamOptionErrorsNameTheOption) {
+  // checked before the model is loaded: the (missing) model directory is never reached
+  const std::string base = "eval --model /nonexistent --test /nonexistent ";
+  const struct {
+    std::string args, want;
+  } cases[] = {
+      {"--vote 0", "--vote '0'"},
+      {"--vote 5,5", "given twice"},
+      {"--vote 1 5", "--vote takes one comma-separated list"},
+      {"--vote 101", "1..100"},
+      {"--stream-orders -1", "--stream-orders '-1': expected a whole number in 0..1000"},
+      {"--stream-seed x", "--stream-seed 'x'"},
+      {"--fps 0", "--fps '0': expected frames per second"},
+      {"--fps 12hz", "--fps '12hz'"},
+  };
+  for (const auto& c : cases) {
+    const auto [code, out] = run_hoi(base + c.args);
+    EXPECT_EQ(code, 1) << c.args << ": " << out;
+    EXPECT_NE(out.find(c.want), std::string::npos) << c.args << ": " << out;
+  }
+}
+
+TEST(HoiCliTest, HelpDescribesTheWindowOptions) {
+  const auto [code, out] = run_hoi("--help");
+  EXPECT_EQ(code, 0);
+  for (const char* opt : {"--vote N[,N...]", "--stream-orders", "--stream-seed", "--fps", "switch"})
+    EXPECT_NE(out.find(opt), std::string::npos) << opt;
+}
+#endif
