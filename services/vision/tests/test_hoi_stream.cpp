@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <sys/wait.h>
@@ -130,6 +131,39 @@ TEST(GraspStreamTest, PooledStreamsAddUp) {
   EXPECT_DOUBLE_EQ(hv::median(a.argmax_latency), 0.5);
 }
 
+TEST(GraspStreamTest, ProbsWindowAveragesTheSoftmax) {
+  // two sure frames that disagree: the mean softmax is (1/2, 1/2), its log -0.693 for both classes
+  // (the logit mean would be -10 for both, far below a log-probability threshold)
+  hv::GraspSmoother p(2, hv::GraspWindowMean::probs);
+  (void)p.push({0.f, -20.f});
+  const auto m = p.push({-20.f, 0.f});
+  EXPECT_NEAR(m[0], std::log(0.5f), 1e-5);
+  EXPECT_NEAR(m[1], std::log(0.5f), 1e-5);
+  // one frame of log-probabilities (an ensemble's logits) passes through unchanged
+  hv::GraspSmoother one(5, hv::GraspWindowMean::probs);
+  const auto r = one.push({std::log(0.7f), std::log(0.3f)});
+  EXPECT_NEAR(r[0], std::log(0.7f), 1e-5);
+  EXPECT_NEAR(r[1], std::log(0.3f), 1e-5);
+  EXPECT_EQ(hv::parse_window_mean("probs", "--window-mean"), hv::GraspWindowMean::probs);
+  EXPECT_EQ(hv::parse_window_mean("logits", "--window-mean"), hv::GraspWindowMean::logits);
+  try {
+    (void)hv::parse_window_mean("mean", "--window-mean");
+    ADD_FAILURE() << "accepted 'mean'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "--window-mean 'mean': expected logits or probs");
+  }
+}
+
+TEST(GraspStreamTest, ProbsWindowBoundsAConfidentOutlier) {
+  // three frames (0.7, 0.3) and one sure wrong frame (1e-6, 1): over 4 frames the logit mean is
+  // (-3.72, -0.90), wrong; the softmax mean (0.525, 0.475) is right.
+  const float a = std::log(0.7f), b = std::log(0.3f), out = std::log(1e-6f);
+  const Rows logits = {{a, b}, {a, b}, {a, b}, {out, 0.f}};
+  const std::vector<int> label = {0, 0, 0, 0};
+  EXPECT_EQ(hv::play_stream(logits, label, {{0, 4}}, {0}, 4, {}).argmax_correct, 3u);
+  EXPECT_EQ(hv::play_stream(logits, label, {{0, 4}}, {0}, 4, {}, false, hv::GraspWindowMean::probs).argmax_correct, 4u);
+}
+
 TEST(GraspStreamTest, UnknownOrMixedRecordingsRefused) {
   EXPECT_THROW((void)hv::play_stream({{1, 0}}, {-1}, {{0, 1}}, {0}, 1, {}), std::invalid_argument);
   EXPECT_THROW((void)hv::play_stream({{1, 0}, {1, 0}}, {0, 1}, {{0, 2}}, {0}, 1, {}), std::invalid_argument);
@@ -166,6 +200,7 @@ TEST(HoiCliTest, WindowAndStreamOptionErrorsNameTheOption) {
       {"--stream-seed x", "--stream-seed 'x'"},
       {"--fps 0", "--fps '0': expected frames per second"},
       {"--fps 12hz", "--fps '12hz'"},
+      {"--window-mean median", "--window-mean 'median': expected logits or probs"},
   };
   for (const auto& c : cases) {
     const auto [code, out] = run_hoi(base + c.args);
@@ -177,7 +212,7 @@ TEST(HoiCliTest, WindowAndStreamOptionErrorsNameTheOption) {
 TEST(HoiCliTest, HelpDescribesTheWindowOptions) {
   const auto [code, out] = run_hoi("--help");
   EXPECT_EQ(code, 0);
-  for (const char* opt : {"--vote N[,N...]", "--stream-orders", "--stream-seed", "--fps", "switch"})
+  for (const char* opt : {"--vote N[,N...]", "--window-mean logits|probs", "--stream-orders", "--stream-seed", "--fps", "switch"})
     EXPECT_NE(out.find(opt), std::string::npos) << opt;
 }
 #endif

@@ -30,7 +30,7 @@ constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 Me
                 [--min-recall 0.9] [--calib 0.1] [--holdout F --report r.json] [--threads N] [--seed S]
   hrc-hoi eval  --model <model-dir> --test <dir> [--sessions 3] [--unknown ball,phone,woodblock]
                 [--json] [--report r.json] [--png cm.png] [--vote N[,N...]] [--dump logits.json]
-                [--stream-orders K] [--stream-seed S] [--fps F]
+                [--window-mean logits|probs] [--stream-orders K] [--stream-seed S] [--fps F]
   hrc-hoi combine --models <model-dir> <model-dir> ... --out <model-dir>
 
 train keeps a stratified `--calib` fraction of the training frames (plus every frame of the
@@ -45,7 +45,9 @@ N it also plays the known-object recordings back to back (--stream-orders K rand
 10, seeds --stream-seed S.. (default 1); 0 = no stream) through one window that is never reset, as
 the service sees a hand that never leaves the camera: stream accuracy and switch latency = frames
 after a change of object until the answer is the new object (mean / median; seconds at --fps F,
-default 12.5 = the raw sessions' 250 frames in 20 s of capture).
+default 12.5 = the raw sessions' 250 frames in 20 s of capture). --window-mean probs averages the
+softmax over the window instead of the logits (log of the mean softmax, so for an ensemble, whose
+logits are log-probabilities, one frame is unchanged and the thresholds keep their meaning).
 --ensemble K trains K networks (seeds seed .. seed+K-1) into one model directory (member_<i>.pt);
 the model answers log(mean softmax) and the thresholds are calibrated on that. --members
 cnn/palm,mlp/palm,cnn/none,... makes one network per entry instead (repeated --ensemble times). Augmentation
@@ -68,11 +70,13 @@ std::vector<T> pick(const std::vector<T>& v, const std::vector<std::size_t>& idx
   return out;
 }
 
-/// Options of the back-to-back stream of recordings (eval --stream-orders/--stream-seed/--fps).
+/// Options of the window (--window-mean) and of the back-to-back stream of recordings
+/// (--stream-orders/--stream-seed/--fps).
 struct StreamOptions {
   std::size_t orders{10};
   std::uint64_t seed{1};
   double fps{12.5};
+  hv::GraspWindowMean mean{hv::GraspWindowMean::logits};
 };
 
 /// Plays the known-object recordings in `orders` fixed-seed random orders through one GraspSmoother(n)
@@ -87,7 +91,7 @@ nlohmann::json stream_report(const hv::GraspClassifier& clf, const std::vector<s
   hv::StreamStats total;
   for (std::size_t k = 0; k < opt.orders; ++k) {
     total.add(hv::play_stream(logits, label, known, hv::shuffled_order(known.size(), opt.seed + k), n,
-                              clf.net().spec().thresholds));
+                              clf.net().spec().thresholds, false, opt.mean));
   }
   const auto ratio = [](std::size_t a, std::size_t b) { return b ? double(a) / double(b) : 0.0; };
   const auto latency = [&](const std::vector<double>& v, std::size_t never) {
@@ -115,12 +119,16 @@ nlohmann::json smoothed(const hv::GraspClassifier& clf, const std::vector<std::v
   auto with_none = classes;
   with_none.push_back("none");
   hrc::ml::ConfusionMatrix argmax(classes), thresh(with_none);
-  hv::GraspSmoother smoother(n);
-  std::size_t known = 0, accepted = 0, accepted_correct = 0;
+  hv::GraspSmoother smoother(n, opt.mean);
+  std::size_t known = 0, accepted = 0, accepted_correct = 0, unknown = 0, unknown_rejected = 0;
   for (std::size_t i = 0; i < logits.size(); ++i) {
     if (i == 0 || seq[i] != seq[i - 1]) smoother.reset();
     const auto mean = smoother.push(logits[i]);
-    if (label[i] < 0) continue;
+    if (label[i] < 0) {  // a frame of an --unknown object: right if answered "none"
+      ++unknown;
+      unknown_rejected += clf.decide(mean).object ? 0 : 1;
+      continue;
+    }
     const auto truth = static_cast<std::size_t>(label[i]);
     const auto probs = hv::softmax(mean);
     argmax.add_probs(truth, probs);
@@ -130,13 +138,17 @@ nlohmann::json smoothed(const hv::GraspClassifier& clf, const std::vector<std::v
     accepted += r.object ? 1 : 0;
     accepted_correct += r.object && *r.object == truth ? 1 : 0;
   }
+  const std::string mean_of = opt.mean == hv::GraspWindowMean::probs ? "probs" : "logits";
   auto a = hrc::ml::to_json(argmax.report());
-  a["title"] = "mean logits of the last " + std::to_string(n) + " frames (arg-max)";
+  a["title"] = "mean " + mean_of + " of the last " + std::to_string(n) + " frames (arg-max)";
   auto t = hrc::ml::to_json(thresh.report());
-  t["title"] = "mean logits of the last " + std::to_string(n) + " frames (thresholds)";
-  nlohmann::json j{{"frames", n}, {"argmax", a}, {"thresholded", t},
+  t["title"] = "mean " + mean_of + " of the last " + std::to_string(n) + " frames (thresholds)";
+  nlohmann::json j{{"frames", n}, {"mean", mean_of},
+                   {"argmax", a}, {"thresholded", t},
                    {"known_rejected_fraction", known ? 1.0 - double(accepted) / double(known) : 0.0},
-                   {"accepted_accuracy", accepted ? double(accepted_correct) / double(accepted) : 0.0}};
+                   {"accepted_accuracy", accepted ? double(accepted_correct) / double(accepted) : 0.0},
+                   {"unknown_frames", unknown},
+                   {"unknown_rejected_fraction", unknown ? double(unknown_rejected) / double(unknown) : 0.0}};
   if (opt.orders > 0) j["stream"] = stream_report(clf, logits, label, seq, n, opt);
   return j;
 }
@@ -199,11 +211,12 @@ void print_summary(const nlohmann::json& j) {
   }
   std::printf("\n");
   for (const auto& v : j.value("votes", nlohmann::json::array())) {
-    std::printf("window %zu (mean logits of the last frames of each recording): arg-max accuracy %.4f  macro F1 "
-                "%.4f; thresholds: known frames rejected %.3f, accuracy of accepted %.4f\n",
-                v["frames"].get<std::size_t>(), v["argmax"]["accuracy"].get<double>(),
+    std::printf("window %zu (mean %s of the last frames of each recording): arg-max accuracy %.4f  macro F1 "
+                "%.4f; thresholds: known frames rejected %.3f, accuracy of accepted %.4f, unknown-object frames "
+                "rejected %.3f\n",
+                v["frames"].get<std::size_t>(), v["mean"].get<std::string>().c_str(), v["argmax"]["accuracy"].get<double>(),
                 v["argmax"]["macro"]["f1"].get<double>(), v["known_rejected_fraction"].get<double>(),
-                v["accepted_accuracy"].get<double>());
+                v["accepted_accuracy"].get<double>(), v["unknown_rejected_fraction"].get<double>());
     if (!v.contains("stream")) continue;
     const auto& s = v["stream"];
     const auto& la = s["argmax_latency"];
@@ -352,6 +365,7 @@ std::size_t whole_option(const CommandLine& cl, const std::string& key, std::siz
 /// The eval window options: --vote N[,N...] (one value) and the stream options.
 std::vector<std::size_t> vote_windows(const CommandLine& cl, StreamOptions& opt) {
   opt.orders = whole_option(cl, "stream-orders", opt.orders, 0, 1000);
+  if (cl.has("window-mean")) opt.mean = hv::parse_window_mean(cl.get("window-mean"), "--window-mean");
   opt.seed = whole_option(cl, "stream-seed", opt.seed, 0, 999999999);
   if (cl.has("fps")) {
     const auto v = cl.get("fps");

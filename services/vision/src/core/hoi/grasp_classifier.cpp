@@ -1,16 +1,26 @@
 #include "hoi/grasp_classifier.hpp"
 
+#include <stdexcept>
+
 #include "hrc/ml/metrics.hpp"
 #include "hrc/ml/thresholds.hpp"
 
 namespace hrc::vision {
 
-GraspSmoother::GraspSmoother(std::size_t frames) : frames_(frames == 0 ? 1 : frames) {}
+GraspWindowMean parse_window_mean(const std::string& text, const std::string& option) {
+  if (text == "logits") return GraspWindowMean::logits;
+  if (text == "probs") return GraspWindowMean::probs;
+  throw std::invalid_argument(option + " '" + text + "': expected logits or probs");
+}
+
+GraspSmoother::GraspSmoother(std::size_t frames, GraspWindowMean mean)
+    : frames_(frames == 0 ? 1 : frames), mean_(mean) {}
 
 std::vector<float> GraspSmoother::push(const std::vector<float>& logits) {
   if (!rows_.empty() && rows_.front().size() != logits.size()) rows_.clear();
   rows_.push_back(logits);
   while (rows_.size() > frames_) rows_.pop_front();
+  if (mean_ == GraspWindowMean::probs) return ensemble_logits({rows_.begin(), rows_.end()});
   std::vector<float> mean(logits.size(), 0.f);
   for (const auto& r : rows_)
     for (std::size_t c = 0; c < mean.size(); ++c) mean[c] += r[c];

@@ -26,20 +26,32 @@ struct GraspResult {
 /// Model format tag of grasp models.
 inline constexpr const char* kGraspModelFormat = "hrc-hoi-model";
 
+/// What GraspSmoother averages over its window.
+enum class GraspWindowMean {
+  logits,  ///< the mean of the logit rows (the default)
+  probs,   ///< log of the mean softmax of the rows (ensemble_logits over time); for models whose
+           ///< logits are log-probabilities (ensembles) one frame passes through unchanged
+};
+
+/// Parses "logits" / "probs"; throws std::invalid_argument naming `option` and the allowed values.
+[[nodiscard]] GraspWindowMean parse_window_mean(const std::string& text, const std::string& option);
+
 /// Causal temporal smoothing of one hand's classifications: the mean of the logit rows of the
 /// last `frames` frames (fewer at the start). The model's thresholds are applied to that mean by
 /// GraspClassifier::decide, so a smoothed answer is accepted under the same rule as a single frame.
-/// frames = 1 passes every row through unchanged.
+/// frames = 1 passes every row through unchanged (logits mode).
 class GraspSmoother {
  public:
-  explicit GraspSmoother(std::size_t frames);
+  explicit GraspSmoother(std::size_t frames, GraspWindowMean mean = GraspWindowMean::logits);
   /// Adds one frame's logits and returns the mean over the window.
   [[nodiscard]] std::vector<float> push(const std::vector<float>& logits);
   void reset() { rows_.clear(); }
   [[nodiscard]] std::size_t frames() const { return frames_; }
+  [[nodiscard]] GraspWindowMean mean() const { return mean_; }
 
  private:
   std::size_t frames_;
+  GraspWindowMean mean_;
   std::deque<std::vector<float>> rows_;
 };
 

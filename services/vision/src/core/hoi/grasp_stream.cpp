@@ -5,7 +5,6 @@
 #include <set>
 #include <stdexcept>
 
-#include "hoi/grasp_classifier.hpp"
 #include "hrc/ml/metrics.hpp"
 #include "hrc/ml/thresholds.hpp"
 
@@ -70,9 +69,10 @@ void StreamStats::add(const StreamStats& o) {
 
 StreamStats play_stream(const std::vector<std::vector<float>>& logits, const std::vector<int>& label,
                         const std::vector<Recording>& recs, const std::vector<std::size_t>& order,
-                        std::size_t window, const std::vector<float>& thresholds, bool reset_each_recording) {
+                        std::size_t window, const std::vector<float>& thresholds, bool reset_each_recording,
+                        GraspWindowMean mean_of) {
   StreamStats s;
-  GraspSmoother smoother(window);
+  GraspSmoother smoother(window, mean_of);
   int previous = -1;
   for (std::size_t k = 0; k < order.size(); ++k) {
     const Recording& r = recs.at(order[k]);

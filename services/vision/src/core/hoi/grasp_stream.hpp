@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "hoi/grasp_classifier.hpp"
+
 namespace hrc::vision {
 
 /// Frames [begin, end) of one recording (consecutive frames with the same recording id).
@@ -55,9 +57,11 @@ struct StreamStats {
 /// label differs from the previous recording's; its latency is the index, within the recording, of
 /// the first frame whose answer is the new label (0 = right from the first frame). The thresholded
 /// answer applies `thresholds` (hrc::ml::apply_thresholds) to the window mean; empty = arg-max only.
+/// `mean` = what the window averages (GraspSmoother).
 [[nodiscard]] StreamStats play_stream(const std::vector<std::vector<float>>& logits, const std::vector<int>& label,
                                       const std::vector<Recording>& recs, const std::vector<std::size_t>& order,
                                       std::size_t window, const std::vector<float>& thresholds,
-                                      bool reset_each_recording = false);
+                                      bool reset_each_recording = false,
+                                      GraspWindowMean mean = GraspWindowMean::logits);
 
 }  // namespace hrc::vision
