@@ -10,6 +10,7 @@ hrc_add_core(collaboration
     src/core/motion_clip.cpp
     src/core/pca_projection.cpp
     src/core/spring.cpp
+    src/core/score_baseline.cpp
     src/core/trigger_detector.cpp
     src/core/progress_estimator.cpp
     src/core/task_sequence.cpp

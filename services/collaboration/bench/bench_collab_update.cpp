@@ -1,6 +1,7 @@
 // Per-frame update cost of trigger detection: streaming SPRING (ours) vs the paper's naive
 // recompute (full DTW of the last n frames at every frame), with 1 and 20 active groups, n = 600.
 // Prints JSON. Usage: bench_collab_update [--n 600] [--frames 3000] [--naive-frames 60]
+//   [--max-speedup R] [--velocity W] [--relative RHO]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "core/progress_estimator.hpp"
+#include "core/score_baseline.hpp"
 #include "core/trigger_detector.hpp"
 
 namespace hc = hrc::collaboration;
@@ -68,6 +70,22 @@ double progress_us(std::size_t n, std::size_t frames, const std::vector<hc::Vec9
   return 1e6 * s / static_cast<double>(frames);
 }
 
+// Worst-case add-on of relative acceptance: one quantile query of a full 4 s window at 90 Hz (the
+// detector queries only when a score is below relative_max_score, never in the runs above).
+double quantile_us() {
+  hc::ScoreBaseline b(360);
+  std::mt19937_64 rng(5);
+  std::lognormal_distribution<double> score(1.0, 0.7);
+  for (int i = 0; i < 360; ++i) b.push(score(rng));
+  const int reps = 200000;
+  double sink = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < reps; ++i) { b.push(score(rng)); sink += b.quantile(0.5); }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (sink < 0) std::puts("");
+  return 1e6 * s / reps;
+}
+
 std::size_t arg(int argc, char** argv, const char* name, std::size_t def) {
   for (int i = 1; i + 1 < argc; ++i)
     if (!std::strcmp(argv[i], name)) return static_cast<std::size_t>(std::strtoul(argv[i + 1], nullptr, 10));
@@ -83,6 +101,7 @@ int main(int argc, char** argv) {
   g_cfg.max_speedup = static_cast<int>(arg(argc, argv, "--max-speedup", 0));
   for (int i = 1; i + 1 < argc; ++i)
     if (!std::strcmp(argv[i], "--velocity")) g_cfg.velocity_weight = std::strtod(argv[i + 1], nullptr);
+    else if (!std::strcmp(argv[i], "--relative")) g_cfg.relative_ratio = std::strtod(argv[i + 1], nullptr);
   const auto stream = random_walk(5000, 1);
   std::size_t fired = 0;
   std::string rows;
@@ -97,9 +116,10 @@ int main(int argc, char** argv) {
     rows += buf;
   }
   std::printf("{\n  \"benchmark\": \"bench_collab_update\",\n  \"detector\": \"SPRING with end gate (tail 0.2) vs full DTW of last n frames\",\n"
-              "  \"max_speedup\": %d, \"velocity_weight\": %g,\n"
+              "  \"max_speedup\": %d, \"velocity_weight\": %g, \"relative_ratio\": %g,\n"
               "  \"frames_streaming\": %zu, \"frames_naive\": %zu,\n  \"results\": [\n%s\n  ],\n"
-              "  \"progress_estimator_us_per_frame\": %.3f,\n  \"fired\": %zu\n}\n",
-              g_cfg.max_speedup, g_cfg.velocity_weight, frames, naive_frames, rows.c_str(), progress_us(n, frames, stream), fired);
+              "  \"progress_estimator_us_per_frame\": %.3f,\n  \"relative_push_and_quantile_us\": %.3f,\n  \"fired\": %zu\n}\n",
+              g_cfg.max_speedup, g_cfg.velocity_weight, g_cfg.relative_ratio, frames, naive_frames, rows.c_str(),
+              progress_us(n, frames, stream), quantile_us(), fired);
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/eval_metrics.hpp"
+#include "core/score_baseline.hpp"
 #include "core/take_generator.hpp"
 
 namespace hc = hrc::collaboration;
@@ -498,4 +499,149 @@ TEST(AdaptationTest, AdaptedTemplateCountNeverExceedsTheLimit) {
   EXPECT_FALSE(static_cast<bool>(hc::validate(bad)));
   bad.adapt_confidence = 1.0;
   EXPECT_TRUE(static_cast<bool>(hc::validate(bad)));
+}
+
+TEST(ScoreBaselineTest, QuantileIsTheBinCentreOfTheHandComputedOrderStatistic) {
+  using B = hc::ScoreBaseline;
+  const auto centre = [](double x) { return B::bin_centre(B::bin_of(x)); };
+  B b(5);
+  EXPECT_EQ(b.quantile(0.5), 0.0);  // empty
+  for (double x : {3.0, 1.0, 2.0, 5.0, 4.0}) b.push(x);
+  EXPECT_EQ(b.size(), 5u);
+  // Sorted 1 2 3 4 5: median = 3rd (ceil(0.5 x 5)), 0.75-quantile = 4th, 0.05 -> 1st, 1 -> 5th.
+  EXPECT_DOUBLE_EQ(b.quantile(0.5), centre(3.0));
+  EXPECT_DOUBLE_EQ(b.quantile(0.75), centre(4.0));
+  EXPECT_DOUBLE_EQ(b.quantile(0.05), centre(1.0));
+  EXPECT_DOUBLE_EQ(b.quantile(1.0), centre(5.0));
+  // The window slides: 6 pushes out the oldest (3): 1 2 4 5 6 -> median 4.
+  b.push(6.0);
+  EXPECT_EQ(b.size(), 5u);
+  EXPECT_DOUBLE_EQ(b.quantile(0.5), centre(4.0));
+  // Bins are 1000^(1/96) = 7.5 % wide, so a centre is within 3.7 % of every value in its bin.
+  for (double x : {0.11, 0.5, 1.0, 1.37, 2.0, 9.9, 42.0, 99.0}) EXPECT_NEAR(centre(x) / x, 1.0, 0.037) << x;
+  // Out of range and NaN fall into the end bins.
+  EXPECT_EQ(B::bin_of(0.0), 0);
+  EXPECT_EQ(B::bin_of(1e9), B::kBins - 1);
+  EXPECT_EQ(B::bin_of(std::nan("")), B::kBins - 1);
+  b.clear();
+  EXPECT_EQ(b.size(), 0u);
+}
+
+namespace {
+// Session at 10 Hz: a lead-in rest at (0, -5), then reps semicircles of radius r, each followed by
+// 40 rest frames. Returns the repetitions that fired.
+// delays (if given) collects firing time - match end of each firing.
+std::vector<int> scaled_session(hc::TriggerDetector& det, int reps, double r, int lead_in,
+                                std::vector<double>* delays = nullptr) {
+  std::vector<int> fired;
+  int frame = 0;
+  const auto push = [&](const hc::Vec2& p, int rep) {
+    if (auto d = det.push(0.1 * frame++, at(p.x(), p.y()))) {
+      fired.push_back(rep);
+      if (delays) delays->push_back(d->time - d->match_end);
+    }
+  };
+  for (int i = 0; i < lead_in; ++i) push({0, -5}, -1);
+  for (int k = 0; k < reps; ++k) {
+    for (const auto& p : semicircle(r, 20)) push(p, k);
+    for (int i = 0; i < 40; ++i) push({0, -5}, k);
+  }
+  return fired;
+}
+hc::TriggerConfig relative_config() {
+  hc::TriggerConfig c = drift_config();  // eps = 5 for the 20-sample semicircle, confirm 0.2 s
+  c.tail_fraction = 0.2;                 // end gate limit eps / n = 0.25 per sample
+  c.relative_ratio = 0.5;
+  c.relative_max_score = 2.0;
+  c.relative_window_s = 10.0;  // 100 frames; used from 50 on
+  return c;
+}
+}  // namespace
+
+TEST(RelativeAcceptanceTest, RepetitionsScoringAboveOneFireOnlyWithTheOptionOn) {
+  // Every repetition has radius 1.4: each sample is 0.4 from the template, d = 20 x 0.4 = 8,
+  // score 1.6 (and tail cost 0.4 > the unscaled end gate limit 0.25). Between repetitions the rest
+  // scores far higher (2.6 .. 22), so the running median B is above 1.6 / rho = 3.2 and the level
+  // is 1.76-2: the end gate limit becomes 0.44-0.5 and every repetition fires.
+  const auto tmpl = semicircle(1.0, 20);
+  hc::TriggerConfig off_cfg = relative_config();
+  off_cfg.relative_ratio = 0.0;
+  hc::TriggerDetector off(first_two(), tmpl, off_cfg, 10.0);
+  EXPECT_TRUE(scaled_session(off, 8, 1.4, 60).empty());
+
+  hc::TriggerDetector on(first_two(), tmpl, relative_config(), 10.0);
+  // 60 frames per repetition, of which the 20 after each re-arm are not added: 40 < the 50 the
+  // baseline needs, so the later ones fire only because it survives re-arming.
+  std::vector<double> delays;
+  EXPECT_EQ(scaled_session(on, 8, 1.4, 60, &delays), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
+  // A relatively accepted candidate waits relative_confirm_s (0.5 s), not confirm_s (0.2 s).
+  for (double d : delays) EXPECT_NEAR(d, 0.5, 1e-9);
+  hc::TriggerConfig quick = relative_config();
+  quick.relative_confirm_s = 0.0;
+  hc::TriggerDetector on_quick(first_two(), tmpl, quick, 10.0);
+  delays.clear();
+  EXPECT_EQ(scaled_session(on_quick, 8, 1.4, 60, &delays).size(), 8u);
+  for (double d : delays) EXPECT_NEAR(d, 0.2, 1e-9);
+
+  // Radius 1.6 scores 2.4 >= S_max: never accepted.
+  hc::TriggerDetector too_far(first_two(), tmpl, relative_config(), 10.0);
+  EXPECT_TRUE(scaled_session(too_far, 8, 1.6, 60).empty());
+
+  // Before half a window of scores is held the level stays 1. The first 20 frames (template
+  // length) are not added either: a lead-in of 60 frames gives 40 + 20 = 60 >= 50 samples at the
+  // end of repetition 0; a lead-in of 5 gives 5 at its end, 65 at the end of repetition 1.
+  hc::TriggerDetector cold(first_two(), tmpl, relative_config(), 10.0);
+  EXPECT_EQ(scaled_session(cold, 3, 1.4, 5), (std::vector<int>{1, 2}));
+}
+
+TEST(RelativeAcceptanceTest, NoGestureNeverFires) {
+  // Noisy stillness at the semicircle's centre: every template sample is about 1 away, score
+  // about 20 x 1 / 5 = 4, flat. With S_max = 10 the relative rule is consulted at every frame,
+  // but the score never dips to rho x B = 0.5 x 4.
+  hc::TriggerConfig c = relative_config();
+  c.relative_max_score = 10.0;
+  hc::TriggerDetector det(first_two(), semicircle(1.0, 20), c, 10.0);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  int fired = 0;
+  for (int i = 0; i < 600; ++i) fired += det.push(0.1 * i, at(noise(rng), noise(rng))).has_value();
+  EXPECT_EQ(fired, 0);
+  // The level is rho x the median bin centre, hand-computed from the last score (flat stream).
+  EXPECT_NEAR(det.last_score(), 4.0, 0.3);
+  const double b = hc::ScoreBaseline::bin_centre(hc::ScoreBaseline::bin_of(det.last_score()));
+  EXPECT_NEAR(det.last_acceptance(), std::max(1.0, 0.5 * b), 0.5 * 0.08 * b);
+
+  // Other motion: a straight sweep through the semicircle's chord, back and forth, 20 frames each way.
+  hc::TriggerDetector sweep(first_two(), semicircle(1.0, 20), relative_config(), 10.0);
+  fired = 0;
+  for (int i = 0; i < 600; ++i) {
+    const double s = (i % 40) < 20 ? (i % 20) / 19.0 : 1.0 - (i % 20) / 19.0;
+    fired += sweep.push(0.1 * i, at(-1.0 + 2.0 * s, 0.0)).has_value();
+  }
+  EXPECT_EQ(fired, 0);
+}
+
+TEST(RelativeAcceptanceTest, ValidationNamesTheFieldAndTheRange) {
+  const auto message = [](const hc::TriggerConfig& c) {
+    const auto st = hc::validate(c);
+    return st ? std::string() : st.error().message;
+  };
+  hc::TriggerConfig c = relative_config();
+  EXPECT_TRUE(static_cast<bool>(hc::validate(c)));
+  c.relative_ratio = 1.0;
+  EXPECT_EQ(message(c), "trigger.relative_ratio must be in [0, 1) (0 = off)");
+  c.relative_ratio = -0.1;
+  EXPECT_EQ(message(c), "trigger.relative_ratio must be in [0, 1) (0 = off)");
+  c = relative_config();
+  c.relative_max_score = 1.0;
+  EXPECT_EQ(message(c), "trigger.relative_max_score must be in (1, 10]");
+  c = relative_config();
+  c.relative_window_s = 0.1;
+  EXPECT_EQ(message(c), "trigger.relative_window_s must be in [0.5, 60]");
+  c = relative_config();
+  c.relative_quantile = 0.99;
+  EXPECT_EQ(message(c), "trigger.relative_quantile must be in [0.05, 0.95]");
+  c = relative_config();
+  c.relative_confirm_s = 2.5;
+  EXPECT_EQ(message(c), "trigger.relative_confirm_s must be in [0, 2]");
 }

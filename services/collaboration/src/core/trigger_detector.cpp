@@ -33,6 +33,16 @@ Status validate(const TriggerConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "trigger.adapt_confidence must be in (0, 1]");
   if (!(cfg.adapt_eps_factor > 0.0) || cfg.adapt_eps_factor > 1.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.adapt_eps_factor must be in (0, 1]");
+  if (!(cfg.relative_ratio >= 0.0) || cfg.relative_ratio >= 1.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.relative_ratio must be in [0, 1) (0 = off)");
+  if (!(cfg.relative_max_score > 1.0) || cfg.relative_max_score > 10.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.relative_max_score must be in (1, 10]");
+  if (!(cfg.relative_window_s >= 0.5) || cfg.relative_window_s > 60.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.relative_window_s must be in [0.5, 60]");
+  if (!(cfg.relative_quantile >= 0.05) || cfg.relative_quantile > 0.95)
+    return make_error(ErrorCode::InvalidArgument, "trigger.relative_quantile must be in [0.05, 0.95]");
+  if (!(cfg.relative_confirm_s >= 0.0) || cfg.relative_confirm_s > 2.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.relative_confirm_s must be in [0, 2]");
   return {};
 }
 
@@ -93,6 +103,23 @@ TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<std::vect
   for (auto& c : curves) templates_.push_back(make_template(std::move(c)));
   authored_ = templates_.size();
   if (cfg.adapt_max > 0) templates_.reserve(authored_ + static_cast<std::size_t>(cfg.adapt_max));
+  if (cfg.relative_ratio > 0.0) {
+    const auto cap = static_cast<std::size_t>(std::max(1.0, std::round(cfg.relative_window_s * rate_hz)));
+    baseline_ = ScoreBaseline(cap);
+    baseline_min_ = (cap + 1) / 2;
+    baseline_skip_ = templates_.front().spring.size();
+    for (std::size_t k = 0; k < authored_; ++k) baseline_skip_ = std::min(baseline_skip_, templates_[k].spring.size());
+  }
+}
+
+double TriggerDetector::acceptance_level(double best_score) const {
+  // T depends on the baseline only; it is computed only when some template scores below S_max
+  // (otherwise it cannot matter), so a stream far from the gesture costs no quantile query.
+  if (!(cfg_.relative_ratio > 0.0) || !(best_score < cfg_.relative_max_score) ||
+      baseline_.size() < baseline_min_)
+    return 1.0;
+  const double level = cfg_.relative_ratio * baseline_.quantile(cfg_.relative_quantile);
+  return std::max(1.0, std::min(cfg_.relative_max_score, level));
 }
 
 TriggerDetector::Template TriggerDetector::make_template(std::vector<Vec2> c) const {
@@ -172,20 +199,29 @@ std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
 
 std::optional<Detection> TriggerDetector::decide(double t) {
   // Best admissible template: below its eps, end gate passed, plausible match duration.
+  // Relative acceptance (TriggerConfig::relative_ratio) raises the level from 1 to T, for the
+  // score and the end gate alike.
   double best = kInf;
   std::size_t best_k = 0;
   last_score_ = kInf;
   last_gate_ = Gate::None;
   double gated_score = kInf;
+  for (const auto& tp : templates_) {
+    const double d = tp.spring.distance();
+    if (d / tp.eps < last_score_) { last_score_ = d / tp.eps; last_d_ = d; }
+  }
+  const double level = acceptance_level(last_score_);
+  last_accept_ = level;
+  // After use (B is of the preceding window). The first n_min frames after a re-arm are left out:
+  // no match of template length exists yet and their scores are inflated.
+  if (cfg_.relative_ratio > 0.0 && times_.size() > baseline_skip_) baseline_.push(last_score_);
   for (std::size_t k = 0; k < templates_.size(); ++k) {
     const auto& tp = templates_[k];
-    const double d = tp.spring.distance();
-    const double score = d / tp.eps;
-    if (score < last_score_) { last_score_ = score; last_d_ = d; }
-    if (!(score < 1.0) || score >= best) continue;
+    const double score = tp.spring.distance() / tp.eps;
+    if (!(score < level) || score >= best) continue;
     Gate g = Gate::None;
     const double len = t - times_[static_cast<std::size_t>(tp.spring.match_start())] + 1.0 / rate_hz_;
-    if (cfg_.tail_fraction > 0.0 && tp.spring.tail_mean_cost() > tp.tail_limit) g = Gate::Tail;
+    if (cfg_.tail_fraction > 0.0 && tp.spring.tail_mean_cost() > level * tp.tail_limit) g = Gate::Tail;
     else if (len < cfg_.min_duration_ratio * tp.duration) g = Gate::TooShort;
     else if (len > cfg_.max_duration_ratio * tp.duration) g = Gate::TooLong;
     if (g != Gate::None) {
@@ -196,7 +232,7 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     best_k = k;
   }
   if (best <= gated_score) last_gate_ = Gate::None;
-  if (best < 1.0 && (!cand_ || best < cand_score_)) {
+  if (best < level && (!cand_ || best < cand_score_)) {
     const auto& sp = templates_[best_k].spring;
     cand_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance()};
     cand_score_ = best;
@@ -205,7 +241,8 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     cand_start_ = sp.match_start();
   }
   if (!cand_) return std::nullopt;
-  bool confirmed = (t - cand_->match_end) >= cfg_.confirm_s - 1e-9;
+  const double wait = cand_score_ >= 1.0 ? std::max(cfg_.confirm_s, cfg_.relative_confirm_s) : cfg_.confirm_s;
+  bool confirmed = (t - cand_->match_end) >= wait - 1e-9;
   if (cfg_.confirm == ConfirmMode::Spring) {
     confirmed = true;  // no live path of any template can still beat the candidate's score
     for (const auto& tp : templates_)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/pca_projection.hpp"
+#include "core/score_baseline.hpp"
 #include "core/spring.hpp"
 
 namespace hrc::collaboration {
@@ -70,6 +71,21 @@ struct TriggerConfig {
   bool adapt_authored_only{false};
   /// eps of an adapted template = this x the authored rule's eps for its length, (0, 1].
   double adapt_eps_factor{1.0};
+  /// Relative (prominence) acceptance: a candidate minimum with score 1 <= s < relative_max_score
+  /// is also accepted when s <= relative_ratio x B, B = the relative_quantile of the detector's
+  /// own score over the preceding relative_window_s seconds (ScoreBaseline; kept across re-arms,
+  /// used once it holds half a window; the first n frames after a re-arm, n = the shortest
+  /// authored template, are left out). The acceptance level T = max(1, min(S_max, rho B)) replaces
+  /// 1 for every template, and the end gate's limit is scaled by T too; the duration gates and the
+  /// confirmation rule are unchanged. 0 = off (default).
+  double relative_ratio{0.0};        ///< rho, [0, 1)
+  double relative_max_score{2.0};    ///< S_max, (1, 10]
+  double relative_window_s{4.0};     ///< W, [0.5, 60]
+  double relative_quantile{0.5};     ///< q, [0.05, 0.95]
+  /// A candidate accepted relatively (score >= 1) fires only after max(confirm_s, this) without
+  /// improvement, so an earlier, weaker dip of the same repetition (cyclic gestures) can still be
+  /// replaced by the better one that follows. [0, 2]
+  double relative_confirm_s{0.5};
 };
 
 Status validate(const TriggerConfig& cfg);
@@ -111,6 +127,8 @@ class TriggerDetector {
   double last_score() const { return last_score_; }
   std::size_t template_size() const { return templates_.front().spring.size(); }
   std::size_t template_count() const { return templates_.size(); }
+  /// Acceptance level used at the last push: 1, or with relative acceptance max(1, min(S_max, rho B)).
+  double last_acceptance() const { return last_accept_; }
   /// Diagnostics: why the lowest-scoring template below threshold was not admissible at the last
   /// push (None: it was, or no template was below 1).
   enum class Gate { None, Tail, TooShort, TooLong };
@@ -125,6 +143,7 @@ class TriggerDetector {
   };
   Vec2 stream_velocity(const Vec2& x);
   std::optional<Detection> decide(double t);
+  double acceptance_level(double best_score) const;
   Template make_template(std::vector<Vec2> c) const;
   void adopt(std::int64_t start, std::int64_t end);
 
@@ -140,6 +159,10 @@ class TriggerDetector {
   std::vector<Vec2> recent_;   // last velocity_lag projected frames (ring; kept across re-arms)
   std::size_t recent_n_{0};
   double last_d_{0.0}, last_score_{0.0};
+  ScoreBaseline baseline_;          // relative acceptance: recent scores (kept across re-arms)
+  std::size_t baseline_min_{0};     // samples needed before the baseline is used
+  std::size_t baseline_skip_{0};    // frames after a re-arm not added (shortest authored template)
+  double last_accept_{1.0};
   Gate last_gate_{Gate::None};
   std::optional<Detection> cand_;
   double cand_score_{0.0};

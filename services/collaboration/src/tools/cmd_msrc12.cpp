@@ -125,7 +125,7 @@ nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
 nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
           {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
-          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
+          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"a_per_gesture", a_per_gesture_json(p)}};
 }
@@ -133,8 +133,8 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -148,6 +148,17 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --adapt-authored-only: adopt only firings of an authored template (no chains)\n"
            "  --adapt-eps F: eps of an adapted template = F x the authored rule's (default 1)\n"
            "  --tune-adapt: with --tune, also choose adaptation on train after per-gesture a: off or M 1-3 x C 0.3 / 0.6 / 1 x authored-only x eps factor 1 / 0.7\n"
+           "  [--relative RHO] [--relative-max S] [--relative-window W] [--relative-quantile Q] [--tune-relative]\n"
+           "  --relative RHO: relative (prominence) acceptance, 0 = off: also accept a local minimum with score\n"
+           "    1 <= s < S when s <= RHO x B, B = the Q-quantile of the detector's own score over the last W s\n"
+           "    (the end gate's limit is scaled the same way); RHO in [0, 1)\n"
+           "  --relative-max S: highest score accepted relatively, (1, 10] (default 2)\n"
+           "  --relative-window W: baseline window in seconds, [0.5, 60] (default 4)\n"
+           "  --relative-quantile Q: baseline quantile, [0.05, 0.95] (default 0.5, the running median)\n"
+           "  --relative-confirm S: a relatively accepted candidate fires after max(--confirm, S) s without\n"
+           "    improvement, [0, 2] (default 0.5)\n"
+           "  --tune-relative: with --tune, also choose relative acceptance on train after per-gesture a (and\n"
+           "    --tune-adapt): off or RHO 0.5-0.8 x Q 0.5 / 0.75 / 0.9 x W 3 / 6 s x relative confirm 0.5 / 0.8 s, S = 2\n"
            "  --velocity W: velocity (first-difference) features alongside positions, weight W (0 = off)\n"
            "  --velocity-tail-positions: with --velocity, the end gate uses the position cost alone\n"
            "  --tune-tail: also tune the end gate's limit --tail-factor (1 / 1.5 / 2; default 1)\n"
@@ -179,6 +190,11 @@ int cmd_eval_msrc12(int argc, char** argv) {
                   NumFlag{"--velocity", &proto.trigger.velocity_weight, 0, 10}, NumFlag{"--tail-factor", &proto.trigger.tail_factor, 0.01, 10}, NumFlag{"--velocity-lag", &vlag, 1, 10},
                   NumFlag{"--adapt", &adapt, 0, 10}, NumFlag{"--adapt-confidence", &proto.trigger.adapt_confidence, 1e-6, 1},
                   NumFlag{"--adapt-eps", &proto.trigger.adapt_eps_factor, 1e-6, 1},
+                  NumFlag{"--relative", &proto.trigger.relative_ratio, 0, 0.999},
+                  NumFlag{"--relative-max", &proto.trigger.relative_max_score, 1.001, 10},
+                  NumFlag{"--relative-window", &proto.trigger.relative_window_s, 0.5, 60},
+                  NumFlag{"--relative-quantile", &proto.trigger.relative_quantile, 0.05, 0.95},
+                  NumFlag{"--relative-confirm", &proto.trigger.relative_confirm_s, 0, 2},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
@@ -299,6 +315,34 @@ int cmd_eval_msrc12(int argc, char** argv) {
               if (sc > best_ad) { best_ad = sc; best_ad_p = p; }
             }
       proto = best_ad_p;
+    }
+    if (a->has("--tune-relative")) {  // relative acceptance at the chosen setting (rho = 0: off)
+      double best_rel = score(summarize_msrc(run(train, proto, false), proto.window_s));
+      tuning.push_back({{"relative_ratio", proto.trigger.relative_ratio}, {"score", best_rel}});
+      std::cerr << "tune relative=" << proto.trigger.relative_ratio << " score=" << best_rel << "\n";
+      Msrc12Protocol best_rel_p = proto;
+      // S_max = 2 (2.5 and 3 gave the same train figures in exploration).
+      for (double rho : {0.5, 0.6, 0.7, 0.8})
+        for (double q : {0.5, 0.75, 0.9})
+          for (double w : {3.0, 6.0})
+            for (double rc : {0.5, 0.8}) {
+              Msrc12Protocol p = proto;
+              p.trigger.relative_ratio = rho;
+              p.trigger.relative_max_score = 2.0;
+              p.trigger.relative_window_s = w;
+              p.trigger.relative_quantile = q;
+              p.trigger.relative_confirm_s = rc;
+              auto s = summarize_msrc(run(train, p, false), p.window_s);
+              const double sc = score(s);
+              tuning.push_back({{"relative_ratio", rho}, {"relative_quantile", q}, {"relative_window_s", w}, {"relative_confirm_s", rc},
+                                {"score", sc}, {"detected_pct", s["triggers"]["detected_pct"]},
+                                {"false_per_100", s["triggers"]["false_per_100_action_points"]}, {"mean_error_ms", s["triggers"]["error_ms"]["mean"]}});
+              std::cerr << "tune relative=" << rho << " quantile=" << q << " window=" << w << " confirm=" << rc << " score=" << sc
+                        << " detected=" << s["triggers"]["detected_pct"] << " false=" << s["triggers"]["false_detections"]
+                        << " mean_ms=" << s["triggers"]["error_ms"]["mean"] << "\n";
+              if (sc > best_rel) { best_rel = sc; best_rel_p = p; }
+            }
+      proto = best_rel_p;
     }
     double best_prog = 1e9;  // progress smoothing: lowest mean error on train
     for (double sm : {0.0, 0.2, 0.4, 0.8, 1.2}) {
