@@ -1,10 +1,12 @@
-# hrc-vision: grasped-object anticipation and hand gestures (defaults; every key is optional).
+# hrc-vision: grasped-object anticipation and hand gestures (every key is optional; built-in defaults in
+# src/vision_node.hpp are the same except hoi.window, 1 there = single frames, the upstream behaviour).
 hoi:
   enabled: true            # publish perception/grasped_object
   model: ""                # model directory (hrc-hoi train); "": $HRC_MODEL_DIR/hoi, else models/hoi
   select: pose             # hand to classify: pose (nearer the pose's right hand, upstream), handedness (RIGHT), any
   min_confidence: 0.0      # softmax 0..1 below which "none" is reported too (the model's logit thresholds apply first)
-  window: 1                # frames 1..100: mean logits of the last N frames of each hand side before the thresholds (1 = single frames)
+  window: 15               # frames 1..100: mean logits of the last N frames of each hand side before the thresholds (1 = single frames);
+                           # 15 = chosen on the training sessions (README, 'Choosing the grasp window'): ~1.2 s at 12.5 frames/s
   reset_after_s: 0.5       # 0..60 s: a hand side unseen this long (header stamps) starts a new window; 0 = never
 gesture:
   enabled: true            # publish perception/gesture
