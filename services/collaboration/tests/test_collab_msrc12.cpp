@@ -1,6 +1,7 @@
 // Smoke test on the real MSRC-12 head+hands data (skipped if the shared data is absent).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "core/msrc12.hpp"
@@ -75,4 +76,23 @@ TEST(Msrc12Test, WithinSequenceActsOnlyOnUnseenRepetitions) {
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_EQ(r->action_points, s.action_points.size() - 4);
   for (double t : r->detections) EXPECT_GT(t, s.action_points[3]);
+}
+
+TEST(Msrc12Test, HighpassSubtractsTheCausalMovingAverage) {
+  // Step from 0 to 1 at frame 1, frames tau x ln 2 apart: the EMA weight is 1/2 per frame, so the
+  // average is 0, 0.5, 0.75, 0.875 and the output 0, 0.5, 0.25, 0.125 (every coordinate).
+  hc::MotionClip c;
+  c.rate_hz = 30.0;
+  const double tau = 2.0, dt = tau * std::log(2.0);
+  for (int i = 0; i < 4; ++i) {
+    hc::MotionFrame f;
+    f.t = dt * i;
+    f.v = hc::Vec9::Constant(i == 0 ? 0.0 : 1.0);
+    c.frames.push_back(f);
+  }
+  const auto h = hc::highpassed(c, tau);
+  const double expected[] = {0.0, 0.5, 0.25, 0.125};
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 9; ++k) EXPECT_NEAR(h.frames[static_cast<std::size_t>(i)].v(k), expected[i], 1e-12) << i << "," << k;
+  EXPECT_DOUBLE_EQ(h.frames[2].t, c.frames[2].t);
 }

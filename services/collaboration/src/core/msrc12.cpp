@@ -140,6 +140,18 @@ MotionClip body_centred(const MotionClip& clip, double tau_s) {
   return out;
 }
 
+MotionClip highpassed(const MotionClip& clip, double tau_s) {
+  MotionClip out = clip;
+  if (clip.empty()) return out;
+  Vec9 ema = clip.frames.front().v;
+  for (std::size_t i = 0; i < clip.size(); ++i) {
+    const double dt = i == 0 ? 0.0 : clip.frames[i].t - clip.frames[i - 1].t;
+    ema += (1.0 - std::exp(-dt / tau_s)) * (clip.frames[i].v - ema);
+    out.frames[i].v = clip.frames[i].v - ema;
+  }
+  return out;
+}
+
 double msrc12_trigger_score(std::size_t action_points, std::size_t matched, std::size_t false_detections,
                             double mean_error_ms) {
   if (action_points == 0) return 0.0;
@@ -187,7 +199,10 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   const auto& ap = author.action_points;
   const std::size_t k = pr.author_rep;
   if (k < 1 || k + 1 >= ap.size()) return make_error(ErrorCode::OutOfRange, author.id + ": too few action points");
-  const auto& clip = author.clip;
+  const MotionClip hp_author = pr.trigger_highpass_tau_s > 0.0 ? highpassed(author.clip, pr.trigger_highpass_tau_s) : MotionClip{};
+  const MotionClip hp_act = pr.trigger_highpass_tau_s > 0.0 ? highpassed(act.clip, pr.trigger_highpass_tau_s) : MotionClip{};
+  const auto& clip = pr.trigger_highpass_tau_s > 0.0 ? hp_author : author.clip;
+  const auto& act_trigger = pr.trigger_highpass_tau_s > 0.0 ? hp_act : act.clip;
   // Trigger templates: repetitions k .. k+templates-1 of A, each from AP_j - f (AP_j - AP_{j-1}) to AP_j.
   std::vector<std::pair<std::size_t, std::size_t>> ranges;
   for (std::size_t j = k; j < k + std::max<std::size_t>(pr.templates, 1) && j < ap.size(); ++j) {
@@ -227,7 +242,7 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   scores.reserve(act.clip.size());
   gates.reserve(act.clip.size());
   const auto c0 = std::chrono::steady_clock::now();
-  for (const auto& f : act.clip.frames) {
+  for (const auto& f : act_trigger.frames) {
     if (auto d = det.push(f.t, f.v)) fired.push_back(d->time);
     scores.push_back(det.last_score());
     gates.push_back(det.last_gate());
@@ -256,7 +271,7 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   std::vector<ProgressEstimator> ests;
   double typical = 0.0;
   for (std::size_t j = k; j < k + std::max<std::size_t>(pr.templates, 2) - 1 && j + 1 < ap.size(); ++j) {
-    auto cyc = pca_project(clip, clip.index_at(ap[j]), clip.index_at(ap[j + 1]) + 1);
+    auto cyc = pca_project(author.clip, author.clip.index_at(ap[j]), author.clip.index_at(ap[j + 1]) + 1);
     if (!cyc) return cyc.error();
     ests.emplace_back(cyc->projection, cyc->curve, pr.progress);
     typical += ap[j + 1] - ap[j];

@@ -45,6 +45,10 @@ struct Msrc12Protocol {
   /// > 0: body-centred features: hands relative to the head, head relative to its exponential
   /// moving average with this time constant (s). Online (causal); removes where the person stands.
   double centre_tau_s{0.0};
+  /// > 0: the trigger detector (templates and stream, not progress) sees every coordinate minus its
+  /// causal exponential moving average with this time constant (s), after body-centring: a slow
+  /// drift of posture between the authored and the acted repetitions is removed.
+  double trigger_highpass_tau_s{0.0};
   /// Per-gesture threshold coefficient (gesture id -> a), chosen on the training persons only
   /// (choose_per_gesture_a); gestures not listed use trigger.a.
   std::map<int, double> a_per_gesture;
@@ -52,6 +56,9 @@ struct Msrc12Protocol {
 
 /// Causal body-centring of a clip (see Msrc12Protocol::centre_tau_s).
 MotionClip body_centred(const MotionClip& clip, double tau_s);
+/// Causal high-pass of a clip: each frame minus the exponential moving average (time constant
+/// tau_s, started at the first frame) of all 9 coordinates up to and including it.
+MotionClip highpassed(const MotionClip& clip, double tau_s);
 
 struct Msrc12PairResult {
   std::string author, act;
