@@ -22,6 +22,7 @@ hrc_add_core(vision
     src/core/hoi/grasp_dataset.cpp
     src/core/hoi/grasp_classifier.cpp
     src/core/hoi/grasp_stream.cpp
+    src/core/hoi/grasp_calibration.cpp
     ${HRC_VISION_GESTURE_SOURCES}
   LINK hrc::ml nlohmann_json::nlohmann_json)
 target_include_directories(hrc_vision_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/core)
@@ -35,10 +36,13 @@ hrc_add_test(test_hoi_hand_frame SOURCES tests/test_hoi_hand_frame.cpp LINK hrc:
 hrc_add_test(test_hoi_augment SOURCES tests/test_hoi_augment.cpp LINK hrc::vision_core)
 hrc_add_test(test_hoi_ensemble SOURCES tests/test_hoi_ensemble.cpp LINK hrc::vision_core)
 hrc_add_test(test_hoi_stream SOURCES tests/test_hoi_stream.cpp LINK hrc::vision_core)
-if(TARGET test_hoi_stream)  # also checks the hrc-hoi eval options' error messages
-  target_compile_definitions(test_hoi_stream PRIVATE HRC_HOI_BIN="$<TARGET_FILE:hrc-hoi>")
-  add_dependencies(test_hoi_stream hrc-hoi)
-endif()
+hrc_add_test(test_hoi_calibration SOURCES tests/test_hoi_calibration.cpp LINK hrc::vision_core)
+foreach(t test_hoi_stream test_hoi_calibration)  # also check hrc-hoi's option errors and --help
+  if(TARGET ${t})
+    target_compile_definitions(${t} PRIVATE HRC_HOI_BIN="$<TARGET_FILE:hrc-hoi>")
+    add_dependencies(${t} hrc-hoi)
+  endif()
+endforeach()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/tools/hrc_gesture.cpp)
   hrc_add_tool(hrc-gesture SOURCES src/tools/hrc_gesture.cpp LINK hrc::vision_core)

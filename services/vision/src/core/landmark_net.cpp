@@ -168,6 +168,14 @@ LandmarkNetSpec parse_spec(const std::filesystem::path& f, const nlohmann::json&
   if (!s.thresholds.empty() && s.thresholds.size() != s.classes.size()) {
     field_error(f, "thresholds", std::to_string(s.classes.size()) + " values", std::to_string(s.thresholds.size()));
   }
+  if (j.contains("thresholds_window")) {
+    const auto& w = j["thresholds_window"];
+    if (!w.is_number_unsigned() || w.get<std::size_t>() < 1 || w.get<std::size_t>() > kMaxThresholdsWindow) {
+      field_error(f, "thresholds_window", "a whole number of frames in 1.." + std::to_string(kMaxThresholdsWindow),
+                  w.dump());
+    }
+    s.thresholds_window = w.get<std::size_t>();
+  }
   s.extra = j.value("extra", nlohmann::json::object());
   return s;
 }
@@ -378,7 +386,8 @@ void LandmarkNet::save(const std::filesystem::path& dir) const {
     if (!std::isfinite(t)) t = t > 0 ? std::numeric_limits<float>::max() : std::numeric_limits<float>::lowest();
   nlohmann::json j{{"format", s.format}, {"version", v1 ? 1 : kFormatVersion}, {"arch", m0.arch},
                    {"input", {{"points", 21}, {"dims", 3}, {"transform", m0.transform}, {"features", m0.features}}},
-                   {"classes", s.classes}, {"thresholds", thresholds}, {"extra", s.extra}};
+                   {"classes", s.classes}, {"thresholds", thresholds},
+                   {"thresholds_window", s.thresholds_window}, {"extra", s.extra}};
   if (impl_->members.size() > 1) {
     j["members"] = nlohmann::json::array();
     for (std::size_t m = 0; m < files.size(); ++m) {

@@ -44,12 +44,18 @@ class ModelError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Largest meta.json thresholds_window accepted on load (the service's hoi.window range).
+inline constexpr std::size_t kMaxThresholdsWindow = 100;
+
 /// Network description stored in meta.json.
 struct LandmarkNetSpec {
   std::string format{"hrc-landmark-model"};  ///< tag checked on load (e.g. "hrc-hoi-model")
   std::string arch{"cnn"};                   ///< "mlp" or "cnn"
   std::vector<std::string> classes;
   std::vector<float> thresholds;             ///< per-class logit thresholds (empty = none)
+  /// The decision the thresholds were calibrated on: the mean logits of this many frames (GraspSmoother);
+  /// meta.json thresholds_window, 1..kMaxThresholdsWindow (absent = 1, single frames, older models).
+  std::size_t thresholds_window{1};
   /// Input transform applied to every sample before the network (hand_frame.hpp: "none", "palm",
   /// "palm2d"); stored as meta.json input.transform (absent = "none").
   std::string transform{"none"};

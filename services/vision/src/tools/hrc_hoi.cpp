@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "calibration.hpp"
+#include "hoi/grasp_calibration.hpp"
 #include "hoi/grasp_classifier.hpp"
 #include "hoi/grasp_dataset.hpp"
 #include "hoi/grasp_stream.hpp"
@@ -27,7 +28,7 @@ constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 Me
                 [--transform none|palm|palm2d] [--noise SD] [--features xyz|xyz+dist|xyz+angles|xyz+dist+angles]
                 [--ensemble K] [--members arch/transform[/features],...] [--finger F] [--bend DEG] [--depth D] [--rotate3d DEG] [--scale S] [--label-smoothing E]
                 [--lr LR] [--weight-decay WD]
-                [--min-recall 0.9] [--calib 0.1] [--holdout F --report r.json] [--threads N] [--seed S]
+                [--min-recall 0.9] [--calib 0.1] [--calib-window N] [--holdout F --report r.json] [--threads N] [--seed S]
   hrc-hoi eval  --model <model-dir> --test <dir> [--sessions 3] [--unknown ball,phone,woodblock]
                 [--json] [--report r.json] [--png cm.png] [--vote N[,N...]] [--dump logits.json]
                 [--window-mean logits|probs] [--stream-orders K] [--stream-seed S] [--fps F]
@@ -35,7 +36,12 @@ constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 Me
 
 train keeps a stratified `--calib` fraction of the training frames (plus every frame of the
 --negatives objects) to choose per-class logit thresholds maximising precision with recall >=
---min-recall. --holdout F reproduces the paper protocol (random stratified F hold-out of all frames
+--min-recall. --calib-window N (1..100, default 1 = single frames as above) calibrates them on the
+decision the service makes with hoi.window = N instead: the calibration part is the last --calib
+fraction of every training recording (contiguous, in video order; trained on the rest) and the
+thresholds are chosen on the mean logits of the last N frames (GraspSmoother, restarted at the start
+of each calibration segment and of each --negatives recording); meta.json thresholds_window = N.
+Not with --holdout. --holdout F reproduces the paper protocol (random stratified F hold-out of all frames
 of the selected sessions) and evaluates it. eval reports arg-max metrics and, with thresholds, a
 confusion matrix with a "none" column; frames of --unknown objects must come out as "none".
 --vote N adds the figures of GraspSmoother(N): the mean logits of the last N frames of the same
@@ -195,10 +201,12 @@ nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::Ha
           {"known_rejected_fraction", known ? 1.0 - double(accepted) / double(known) : 0.0},
           {"accepted_accuracy", accepted ? double(accepted_correct) / double(accepted) : 0.0},
           {"unknown_frames", unknown}, {"unknown_rejected_fraction", unknown ? double(rejected) / double(unknown) : 0.0},
-          {"thresholds", clf.net().spec().thresholds}};
+          {"thresholds", clf.net().spec().thresholds}, {"thresholds_window", clf.net().spec().thresholds_window}};
 }
 
 void print_summary(const nlohmann::json& j) {
+  std::printf("thresholds calibrated on the mean logits of %zu frame(s) (thresholds_window)\n",
+              j["thresholds_window"].get<std::size_t>());
   std::printf("arg-max: accuracy %.4f  macro F1 %.4f on %zu frames\n", j["argmax"]["accuracy"].get<double>(),
               j["argmax"]["macro"]["f1"].get<double>(), j["known_frames"].get<std::size_t>());
   const auto& t = j["thresholded"];
@@ -250,7 +258,23 @@ void write_outputs(const CommandLine& cl, const nlohmann::json& j) {
   }
 }
 
+/// A whole number in [lo, hi] given to --key (def when absent); the error names the option and range.
+std::size_t whole_option(const CommandLine& cl, const std::string& key, std::size_t def, std::size_t lo, std::size_t hi) {
+  if (!cl.has(key)) return def;
+  const auto v = cl.get(key);
+  const auto range = std::to_string(lo) + ".." + std::to_string(hi);
+  if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos || std::stoul(v) < lo ||
+      std::stoul(v) > hi) {
+    throw std::invalid_argument("--" + key + " '" + v + "': expected a whole number in " + range);
+  }
+  return std::stoul(v);
+}
+
 int train(const CommandLine& cl) {
+  const std::size_t calib_window = whole_option(cl, "calib-window", 1, 1, hv::kMaxThresholdsWindow);
+  if (calib_window > 1 && cl.has("holdout")) {
+    throw std::invalid_argument("--calib-window needs whole recordings to calibrate on: not with --holdout");
+  }
   hv::LandmarkNetSpec spec;
   spec.format = hv::kGraspModelFormat;
   spec.arch = cl.get("arch", "cnn");
@@ -286,8 +310,19 @@ int train(const CommandLine& cl) {
   }
   std::vector<std::size_t> train_labels;
   for (auto i : train_idx) train_labels.push_back(static_cast<std::size_t>(data.label[i]));
-  const auto cal = hrc::ml::stratified_split(train_labels, cl.number("calib", 0.1), cfg.seed + 1);
-  std::vector<std::size_t> fit = pick(train_idx, cal.train), calib = pick(train_idx, cal.test);
+  std::vector<std::string> recording;  // recording id of every frame: one file = object, person, session
+  for (std::size_t i = 0; i < data.x.size(); ++i) recording.push_back(data.object[i] + "_" + data.group[i]);
+  std::vector<std::size_t> fit, calib;
+  if (calib_window == 1) {  // a stratified random fraction of single frames
+    const auto cal = hrc::ml::stratified_split(train_labels, cl.number("calib", 0.1), cfg.seed + 1);
+    fit = pick(train_idx, cal.train);
+    calib = pick(train_idx, cal.test);
+  } else {  // the tail of every recording, contiguous for the window
+    const auto cal = hv::tail_split(pick(recording, train_idx), cl.number("calib", 0.1));
+    fit = pick(train_idx, cal.train);
+    calib = pick(train_idx, cal.calib);
+    if (calib.empty()) throw std::invalid_argument("--calib-window: --calib leaves no calibration frames");
+  }
   std::vector<std::size_t> y_fit;
   for (auto i : fit) y_fit.push_back(static_cast<std::size_t>(data.label[i]));
   // --members arch/transform[/features],...: one network per entry (repeated --ensemble times),
@@ -322,9 +357,12 @@ int train(const CommandLine& cl) {
   auto net = std::move(*trained);
   spec = net.spec();
   calib.insert(calib.end(), neg_idx.begin(), neg_idx.end());
-  const auto choices = hv::calibrate_thresholds(net.logits(pick(data.x, calib)), pick(data.label, calib),
-                                                spec.classes.size(), cl.number("min-recall", 0.9));
+  auto calib_logits = net.logits(pick(data.x, calib));
+  if (calib_window > 1) calib_logits = hv::window_means(calib_logits, pick(recording, calib), calib_window);
+  const auto choices = hv::calibrate_thresholds(calib_logits, pick(data.label, calib), spec.classes.size(),
+                                                cl.number("min-recall", 0.9));
   net.spec().thresholds = hv::threshold_values(choices);
+  net.spec().thresholds_window = calib_window;
   net.spec().extra = {{"train_sessions", sessions(cl, "1,2")}, {"negatives", negatives},
                       {"train_frames", fit.size()}, {"calib_frames", calib.size()},
                       {"train", {{"members", cl.get("members", "")}, {"epochs", cfg.epochs}, {"seed", cfg.seed}, {"ensemble", cfg.ensemble},
@@ -335,7 +373,8 @@ int train(const CommandLine& cl) {
   net.save(cl.require("out"));
   std::printf("trained");
   for (std::size_t m = 0; m < net.members(); ++m) std::printf("%s %s", m ? "," : "", net.member_pipeline(m).c_str());
-  std::printf(" (%zu parameters) on %zu frames; thresholds:", net.parameter_count(), fit.size());
+  std::printf(" (%zu parameters) on %zu frames; thresholds (calibrated on %zu frames, window %zu):",
+              net.parameter_count(), fit.size(), calib.size(), calib_window);
   for (std::size_t c = 0; c < choices.size(); ++c) {
     std::printf(" %s %.2f (P %.3f R %.3f)", spec.classes[c].c_str(), choices[c].threshold, choices[c].precision,
                 choices[c].recall);
@@ -348,18 +387,6 @@ int train(const CommandLine& cl) {
     write_outputs(cl, j);
   }
   return 0;
-}
-
-/// A whole number in [lo, hi] given to --key (def when absent); the error names the option and range.
-std::size_t whole_option(const CommandLine& cl, const std::string& key, std::size_t def, std::size_t lo, std::size_t hi) {
-  if (!cl.has(key)) return def;
-  const auto v = cl.get(key);
-  const auto range = std::to_string(lo) + ".." + std::to_string(hi);
-  if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos || std::stoul(v) < lo ||
-      std::stoul(v) > hi) {
-    throw std::invalid_argument("--" + key + " '" + v + "': expected a whole number in " + range);
-  }
-  return std::stoul(v);
 }
 
 /// The eval window options: --vote N[,N...] (one value) and the stream options.

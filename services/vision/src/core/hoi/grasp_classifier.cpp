@@ -28,6 +28,14 @@ std::vector<float> GraspSmoother::push(const std::vector<float>& logits) {
   return mean;
 }
 
+std::optional<std::string> thresholds_window_mismatch(const LandmarkNetSpec& spec, std::size_t window) {
+  if (spec.thresholds.empty() || spec.thresholds_window == window) return std::nullopt;
+  const auto n = std::to_string(spec.thresholds_window), w = std::to_string(window);
+  return "hoi.window = " + w + " but the model's thresholds were calibrated on the mean logits of " + n +
+         " frame(s) (meta.json thresholds_window = " + n + "): its \"none\" answers are not calibrated for this "
+         "window; set hoi.window = " + n + " or retrain with hrc-hoi train --calib-window " + w;
+}
+
 GraspClassifier GraspClassifier::load(const std::filesystem::path& dir) {
   return GraspClassifier(LandmarkNet::load(dir, kGraspModelFormat));
 }

@@ -55,6 +55,10 @@ class GraspSmoother {
   std::deque<std::vector<float>> rows_;
 };
 
+/// The warning for a service that averages `window` frames (hoi.window) with a model whose thresholds
+/// were calibrated on another window (meta.json thresholds_window); nullopt when they agree.
+[[nodiscard]] std::optional<std::string> thresholds_window_mismatch(const LandmarkNetSpec& spec, std::size_t window);
+
 /// Wraps a trained LandmarkNet; the node calls classify() per frame.
 class GraspClassifier {
  public:
