@@ -95,6 +95,9 @@ bool VisionNode::load_models() {
   bool ok = true;
   if (cfg_.hoi.enabled) {
     ok = try_load("grasped-object", cfg_.hoi.model, "hoi", [&](const auto& d) { hoi_.emplace(GraspClassifier::load(d)); });
+    if (ok) {  // the thresholds are only right for the decision they were calibrated on
+      if (const auto w = thresholds_window_mismatch(hoi_->net().spec(), cfg_.hoi.window)) HRC_LOG_WARN(log(), "{}", *w);
+    }
   }
   if (cfg_.gesture.enabled) {
     ok = try_load("gesture", cfg_.gesture.model, "gesture", [&](const auto& d) {
