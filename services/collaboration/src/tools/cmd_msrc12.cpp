@@ -148,7 +148,8 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --adapt-authored-only: adopt only firings of an authored template (no chains)\n"
            "  --adapt-eps F: eps of an adapted template = F x the authored rule's (default 1)\n"
            "  --tune-adapt: with --tune, also choose adaptation on train after per-gesture a: off or M 1-3 x C 0.3 / 0.6 / 1 x authored-only x eps factor 1 / 0.7\n"
-           "  [--relative RHO] [--relative-max S] [--relative-window W] [--relative-quantile Q] [--tune-relative]\n"
+           "  [--relative RHO] [--relative-max S] [--relative-window W] [--relative-quantile Q] [--relative-confirm C]\n"
+           "  [--tune-relative] [--trigger-highpass T]\n"
            "  --relative RHO: relative (prominence) acceptance, 0 = off: also accept a local minimum with score\n"
            "    1 <= s < S when s <= RHO x B, B = the Q-quantile of the detector's own score over the last W s\n"
            "    (the end gate's limit is scaled the same way); RHO in [0, 1)\n"
@@ -323,7 +324,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
       tuning.push_back({{"relative_ratio", proto.trigger.relative_ratio}, {"score", best_rel}});
       std::cerr << "tune relative=" << proto.trigger.relative_ratio << " score=" << best_rel << "\n";
       Msrc12Protocol best_rel_p = proto;
-      // S_max = 2 (2.5 and 3 gave the same train figures in exploration).
+      // S_max = 2 (1.5 / 2.5 / 3 gave the same or nearly the same train figures in exploration).
       for (double rho : {0.5, 0.6, 0.7, 0.8})
         for (double q : {0.5, 0.75, 0.9})
           for (double w : {3.0, 6.0})
