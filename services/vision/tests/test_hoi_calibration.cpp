@@ -216,6 +216,9 @@ TEST(HoiTrainCliTest, CalibWindowErrorsNameTheOption) {
       {"--calib-window 101", "1..100"},
       {"--calib-window 5x", "--calib-window '5x'"},
       {"--calib-window 15 --holdout 0.2", "not with --holdout"},
+      {"--calib-split tail --holdout 0.2", "not with --holdout"},
+      {"--calib-window 15 --calib-split random", "use tail with --calib-window > 1"},
+      {"--calib-split last", "--calib-split 'last': expected random or tail"},
   };
   for (const auto& c : cases) {
     const auto [code, out] = run_hoi(base + c.args);
@@ -227,6 +230,6 @@ TEST(HoiTrainCliTest, CalibWindowErrorsNameTheOption) {
 TEST(HoiTrainCliTest, HelpDescribesCalibWindow) {
   const auto [code, out] = run_hoi("--help");
   EXPECT_EQ(code, 0);
-  for (const char* s : {"--calib-window N", "thresholds_window", "last --calib"}) EXPECT_NE(out.find(s), std::string::npos) << s;
+  for (const char* s : {"--calib-window N", "thresholds_window", "last --calib", "--calib-split random|tail"}) EXPECT_NE(out.find(s), std::string::npos) << s;
 }
 #endif

@@ -28,7 +28,7 @@ constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 Me
                 [--transform none|palm|palm2d] [--noise SD] [--features xyz|xyz+dist|xyz+angles|xyz+dist+angles]
                 [--ensemble K] [--members arch/transform[/features],...] [--finger F] [--bend DEG] [--depth D] [--rotate3d DEG] [--scale S] [--label-smoothing E]
                 [--lr LR] [--weight-decay WD]
-                [--min-recall 0.9] [--calib 0.1] [--calib-window N] [--holdout F --report r.json] [--threads N] [--seed S]
+                [--min-recall 0.9] [--calib 0.1] [--calib-window N] [--calib-split random|tail] [--holdout F --report r.json] [--threads N] [--seed S]
   hrc-hoi eval  --model <model-dir> --test <dir> [--sessions 3] [--unknown ball,phone,woodblock]
                 [--json] [--report r.json] [--png cm.png] [--vote N[,N...]] [--dump logits.json]
                 [--window-mean logits|probs] [--stream-orders K] [--stream-seed S] [--fps F]
@@ -41,7 +41,9 @@ decision the service makes with hoi.window = N instead: the calibration part is 
 fraction of every training recording (contiguous, in video order; trained on the rest) and the
 thresholds are chosen on the mean logits of the last N frames (GraspSmoother, restarted at the start
 of each calibration segment and of each --negatives recording); meta.json thresholds_window = N.
-Not with --holdout. --holdout F reproduces the paper protocol (random stratified F hold-out of all frames
+Not with --holdout. --calib-split tail (the default with N > 1; random, the default with N = 1,
+needs N = 1) takes the tail calibration part for single frames too: the same networks as with
+--calib-window N, to compare the two calibrations. --holdout F reproduces the paper protocol (random stratified F hold-out of all frames
 of the selected sessions) and evaluates it. eval reports arg-max metrics and, with thresholds, a
 confusion matrix with a "none" column; frames of --unknown objects must come out as "none".
 --vote N adds the figures of GraspSmoother(N): the mean logits of the last N frames of the same
@@ -272,8 +274,13 @@ std::size_t whole_option(const CommandLine& cl, const std::string& key, std::siz
 
 int train(const CommandLine& cl) {
   const std::size_t calib_window = whole_option(cl, "calib-window", 1, 1, hv::kMaxThresholdsWindow);
-  if (calib_window > 1 && cl.has("holdout")) {
-    throw std::invalid_argument("--calib-window needs whole recordings to calibrate on: not with --holdout");
+  const std::string split = cl.get("calib-split", calib_window > 1 ? "tail" : "random");
+  if (split != "random" && split != "tail") throw std::invalid_argument("--calib-split '" + split + "': expected random or tail");
+  if (split == "random" && calib_window > 1) {
+    throw std::invalid_argument("--calib-split random: the window needs contiguous frames, use tail with --calib-window > 1");
+  }
+  if (split == "tail" && cl.has("holdout")) {
+    throw std::invalid_argument("--calib-window / --calib-split tail need whole recordings to calibrate on: not with --holdout");
   }
   hv::LandmarkNetSpec spec;
   spec.format = hv::kGraspModelFormat;
@@ -313,7 +320,7 @@ int train(const CommandLine& cl) {
   std::vector<std::string> recording;  // recording id of every frame: one file = object, person, session
   for (std::size_t i = 0; i < data.x.size(); ++i) recording.push_back(data.object[i] + "_" + data.group[i]);
   std::vector<std::size_t> fit, calib;
-  if (calib_window == 1) {  // a stratified random fraction of single frames
+  if (split == "random") {  // a stratified random fraction of single frames
     const auto cal = hrc::ml::stratified_split(train_labels, cl.number("calib", 0.1), cfg.seed + 1);
     fit = pick(train_idx, cal.train);
     calib = pick(train_idx, cal.test);
@@ -321,7 +328,7 @@ int train(const CommandLine& cl) {
     const auto cal = hv::tail_split(pick(recording, train_idx), cl.number("calib", 0.1));
     fit = pick(train_idx, cal.train);
     calib = pick(train_idx, cal.calib);
-    if (calib.empty()) throw std::invalid_argument("--calib-window: --calib leaves no calibration frames");
+    if (calib.empty()) throw std::invalid_argument("--calib-split tail: --calib leaves no calibration frames");
   }
   std::vector<std::size_t> y_fit;
   for (auto i : fit) y_fit.push_back(static_cast<std::size_t>(data.label[i]));
@@ -364,7 +371,7 @@ int train(const CommandLine& cl) {
   net.spec().thresholds = hv::threshold_values(choices);
   net.spec().thresholds_window = calib_window;
   net.spec().extra = {{"train_sessions", sessions(cl, "1,2")}, {"negatives", negatives},
-                      {"train_frames", fit.size()}, {"calib_frames", calib.size()},
+                      {"train_frames", fit.size()}, {"calib_frames", calib.size()}, {"calib_split", split},
                       {"train", {{"members", cl.get("members", "")}, {"epochs", cfg.epochs}, {"seed", cfg.seed}, {"ensemble", cfg.ensemble},
                                  {"noise", cfg.noise}, {"finger", cfg.finger}, {"bend", cfg.bend}, {"depth", cfg.depth},
                                  {"rotate3d", cfg.rotate3d_deg}, {"scale", cfg.scale},
