@@ -7,6 +7,8 @@ hoi:
   min_confidence: 0.0      # softmax 0..1 below which "none" is reported too (the model's logit thresholds apply first)
   window: 15               # frames 1..100: mean logits of the last N frames of each hand side before the thresholds (1 = single frames);
                            # 15 = chosen on the training sessions (README, 'Choosing the grasp window'): ~1.2 s at 12.5 frames/s
+                           # train its model with hrc-hoi train --calib-window 15 (meta.json thresholds_window = this window,
+                           # else the service warns): thresholds calibrated on this decision (README, '--calib-window')
   reset_after_s: 0.5       # 0..60 s: a hand side unseen this long (header stamps) starts a new window; 0 = never
 gesture:
   enabled: true            # publish perception/gesture
