@@ -645,3 +645,28 @@ TEST(RelativeAcceptanceTest, ValidationNamesTheFieldAndTheRange) {
   c.relative_confirm_s = 2.5;
   EXPECT_EQ(message(c), "trigger.relative_confirm_s must be in [0, 2]");
 }
+
+TEST(LearnedTailTest, EndGateLimitFollowsHowTheAuthoredRepetitionsEnd) {
+  // A and B differ only in their last sample ((4, 0) vs (4, 1)); with 5 samples the 20 % tail is
+  // that sample, so each matched against the other has tail cost 1. Default limit: eps / n = 0.5.
+  const std::vector<hc::Vec2> a{{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}}, b{{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 1}};
+  hc::TriggerConfig c = exact_config();  // eps = 0.5 x 5 = 2.5
+  c.tail_fraction = 0.2;
+  // Stream ending at (4, -0.8): against A d = 0.8 (score 0.32), tail 0.8; against B d = 1.8
+  // (score 0.72), tail 1.8. Both are gated at 0.5; with F = 1.2 A's limit is 1.2 and it fires.
+  const std::vector<hc::Vec9> s{at(10, 10), at(0, 0), at(1, 0), at(2, 0), at(3, 0), at(4, -0.8), at(10, 10)};
+  const auto fires = [&](double f) {
+    hc::TriggerConfig cf = c;
+    cf.tail_from_templates = f;
+    hc::TriggerDetector det(first_two(), std::vector<std::vector<hc::Vec2>>{a, b}, cf, 10.0);
+    int n = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) n += det.push(0.1 * static_cast<double>(i), s[i]).has_value();
+    return std::make_pair(n, det.tail_limit(0));
+  };
+  EXPECT_EQ(fires(0.0), std::make_pair(0, 0.5));
+  EXPECT_EQ(fires(0.7), std::make_pair(0, 0.7));  // 0.7 < 0.8: still gated
+  const auto on = fires(1.2);
+  EXPECT_EQ(on.first, 1);
+  EXPECT_NEAR(on.second, 1.2, 1e-12);
+  EXPECT_FALSE(static_cast<bool>(hc::validate([] { hc::TriggerConfig x; x.tail_from_templates = 11; return x; }())));
+}

@@ -41,6 +41,8 @@ Status validate(const TriggerConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "trigger.relative_window_s must be in [0.5, 60]");
   if (!(cfg.relative_quantile >= 0.05) || cfg.relative_quantile > 0.95)
     return make_error(ErrorCode::InvalidArgument, "trigger.relative_quantile must be in [0.05, 0.95]");
+  if (!(cfg.tail_from_templates >= 0.0) || cfg.tail_from_templates > 10.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.tail_from_templates must be in [0, 10] (0 = off)");
   if (!(cfg.relative_confirm_s >= 0.0) || cfg.relative_confirm_s > 2.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.relative_confirm_s must be in [0, 2]");
   return {};
@@ -100,8 +102,9 @@ TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<std::vect
     recent_.assign(static_cast<std::size_t>(cfg.velocity_lag), Vec2::Zero());
   }
   vw_ = vw;
-  for (auto& c : curves) templates_.push_back(make_template(std::move(c)));
+  for (const auto& c : curves) templates_.push_back(make_template(c));
   authored_ = templates_.size();
+  if (cfg.tail_from_templates > 0.0) learn_tail_limits(curves);
   if (cfg.adapt_max > 0) templates_.reserve(authored_ + static_cast<std::size_t>(cfg.adapt_max));
   if (cfg.relative_ratio > 0.0) {
     const auto cap = static_cast<std::size_t>(std::max(1.0, std::round(cfg.relative_window_s * rate_hz)));
@@ -109,6 +112,27 @@ TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<std::vect
     baseline_min_ = (cap + 1) / 2;
     baseline_skip_ = templates_.front().spring.size();
     for (std::size_t k = 0; k < authored_; ++k) baseline_skip_ = std::min(baseline_skip_, templates_[k].spring.size());
+  }
+}
+
+void TriggerDetector::learn_tail_limits(const std::vector<std::vector<Vec2>>& curves) {
+  // Feed every other authored curve through a copy of template k's SPRING column; the tail cost
+  // of the best match ending at that curve's last sample is how differently it ends.
+  const bool vel = !recent_.empty();
+  for (std::size_t k = 0; k < templates_.size(); ++k) {
+    double worst = 0.0;
+    for (std::size_t j = 0; j < curves.size(); ++j) {
+      if (j == k || curves[j].empty()) continue;
+      Spring sp = templates_[k].spring;
+      sp.reset();
+      const auto dv = vel ? curve_velocity(curves[j], rate_hz_, cfg_.velocity_lag) : std::vector<Vec2>{};
+      for (std::size_t i = 0; i < curves[j].size(); ++i) {
+        if (vel) sp.push(curves[j][i], dv[i]);
+        else sp.push(curves[j][i]);
+      }
+      worst = std::max(worst, sp.tail_mean_cost());
+    }
+    templates_[k].tail_limit = std::max(templates_[k].tail_limit, cfg_.tail_from_templates * worst);
   }
 }
 

@@ -86,6 +86,10 @@ struct TriggerConfig {
   /// improvement, so an earlier, weaker dip of the same repetition (cyclic gestures) can still be
   /// replaced by the better one that follows. [0, 2]
   double relative_confirm_s{0.5};
+  /// End gate learned from the authored templates (needs >= 2): template k's end gate limit is
+  /// raised to tail_from_templates x the largest tail cost of another authored template matched
+  /// against it (how differently the author's own repetitions end), if that is higher. 0 = off.
+  double tail_from_templates{0.0};  ///< [0, 10]
 };
 
 Status validate(const TriggerConfig& cfg);
@@ -127,6 +131,8 @@ class TriggerDetector {
   double last_score() const { return last_score_; }
   std::size_t template_size() const { return templates_.front().spring.size(); }
   std::size_t template_count() const { return templates_.size(); }
+  /// End gate limit of template k (mean tail cost per sample).
+  double tail_limit(std::size_t k) const { return templates_[k].tail_limit; }
   /// Acceptance level used at the last push: 1, or with relative acceptance max(1, min(S_max, rho B)).
   double last_acceptance() const { return last_accept_; }
   /// Diagnostics: why the lowest-scoring template below threshold was not admissible at the last
@@ -146,6 +152,7 @@ class TriggerDetector {
   double acceptance_level(double best_score) const;
   Template make_template(std::vector<Vec2> c) const;
   void adopt(std::int64_t start, std::int64_t end);
+  void learn_tail_limits(const std::vector<std::vector<Vec2>>& curves);
 
   PcaProjection proj_;
   TriggerConfig cfg_;
