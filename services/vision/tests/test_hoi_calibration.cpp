@@ -3,11 +3,9 @@
 // mismatch warning and the hrc-hoi train --calib-window option.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "calibration.hpp"
@@ -191,20 +189,9 @@ TEST(ThresholdsWindowMismatchTest, WarnsOnlyWhenTheWindowsDiffer) {
 }
 
 #ifdef HRC_HOI_BIN
-namespace {
+#include "run_hoi.hpp"
 
-/// Runs hrc-hoi with args; returns {exit code, stdout + stderr}.
-std::pair<int, std::string> run_hoi(const std::string& args) {
-  FILE* p = ::popen((std::string(HRC_HOI_BIN) + " " + args + " 2>&1").c_str(), "r");
-  if (!p) return {-1, ""};
-  std::string out;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-}  // namespace
+using hrc::vision::test::run_hoi;
 
 TEST(HoiTrainCliTest, CalibWindowErrorsNameTheOption) {
   // checked before the data are loaded: the (missing) data directory is never reached

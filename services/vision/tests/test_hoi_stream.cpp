@@ -4,9 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
-#include <sys/wait.h>
 
 #include "hoi/grasp_stream.hpp"
 
@@ -170,21 +168,9 @@ TEST(GraspStreamTest, UnknownOrMixedRecordingsRefused) {
 }
 
 #ifdef HRC_HOI_BIN
-namespace {
+#include "run_hoi.hpp"
 
-/// Runs hrc-hoi with args; returns {exit code, stdout + stderr}.
-std::pair<int, std::string> run_hoi(const std::string& args) {
-  const std::string cmd = std::string(HRC_HOI_BIN) + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return {-1, ""};
-  std::string out;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-}  // namespace
+using hrc::vision::test::run_hoi;
 
 TEST(HoiCliTest, WindowAndStreamOptionErrorsNameTheOption) {
   // checked before the model is loaded: the (missing) model directory is never reached
