@@ -260,6 +260,21 @@ int cmd_eval_msrc12(int argc, char** argv) {
   if (test.size() > cap) test.resize(cap);
   nlohmann::json tuning = nlohmann::json::array();
   if (a->has("--tune")) {  // everything below sees the training persons only
+    // Runs one candidate setting on the training pairs, records it in the report and logs it.
+    const auto try_setting = [&](const Msrc12Protocol& p, nlohmann::json params) {
+      const auto s = summarize_msrc(run(train, p, false), p.window_s);
+      const double sc = score(s);
+      std::cerr << "tune";
+      for (const auto& [k, v] : params.items()) std::cerr << " " << k << "=" << v;
+      std::cerr << " score=" << sc << " detected=" << s["triggers"]["detected_pct"] << " false=" << s["triggers"]["false_detections"]
+                << " mean_ms=" << s["triggers"]["error_ms"]["mean"] << "\n";
+      params["score"] = sc;
+      params["detected_pct"] = s["triggers"]["detected_pct"];
+      params["false_per_100"] = s["triggers"]["false_per_100_action_points"];
+      params["mean_error_ms"] = s["triggers"]["error_ms"]["mean"];
+      tuning.push_back(std::move(params));
+      return sc;
+    };
     double best = -1e9;
     Msrc12Protocol best_p = proto;
     const std::vector<double> a_grid = {0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2};
@@ -277,12 +292,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
           Msrc12Protocol p = proto;
           p.trigger.a = av; p.trigger.confirm_s = cs; p.trigger.min_duration_ratio = md; p.trigger.max_speedup = sp;
           p.trigger.tail_factor = tf;
-          auto s = summarize_msrc(run(train, p, false), p.window_s);
-          const double sc = score(s);
-          tuning.push_back({{"a", av}, {"min_duration_ratio", md}, {"max_speedup", sp}, {"confirm_s", cs}, {"tail_factor", tf}, {"score", sc},
-                            {"detected_pct", s["triggers"]["detected_pct"]}, {"false_per_100", s["triggers"]["false_per_100_action_points"]},
-                            {"mean_error_ms", s["triggers"]["error_ms"]["mean"]}});
-          std::cerr << "tune tail_factor=" << tf << " a=" << av << " min_duration=" << md << " max_speedup=" << sp << " confirm=" << cs << " score=" << sc << "\n";
+          const double sc = try_setting(p, {{"a", av}, {"min_duration_ratio", md}, {"max_speedup", sp}, {"confirm_s", cs}, {"tail_factor", tf}});
           if (sc > best) { best = sc; best_p = p; }
         }
     proto = best_p;
@@ -296,9 +306,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
       proto.a_per_gesture = choose_per_gesture_a(by_a);
     }
     if (a->has("--tune-adapt")) {  // online template adaptation at the chosen setting (M = 0: off)
-      double best_ad = score(summarize_msrc(run(train, proto, false), proto.window_s));
-      tuning.push_back({{"adapt_max", proto.trigger.adapt_max}, {"adapt_confidence", proto.trigger.adapt_confidence}, {"score", best_ad}});
-      std::cerr << "tune adapt=" << proto.trigger.adapt_max << " score=" << best_ad << "\n";
+      double best_ad = try_setting(proto, {{"adapt_max", proto.trigger.adapt_max}, {"adapt_confidence", proto.trigger.adapt_confidence}});
       Msrc12Protocol best_ad_p = proto;
       for (int m : {1, 2, 3})
         for (double c : {0.3, 0.6, 1.0})
@@ -309,22 +317,14 @@ int cmd_eval_msrc12(int argc, char** argv) {
               p.trigger.adapt_confidence = c;
               p.trigger.adapt_authored_only = anchored;
               p.trigger.adapt_eps_factor = ef;
-              auto s = summarize_msrc(run(train, p, false), p.window_s);
-              const double sc = score(s);
-              tuning.push_back({{"adapt_max", m}, {"adapt_confidence", c}, {"adapt_authored_only", anchored}, {"adapt_eps_factor", ef},
-                                {"score", sc}, {"detected_pct", s["triggers"]["detected_pct"]},
-                                {"false_per_100", s["triggers"]["false_per_100_action_points"]}, {"mean_error_ms", s["triggers"]["error_ms"]["mean"]}});
-              std::cerr << "tune adapt=" << m << " confidence=" << c << " authored_only=" << anchored << " eps_factor=" << ef
-                        << " score=" << sc << " detected=" << s["triggers"]["detected_pct"] << " false=" << s["triggers"]["false_detections"]
-                        << " mean_ms=" << s["triggers"]["error_ms"]["mean"] << "\n";
+              const double sc = try_setting(p, {{"adapt_max", m}, {"adapt_confidence", c}, {"adapt_authored_only", anchored},
+                                                 {"adapt_eps_factor", ef}});
               if (sc > best_ad) { best_ad = sc; best_ad_p = p; }
             }
       proto = best_ad_p;
     }
     if (a->has("--tune-relative")) {  // relative acceptance at the chosen setting (rho = 0: off)
-      double best_rel = score(summarize_msrc(run(train, proto, false), proto.window_s));
-      tuning.push_back({{"relative_ratio", proto.trigger.relative_ratio}, {"score", best_rel}});
-      std::cerr << "tune relative=" << proto.trigger.relative_ratio << " score=" << best_rel << "\n";
+      double best_rel = try_setting(proto, {{"relative_ratio", proto.trigger.relative_ratio}});
       Msrc12Protocol best_rel_p = proto;
       // S_max = 2 (1.5 / 2.5 / 3 gave the same or nearly the same train figures in exploration).
       for (double rho : {0.5, 0.6, 0.7, 0.8})
@@ -337,14 +337,8 @@ int cmd_eval_msrc12(int argc, char** argv) {
               p.trigger.relative_window_s = w;
               p.trigger.relative_quantile = q;
               p.trigger.relative_confirm_s = rc;
-              auto s = summarize_msrc(run(train, p, false), p.window_s);
-              const double sc = score(s);
-              tuning.push_back({{"relative_ratio", rho}, {"relative_quantile", q}, {"relative_window_s", w}, {"relative_confirm_s", rc},
-                                {"score", sc}, {"detected_pct", s["triggers"]["detected_pct"]},
-                                {"false_per_100", s["triggers"]["false_per_100_action_points"]}, {"mean_error_ms", s["triggers"]["error_ms"]["mean"]}});
-              std::cerr << "tune relative=" << rho << " quantile=" << q << " window=" << w << " confirm=" << rc << " score=" << sc
-                        << " detected=" << s["triggers"]["detected_pct"] << " false=" << s["triggers"]["false_detections"]
-                        << " mean_ms=" << s["triggers"]["error_ms"]["mean"] << "\n";
+              const double sc = try_setting(p, {{"relative_ratio", rho}, {"relative_quantile", q}, {"relative_window_s", w},
+                                                 {"relative_confirm_s", rc}});
               if (sc > best_rel) { best_rel = sc; best_rel_p = p; }
             }
       proto = best_rel_p;
