@@ -626,24 +626,24 @@ TEST(RelativeAcceptanceTest, ValidationNamesTheFieldAndTheRange) {
     const auto st = hc::validate(c);
     return st ? std::string() : st.error().message;
   };
-  hc::TriggerConfig c = relative_config();
-  EXPECT_TRUE(static_cast<bool>(hc::validate(c)));
-  c.relative_ratio = 1.0;
-  EXPECT_EQ(message(c), "trigger.relative_ratio must be in [0, 1) (0 = off)");
-  c.relative_ratio = -0.1;
-  EXPECT_EQ(message(c), "trigger.relative_ratio must be in [0, 1) (0 = off)");
-  c = relative_config();
-  c.relative_max_score = 1.0;
-  EXPECT_EQ(message(c), "trigger.relative_max_score must be in (1, 10]");
-  c = relative_config();
-  c.relative_window_s = 0.1;
-  EXPECT_EQ(message(c), "trigger.relative_window_s must be in [0.5, 60]");
-  c = relative_config();
-  c.relative_quantile = 0.99;
-  EXPECT_EQ(message(c), "trigger.relative_quantile must be in [0.05, 0.95]");
-  c = relative_config();
-  c.relative_confirm_s = 2.5;
-  EXPECT_EQ(message(c), "trigger.relative_confirm_s must be in [0, 2]");
+  EXPECT_TRUE(static_cast<bool>(hc::validate(relative_config())));
+  const struct {
+    double hc::TriggerConfig::*field;
+    double value;
+    const char* message;
+  } cases[] = {
+      {&hc::TriggerConfig::relative_ratio, 1.0, "trigger.relative_ratio must be in [0, 1) (0 = off)"},
+      {&hc::TriggerConfig::relative_ratio, -0.1, "trigger.relative_ratio must be in [0, 1) (0 = off)"},
+      {&hc::TriggerConfig::relative_max_score, 1.0, "trigger.relative_max_score must be in (1, 10]"},
+      {&hc::TriggerConfig::relative_window_s, 0.1, "trigger.relative_window_s must be in [0.5, 60]"},
+      {&hc::TriggerConfig::relative_quantile, 0.99, "trigger.relative_quantile must be in [0.05, 0.95]"},
+      {&hc::TriggerConfig::relative_confirm_s, 2.5, "trigger.relative_confirm_s must be in [0, 2]"},
+  };
+  for (const auto& k : cases) {
+    hc::TriggerConfig c = relative_config();
+    c.*k.field = k.value;
+    EXPECT_EQ(message(c), k.message) << k.value;
+  }
 }
 
 TEST(LearnedTailTest, EndGateLimitFollowsHowTheAuthoredRepetitionsEnd) {
