@@ -127,11 +127,10 @@ nlohmann::json smoothed(const hv::GraspClassifier& clf, const std::vector<std::v
   auto with_none = classes;
   with_none.push_back("none");
   hrc::ml::ConfusionMatrix argmax(classes), thresh(with_none);
-  hv::GraspSmoother smoother(n, opt.mean);
+  const auto means = hv::window_means(logits, seq, n, opt.mean);
   std::size_t known = 0, accepted = 0, accepted_correct = 0, unknown = 0, unknown_rejected = 0;
   for (std::size_t i = 0; i < logits.size(); ++i) {
-    if (i == 0 || seq[i] != seq[i - 1]) smoother.reset();
-    const auto mean = smoother.push(logits[i]);
+    const auto& mean = means[i];
     if (label[i] < 0) {  // a frame of an --unknown object: right if answered "none"
       ++unknown;
       unknown_rejected += clf.decide(mean).object ? 0 : 1;

@@ -22,12 +22,13 @@ TailSplit tail_split(const std::vector<std::string>& recording_of_frame, double 
 }
 
 std::vector<std::vector<float>> window_means(const std::vector<std::vector<float>>& logits,
-                                             const std::vector<std::string>& segment_of_row, std::size_t window) {
+                                             const std::vector<std::string>& segment_of_row, std::size_t window,
+                                             GraspWindowMean mean) {
   if (segment_of_row.size() != logits.size()) {
     throw std::invalid_argument("window_means: " + std::to_string(logits.size()) + " logit rows but " +
                                 std::to_string(segment_of_row.size()) + " segment ids");
   }
-  GraspSmoother smoother(window);
+  GraspSmoother smoother(window, mean);
   std::vector<std::vector<float>> out;
   out.reserve(logits.size());
   for (std::size_t i = 0; i < logits.size(); ++i) {

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "hoi/grasp_classifier.hpp"
+
 namespace hrc::vision {
 
 /// Frame indices of a split into a training part and a calibration part.
@@ -21,11 +23,13 @@ struct TailSplit {
 /// std::invalid_argument.
 [[nodiscard]] TailSplit tail_split(const std::vector<std::string>& recording_of_frame, double fraction);
 
-/// GraspSmoother(window) (mean of the logits of the last `window` frames) over the rows, restarted
-/// wherever the segment id changes (the first row of every segment is its own mean). segment_of_row
-/// must have one id per row, else std::invalid_argument. window 1 returns the rows unchanged.
+/// GraspSmoother(window, mean) (by default the mean of the logits of the last `window` frames) over
+/// the rows, restarted wherever the segment id changes (the first row of every segment is its own
+/// mean). segment_of_row must have one id per row, else std::invalid_argument. window 1 with the logit
+/// mean returns the rows unchanged.
 [[nodiscard]] std::vector<std::vector<float>> window_means(const std::vector<std::vector<float>>& logits,
                                                            const std::vector<std::string>& segment_of_row,
-                                                           std::size_t window);
+                                                           std::size_t window,
+                                                           GraspWindowMean mean = GraspWindowMean::logits);
 
 }  // namespace hrc::vision
