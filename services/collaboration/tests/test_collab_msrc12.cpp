@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include "core/msrc12.hpp"
 
@@ -95,4 +96,89 @@ TEST(Msrc12Test, HighpassSubtractsTheCausalMovingAverage) {
   for (int i = 0; i < 4; ++i)
     for (int k = 0; k < 9; ++k) EXPECT_NEAR(h.frames[static_cast<std::size_t>(i)].v(k), expected[i], 1e-12) << i << "," << k;
   EXPECT_DOUBLE_EQ(h.frames[2].t, c.frames[2].t);
+}
+
+namespace {
+// n frames, dt apart, frame i = f(i) in every coordinate or per coordinate.
+hc::MotionClip clip_of(int n, double dt, const std::function<hc::Vec9(int)>& f) {
+  hc::MotionClip c;
+  c.rate_hz = 1.0 / dt;
+  for (int i = 0; i < n; ++i) {
+    hc::MotionFrame fr;
+    fr.t = dt * i;
+    fr.v = f(i);
+    c.frames.push_back(fr);
+  }
+  return c;
+}
+}  // namespace
+
+TEST(Msrc12Test, NormaliseScalesTheDeviationByTheCausalRmsAmplitude) {
+  // The step clip of HighpassSubtracts...: EMA weight 1/2 per frame, mean 0, 0.5, 0.75, 0.875, deviation
+  // 0, 0.5, 0.25, 0.125 (every coordinate, so the mean square over the 9 is the square). The mean
+  // square starts at reference^2 = 0.25: 0.25, 0.25, (0.25 + 0.0625) / 2 = 0.15625, (0.15625 +
+  // 0.015625) / 2 = 0.0859375; gain = 0.5 / max(sqrt(.), 0.1).
+  const double tau = 2.0;
+  const auto c = clip_of(4, tau * std::log(2.0), [](int i) { return hc::Vec9::Constant(i == 0 ? 0.0 : 1.0); });
+  const auto n = hc::normalised(c, tau, 0.1, true, 0.5);
+  ASSERT_TRUE(n) << n.error().message;
+  const double mean[] = {0.0, 0.5, 0.75, 0.875};
+  const double expected[] = {0.0, 0.5, 0.25 * 0.5 / std::sqrt(0.15625), 0.125 * 0.5 / std::sqrt(0.0859375)};
+  const auto kept = hc::normalised(c, tau, 0.1, false, 0.5);  // centre off: the moving mean is added back
+  ASSERT_TRUE(kept);
+  for (std::size_t i = 0; i < 4; ++i)
+    for (int k = 0; k < 9; ++k) {
+      EXPECT_NEAR(n->frames[i].v(k), expected[i], 1e-12) << i << "," << k;
+      EXPECT_NEAR(kept->frames[i].v(k), mean[i] + expected[i], 1e-12) << i << "," << k;
+    }
+  EXPECT_DOUBLE_EQ(n->frames[2].t, c.frames[2].t);
+}
+
+TEST(Msrc12Test, NormaliseMakesASmallerOffsetRepetitionLookTheSame) {
+  // A 1 Hz motion of 0.2 m amplitude (a different phase per coordinate) and the same motion at half the
+  // amplitude, 0.3 m away: after settling (8 tau) the centred normalised curves agree.
+  const double tau = 1.0, dt = 1.0 / 30.0;
+  const auto motion = [dt](int i) {
+    const double pi = std::acos(-1.0);
+    hc::Vec9 v;
+    for (int k = 0; k < 9; ++k) v(k) = 0.2 * std::sin(2.0 * pi * dt * i + 0.7 * k);
+    return v;
+  };
+  const auto orig = clip_of(600, dt, motion);
+  const auto small = clip_of(600, dt, [&](int i) { return hc::Vec9((0.5 * motion(i)).array() + 0.3); });
+  const auto a = hc::normalised(orig, tau, 0.02, true, 0.15);
+  const auto b = hc::normalised(small, tau, 0.02, true, 0.15);
+  ASSERT_TRUE(a && b);
+  double worst = 0.0, raw = 0.0;
+  for (std::size_t i = 240; i < 600; ++i) {
+    worst = std::max(worst, (a->frames[i].v - b->frames[i].v).cwiseAbs().maxCoeff());
+    raw = std::max(raw, (orig.frames[i].v - small.frames[i].v).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 0.002);  // 1 % of the 0.15 m reference amplitude
+  EXPECT_GT(raw, 0.3);
+}
+
+TEST(Msrc12Test, NormaliseFloorCapsTheGainOnAStillClip) {
+  // 1 mm alternating noise around a fixed pose: the amplitude falls far below the 0.05 m floor, so the
+  // gain settles at reference / floor = 3 and the noise becomes 3 mm, not 0.15 m.
+  const double tau = 1.0, dt = 1.0 / 30.0;
+  const auto still = clip_of(300, dt, [](int i) { return hc::Vec9::Constant(0.4 + (i % 2 ? 0.001 : -0.001)); });
+  const auto n = hc::normalised(still, tau, 0.05, true, 0.15);
+  const auto h = hc::highpassed(still, tau);
+  ASSERT_TRUE(n);
+  for (std::size_t i = 200; i < 300; ++i)
+    for (int k = 0; k < 9; ++k) EXPECT_NEAR(n->frames[i].v(k), 3.0 * h.frames[i].v(k), 1e-12) << i;
+  EXPECT_LT(n->frames[299].v.cwiseAbs().maxCoeff(), 0.0031);
+}
+
+TEST(Msrc12Test, NormaliseRejectsBadParameters) {
+  const auto c = clip_of(3, 0.1, [](int) { return hc::Vec9::Zero(); });
+  struct Case { double tau, floor, ref; const char* field; };
+  for (const auto& x : {Case{0.0, 0.05, 0.15, "tau_s"}, Case{-1.0, 0.05, 0.15, "tau_s"}, Case{1.0, 0.0, 0.15, "floor_m"},
+                        Case{1.0, std::nan(""), 0.15, "floor_m"}, Case{1.0, 0.05, 0.0, "reference_m"}}) {
+    const auto n = hc::normalised(c, x.tau, x.floor, true, x.ref);
+    ASSERT_FALSE(n) << x.field;
+    EXPECT_EQ(n.error().code, hc::ErrorCode::InvalidArgument);
+    EXPECT_NE(n.error().message.find(x.field), std::string::npos) << n.error().message;
+  }
 }

@@ -152,6 +152,27 @@ MotionClip highpassed(const MotionClip& clip, double tau_s) {
   return out;
 }
 
+Result<MotionClip> normalised(const MotionClip& clip, double tau_s, double floor_m, bool centre, double reference_m) {
+  if (!(tau_s > 0.0)) return make_error(ErrorCode::InvalidArgument, "normalise: tau_s must be > 0");
+  if (!(floor_m > 0.0)) return make_error(ErrorCode::InvalidArgument, "normalise: floor_m must be > 0");
+  if (!(reference_m > 0.0)) return make_error(ErrorCode::InvalidArgument, "normalise: reference_m must be > 0");
+  MotionClip out = clip;
+  if (clip.empty()) return out;
+  Vec9 mean = clip.frames.front().v;
+  double msd = reference_m * reference_m;  // moving mean squared deviation per coordinate
+  for (std::size_t i = 0; i < clip.size(); ++i) {
+    const double dt = i == 0 ? 0.0 : clip.frames[i].t - clip.frames[i - 1].t;
+    const double w = 1.0 - std::exp(-dt / tau_s);
+    mean += w * (clip.frames[i].v - mean);
+    const Vec9 dev = clip.frames[i].v - mean;
+    msd += w * (dev.squaredNorm() / 9.0 - msd);
+    const double gain = reference_m / std::max(std::sqrt(msd), floor_m);
+    out.frames[i].v = gain * dev;
+    if (!centre) out.frames[i].v += mean;
+  }
+  return out;
+}
+
 double msrc12_trigger_score(std::size_t action_points, std::size_t matched, std::size_t false_detections,
                             double mean_error_ms) {
   if (action_points == 0) return 0.0;
@@ -199,10 +220,19 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   const auto& ap = author.action_points;
   const std::size_t k = pr.author_rep;
   if (k < 1 || k + 1 >= ap.size()) return make_error(ErrorCode::OutOfRange, author.id + ": too few action points");
-  const MotionClip hp_author = pr.trigger_highpass_tau_s > 0.0 ? highpassed(author.clip, pr.trigger_highpass_tau_s) : MotionClip{};
-  const MotionClip hp_act = pr.trigger_highpass_tau_s > 0.0 ? highpassed(act.clip, pr.trigger_highpass_tau_s) : MotionClip{};
-  const auto& clip = pr.trigger_highpass_tau_s > 0.0 ? hp_author : author.clip;
-  const auto& act_trigger = pr.trigger_highpass_tau_s > 0.0 ? hp_act : act.clip;
+  // The trigger detector's features, authored and acted alike (progress uses the body-centred clips).
+  const auto trigger_features = [&pr](const MotionClip& c) -> Result<MotionClip> {
+    MotionClip out = pr.trigger_highpass_tau_s > 0.0 ? highpassed(c, pr.trigger_highpass_tau_s) : c;
+    if (!(pr.trigger_normalise_tau_s > 0.0)) return out;
+    return normalised(out, pr.trigger_normalise_tau_s, pr.trigger_normalise_floor_m, pr.trigger_normalise_centre,
+                      pr.trigger_normalise_reference_m);
+  };
+  const auto author_trigger = trigger_features(author.clip);
+  if (!author_trigger) return author_trigger.error();
+  const auto act_features = trigger_features(act.clip);
+  if (!act_features) return act_features.error();
+  const MotionClip& clip = *author_trigger;
+  const MotionClip& act_trigger = *act_features;
   // Trigger templates: repetitions k .. k+templates-1 of A, each from AP_j - f (AP_j - AP_{j-1}) to AP_j.
   std::vector<std::pair<std::size_t, std::size_t>> ranges;
   for (std::size_t j = k; j < k + std::max<std::size_t>(pr.templates, 1) && j < ap.size(); ++j) {

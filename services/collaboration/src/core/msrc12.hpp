@@ -49,6 +49,13 @@ struct Msrc12Protocol {
   /// causal exponential moving average with this time constant (s), after body-centring: a slow
   /// drift of posture between the authored and the acted repetitions is removed.
   double trigger_highpass_tau_s{0.0};
+  /// > 0: the trigger detector (templates and stream, not progress) sees amplitude-normalised
+  /// features (normalised(), after the high-pass if both are on) with this time constant (s): a
+  /// person who moves smaller or larger than when authoring is scaled back to one amplitude.
+  double trigger_normalise_tau_s{0.0};
+  double trigger_normalise_floor_m{0.05};      ///< amplitude below which the gain stops growing (m)
+  bool trigger_normalise_centre{false};        ///< also remove the moving mean (the posture offset)
+  double trigger_normalise_reference_m{0.15};  ///< output amplitude (m; the data's median RMS deviation)
   /// Per-gesture threshold coefficient (gesture id -> a), chosen on the training persons only
   /// (choose_per_gesture_a); gestures not listed use trigger.a.
   std::map<int, double> a_per_gesture;
@@ -59,6 +66,13 @@ MotionClip body_centred(const MotionClip& clip, double tau_s);
 /// Causal high-pass of a clip: each frame minus the exponential moving average (time constant
 /// tau_s, started at the first frame) of all 9 coordinates up to and including it.
 MotionClip highpassed(const MotionClip& clip, double tau_s);
+/// Causal amplitude normalisation of a clip. Per frame, with EMAs of time constant tau_s started
+/// at the first frame: m = moving mean of each coordinate, d = x - m, s = sqrt(moving mean of
+/// |d|^2 / 9) (one amplitude for all 9 coordinates, so the shape of the motion is kept; s starts
+/// at reference_m, i.e. gain 1), gain = reference_m / max(s, floor_m) (the floor caps the gain on
+/// still stretches). Output: m + gain x d, or gain x d if centre (the posture offset removed too).
+/// Errors (InvalidArgument) for tau_s, floor_m or reference_m not > 0.
+Result<MotionClip> normalised(const MotionClip& clip, double tau_s, double floor_m, bool centre, double reference_m);
 
 struct Msrc12PairResult {
   std::string author, act;

@@ -127,13 +127,13 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
           {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
           {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
-          {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"a_per_gesture", a_per_gesture_json(p)}};
+          {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)}};
 }
 
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--tail-learned"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
@@ -149,7 +149,8 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --adapt-eps F: eps of an adapted template = F x the authored rule's (default 1)\n"
            "  --tune-adapt: with --tune, also choose adaptation on train after per-gesture a: off or M 1-3 x C 0.3 / 0.6 / 1 x authored-only x eps factor 1 / 0.7\n"
            "  [--relative RHO] [--relative-max S] [--relative-window W] [--relative-quantile Q] [--relative-confirm C]\n"
-           "  [--tune-relative] [--trigger-highpass T] [--tail-learned F]\n"
+           "  [--tune-relative] [--trigger-highpass T] [--trigger-normalise T [--normalise-floor F] [--normalise-centre 0|1]]\n"
+           "  [--tail-learned F]\n"
            "  --relative RHO: relative (prominence) acceptance, 0 = off: also accept a local minimum with score\n"
            "    1 <= s < S when s <= RHO x B, B = the Q-quantile of the detector's own score over the last W s\n"
            "    (the end gate's limit is scaled the same way); RHO in [0, 1)\n"
@@ -169,6 +170,11 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --time-scales: extra templates resampled to s x length (e.g. 0.5,0.7,1.4)\n"
            "  --trigger-highpass T: the trigger detector sees each feature minus its causal moving average\n"
            "    (time constant T s; templates and stream alike; progress unchanged); 0 = off\n"
+           "  --trigger-normalise T: the trigger detector sees amplitude-normalised features: each frame's\n"
+           "    deviation from its causal moving mean (time constant T s) x 0.15 m / max(RMS deviation, F)\n"
+           "    (templates and stream alike, after --trigger-highpass; progress unchanged); 0 = off\n"
+           "  --normalise-floor F: amplitude floor in metres, [0.001, 1] (default 0.05): caps the gain on still stretches\n"
+           "  --normalise-centre 0|1: 1 = also remove the moving mean (the posture offset); default 0\n"
            "  --centre-tau S: body-centred features (hands - head, head - EMA(head, S)); 0 = raw\n"
            "Protocol (cross, default): for each person and gesture with two sequences A, B: author a\n"
            "trigger from repetitions K.. K+templates-1 of A (each ending at its action point, starting F x\n"
@@ -188,9 +194,11 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double speedup = static_cast<double>(proto.trigger.max_speedup);
   double vlag = static_cast<double>(proto.trigger.velocity_lag);
   double adapt = static_cast<double>(proto.trigger.adapt_max);
+  double norm_centre = proto.trigger_normalise_centre ? 1.0 : 0.0;
   for (auto nf : {NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
                   NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--rep", &rep, 1, 8},
-                  NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600}, NumFlag{"--trigger-highpass", &proto.trigger_highpass_tau_s, 0, 600}, NumFlag{"--tail-learned", &proto.trigger.tail_from_templates, 0, 10},
+                  NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600}, NumFlag{"--trigger-highpass", &proto.trigger_highpass_tau_s, 0, 600},
+                  NumFlag{"--trigger-normalise", &proto.trigger_normalise_tau_s, 0, 600}, NumFlag{"--normalise-floor", &proto.trigger_normalise_floor_m, 0.001, 1}, NumFlag{"--normalise-centre", &norm_centre, 0, 1}, NumFlag{"--tail-learned", &proto.trigger.tail_from_templates, 0, 10},
                   NumFlag{"--templates", &templates, 1, 20}, NumFlag{"--max-speedup", &speedup, 0, 10},
                   NumFlag{"--velocity", &proto.trigger.velocity_weight, 0, 10}, NumFlag{"--tail-factor", &proto.trigger.tail_factor, 0.01, 10}, NumFlag{"--velocity-lag", &vlag, 1, 10},
                   NumFlag{"--adapt", &adapt, 0, 10}, NumFlag{"--adapt-confidence", &proto.trigger.adapt_confidence, 1e-6, 1},
@@ -212,6 +220,11 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.trigger.max_speedup = static_cast<int>(speedup);
   proto.trigger.velocity_lag = static_cast<int>(vlag);
   proto.trigger.adapt_max = static_cast<int>(adapt);
+  if (norm_centre != 0.0 && norm_centre != 1.0) {
+    std::cerr << "error: option --normalise-centre = '" << *a->get("--normalise-centre") << "' must be 0 or 1\n";
+    return kExitUsage;
+  }
+  proto.trigger_normalise_centre = norm_centre == 1.0;
   if (auto ts = a->get("--time-scales")) {
     std::stringstream ss(*ts);
     std::string cell;
