@@ -17,6 +17,7 @@ hrc_add_core(vision
     src/core/landmark_net.cpp
     src/core/hand_frame.cpp
     src/core/hand_augment.cpp
+    src/core/input_norm.cpp
     src/core/calibration.cpp
     src/core/hoi/hand_preprocess.cpp
     src/core/hoi/grasp_dataset.cpp
@@ -37,7 +38,8 @@ hrc_add_test(test_hoi_augment SOURCES tests/test_hoi_augment.cpp LINK hrc::visio
 hrc_add_test(test_hoi_ensemble SOURCES tests/test_hoi_ensemble.cpp LINK hrc::vision_core)
 hrc_add_test(test_hoi_stream SOURCES tests/test_hoi_stream.cpp LINK hrc::vision_core)
 hrc_add_test(test_hoi_calibration SOURCES tests/test_hoi_calibration.cpp LINK hrc::vision_core)
-foreach(t test_hoi_stream test_hoi_calibration)  # also check hrc-hoi's option errors and --help
+hrc_add_test(test_hoi_input_norm SOURCES tests/test_hoi_input_norm.cpp LINK hrc::vision_core)
+foreach(t test_hoi_stream test_hoi_calibration test_hoi_input_norm)  # also check hrc-hoi's option errors and --help
   if(TARGET ${t})
     target_compile_definitions(${t} PRIVATE HRC_HOI_BIN="$<TARGET_FILE:hrc-hoi>")
     add_dependencies(${t} hrc-hoi)

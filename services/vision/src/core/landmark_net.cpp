@@ -27,6 +27,7 @@ namespace nn = torch::nn;
 /// version-1 layout, parameter names "0.weight", ...).
 struct Member {
   std::string arch, transform, features;  // this network's input pipeline (members may differ)
+  FeatureStats norm;                       // training statistics of its input (input_norm; empty = off)
   nn::Sequential trunk{nullptr};
   nn::Sequential head{nullptr};
   torch::Tensor forward(const torch::Tensor& pts, const torch::Tensor& extra) const {
@@ -121,6 +122,60 @@ std::pair<torch::Tensor, torch::Tensor> make_inputs(const std::vector<HandLandma
   return {to_input(x, all), extra};
 }
 
+/// The 63 coordinates of a hand, feature index = point * 3 + coordinate (the InputNorm layout).
+std::vector<float> flat(const HandLandmarks& h) {
+  std::vector<float> f;
+  f.reserve(63);
+  for (const auto& p : h) f.insert(f.end(), p.begin(), p.end());
+  return f;
+}
+
+HandLandmarks unflat(const std::vector<float>& f) {
+  HandLandmarks h{};
+  for (std::size_t p = 0; p < 21; ++p)
+    for (std::size_t c = 0; c < 3; ++c) h[p][c] = f[p * 3 + c];
+  return h;
+}
+
+/// Per-session shift and scale of the [N, 3, 21] network input, computed on the un-augmented
+/// transformed frames of each session; `pooled` = the statistics of all frames (the model's prior).
+struct SessionNormTensors {
+  torch::Tensor shift, scale;            // [G, 3, 21]
+  std::vector<std::int64_t> group;       // row of every frame
+  FeatureStats pooled;
+};
+
+SessionNormTensors session_norm_tensors(const LandmarkNetSpec& spec, const std::vector<HandLandmarks>& x,
+                                        const std::vector<int>& session) {
+  std::map<int, std::vector<std::vector<float>>> by_session;
+  std::vector<std::vector<float>> all;
+  all.reserve(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    all.push_back(flat(transform_hand(x[i], spec.transform)));
+    by_session[session[i]].push_back(all.back());
+  }
+  SessionNormTensors t;
+  t.pooled = feature_stats(all);
+  const auto g = static_cast<std::int64_t>(by_session.size());
+  t.shift = torch::empty({g, 63});
+  t.scale = torch::ones({g, 63});
+  std::map<int, std::int64_t> row;
+  for (const auto& [s, rows] : by_session) {
+    const auto r = static_cast<std::int64_t>(row.size());
+    row[s] = r;
+    const auto st = feature_stats(rows);
+    for (std::int64_t f = 0; f < 63; ++f) {
+      const auto k = static_cast<std::size_t>(f);
+      t.shift[r][f] = st.mean[k];
+      if (spec.input_norm == InputNormMode::standard) t.scale[r][f] = 1.0 / std::sqrt(st.var[k] + InputNorm::kDefaultEps);
+    }
+  }
+  t.shift = t.shift.view({g, 21, 3}).permute({0, 2, 1}).contiguous();
+  t.scale = t.scale.view({g, 21, 3}).permute({0, 2, 1}).contiguous();
+  for (auto s : session) t.group.push_back(row[s]);
+  return t;
+}
+
 /// Random in-plane rotation about (0.5, 0.5), isotropic scale and jitter.
 torch::Tensor augment(torch::Tensor x, const LandmarkTrainConfig& cfg) {
   const auto n = x.size(0);
@@ -178,6 +233,52 @@ LandmarkNetSpec parse_spec(const std::filesystem::path& f, const nlohmann::json&
   }
   s.extra = j.value("extra", nlohmann::json::object());
   return s;
+}
+
+/// meta.json input_norm (absent = off): {mode, prior_weight, prior: [{mean, var} per member]}; sets
+/// spec.input_norm / norm_prior and returns each member's prior (empty when off).
+std::vector<FeatureStats> parse_input_norm(const std::filesystem::path& f, const nlohmann::json& j, LandmarkNetSpec& s,
+                                           const std::vector<std::string>& member_features) {
+  if (!j.contains("input_norm")) return {};
+  const auto& n = j["input_norm"];
+  if (!n.is_object()) field_error(f, "input_norm", "an object {mode, prior_weight, prior}", n.dump());
+  const auto mode = n.value("mode", nlohmann::json());
+  const std::string allowed = "\"off\", \"centre\" or \"standard\"";
+  if (!mode.is_string()) field_error(f, "input_norm.mode", allowed, mode.dump());
+  try {
+    s.input_norm = parse_input_norm_mode(mode.get<std::string>(), "input_norm.mode");
+  } catch (const std::invalid_argument&) {
+    field_error(f, "input_norm.mode", allowed, mode.dump());
+  }
+  if (s.input_norm == InputNormMode::off) return {};
+  const auto w = n.value("prior_weight", nlohmann::json());
+  if (!w.is_number() || !(w.get<double>() >= 0.0) || !std::isfinite(w.get<double>())) {
+    field_error(f, "input_norm.prior_weight", "a number of frames >= 0", w.dump());
+  }
+  s.norm_prior = w.get<double>();
+  for (std::size_t m = 0; m < member_features.size(); ++m) {
+    if (member_features[m] != "xyz") field_error(f, "input_norm", "xyz features for every member", "member " + std::to_string(m) + " with '" + member_features[m] + "'");
+  }
+  const auto prior = n.value("prior", nlohmann::json());
+  if (!prior.is_array() || prior.size() != member_features.size()) {
+    field_error(f, "input_norm.prior", std::to_string(member_features.size()) + " entries {mean, var} (one per member)", prior.dump().substr(0, 80));
+  }
+  std::vector<FeatureStats> out;
+  for (std::size_t m = 0; m < prior.size(); ++m) {
+    FeatureStats st;
+    for (const char* key : {"mean", "var"}) {
+      const std::string field = "input_norm.prior[" + std::to_string(m) + "]." + key;
+      const auto v = prior[m].is_object() ? prior[m].value(key, nlohmann::json()) : nlohmann::json();
+      bool ok = v.is_array() && v.size() == 63;
+      for (std::size_t i = 0; ok && i < v.size(); ++i) {
+        ok = v[i].is_number() && std::isfinite(v[i].get<double>()) && (key[0] == 'm' || v[i].get<double>() >= 0.0);
+      }
+      if (!ok) field_error(f, field, std::string("63 finite numbers") + (key[0] == 'v' ? " >= 0" : ""), v.dump().substr(0, 80));
+      (key[0] == 'm' ? st.mean : st.var) = v.get<std::vector<double>>();
+    }
+    out.push_back(std::move(st));
+  }
+  return out;
 }
 
 }  // namespace
@@ -286,10 +387,23 @@ LandmarkNet LandmarkNet::create(const LandmarkNetSpec& spec, std::uint64_t seed)
 }
 
 LandmarkNet LandmarkNet::train(const LandmarkNetSpec& spec, const std::vector<HandLandmarks>& x,
-                               const std::vector<std::size_t>& y, const LandmarkTrainConfig& cfg) {
+                               const std::vector<std::size_t>& y, const LandmarkTrainConfig& cfg,
+                               const std::vector<int>& session) {
   if (x.empty() || x.size() != y.size()) throw ModelError("training set is empty or labels do not match samples");
   if (!known_hand_transform(spec.transform)) throw ModelError("unknown hand transform '" + spec.transform + "'");
   if (cfg.ensemble < 1) throw ModelError("ensemble size must be at least 1");
+  const bool norm = spec.input_norm != InputNormMode::off;
+  SessionNormTensors nt;
+  if (norm) {
+    if (spec.features != "xyz") {
+      throw ModelError("input normalisation '" + to_string(spec.input_norm) + "' needs xyz features, found '" + spec.features + "'");
+    }
+    if (!(spec.norm_prior >= 0.0) || !std::isfinite(spec.norm_prior)) {
+      throw ModelError("input normalisation prior weight " + std::to_string(spec.norm_prior) + ": expected a number of frames >= 0");
+    }
+    if (session.size() != x.size()) throw ModelError("input normalisation needs the session of every training frame");
+    nt = session_norm_tensors(spec, x, session);
+  }
   torch::set_num_threads(cfg.threads);
   std::vector<LandmarkNet> parts;
   HandAugment aug;
@@ -330,6 +444,12 @@ LandmarkNet LandmarkNet::train(const LandmarkNetSpec& spec, const std::vector<Ha
           for (auto i : idx) batch.push_back(transform_hand(aug.active() ? augment_hand(x[i], aug, rng) : x[i], spec.transform));
           input = make_inputs(batch, spec.features);
         }
+        if (norm) {  // each frame by its own session's statistics
+          std::vector<std::int64_t> g;
+          for (auto i : idx) g.push_back(nt.group[i]);
+          const auto rows = torch::tensor(g, torch::kLong);
+          input.first = (input.first - nt.shift.index_select(0, rows)) * nt.scale.index_select(0, rows);
+        }
         const auto out = net.forward(input.first, input.second);
         const auto target = torch::tensor(labels, torch::kLong);
         torch::Tensor loss;
@@ -348,6 +468,7 @@ LandmarkNet LandmarkNet::train(const LandmarkNetSpec& spec, const std::vector<Ha
       }
     }
     net.train(false);
+    net.norm = nt.pooled;
     parts.push_back(std::move(model));
   }
   return parts.size() == 1 ? std::move(parts.front()) : combine(std::move(parts));
@@ -368,6 +489,10 @@ LandmarkNet LandmarkNet::combine(std::vector<LandmarkNet> parts) {
       nlohmann::json a = s.classes, b = o.classes;
       differs("classes", a.dump(), b.dump());
     }
+    if (o.input_norm != s.input_norm) differs("input_norm", to_string(s.input_norm), to_string(o.input_norm));
+    if (s.input_norm != InputNormMode::off && o.norm_prior != s.norm_prior) {
+      differs("input_norm prior weight", std::to_string(s.norm_prior), std::to_string(o.norm_prior));
+    }
     for (auto& m : parts[i].impl_->members) impl->members.push_back(std::move(m));
   }
   return LandmarkNet(std::move(impl));
@@ -378,7 +503,7 @@ void LandmarkNet::save(const std::filesystem::path& dir) const {
   const auto& s = impl_->spec;
   const auto files = member_files(impl_->members.size());
   const auto& m0 = impl_->members.front();
-  const bool v1 = impl_->members.size() == 1 && m0.features == "xyz";
+  const bool v1 = impl_->members.size() == 1 && m0.features == "xyz" && s.input_norm == InputNormMode::off;
   // JSON has no infinities: a threshold of -inf (a class never confirmed on the calibration set)
   // is stored as the lowest float, which accepts every arg-max the same way
   std::vector<float> thresholds = s.thresholds;
@@ -394,6 +519,11 @@ void LandmarkNet::save(const std::filesystem::path& dir) const {
       const auto& mm = impl_->members[m];
       j["members"].push_back({{"file", files[m]}, {"arch", mm.arch}, {"transform", mm.transform}, {"features", mm.features}});
     }
+  }
+  if (s.input_norm != InputNormMode::off) {  // absent = off (older models)
+    auto prior = nlohmann::json::array();
+    for (const auto& mm : impl_->members) prior.push_back({{"mean", mm.norm.mean}, {"var", mm.norm.var}});
+    j["input_norm"] = {{"mode", to_string(s.input_norm)}, {"prior_weight", s.norm_prior}, {"prior", prior}};
   }
   for (std::size_t m = 0; m < files.size(); ++m) save_member(impl_->members[m], dir / files[m]);
   std::ofstream meta(dir / "meta.json");
@@ -412,7 +542,7 @@ LandmarkNet LandmarkNet::load(const std::filesystem::path& dir, const std::strin
   } catch (const nlohmann::json::exception& e) {
     throw ModelError("model file '" + meta_file.string() + "' is not valid JSON: " + e.what());
   }
-  const auto spec = parse_spec(meta_file, j, expected_format);
+  auto spec = parse_spec(meta_file, j, expected_format);
   // members: absent = one network in weights.pt; else a list of file names (same pipeline as the
   // top level) or of {file, arch, transform, features} (absent fields = the top level's)
   std::vector<std::pair<std::string, LandmarkNetSpec>> members{{"weights.pt", spec}};
@@ -445,38 +575,82 @@ LandmarkNet LandmarkNet::load(const std::filesystem::path& dir, const std::strin
       members.emplace_back(file, ms);
     }
   }
+  std::vector<std::string> features;
+  for (const auto& m : members) features.push_back(m.second.features);
+  const auto priors = parse_input_norm(meta_file, j, spec, features);
   auto impl = std::make_unique<Impl>();
   impl->spec = spec;
   torch::manual_seed(1);
-  for (const auto& [file, ms] : members) {
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const auto& [file, ms] = members[i];
     impl->members.push_back(make_net(ms));
     load_member(impl->members.back(), dir / file, ms);
+    if (!priors.empty()) impl->members.back().norm = priors[i];
   }
   return LandmarkNet(std::move(impl));
 }
 
+LandmarkNet::NormState LandmarkNet::norm_state(std::optional<double> prior_weight) const {
+  NormState state;
+  if (!normalises()) return state;
+  for (const auto& m : impl_->members) state.emplace_back(spec().input_norm, m.norm, prior_weight.value_or(spec().norm_prior));
+  return state;
+}
+
+LandmarkNet::NormState LandmarkNet::session_state(const std::vector<HandLandmarks>& x) const {
+  auto state = norm_state(0.0);
+  for (std::size_t m = 0; m < state.size(); ++m)
+    for (const auto& h : x) state[m].update(flat(transform_hand(h, impl_->members[m].transform)));
+  return state;
+}
+
 std::vector<std::vector<float>> LandmarkNet::logits(const std::vector<HandLandmarks>& x) const {
+  if (!normalises()) return logits_impl(x, nullptr, false);
+  auto state = norm_state();
+  return logits_impl(x, &state, false);
+}
+
+std::vector<std::vector<float>> LandmarkNet::logits(const std::vector<HandLandmarks>& x, NormState& state, bool update) const {
+  if (!normalises()) return logits_impl(x, nullptr, false);
+  if (state.size() != impl_->members.size()) {
+    throw ModelError("input normalisation state has " + std::to_string(state.size()) + " entries for " +
+                     std::to_string(impl_->members.size()) + " members (use norm_state())");
+  }
+  return logits_impl(x, &state, update);
+}
+
+std::vector<std::vector<float>> LandmarkNet::logits_impl(const std::vector<HandLandmarks>& x, NormState* state,
+                                                         bool update) const {
   std::vector<std::vector<float>> out;
   if (x.empty()) return out;
   torch::NoGradGuard guard;
-  // inputs per (transform, features) pipeline, shared by the members that use it
+  // inputs per (transform, features) pipeline, shared by the members that use it (per member when
+  // normalising: each member has its own statistics)
   std::map<std::string, std::pair<torch::Tensor, torch::Tensor>> inputs;
-  auto input_of = [&](const Member& m) -> const std::pair<torch::Tensor, torch::Tensor>& {
-    const auto key = m.transform + "|" + m.features;
+  auto input_of = [&](std::size_t mi) -> const std::pair<torch::Tensor, torch::Tensor>& {
+    const auto& m = impl_->members[mi];
+    const auto key = state ? std::to_string(mi) : m.transform + "|" + m.features;
     auto it = inputs.find(key);
     if (it != inputs.end()) return it->second;
     std::vector<HandLandmarks> tx;
     tx.reserve(x.size());
-    for (const auto& h : x) tx.push_back(m.transform == "none" ? h : transform_hand(h, m.transform));
+    for (const auto& h : x) {
+      tx.push_back(m.transform == "none" ? h : transform_hand(h, m.transform));
+      if (!state) continue;
+      auto& norm = (*state)[mi];
+      const auto f = flat(tx.back());
+      if (update) norm.update(f);
+      tx.back() = unflat(norm.apply(f));
+    }
     return inputs.emplace(key, make_inputs(tx, m.features)).first->second;
   };
   torch::Tensor y;
   const auto k = impl_->members.size();
   if (k == 1) {
-    y = impl_->forward(0, input_of(impl_->members[0])).contiguous();
+    y = impl_->forward(0, input_of(0)).contiguous();
   } else {  // log of the mean softmax over the members
     std::vector<torch::Tensor> lp;
-    for (std::size_t m = 0; m < k; ++m) lp.push_back(torch::log_softmax(impl_->forward(m, input_of(impl_->members[m])), 1));
+    for (std::size_t m = 0; m < k; ++m) lp.push_back(torch::log_softmax(impl_->forward(m, input_of(m)), 1));
     y = (torch::logsumexp(torch::stack(lp, 0), 0) - std::log(static_cast<double>(k))).contiguous();
   }
   auto acc = y.accessor<float, 2>();

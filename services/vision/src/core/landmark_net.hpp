@@ -15,6 +15,12 @@
 /// "xyz+angles", "xyz+dist+angles": rotation-invariant values computed from the transformed hand and
 /// concatenated after the convolutions (cnn) or to the 63 coordinates (mlp).
 ///
+/// Session input normalisation (input_norm.hpp; meta.json input_norm, absent = off): the 63 transformed
+/// coordinates of each member are normalised by running statistics of the session the model runs in
+/// (NormState, one InputNorm per member, starting at that member's training statistics weighted as
+/// input_norm.prior_weight frames); in training each session's frames by that session's own statistics
+/// (computed on its un-augmented transformed frames, applied to the augmented ones). Only with "xyz" features.
+///
 /// Ensembles: a model of K > 1 networks (trained with seeds seed, seed+1, ...; members may differ in
 /// arch, transform and features) lists them in meta.json "members" ({file: member_<i>.pt, arch,
 /// transform, features}; each file like weights.pt; the top-level fields = member 0's); its
@@ -27,11 +33,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "input_norm.hpp"
 
 namespace hrc::vision {
 
@@ -61,6 +70,9 @@ struct LandmarkNetSpec {
   std::string transform{"none"};
   /// Input features (see above), meta.json input.features (absent = "xyz").
   std::string features{"xyz"};
+  /// Session input normalisation (see above) and the weight of the training statistics, in frames.
+  InputNormMode input_norm{InputNormMode::off};
+  double norm_prior{500.0};
   nlohmann::json extra = nlohmann::json::object();  ///< tool-specific metadata
 };
 
@@ -96,8 +108,11 @@ class LandmarkNet {
   ~LandmarkNet();
 
   [[nodiscard]] static LandmarkNet create(const LandmarkNetSpec& spec, std::uint64_t seed = 1);
+  /// session: the session of every frame (needed when spec.input_norm is not off: each session's
+  /// frames are normalised by that session's statistics).
   [[nodiscard]] static LandmarkNet train(const LandmarkNetSpec& spec, const std::vector<HandLandmarks>& x,
-                                         const std::vector<std::size_t>& y, const LandmarkTrainConfig& cfg);
+                                         const std::vector<std::size_t>& y, const LandmarkTrainConfig& cfg,
+                                         const std::vector<int>& session = {});
   /// Loads dir; expected_format must match meta.json "format". Throws ModelError.
   [[nodiscard]] static LandmarkNet load(const std::filesystem::path& dir, const std::string& expected_format);
   void save(const std::filesystem::path& dir) const;
@@ -108,7 +123,21 @@ class LandmarkNet {
   [[nodiscard]] static LandmarkNet combine(std::vector<LandmarkNet> parts);
 
   /// Raw logits (inputs of the softmax), one row per sample; for an ensemble log of the mean softmax.
+  /// A normalising model uses its training statistics here (norm_state(), not updated).
   [[nodiscard]] std::vector<std::vector<float>> logits(const std::vector<HandLandmarks>& x) const;
+
+  /// Running input statistics of a normalising model: one InputNorm per member (empty when off).
+  using NormState = std::vector<InputNorm>;
+  /// The state at the start of a session: each member's training statistics weighted as
+  /// prior_weight frames (default: the model's input_norm.prior_weight).
+  [[nodiscard]] NormState norm_state(std::optional<double> prior_weight = std::nullopt) const;
+  /// The statistics of exactly these frames (no prior): the whole-session statistics.
+  [[nodiscard]] NormState session_state(const std::vector<HandLandmarks>& x) const;
+  /// Logits of frames in arrival order: with update, every frame first adds its input to `state`
+  /// (causal: the statistics include the frames up to and including it), then is normalised by it.
+  [[nodiscard]] std::vector<std::vector<float>> logits(const std::vector<HandLandmarks>& x, NormState& state,
+                                                       bool update = true) const;
+  [[nodiscard]] bool normalises() const { return spec().input_norm != InputNormMode::off; }
 
   [[nodiscard]] const LandmarkNetSpec& spec() const;
   [[nodiscard]] LandmarkNetSpec& spec();
@@ -121,6 +150,8 @@ class LandmarkNet {
  private:
   struct Impl;
   explicit LandmarkNet(std::unique_ptr<Impl> impl);
+  [[nodiscard]] std::vector<std::vector<float>> logits_impl(const std::vector<HandLandmarks>& x, NormState* state,
+                                                            bool update) const;
   std::unique_ptr<Impl> impl_;
 };
 

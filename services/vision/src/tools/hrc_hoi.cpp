@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "calibration.hpp"
@@ -27,7 +28,7 @@ constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 Me
                 [--sessions 1,2] [--negatives ball,phone,woodblock] [--arch cnn|mlp] [--epochs N]
                 [--transform none|palm|palm2d] [--noise SD] [--features xyz|xyz+dist|xyz+angles|xyz+dist+angles]
                 [--ensemble K] [--members arch/transform[/features],...] [--finger F] [--bend DEG] [--depth D] [--rotate3d DEG] [--scale S] [--label-smoothing E]
-                [--lr LR] [--weight-decay WD]
+                [--lr LR] [--weight-decay WD] [--input-norm off|centre|standard] [--norm-prior W0]
                 [--min-recall 0.9] [--calib 0.1] [--calib-window N] [--calib-split random|tail] [--holdout F --report r.json] [--threads N] [--seed S]
   hrc-hoi eval  --model <model-dir> --test <dir> [--sessions 3] [--unknown ball,phone,woodblock]
                 [--json] [--report r.json] [--png cm.png] [--vote N[,N...]] [--dump logits.json]
@@ -61,6 +62,13 @@ the model answers log(mean softmax) and the thresholds are calibrated on that. -
 cnn/palm,mlp/palm,cnn/none,... makes one network per entry instead (repeated --ensemble times). Augmentation
 before the transform (hand_augment.hpp): --finger (per-finger bone-length range), --bend (max joint bend, degrees), --depth (z-scale
 range), --rotate3d (max 3-D rotation, degrees), --scale (isotropic range), --noise (per-coordinate SD).
+--input-norm centre|standard (default off) normalises each member's 63 transformed coordinates by
+the statistics of the session: in training every session's frames by that session's own mean (and
+SD with standard; computed on the un-augmented frames, applied to the augmented ones); the pooled
+training statistics are stored as the prior, weighted as --norm-prior W0 frames (default 500). eval
+then updates the statistics causally (recordings in the --stream-seed order, starting at the prior,
+never reset) and also reports, as a non-causal diagnostic, the accuracy with the whole session's
+statistics. Only with xyz features (README: "Session input normalisation").
 combine joins trained models of the same spec into one ensemble and recalibrates nothing (the
 thresholds of the first model are kept; retrain with --ensemble for calibrated ones).
 )";
@@ -162,7 +170,7 @@ nlohmann::json smoothed(const hv::GraspClassifier& clf, const std::vector<std::v
 
 /// Evaluates frames (label -1 = unknown object) into {argmax, thresholded} JSON reports; with windows
 /// (and seq), "votes" = smoothed() for each window length and "vote" = the first of them.
-nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::HandLandmarks>& x,
+nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<std::vector<float>>& logits,
                         const std::vector<int>& label, const std::string& title,
                         const std::vector<std::string>& seq = {}, const std::vector<std::size_t>& windows = {},
                         const StreamOptions& opt = {}) {
@@ -170,9 +178,8 @@ nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::Ha
   auto with_none = classes;
   with_none.push_back("none");
   hrc::ml::ConfusionMatrix argmax(classes), thresh(with_none);
-  const auto logits = clf.net().logits(x);
   std::size_t known = 0, accepted = 0, accepted_correct = 0, unknown = 0, rejected = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
+  for (std::size_t i = 0; i < logits.size(); ++i) {
     const auto probs = hv::softmax(logits[i]);
     const auto r = clf.decide(logits[i]);
     const std::size_t pred = r.object ? *r.object : classes.size();
@@ -193,7 +200,7 @@ nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::Ha
   auto t = hrc::ml::to_json(thresh.report());
   t["title"] = title + " (thresholds)";
   nlohmann::json extra = nlohmann::json::object(), all = nlohmann::json::array();
-  if (seq.size() == x.size()) {
+  if (seq.size() == logits.size()) {
     for (auto n : windows) all.push_back(smoothed(clf, logits, label, seq, n, opt));
   }
   if (!all.empty()) extra = all.front();
@@ -206,6 +213,19 @@ nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<hv::Ha
 }
 
 void print_summary(const nlohmann::json& j) {
+  if (j.contains("input_norm")) {
+    const auto& n = j["input_norm"];
+    const auto& d = n["noncausal_whole_session_stats"];
+    std::printf("input normalisation %s (prior weight %g frames): statistics updated causally over the recordings in "
+                "order seed %zu, never reset (all figures below); non-causal diagnostic with the whole session's "
+                "statistics: arg-max accuracy %.4f",
+                n["mode"].get<std::string>().c_str(), n["prior_weight"].get<double>(),
+                n["causal_order_seed"].get<std::size_t>(), d["argmax_accuracy"].get<double>());
+    for (const auto& v : d["votes"]) {
+      std::printf(", window %zu %.4f", v["frames"].get<std::size_t>(), v["argmax_accuracy"].get<double>());
+    }
+    std::printf("\n");
+  }
   std::printf("thresholds calibrated on the mean logits of %zu frame(s) (thresholds_window)\n",
               j["thresholds_window"].get<std::size_t>());
   std::printf("arg-max: accuracy %.4f  macro F1 %.4f on %zu frames\n", j["argmax"]["accuracy"].get<double>(),
@@ -271,6 +291,56 @@ std::size_t whole_option(const CommandLine& cl, const std::string& key, std::siz
   return std::stoul(v);
 }
 
+/// The session number of a GraspSet group "<person>_<session>".
+int session_of(const std::string& group) { return std::stoi(group.substr(group.rfind('_') + 1)); }
+
+std::vector<int> sessions_of(const hv::GraspSet& data) {
+  std::vector<int> s;
+  for (const auto& g : data.group) s.push_back(session_of(g));
+  return s;
+}
+
+/// Logits of x; a normalising model normalises every frame by the whole statistics of its session,
+/// computed on the frames of `ref` of that session (the training normalisation; not causal).
+std::vector<std::vector<float>> logits_by_session(const hv::LandmarkNet& net, const std::vector<hv::HandLandmarks>& x,
+                                                  const std::vector<int>& session,
+                                                  const std::vector<hv::HandLandmarks>& ref,
+                                                  const std::vector<int>& ref_session) {
+  if (!net.normalises()) return net.logits(x);
+  std::vector<std::vector<float>> out(x.size());
+  for (int s : std::set<int>(session.begin(), session.end())) {
+    std::vector<hv::HandLandmarks> xs, rs;
+    std::vector<std::size_t> at;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      if (session[i] == s) xs.push_back(x[i]), at.push_back(i);
+    for (std::size_t i = 0; i < ref.size(); ++i)
+      if (ref_session[i] == s) rs.push_back(ref[i]);
+    if (rs.empty()) throw std::runtime_error("session " + std::to_string(s) + ": no frames for its input statistics");
+    auto state = net.session_state(rs);
+    const auto l = net.logits(xs, state, false);
+    for (std::size_t k = 0; k < at.size(); ++k) out[at[k]] = l[k];
+  }
+  return out;
+}
+
+/// Logits of a normalising model as the service would compute them: the recordings of the session
+/// arrive in one fixed-seed random order (shuffled_order(recordings, seed)), the statistics start at
+/// the training prior, are updated with every frame and never reset.
+std::vector<std::vector<float>> causal_logits(const hv::LandmarkNet& net, const std::vector<hv::HandLandmarks>& x,
+                                              const std::vector<std::string>& seq, std::uint64_t seed) {
+  if (!net.normalises()) return net.logits(x);
+  const auto recs = hv::split_recordings(seq);
+  auto state = net.norm_state();
+  std::vector<std::vector<float>> out(x.size());
+  for (auto r : hv::shuffled_order(recs.size(), seed)) {
+    const std::vector<hv::HandLandmarks> part(x.begin() + static_cast<std::ptrdiff_t>(recs[r].begin),
+                                              x.begin() + static_cast<std::ptrdiff_t>(recs[r].end));
+    const auto l = net.logits(part, state, true);
+    std::copy(l.begin(), l.end(), out.begin() + static_cast<std::ptrdiff_t>(recs[r].begin));
+  }
+  return out;
+}
+
 int train(const CommandLine& cl) {
   const std::size_t calib_window = whole_option(cl, "calib-window", 1, 1, hv::kMaxThresholdsWindow);
   const std::string split = cl.get("calib-split", calib_window > 1 ? "tail" : "random");
@@ -286,6 +356,16 @@ int train(const CommandLine& cl) {
   spec.arch = cl.get("arch", "cnn");
   spec.transform = cl.get("transform", "none");
   spec.features = cl.get("features", "xyz");
+  spec.input_norm = hv::parse_input_norm_mode(cl.get("input-norm", "off"), "--input-norm");
+  if (cl.has("norm-prior")) {
+    if (spec.input_norm == hv::InputNormMode::off) throw std::invalid_argument("--norm-prior needs --input-norm centre or standard");
+    const auto v = cl.get("norm-prior");
+    char* end = nullptr;
+    spec.norm_prior = std::strtod(v.c_str(), &end);
+    if (end == v.c_str() || *end != '\0' || !(spec.norm_prior >= 0.0) || spec.norm_prior > 1e9) {
+      throw std::invalid_argument("--norm-prior '" + v + "': expected a number of frames in 0..1e9");
+    }
+  }
   spec.classes = hv::split_list(cl.require("classes"));
   const auto negatives = hv::split_list(cl.get("negatives", ""));
   const auto data = hv::load_grasp_dir(cl.require("data"), spec.classes, negatives, sessions(cl, "1,2"));
@@ -331,6 +411,9 @@ int train(const CommandLine& cl) {
   }
   std::vector<std::size_t> y_fit;
   for (auto i : fit) y_fit.push_back(static_cast<std::size_t>(data.label[i]));
+  const auto session = sessions_of(data);
+  const auto x_fit = pick(data.x, fit);
+  const auto s_fit = pick(session, fit);
   // --members arch/transform[/features],...: one network per entry (repeated --ensemble times),
   // seeds seed, seed+1, ... in that order; otherwise --ensemble networks of --arch/--transform/--features
   std::vector<hv::LandmarkNetSpec> member_specs;
@@ -347,14 +430,14 @@ int train(const CommandLine& cl) {
   }
   std::optional<hv::LandmarkNet> trained;
   if (member_specs.empty()) {
-    trained.emplace(hv::LandmarkNet::train(spec, pick(data.x, fit), y_fit, cfg));
+    trained.emplace(hv::LandmarkNet::train(spec, x_fit, y_fit, cfg, s_fit));
   } else {
     std::vector<hv::LandmarkNet> parts;
     auto mc = cfg;
     mc.ensemble = 1;
     for (int r = 0; r < cfg.ensemble; ++r) {
       for (const auto& ms : member_specs) {
-        parts.push_back(hv::LandmarkNet::train(ms, pick(data.x, fit), y_fit, mc));
+        parts.push_back(hv::LandmarkNet::train(ms, x_fit, y_fit, mc, s_fit));
         ++mc.seed;
       }
     }
@@ -363,7 +446,8 @@ int train(const CommandLine& cl) {
   auto net = std::move(*trained);
   spec = net.spec();
   calib.insert(calib.end(), neg_idx.begin(), neg_idx.end());
-  auto calib_logits = net.logits(pick(data.x, calib));
+  // a normalising model: each calibration frame by its training session's statistics, as in training
+  auto calib_logits = logits_by_session(net, pick(data.x, calib), pick(session, calib), x_fit, s_fit);
   if (calib_window > 1) calib_logits = hv::window_means(calib_logits, pick(recording, calib), calib_window);
   const auto choices = hv::calibrate_thresholds(calib_logits, pick(data.label, calib), spec.classes.size(),
                                                 cl.number("min-recall", 0.9));
@@ -375,7 +459,7 @@ int train(const CommandLine& cl) {
                                  {"noise", cfg.noise}, {"finger", cfg.finger}, {"bend", cfg.bend}, {"depth", cfg.depth},
                                  {"rotate3d", cfg.rotate3d_deg}, {"scale", cfg.scale},
                                  {"label_smoothing", cfg.label_smoothing}, {"lr", cfg.lr},
-                                 {"weight_decay", cfg.weight_decay}}}};
+                                 {"weight_decay", cfg.weight_decay}, {"input_norm", hv::to_string(spec.input_norm)}}}};
   net.save(cl.require("out"));
   std::printf("trained");
   for (std::size_t m = 0; m < net.members(); ++m) std::printf("%s %s", m ? "," : "", net.member_pipeline(m).c_str());
@@ -388,7 +472,10 @@ int train(const CommandLine& cl) {
   std::printf("\n");
   if (!test_idx.empty()) {
     const hv::GraspClassifier clf(std::move(net));
-    const auto j = evaluate(clf, pick(data.x, test_idx), pick(data.label, test_idx), "hoi random hold-out");
+    const auto x_test = pick(data.x, test_idx);
+    const auto s_test = pick(session, test_idx);
+    const auto j = evaluate(clf, logits_by_session(clf.net(), x_test, s_test, x_test, s_test), pick(data.label, test_idx),
+                            "hoi random hold-out");
     print_summary(j);
     write_outputs(cl, j);
   }
@@ -426,11 +513,28 @@ int eval(const CommandLine& cl) {
                                        sessions(cl, "3"));
   std::vector<std::string> seq;
   for (std::size_t i = 0; i < data.x.size(); ++i) seq.push_back(data.object[i] + "_" + data.group[i]);
-  const auto j = evaluate(clf, data.x, data.label, "hoi " + std::to_string(classes.size()) + " classes", seq,
-                          windows, opt);
+  const auto& net = clf.net();
+  // a normalising model: statistics updated causally over the recordings in one fixed-seed order
+  const auto logits = causal_logits(net, data.x, seq, opt.seed);
+  auto j = evaluate(clf, logits, data.label, "hoi " + std::to_string(classes.size()) + " classes", seq, windows, opt);
+  if (net.normalises()) {  // the upper bound: every frame normalised by the whole held-out session's statistics
+    auto diag_opt = opt;
+    diag_opt.orders = 0;
+    const auto s = sessions_of(data);
+    const auto d = evaluate(clf, logits_by_session(net, data.x, s, data.x, s), data.label, "session statistics", seq,
+                            windows, diag_opt);
+    nlohmann::json votes = nlohmann::json::array();
+    for (const auto& v : d["votes"]) votes.push_back({{"frames", v["frames"]}, {"argmax_accuracy", v["argmax"]["accuracy"]}});
+    j["input_norm"] = {{"mode", hv::to_string(net.spec().input_norm)}, {"prior_weight", net.spec().norm_prior},
+                       {"causal_order_seed", opt.seed},
+                       {"noncausal_whole_session_stats", {{"argmax_accuracy", d["argmax"]["accuracy"]},
+                                                          {"accepted_accuracy", d["accepted_accuracy"]},
+                                                          {"known_rejected_fraction", d["known_rejected_fraction"]},
+                                                          {"votes", votes}}}};
+  }
   if (cl.has("dump")) {  // per-frame logits, e.g. to compare models or combinations offline
     hrc::ml::write_json(cl.get("dump"), {{"classes", classes}, {"label", data.label}, {"recording", seq},
-                                         {"logits", clf.net().logits(data.x)}});
+                                         {"logits", logits}});
   }
   write_outputs(cl, j);
   if (cl.has("json")) {
