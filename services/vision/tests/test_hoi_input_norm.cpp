@@ -291,3 +291,33 @@ TEST(HoiInputNormCli, OptionErrors) {
   const auto neg = hv::test::run_hoi("train --data /nonexistent --classes a,b --out /tmp/x --input-norm centre --norm-prior -3");
   EXPECT_NE(neg.second.find("--norm-prior '-3': expected a number of frames"), std::string::npos) << neg.second;
 }
+
+TEST(HoiInputNormCli, EvalIsCausalInTheSeededOrderAndReportsTheWholeSessionDiagnostic) {
+  const fs::path d = fs::temp_directory_path() / ("test_hoi_input_norm_cli_" + std::to_string(::getpid()));
+  const std::string g = HRC_SHARED_DATA_DIR "/grasping-patterns";
+  const auto t = hv::test::run_hoi("train --data " + g + " --classes bottle,cube --sessions 1 --arch mlp --epochs 1 " +
+                                   "--transform palm --input-norm standard --norm-prior 50 --threads 1 --out " + (d / "m").string());
+  ASSERT_EQ(t.first, 0) << t.second;
+  nlohmann::json r[2], dump[2];
+  for (int k = 0; k < 2; ++k) {
+    const auto rep = d / ("r" + std::to_string(k) + ".json"), dmp = d / ("d" + std::to_string(k) + ".json");
+    const auto e = hv::test::run_hoi("eval --model " + (d / "m").string() + " --test " + g + " --sessions 2 --vote 1,3 " +
+                                     "--stream-orders 2 --threads 1 --stream-seed " + std::to_string(k + 1) +
+                                     " --report " + rep.string() + " --dump " + dmp.string());
+    ASSERT_EQ(e.first, 0) << e.second;
+    EXPECT_NE(e.second.find("non-causal diagnostic with the whole session's statistics"), std::string::npos) << e.second;
+    r[k] = nlohmann::json::parse(std::ifstream(rep));
+    dump[k] = nlohmann::json::parse(std::ifstream(dmp));
+  }
+  const auto& n = r[0]["input_norm"];
+  EXPECT_EQ(n["mode"], "standard");
+  EXPECT_EQ(n["prior_weight"], 50.0);
+  EXPECT_EQ(n["causal_order_seed"], 1);
+  EXPECT_EQ(r[1]["input_norm"]["causal_order_seed"], 2);
+  EXPECT_EQ(n["noncausal_whole_session_stats"]["votes"].size(), 2u);
+  // the whole-session statistics do not depend on the order; the causal ones do
+  EXPECT_NEAR(n["noncausal_whole_session_stats"]["argmax_accuracy"].get<double>(),
+              r[1]["input_norm"]["noncausal_whole_session_stats"]["argmax_accuracy"].get<double>(), 1e-12);
+  EXPECT_NE(dump[0]["logits"], dump[1]["logits"]);
+  fs::remove_all(d);
+}
