@@ -94,7 +94,10 @@ bool VisionNode::load_models() {
   };
   bool ok = true;
   if (cfg_.hoi.enabled) {
-    ok = try_load("grasped-object", cfg_.hoi.model, "hoi", [&](const auto& d) { hoi_.emplace(GraspClassifier::load(d)); });
+    ok = try_load("grasped-object", cfg_.hoi.model, "hoi", [&](const auto& d) {
+      grasp_track_.clear();  // the trackers refer to the classifier
+      hoi_.emplace(GraspClassifier::load(d));
+    });
     if (ok) {  // the thresholds are only right for the decision they were calibrated on
       if (const auto w = thresholds_window_mismatch(hoi_->net().spec(), cfg_.hoi.window)) HRC_LOG_WARN(log(), "{}", *w);
     }
@@ -188,16 +191,15 @@ void VisionNode::grasp(const msg::HandLandmarks& m, const HandLandmarks& normali
   const bool take = sel == "any" || (sel == "handedness" && m.handedness == msg::Handedness::HANDEDNESS_RIGHT) ||
                     (sel == "pose" && has_pose && right);
   if (!take) return;
-  if (grasp_smooth_.empty()) grasp_smooth_.assign(2, GraspSmoother(cfg_.hoi.window));
-  auto& smoother = grasp_smooth_[right ? 1 : 0];
+  if (grasp_track_.empty()) grasp_track_.assign(2, GraspTracker(*hoi_, cfg_.hoi.window));
+  auto& track = grasp_track_[right ? 1 : 0];
   // A hand that was out of sight (or a stream that went back in time) starts a new window, so its
   // first answers are not averaged with what it held before.
   const double t = seconds(m.header.stamp);
   double& last_t = grasp_last_t_[right ? 1 : 0];
-  if (cfg_.hoi.reset_after_s > 0.0 && (t - last_t > cfg_.hoi.reset_after_s || t < last_t)) smoother.reset();
+  if (cfg_.hoi.reset_after_s > 0.0 && (t - last_t > cfg_.hoi.reset_after_s || t < last_t)) track.reset();
   last_t = t;
-  auto r = cfg_.hoi.window <= 1 ? hoi_->classify(normalised)
-                                : hoi_->decide(smoother.push(hoi_->net().logits({normalised}).front()));
+  auto r = track.push(normalised);
   if (r.object && r.confidence < cfg_.hoi.min_confidence) {
     r.object.reset();
     r.name = "none";

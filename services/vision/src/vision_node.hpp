@@ -104,7 +104,7 @@ class VisionNode : public service::ServiceNode {
   std::optional<GestureModel> gestures_;
   std::mutex mutex_;  ///< guards everything below (callbacks run on vendor threads)
   std::optional<PoseLandmarks> pose_;
-  std::vector<GraspSmoother> grasp_smooth_;  ///< [0] left, [1] right hand (hoi.window)
+  std::vector<GraspTracker> grasp_track_;  ///< [0] left, [1] right hand (hoi.window, input statistics)
   double grasp_last_t_[2]{-1e300, -1e300};   ///< stamp of each side's last classified frame, s
   double pose_time_{0.0};
   std::vector<GestureFilter> filters_;     ///< [0] left, [1] right

@@ -1,5 +1,6 @@
 // Session input normalisation: running statistics with a prior, apply modes, parameter errors, and a
-// normalising LandmarkNet (storage, load errors, invariance to a session-wide shift / scale).
+// normalising LandmarkNet (storage, load errors, invariance to a session-wide shift / scale), and the
+// service's per-hand GraspTracker updating the statistics causally.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -217,6 +218,37 @@ TEST_F(NormNetTest, SessionStatisticsRemoveASessionWideShiftAndScale) {
   const auto off = hv::LandmarkNet::create(spec);
   EXPECT_FALSE(off.normalises());
   EXPECT_TRUE(off.norm_state().empty());
+}
+
+TEST_F(NormNetTest, TrackerUpdatesTheStatisticsCausallyLikeEvalAndKeepsThemOnReset) {
+  // the service's per-hand tracker: the same logits as the causal eval path, then the window mean
+  std::vector<hv::HandLandmarks> x;
+  std::vector<std::size_t> y;
+  std::vector<int> s;
+  data(x, y, s);
+  const hv::GraspClassifier clf(train(InputNormMode::standard));
+  auto state = clf.net().norm_state();
+  const auto causal = clf.net().logits(x, state);
+  hv::GraspTracker single(clf, 1), window(clf, 3);
+  hv::GraspSmoother smoother(3);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (i == 20) {  // a hand out of sight: a new window, the same session statistics
+      window.reset();
+      smoother.reset();
+    }
+    const auto a = single.push(x[i]), b = window.push(x[i]);
+    EXPECT_NEAR(a.logit, clf.decide(causal[i]).logit, 1e-5) << "frame " << i;
+    EXPECT_NEAR(b.logit, clf.decide(smoother.push(causal[i])).logit, 1e-5) << "frame " << i;
+  }
+  EXPECT_DOUBLE_EQ(window.norm_state().front().weight(), 7.0 + 40.0);
+  // frame 5 is normalised by the training statistics and the 6 frames so far, not by the prior alone
+  auto prior = clf.net().norm_state();
+  EXPECT_NE(clf.net().logits({x[5]}, prior, false).front(), causal[5]);
+  // a model without normalisation: the tracker is the stateless classifier
+  const hv::GraspClassifier plain(train(InputNormMode::off));
+  hv::GraspTracker t(plain, 1);
+  EXPECT_TRUE(t.norm_state().empty());
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_FLOAT_EQ(t.push(x[i]).logit, plain.classify(x[i]).logit);
 }
 
 TEST_F(NormNetTest, LoadErrorsNameTheFieldAndOldModelsAreOff) {

@@ -50,6 +50,15 @@ GraspResult GraspClassifier::decide(const std::vector<float>& logits) const {
   return r;
 }
 
+GraspTracker::GraspTracker(const GraspClassifier& classifier, std::size_t window, GraspWindowMean mean)
+    : classifier_(&classifier), smoother_(window, mean), norm_(classifier.net().norm_state()) {}
+
+GraspResult GraspTracker::push(const HandLandmarks& normalised) {
+  const auto& net = classifier_->net();
+  const auto logits = net.normalises() ? net.logits({normalised}, norm_).front() : net.logits({normalised}).front();
+  return classifier_->decide(smoother_.push(logits));  // a 1-frame logits window passes the row through
+}
+
 GraspResult GraspClassifier::classify(const HandLandmarks& normalised) const {
   return decide(net_.logits({normalised}).front());
 }

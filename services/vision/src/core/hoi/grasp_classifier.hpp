@@ -79,4 +79,24 @@ class GraspClassifier {
   LandmarkNet net_;
 };
 
+/// One hand's stream of grasp answers, as the service makes them: the model's logits of each frame
+/// (a normalising model updates its running input statistics with every frame, causally, as
+/// `hrc-hoi eval` does), the GraspSmoother window over them, then the thresholds. reset() starts a
+/// new window (a hand that was out of sight); the session statistics are kept, since they describe
+/// the session, not the object held.
+class GraspTracker {
+ public:
+  /// `classifier` must outlive the tracker.
+  GraspTracker(const GraspClassifier& classifier, std::size_t window, GraspWindowMean mean = GraspWindowMean::logits);
+  [[nodiscard]] GraspResult push(const HandLandmarks& normalised);
+  void reset() { smoother_.reset(); }
+  /// The running input statistics (empty for a model without input normalisation).
+  [[nodiscard]] const LandmarkNet::NormState& norm_state() const { return norm_; }
+
+ private:
+  const GraspClassifier* classifier_;
+  GraspSmoother smoother_;
+  LandmarkNet::NormState norm_;
+};
+
 }  // namespace hrc::vision
