@@ -69,7 +69,7 @@ training statistics are stored as the prior, weighted as --norm-prior W0 frames 
 then updates the statistics causally (recordings in the --stream-seed order, starting at the prior,
 never reset) and also reports, as a non-causal diagnostic, the accuracy with the whole session's
 statistics. Only with xyz features. Tried for issue 4 and not kept (README: "Session input
-normalisation"); hrc-vision keeps no running statistics.
+normalisation"); hrc-vision updates them the same way per hand.
 combine joins trained models of the same spec into one ensemble and recalibrates nothing (the
 thresholds of the first model are kept; retrain with --ensemble for calibrated ones).
 )";
