@@ -63,6 +63,7 @@ service::CallbackReturn VisionNode::on_configure(config::Reader& cfg) {
   cfg.read_choice("hoi.select", cfg_.hoi.select, {"pose", "handedness", "any"});
   cfg.read("hoi.min_confidence", cfg_.hoi.min_confidence, 0.0, 1.0);
   cfg.read("hoi.window", cfg_.hoi.window, std::size_t{1}, std::size_t{100});
+  cfg.read("hoi.window_alpha", cfg_.hoi.window_alpha, 0.0, 1.0);
   cfg.read("hoi.reset_after_s", cfg_.hoi.reset_after_s, 0.0, 60.0);
   auto& g = cfg_.gesture;
   cfg.read("gesture.enabled", g.enabled);
@@ -99,7 +100,7 @@ bool VisionNode::load_models() {
       hoi_.emplace(GraspClassifier::load(d));
     });
     if (ok) {  // the thresholds are only right for the decision they were calibrated on
-      if (const auto w = thresholds_window_mismatch(hoi_->net().spec(), cfg_.hoi.window)) HRC_LOG_WARN(log(), "{}", *w);
+      if (const auto w = thresholds_window_mismatch(hoi_->net().spec(), cfg_.hoi.grasp_window())) HRC_LOG_WARN(log(), "{}", *w);
     }
   }
   if (cfg_.gesture.enabled) {
@@ -191,7 +192,7 @@ void VisionNode::grasp(const msg::HandLandmarks& m, const HandLandmarks& normali
   const bool take = sel == "any" || (sel == "handedness" && m.handedness == msg::Handedness::HANDEDNESS_RIGHT) ||
                     (sel == "pose" && has_pose && right);
   if (!take) return;
-  if (grasp_track_.empty()) grasp_track_.assign(2, GraspTracker(*hoi_, cfg_.hoi.window));
+  if (grasp_track_.empty()) grasp_track_.assign(2, GraspTracker(*hoi_, cfg_.hoi.grasp_window()));
   auto& track = grasp_track_[right ? 1 : 0];
   // A hand that was out of sight (or a stream that went back in time) starts a new window, so its
   // first answers are not averaged with what it held before.

@@ -31,6 +31,10 @@ struct HoiConfig {
   std::string select{"pose"};    ///< which hand: pose (nearer the pose's right hand), handedness (RIGHT), any
   double min_confidence{0.0};    ///< softmax below this reports "none" as well (on top of the logit thresholds)
   std::size_t window{1};         ///< GraspSmoother frames per hand side (1 = every frame on its own)
+  double window_alpha{0.0};      ///< > 0: an exponential window with this alpha instead (window unused)
+  [[nodiscard]] GraspWindow grasp_window() const {
+    return window_alpha > 0.0 ? GraspWindow::exponential(window_alpha) : GraspWindow(window);
+  }
   double reset_after_s{0.5};     ///< a hand side unseen this long (stamps) starts a new window; 0 = never
 };
 

@@ -82,6 +82,9 @@ TEST(WindowMeansTest, RestartedAtEverySegmentHandComputed) {
   EXPECT_EQ(m, (Rows{{2, 0}, {1, 1}, {2, 1}, {6, 0}, {3, 2}}));
   EXPECT_EQ(hv::window_means(rows, {"a", "a", "a", "b", "b"}, 1), rows);
   EXPECT_THROW((void)hv::window_means(rows, {"a"}, 2), std::invalid_argument);
+  // exponential, alpha 0.5: m = m + 0.5 (x - m), started again at the first row of "b"
+  const auto e = hv::window_means(rows, {"a", "a", "a", "b", "b"}, hv::GraspWindow::exponential(0.5));
+  EXPECT_EQ(e, (Rows{{2, 0}, {1, 1}, {2.5f, 0.5f}, {6, 0}, {3, 2}}));
 }
 
 TEST(WindowCalibrationTest, OccasionalWrongFramesLowerTheWindowThresholds) {
@@ -158,6 +161,26 @@ TEST_F(ThresholdsWindowTest, MetaRoundTripAndOlderModels) {
   EXPECT_EQ(hv::GraspClassifier::load(dir).net().spec().thresholds_window, 15u);
   save_with("");  // written before the field existed: single frames
   EXPECT_EQ(hv::GraspClassifier::load(dir).net().spec().thresholds_window, 1u);
+  EXPECT_EQ(hv::GraspClassifier::load(dir).net().spec().thresholds_window_alpha, 0.0);
+  spec.thresholds_window_alpha = 0.1;  // exponential: stored, and absent for a box
+  hv::LandmarkNet::create(spec).save(dir);
+  const auto& back = hv::GraspClassifier::load(dir).net().spec();
+  EXPECT_DOUBLE_EQ(back.thresholds_window_alpha, 0.1);
+  EXPECT_EQ(hv::thresholds_window(back), hv::GraspWindow::exponential(0.1));
+  std::ifstream in(dir / "meta.json");
+  auto j = nlohmann::json::parse(in);
+  in.close();
+  for (const char* bad : {"0", "1.5", "-0.1", "\"0.1\""}) {
+    j["thresholds_window_alpha"] = nlohmann::json::parse(bad);
+    std::ofstream(dir / "meta.json") << j.dump(2);
+    try {
+      (void)hv::GraspClassifier::load(dir);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const hv::ModelError& e) {
+      EXPECT_NE(std::string(e.what()).find("'thresholds_window_alpha'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("(0, 1]"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST_F(ThresholdsWindowTest, BadValueIsALoadErrorNamingTheFieldAndRange) {
@@ -184,6 +207,17 @@ TEST(ThresholdsWindowMismatchTest, WarnsOnlyWhenTheWindowsDiffer) {
   EXPECT_NE(w->find("hoi.window = 1"), std::string::npos) << *w;
   EXPECT_NE(w->find("thresholds_window = 15"), std::string::npos) << *w;
   EXPECT_NE(w->find("--calib-window 1"), std::string::npos) << *w;
+  s.thresholds_window_alpha = 0.1;  // calibrated on an exponential window (thresholds_window unused)
+  EXPECT_FALSE(hv::thresholds_window_mismatch(s, hv::GraspWindow::exponential(0.1)));
+  const auto e = hv::thresholds_window_mismatch(s, 15);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("hoi.window = 15 but"), std::string::npos) << *e;
+  EXPECT_NE(e->find("thresholds_window_alpha = 0.1"), std::string::npos) << *e;
+  EXPECT_NE(e->find("set hoi.window_alpha = 0.1"), std::string::npos) << *e;
+  const auto f = hv::thresholds_window_mismatch(s, hv::GraspWindow::exponential(0.2));
+  ASSERT_TRUE(f);
+  EXPECT_NE(f->find("hoi.window_alpha = 0.2 but"), std::string::npos) << *f;
+  EXPECT_NE(f->find("--calib-window e0.2"), std::string::npos) << *f;
   s.thresholds.clear();  // no thresholds: nothing to mismatch
   EXPECT_FALSE(hv::thresholds_window_mismatch(s, 1));
 }
@@ -199,7 +233,10 @@ TEST(HoiTrainCliTest, CalibWindowErrorsNameTheOption) {
   const struct {
     std::string args, want;
   } cases[] = {
-      {"--calib-window 0", "--calib-window '0': expected a whole number in 1..100"},
+      {"--calib-window 0", "--calib-window '0': expected a window length 1..100"},
+      {"--calib-window e0", "--calib-window 'e0'"},
+      {"--calib-window e1.5", "0 < alpha <= 1"},
+      {"--calib-window e0.1 --calib-split random", "use tail with --calib-window > 1 or e<alpha>"},
       {"--calib-window 101", "1..100"},
       {"--calib-window 5x", "--calib-window '5x'"},
       {"--calib-window 15 --holdout 0.2", "not with --holdout"},

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
@@ -124,6 +126,31 @@ TEST(GraspSmootherTest, MeanOfTheLastFramesHandComputed) {
   hv::GraspSmoother one(1);
   (void)one.push({9.f, 9.f});
   EXPECT_EQ(one.push({1.f, 2.f}), (std::vector<float>{1.f, 2.f}));
+}
+
+TEST(GraspSmootherTest, ExponentialWindowHandComputed) {
+  // m_1 = x_1, m_t = m_{t-1} + alpha (x_t - m_{t-1})
+  hv::GraspSmoother s(hv::GraspWindow::exponential(0.5));
+  EXPECT_EQ(s.push({4.f, 0.f}), (std::vector<float>{4.f, 0.f}));
+  EXPECT_EQ(s.push({0.f, 4.f}), (std::vector<float>{2.f, 2.f}));
+  EXPECT_EQ(s.push({0.f, 8.f}), (std::vector<float>{1.f, 5.f}));
+  s.reset();
+  EXPECT_EQ(s.push({1.f, 2.f}), (std::vector<float>{1.f, 2.f}));
+  // probs: the running mean of the softmax, then its log: (0.5, 0.5) and (0.75, 0.25) -> (0.625, 0.375)
+  hv::GraspSmoother p(hv::GraspWindow::exponential(0.5), hv::GraspWindowMean::probs);
+  (void)p.push({0.f, 0.f});
+  const auto m = p.push({std::log(3.f), 0.f});
+  EXPECT_NEAR(m[0], std::log(0.625f), 1e-6);
+  EXPECT_NEAR(m[1], std::log(0.375f), 1e-6);
+  // alpha 1 keeps only the latest frame
+  hv::GraspSmoother last(hv::GraspWindow::exponential(1.0));
+  (void)last.push({9.f, 9.f});
+  EXPECT_EQ(last.push({1.f, 2.f}), (std::vector<float>{1.f, 2.f}));
+  EXPECT_THROW((void)hv::GraspWindow::exponential(0.0), std::invalid_argument);
+  EXPECT_THROW((void)hv::GraspWindow::exponential(1.5), std::invalid_argument);
+  EXPECT_EQ(hv::GraspWindow::exponential(0.05).name(), "e0.05");
+  EXPECT_EQ(hv::GraspWindow(15).name(), "15");
+  EXPECT_FALSE(hv::GraspWindow(15) == hv::GraspWindow::exponential(0.125));
 }
 
 TEST(GraspSmootherTest, ThresholdsApplyToTheMeanLogits) {

@@ -35,10 +35,18 @@ TEST(GraspStreamTest, RecordingsAreRunsOfEqualIds) {
 }
 
 TEST(GraspStreamTest, WindowListParsed) {
-  EXPECT_EQ(hv::parse_windows("1,5,10", "--vote"), (std::vector<std::size_t>{1, 5, 10}));
-  EXPECT_EQ(hv::parse_windows("10", "--vote"), (std::vector<std::size_t>{10}));
-  EXPECT_EQ(hv::parse_windows("100", "--vote"), (std::vector<std::size_t>{100}));
-  for (const std::string bad : {"", "0", "101", "5,5", "a", "1,,2", "-3", "1.5", "1,", "99999999999"}) {
+  EXPECT_EQ(hv::parse_windows("1,5,10", "--vote"), (std::vector<hv::GraspWindow>{1, 5, 10}));
+  EXPECT_EQ(hv::parse_windows("10", "--vote"), (std::vector<hv::GraspWindow>{10}));
+  EXPECT_EQ(hv::parse_windows("100", "--vote"), (std::vector<hv::GraspWindow>{100}));
+  const auto mixed = hv::parse_windows("15,e0.1,e1", "--vote");
+  ASSERT_EQ(mixed.size(), 3u);
+  EXPECT_EQ(mixed[0], hv::GraspWindow(15));
+  EXPECT_TRUE(mixed[1].is_exponential());
+  EXPECT_DOUBLE_EQ(mixed[1].alpha, 0.1);
+  EXPECT_EQ(mixed[1].name(), "e0.1");
+  EXPECT_DOUBLE_EQ(mixed[2].alpha, 1.0);
+  for (const std::string bad : {"", "0", "101", "5,5", "a", "1,,2", "-3", "1.5", "1,", "99999999999", "e0", "e1.5",
+                                "e", "e-0.1", "ex", "e0.1,e0.1", "e0.1x"}) {
     try {
       (void)hv::parse_windows(bad, "--vote");
       ADD_FAILURE() << "accepted '" << bad << "'";
@@ -182,6 +190,8 @@ TEST(HoiCliTest, WindowAndStreamOptionErrorsNameTheOption) {
       {"--vote 5,5", "given twice"},
       {"--vote 1 5", "--vote takes one comma-separated list"},
       {"--vote 101", "1..100"},
+      {"--vote 15,e2", "0 < alpha <= 1"},
+      {"--vote e0.1,e0.1", "given twice"},
       {"--stream-orders -1", "--stream-orders '-1': expected a whole number in 0..1000"},
       {"--stream-seed x", "--stream-seed 'x'"},
       {"--fps 0", "--fps '0': expected frames per second"},
@@ -198,7 +208,7 @@ TEST(HoiCliTest, WindowAndStreamOptionErrorsNameTheOption) {
 TEST(HoiCliTest, HelpDescribesTheWindowOptions) {
   const auto [code, out] = run_hoi("--help");
   EXPECT_EQ(code, 0);
-  for (const char* opt : {"--vote N[,N...]", "--window-mean logits|probs", "--stream-orders", "--stream-seed", "--fps", "switch"})
+  for (const char* opt : {"--vote N|e<alpha>[,...]", "hoi.window_alpha", "--window-mean logits|probs", "--stream-orders", "--stream-seed", "--fps", "switch"})
     EXPECT_NE(out.find(opt), std::string::npos) << opt;
 }
 #endif

@@ -189,8 +189,13 @@ struct Camera {
   /// `gap_at` on are stamped `gap_frames` frames later (the hand was out of sight meanwhile).
   void play(const std::vector<hv::HandLandmarks>& frames, const hv::PoseLandmarks& p,
             std::size_t gap_at = SIZE_MAX, std::size_t gap_frames = 0) {
-    send_pose(p, 0);
-    ASSERT_TRUE(hrc::comm::wait_until([&] { return in() >= 1; }, 10s));
+    // The service's reader can match the pose writer a little after the writer matched it (a loaded
+    // machine): resend the first pose until the service has counted one.
+    ASSERT_TRUE(hrc::comm::wait_until([&] {
+      send_pose(p, 0);
+      return hrc::comm::wait_until([&] { return in() >= 1; }, 1s);
+    }, 10s));
+    all_in = in() + 2 * frames.size();
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const std::size_t at = i >= gap_at ? i + gap_frames : i;
       send_pose(p, at);
@@ -214,6 +219,7 @@ struct Camera {
   std::vector<msg::GraspedObject> grasped;
   std::vector<msg::GestureEvent> events;
   std::uint64_t samples_in{0};
+  std::uint64_t all_in{0};  ///< samples_in once every sample of the last play() has reached the service
 };
 
 /// Every answer the service published equals the core's classification of that frame.
@@ -247,23 +253,32 @@ TEST_F(VisionServiceTest, GraspedObjectPerFrameMatchesCore) {
 }
 
 TEST_F(VisionServiceTest, PalmModelWithWindowMatchesCoreSmoother) {
-  const int domain = hrc::testing::unique_domain_id(29);
-  Camera cam(domain);
-  ChildProcess svc({HRC_VISION_BIN, "--heartbeat-hz", "20", "--set", "gesture.enabled=false", "--set",
-                    "hoi.model=" + (dir / "hoi_palm").string(), "--set", "hoi.window=3"}, env(domain));
-  ASSERT_TRUE(cam.connected(20s)) << svc.transcript();
-  cam.play(grasp_frames, pose(false));
-  ASSERT_TRUE(cam.received_grasps(grasp_frames.size(), 10s)) << svc.transcript();
-  const auto clf = hv::GraspClassifier::load(dir / "hoi_palm");
-  ASSERT_EQ(clf.net().spec().transform, "palm");
-  hv::GraspSmoother smoother(3);  // over the frames the service answered, in order
-  std::lock_guard<std::mutex> lock(cam.m);
-  for (const auto& g : cam.grasped) {
-    const std::size_t i = Camera::frame_of(g.header);
-    ASSERT_LT(i, grasp_frames.size());
-    const auto want = clf.decide(smoother.push(clf.net().logits({hv::normalise_hand(grasp_frames[i])}).front()));
-    EXPECT_EQ(g.object_id, want.name) << "frame " << i;
-    EXPECT_NEAR(g.confidence, want.confidence, 1e-4) << "frame " << i;
+  // a box window of 3 frames and an exponential one (hoi.window_alpha)
+  const struct {
+    std::string set;
+    hv::GraspWindow window;
+    int domain_seed;
+  } cases[] = {{"hoi.window=3", hv::GraspWindow(3), 29}, {"hoi.window_alpha=0.3", hv::GraspWindow::exponential(0.3), 33}};
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.set);
+    const int domain = hrc::testing::unique_domain_id(c.domain_seed);
+    Camera cam(domain);
+    ChildProcess svc({HRC_VISION_BIN, "--heartbeat-hz", "20", "--set", "gesture.enabled=false", "--set",
+                      "hoi.model=" + (dir / "hoi_palm").string(), "--set", c.set}, env(domain));
+    ASSERT_TRUE(cam.connected(20s)) << svc.transcript();
+    cam.play(grasp_frames, pose(false));
+    ASSERT_TRUE(cam.received_grasps(grasp_frames.size(), 10s)) << svc.transcript();
+    const auto clf = hv::GraspClassifier::load(dir / "hoi_palm");
+    ASSERT_EQ(clf.net().spec().transform, "palm");
+    hv::GraspSmoother smoother(c.window);  // over the frames the service answered, in order
+    std::lock_guard<std::mutex> lock(cam.m);
+    for (const auto& g : cam.grasped) {
+      const std::size_t i = Camera::frame_of(g.header);
+      ASSERT_LT(i, grasp_frames.size());
+      const auto want = clf.decide(smoother.push(clf.net().logits({hv::normalise_hand(grasp_frames[i])}).front()));
+      EXPECT_EQ(g.object_id, want.name) << "frame " << i;
+      EXPECT_NEAR(g.confidence, want.confidence, 1e-4) << "frame " << i;
+    }
   }
 }
 
@@ -347,7 +362,7 @@ TEST_F(VisionServiceTest, GestureEventsMatchThresholdsAndFilter) {
     std::lock_guard<std::mutex> lock(cam.m);
     return cam.events.size() >= want.size();
   }, 10s)) << svc.transcript();
-  ASSERT_TRUE(hrc::comm::wait_until([&] { return cam.in() >= 2 * gesture_frames.size() + 1; }, 10s));
+  ASSERT_TRUE(hrc::comm::wait_until([&] { return cam.in() >= cam.all_in; }, 10s));
   std::lock_guard<std::mutex> lock(cam.m);
   std::vector<std::string> got;
   for (const auto& e : cam.events) {
@@ -367,7 +382,7 @@ TEST_F(VisionServiceTest, FaceInHandBoxGatesGestures) {
   ASSERT_TRUE(cam.connected(20s)) << svc.transcript();
   cam.play(gesture_frames, pose(true));
   // Every frame reached the service (its health says so) and none passed the gate.
-  ASSERT_TRUE(hrc::comm::wait_until([&] { return cam.in() >= 2 * gesture_frames.size() + 1; }, 10s)) << svc.transcript();
+  ASSERT_TRUE(hrc::comm::wait_until([&] { return cam.in() >= cam.all_in; }, 10s)) << svc.transcript();
   std::lock_guard<std::mutex> lock(cam.m);
   EXPECT_TRUE(cam.events.empty());
 }

@@ -231,6 +231,13 @@ LandmarkNetSpec parse_spec(const std::filesystem::path& f, const nlohmann::json&
     }
     s.thresholds_window = w.get<std::size_t>();
   }
+  if (j.contains("thresholds_window_alpha")) {
+    const auto& a = j["thresholds_window_alpha"];
+    if (!a.is_number() || !(a.get<double>() > 0.0 && a.get<double>() <= 1.0)) {
+      field_error(f, "thresholds_window_alpha", "a number in (0, 1] (exponential window)", a.dump());
+    }
+    s.thresholds_window_alpha = a.get<double>();
+  }
   s.extra = j.value("extra", nlohmann::json::object());
   return s;
 }
@@ -513,6 +520,7 @@ void LandmarkNet::save(const std::filesystem::path& dir) const {
                    {"input", {{"points", 21}, {"dims", 3}, {"transform", m0.transform}, {"features", m0.features}}},
                    {"classes", s.classes}, {"thresholds", thresholds},
                    {"thresholds_window", s.thresholds_window}, {"extra", s.extra}};
+  if (s.thresholds_window_alpha > 0.0) j["thresholds_window_alpha"] = s.thresholds_window_alpha;  // absent = box
   if (impl_->members.size() > 1) {
     j["members"] = nlohmann::json::array();
     for (std::size_t m = 0; m < files.size(); ++m) {

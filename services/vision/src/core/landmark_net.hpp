@@ -65,6 +65,9 @@ struct LandmarkNetSpec {
   /// The decision the thresholds were calibrated on: the mean logits of this many frames (GraspSmoother);
   /// meta.json thresholds_window, 1..kMaxThresholdsWindow (absent = 1, single frames, older models).
   std::size_t thresholds_window{1};
+  /// meta.json thresholds_window_alpha, (0, 1]: the thresholds were calibrated on an exponential
+  /// window (GraspWindow) instead of a box of thresholds_window frames; absent = 0 (box).
+  double thresholds_window_alpha{0.0};
   /// Input transform applied to every sample before the network (hand_frame.hpp: "none", "palm",
   /// "palm2d"); stored as meta.json input.transform (absent = "none").
   std::string transform{"none"};

@@ -29,9 +29,9 @@ constexpr const char* kHelp = R"(hrc-hoi: grasped-object anticipation from 21 Me
                 [--transform none|palm|palm2d] [--noise SD] [--features xyz|xyz+dist|xyz+angles|xyz+dist+angles]
                 [--ensemble K] [--members arch/transform[/features],...] [--finger F] [--bend DEG] [--depth D] [--rotate3d DEG] [--scale S] [--label-smoothing E]
                 [--lr LR] [--weight-decay WD] [--input-norm off|centre|standard] [--norm-prior W0]
-                [--min-recall 0.9] [--calib 0.1] [--calib-window N] [--calib-split random|tail] [--holdout F --report r.json] [--threads N] [--seed S]
+                [--min-recall 0.9] [--calib 0.1] [--calib-window N|e<alpha>] [--calib-split random|tail] [--holdout F --report r.json] [--threads N] [--seed S]
   hrc-hoi eval  --model <model-dir> --test <dir> [--sessions 3] [--unknown ball,phone,woodblock]
-                [--json] [--report r.json] [--png cm.png] [--vote N[,N...]] [--dump logits.json]
+                [--json] [--report r.json] [--png cm.png] [--vote N|e<alpha>[,...]] [--dump logits.json]
                 [--window-mean logits|probs] [--stream-orders K] [--stream-seed S] [--fps F]
   hrc-hoi combine --models <model-dir> <model-dir> ... --out <model-dir>
 
@@ -42,14 +42,17 @@ decision the service makes with hoi.window = N instead: the calibration part is 
 fraction of every training recording (contiguous, in video order; trained on the rest) and the
 thresholds are chosen on the mean logits of the last N frames (GraspSmoother, restarted at the start
 of each calibration segment and of each --negatives recording); meta.json thresholds_window = N.
-Not with --holdout. --calib-split tail (the default with N > 1; random, the default with N = 1,
+--calib-window e<alpha> (0 < alpha <= 1) does the same on the exponential window of hoi.window_alpha
+(meta.json thresholds_window_alpha). Not with --holdout. --calib-split tail (the default with N > 1; random, the default with N = 1,
 needs N = 1) takes the tail calibration part for single frames too: the same networks as with
 --calib-window N, to compare the two calibrations. --holdout F reproduces the paper protocol (random stratified F hold-out of all frames
 of the selected sessions) and evaluates it. eval reports arg-max metrics and, with thresholds, a
 confusion matrix with a "none" column; frames of --unknown objects must come out as "none".
 --vote N adds the figures of GraspSmoother(N): the mean logits of the last N frames of the same
 recording (causal), what the service publishes with hoi.window = N (default 1 = single frames);
-a list (--vote 1,5,10,20; each 1..100) evaluates every window on the same logits in one pass. For each
+a list (--vote 1,5,10,20; each 1..100) evaluates every window on the same logits in one pass; e<alpha>
+(e.g. e0.1) is the exponential window of hoi.window_alpha = alpha: every past frame of the recording
+weighted alpha (1 - alpha)^age (the service's default, e0.1, is chosen in the README). For each
 N it also plays the known-object recordings back to back (--stream-orders K random orders, default
 10, seeds --stream-seed S.. (default 1); 0 = no stream) through one window that is never reset, as
 the service sees a hand that never leaves the camera: stream accuracy and switch latency = frames
@@ -87,6 +90,18 @@ std::vector<T> pick(const std::vector<T>& v, const std::vector<std::size_t>& idx
   return out;
 }
 
+/// "15 frames" or "exponential alpha 0.1 (mean age of a 19-frame box)".
+std::string window_text(const hv::GraspWindow& w) {
+  if (!w.is_exponential()) return std::to_string(w.frames) + " frame(s)";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "exponential alpha %g (mean age of a %.0f-frame box)", w.alpha, 2.0 / w.alpha - 1.0);
+  return buf;
+}
+
+/// The report's "frames" of a window: the box length, or for an exponential window the box length
+/// with the same mean age (2 / alpha - 1), so scripts that sort by it keep working.
+double report_frames(const hv::GraspWindow& w) { return w.is_exponential() ? 2.0 / w.alpha - 1.0 : double(w.frames); }
+
 /// Options of the window (--window-mean) and of the back-to-back stream of recordings
 /// (--stream-orders/--stream-seed/--fps).
 struct StreamOptions {
@@ -99,7 +114,7 @@ struct StreamOptions {
 /// Plays the known-object recordings in `orders` fixed-seed random orders through one GraspSmoother(n)
 /// that is never reset, pooled: accuracy and switch latency (frames, seconds at opt.fps).
 nlohmann::json stream_report(const hv::GraspClassifier& clf, const std::vector<std::vector<float>>& logits,
-                             const std::vector<int>& label, const std::vector<std::string>& seq, std::size_t n,
+                             const std::vector<int>& label, const std::vector<std::string>& seq, const hv::GraspWindow& n,
                              const StreamOptions& opt) {
   std::vector<hv::Recording> known;
   for (const auto& r : hv::split_recordings(seq)) {
@@ -126,11 +141,11 @@ nlohmann::json stream_report(const hv::GraspClassifier& clf, const std::vector<s
           {"thresholded_latency", latency(total.thresholded_latency, total.thresholded_never)}};
 }
 
-/// Reports after GraspSmoother (causal mean of the logits of the last `n` frames of the same
-/// recording; seq = recording id, frames in recording order), as the service does with hoi.window = n,
-/// and the back-to-back stream (stream_report) when opt.orders > 0.
+/// Reports after GraspSmoother (causal mean of the logits over window `n` within the same recording;
+/// seq = recording id, frames in recording order), as the service does with hoi.window = n, and the
+/// back-to-back stream (stream_report) when opt.orders > 0.
 nlohmann::json smoothed(const hv::GraspClassifier& clf, const std::vector<std::vector<float>>& logits,
-                        const std::vector<int>& label, const std::vector<std::string>& seq, std::size_t n,
+                        const std::vector<int>& label, const std::vector<std::string>& seq, const hv::GraspWindow& n,
                         const StreamOptions& opt) {
   const auto& classes = clf.net().spec().classes;
   auto with_none = classes;
@@ -156,10 +171,10 @@ nlohmann::json smoothed(const hv::GraspClassifier& clf, const std::vector<std::v
   }
   const std::string mean_of = opt.mean == hv::GraspWindowMean::probs ? "probs" : "logits";
   auto a = hrc::ml::to_json(argmax.report());
-  a["title"] = "mean " + mean_of + " of the last " + std::to_string(n) + " frames (arg-max)";
+  a["title"] = "mean " + mean_of + " over window " + window_text(n) + " (arg-max)";
   auto t = hrc::ml::to_json(thresh.report());
-  t["title"] = "mean " + mean_of + " of the last " + std::to_string(n) + " frames (thresholds)";
-  nlohmann::json j{{"frames", n}, {"mean", mean_of},
+  t["title"] = "mean " + mean_of + " over window " + window_text(n) + " (thresholds)";
+  nlohmann::json j{{"window", n.name()}, {"frames", report_frames(n)}, {"alpha", n.alpha}, {"mean", mean_of},
                    {"argmax", a}, {"thresholded", t},
                    {"known_rejected_fraction", known ? 1.0 - double(accepted) / double(known) : 0.0},
                    {"accepted_accuracy", accepted ? double(accepted_correct) / double(accepted) : 0.0},
@@ -173,7 +188,7 @@ nlohmann::json smoothed(const hv::GraspClassifier& clf, const std::vector<std::v
 /// (and seq), "votes" = smoothed() for each window length and "vote" = the first of them.
 nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<std::vector<float>>& logits,
                         const std::vector<int>& label, const std::string& title,
-                        const std::vector<std::string>& seq = {}, const std::vector<std::size_t>& windows = {},
+                        const std::vector<std::string>& seq = {}, const std::vector<hv::GraspWindow>& windows = {},
                         const StreamOptions& opt = {}) {
   const auto& classes = clf.net().spec().classes;
   auto with_none = classes;
@@ -210,7 +225,8 @@ nlohmann::json evaluate(const hv::GraspClassifier& clf, const std::vector<std::v
           {"known_rejected_fraction", known ? 1.0 - double(accepted) / double(known) : 0.0},
           {"accepted_accuracy", accepted ? double(accepted_correct) / double(accepted) : 0.0},
           {"unknown_frames", unknown}, {"unknown_rejected_fraction", unknown ? double(rejected) / double(unknown) : 0.0},
-          {"thresholds", clf.net().spec().thresholds}, {"thresholds_window", clf.net().spec().thresholds_window}};
+          {"thresholds", clf.net().spec().thresholds}, {"thresholds_window", clf.net().spec().thresholds_window},
+          {"thresholds_window_alpha", clf.net().spec().thresholds_window_alpha}};
 }
 
 void print_summary(const nlohmann::json& j) {
@@ -223,12 +239,15 @@ void print_summary(const nlohmann::json& j) {
                 n["mode"].get<std::string>().c_str(), n["prior_weight"].get<double>(),
                 n["causal_order_seed"].get<std::size_t>(), d["argmax_accuracy"].get<double>());
     for (const auto& v : d["votes"]) {
-      std::printf(", window %zu %.4f", v["frames"].get<std::size_t>(), v["argmax_accuracy"].get<double>());
+      std::printf(", window %s %.4f", v["window"].get<std::string>().c_str(), v["argmax_accuracy"].get<double>());
     }
     std::printf("\n");
   }
-  std::printf("thresholds calibrated on the mean logits of %zu frame(s) (thresholds_window)\n",
-              j["thresholds_window"].get<std::size_t>());
+  const double calib_alpha = j["thresholds_window_alpha"].get<double>();
+  std::printf("thresholds calibrated on the mean logits over window %s (thresholds_window%s)\n",
+              calib_alpha > 0 ? window_text(hv::GraspWindow::exponential(calib_alpha)).c_str()
+                              : window_text(j["thresholds_window"].get<std::size_t>()).c_str(),
+              calib_alpha > 0 ? "_alpha" : "");
   std::printf("arg-max: accuracy %.4f  macro F1 %.4f on %zu frames\n", j["argmax"]["accuracy"].get<double>(),
               j["argmax"]["macro"]["f1"].get<double>(), j["known_frames"].get<std::size_t>());
   const auto& t = j["thresholded"];
@@ -241,10 +260,10 @@ void print_summary(const nlohmann::json& j) {
   }
   std::printf("\n");
   for (const auto& v : j.value("votes", nlohmann::json::array())) {
-    std::printf("window %zu (mean %s of the last frames of each recording): arg-max accuracy %.4f  macro F1 "
+    std::printf("window %s (mean %s over the frames of each recording): arg-max accuracy %.4f  macro F1 "
                 "%.4f; thresholds: known frames rejected %.3f, accuracy of accepted %.4f, unknown-object frames "
                 "rejected %.3f\n",
-                v["frames"].get<std::size_t>(), v["mean"].get<std::string>().c_str(), v["argmax"]["accuracy"].get<double>(),
+                v["window"].get<std::string>().c_str(), v["mean"].get<std::string>().c_str(), v["argmax"]["accuracy"].get<double>(),
                 v["argmax"]["macro"]["f1"].get<double>(), v["known_rejected_fraction"].get<double>(),
                 v["accepted_accuracy"].get<double>(), v["unknown_rejected_fraction"].get<double>());
     if (!v.contains("stream")) continue;
@@ -343,11 +362,13 @@ std::vector<std::vector<float>> causal_logits(const hv::LandmarkNet& net, const 
 }
 
 int train(const CommandLine& cl) {
-  const std::size_t calib_window = whole_option(cl, "calib-window", 1, 1, hv::kMaxThresholdsWindow);
-  const std::string split = cl.get("calib-split", calib_window > 1 ? "tail" : "random");
+  const hv::GraspWindow calib_window =
+      cl.has("calib-window") ? hv::parse_window(cl.get("calib-window"), "--calib-window", hv::kMaxThresholdsWindow) : hv::GraspWindow(1);
+  const bool windowed = calib_window.is_exponential() || calib_window.frames > 1;
+  const std::string split = cl.get("calib-split", windowed ? "tail" : "random");
   if (split != "random" && split != "tail") throw std::invalid_argument("--calib-split '" + split + "': expected random or tail");
-  if (split == "random" && calib_window > 1) {
-    throw std::invalid_argument("--calib-split random: the window needs contiguous frames, use tail with --calib-window > 1");
+  if (split == "random" && windowed) {
+    throw std::invalid_argument("--calib-split random: the window needs contiguous frames, use tail with --calib-window > 1 or e<alpha>");
   }
   if (split == "tail" && cl.has("holdout")) {
     throw std::invalid_argument("--calib-window / --calib-split tail need whole recordings to calibrate on: not with --holdout");
@@ -449,11 +470,12 @@ int train(const CommandLine& cl) {
   calib.insert(calib.end(), neg_idx.begin(), neg_idx.end());
   // a normalising model: each calibration frame by its training session's statistics, as in training
   auto calib_logits = logits_by_session(net, pick(data.x, calib), pick(session, calib), x_fit, s_fit);
-  if (calib_window > 1) calib_logits = hv::window_means(calib_logits, pick(recording, calib), calib_window);
+  if (windowed) calib_logits = hv::window_means(calib_logits, pick(recording, calib), calib_window);
   const auto choices = hv::calibrate_thresholds(calib_logits, pick(data.label, calib), spec.classes.size(),
                                                 cl.number("min-recall", 0.9));
   net.spec().thresholds = hv::threshold_values(choices);
-  net.spec().thresholds_window = calib_window;
+  net.spec().thresholds_window = calib_window.frames;
+  net.spec().thresholds_window_alpha = calib_window.alpha;
   net.spec().extra = {{"train_sessions", sessions(cl, "1,2")}, {"negatives", negatives},
                       {"train_frames", fit.size()}, {"calib_frames", calib.size()}, {"calib_split", split},
                       {"train", {{"members", cl.get("members", "")}, {"epochs", cfg.epochs}, {"seed", cfg.seed}, {"ensemble", cfg.ensemble},
@@ -464,8 +486,8 @@ int train(const CommandLine& cl) {
   net.save(cl.require("out"));
   std::printf("trained");
   for (std::size_t m = 0; m < net.members(); ++m) std::printf("%s %s", m ? "," : "", net.member_pipeline(m).c_str());
-  std::printf(" (%zu parameters) on %zu frames; thresholds (calibrated on %zu frames, window %zu):",
-              net.parameter_count(), fit.size(), calib.size(), calib_window);
+  std::printf(" (%zu parameters) on %zu frames; thresholds (calibrated on %zu frames, window %s):",
+              net.parameter_count(), fit.size(), calib.size(), window_text(calib_window).c_str());
   for (std::size_t c = 0; c < choices.size(); ++c) {
     std::printf(" %s %.2f (P %.3f R %.3f)", spec.classes[c].c_str(), choices[c].threshold, choices[c].precision,
                 choices[c].recall);
@@ -484,7 +506,7 @@ int train(const CommandLine& cl) {
 }
 
 /// The eval window options: --vote N[,N...] (one value) and the stream options.
-std::vector<std::size_t> vote_windows(const CommandLine& cl, StreamOptions& opt) {
+std::vector<hv::GraspWindow> vote_windows(const CommandLine& cl, StreamOptions& opt) {
   opt.orders = whole_option(cl, "stream-orders", opt.orders, 0, 1000);
   if (cl.has("window-mean")) opt.mean = hv::parse_window_mean(cl.get("window-mean"), "--window-mean");
   opt.seed = whole_option(cl, "stream-seed", opt.seed, 0, 999999999);
@@ -499,7 +521,7 @@ std::vector<std::size_t> vote_windows(const CommandLine& cl, StreamOptions& opt)
   }
   if (!cl.has("vote")) return {};
   if (cl.values("vote").size() > 1) {
-    throw std::invalid_argument("--vote takes one comma-separated list of window lengths (e.g. --vote 1,5,10)");
+    throw std::invalid_argument("--vote takes one comma-separated list of windows (e.g. --vote 1,5,10,e0.1)");
   }
   return hv::parse_windows(cl.get("vote"), "--vote");
 }
@@ -525,7 +547,7 @@ int eval(const CommandLine& cl) {
     const auto d = evaluate(clf, logits_by_session(net, data.x, s, data.x, s), data.label, "session statistics", seq,
                             windows, diag_opt);
     nlohmann::json votes = nlohmann::json::array();
-    for (const auto& v : d["votes"]) votes.push_back({{"frames", v["frames"]}, {"argmax_accuracy", v["argmax"]["accuracy"]}});
+    for (const auto& v : d["votes"]) votes.push_back({{"window", v["window"]}, {"frames", v["frames"]}, {"argmax_accuracy", v["argmax"]["accuracy"]}});
     j["input_norm"] = {{"mode", hv::to_string(net.spec().input_norm)}, {"prior_weight", net.spec().norm_prior},
                        {"causal_order_seed", opt.seed},
                        {"noncausal_whole_session_stats", {{"argmax_accuracy", d["argmax"]["accuracy"]},

@@ -22,7 +22,7 @@ TailSplit tail_split(const std::vector<std::string>& recording_of_frame, double 
 }
 
 std::vector<std::vector<float>> window_means(const std::vector<std::vector<float>>& logits,
-                                             const std::vector<std::string>& segment_of_row, std::size_t window,
+                                             const std::vector<std::string>& segment_of_row, const GraspWindow& window,
                                              GraspWindowMean mean) {
   if (segment_of_row.size() != logits.size()) {
     throw std::invalid_argument("window_means: " + std::to_string(logits.size()) + " logit rows but " +

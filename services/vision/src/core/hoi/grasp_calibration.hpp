@@ -29,7 +29,7 @@ struct TailSplit {
 /// mean returns the rows unchanged.
 [[nodiscard]] std::vector<std::vector<float>> window_means(const std::vector<std::vector<float>>& logits,
                                                            const std::vector<std::string>& segment_of_row,
-                                                           std::size_t window,
+                                                           const GraspWindow& window,
                                                            GraspWindowMean mean = GraspWindowMean::logits);
 
 }  // namespace hrc::vision

@@ -19,23 +19,26 @@ std::vector<Recording> split_recordings(const std::vector<std::string>& recordin
   return recs;
 }
 
-std::vector<std::size_t> parse_windows(const std::string& text, const std::string& option, std::size_t max_frames) {
-  const auto bad = [&](const std::string& why) {
-    return std::invalid_argument(option + " '" + text + "': " + why + "; expected window lengths 1.." +
-                                 std::to_string(max_frames) + " frames, comma-separated (e.g. 1,5,10)");
-  };
-  std::vector<std::size_t> out;
-  std::set<std::size_t> seen;
+std::vector<GraspWindow> parse_windows(const std::string& text, const std::string& option, std::size_t max_frames) {
+  std::vector<GraspWindow> out;
+  std::set<std::string> seen;
   std::size_t start = 0;
   while (start <= text.size()) {
     const auto comma = std::min(text.find(',', start), text.size());
     const auto item = text.substr(start, comma - start);
-    if (item.empty() || item.find_first_not_of("0123456789") != std::string::npos) throw bad("'" + item + "' is not a whole number");
-    if (item.size() > 9) throw bad(item + " is too large");
-    const auto n = static_cast<std::size_t>(std::stoul(item));
-    if (n < 1 || n > max_frames) throw bad(item + " is out of range");
-    if (!seen.insert(n).second) throw bad(item + " is given twice");
-    out.push_back(n);
+    const auto bad = [&](const std::string& why) {
+      return std::invalid_argument(option + " '" + text + "': '" + item + "' " + why + "; expected window lengths 1.." +
+                                   std::to_string(max_frames) + " (frames) or e<alpha> with 0 < alpha <= 1 "
+                                   "(exponential), comma-separated (e.g. 1,5,10,e0.1)");
+    };
+    GraspWindow w;
+    try {
+      w = parse_window(item, option, max_frames);
+    } catch (const std::invalid_argument&) {
+      throw bad("is not a window");
+    }
+    if (!seen.insert(w.name()).second) throw bad("is given twice");
+    out.push_back(w);
     start = comma + 1;
   }
   return out;
@@ -69,7 +72,7 @@ void StreamStats::add(const StreamStats& o) {
 
 StreamStats play_stream(const std::vector<std::vector<float>>& logits, const std::vector<int>& label,
                         const std::vector<Recording>& recs, const std::vector<std::size_t>& order,
-                        std::size_t window, const std::vector<float>& thresholds, bool reset_each_recording,
+                        const GraspWindow& window, const std::vector<float>& thresholds, bool reset_each_recording,
                         GraspWindowMean mean_of) {
   StreamStats s;
   GraspSmoother smoother(window, mean_of);

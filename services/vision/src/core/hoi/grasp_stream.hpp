@@ -24,9 +24,10 @@ struct Recording {
 /// Splits frames into runs of equal recording ids, in frame order.
 [[nodiscard]] std::vector<Recording> split_recordings(const std::vector<std::string>& recording_of_frame);
 
-/// Parses a comma-separated list of window lengths ("1,5,10") given to `option`; each an integer in
-/// 1..max_frames, no duplicates. Throws std::invalid_argument naming the option and the allowed values.
-[[nodiscard]] std::vector<std::size_t> parse_windows(const std::string& text, const std::string& option,
+/// Parses a comma-separated list of windows ("1,5,10,e0.1") given to `option`: each an integer in
+/// 1..max_frames (a box of that many frames) or e<alpha> (exponential, parse_window), no duplicates.
+/// Throws std::invalid_argument naming the option and the allowed values.
+[[nodiscard]] std::vector<GraspWindow> parse_windows(const std::string& text, const std::string& option,
                                                      std::size_t max_frames = 100);
 
 /// A permutation of 0..n-1 from a fixed seed (Fisher-Yates on std::mt19937_64, the same on every
@@ -60,7 +61,7 @@ struct StreamStats {
 /// `mean` = what the window averages (GraspSmoother).
 [[nodiscard]] StreamStats play_stream(const std::vector<std::vector<float>>& logits, const std::vector<int>& label,
                                       const std::vector<Recording>& recs, const std::vector<std::size_t>& order,
-                                      std::size_t window, const std::vector<float>& thresholds,
+                                      const GraspWindow& window, const std::vector<float>& thresholds,
                                       bool reset_each_recording = false,
                                       GraspWindowMean mean = GraspWindowMean::logits);
 
