@@ -16,7 +16,12 @@ std::string quote(const std::string& s) {
 
 PlotOutcome plot_confusion_matrix(const std::filesystem::path& report_json,
                                   const std::filesystem::path& png) {
-  const std::filesystem::path script = std::filesystem::path(HRC_SOURCE_DIR) / "tools/plot/confusion_matrix.py";
+  return plot_with_script("confusion_matrix.py", report_json, png);
+}
+
+PlotOutcome plot_with_script(const std::string& script_name, const std::filesystem::path& report_json,
+                             const std::filesystem::path& png) {
+  const std::filesystem::path script = std::filesystem::path(HRC_SOURCE_DIR) / "tools/plot" / script_name;
   std::vector<std::string> pythons;
   if (const char* env = std::getenv("HRC_PYTHON")) pythons.emplace_back(env);
   pythons.emplace_back("python3");

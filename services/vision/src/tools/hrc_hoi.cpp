@@ -1,4 +1,5 @@
 // hrc-hoi: train and evaluate the grasped-object classifier (hand keypoints -> object).
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -48,6 +49,8 @@ needs N = 1) takes the tail calibration part for single frames too: the same net
 --calib-window N, to compare the two calibrations. --holdout F reproduces the paper protocol (random stratified F hold-out of all frames
 of the selected sessions) and evaluates it. eval reports arg-max metrics and, with thresholds, a
 confusion matrix with a "none" column; frames of --unknown objects must come out as "none".
+--png cm.png draws the thresholded (cm.png) and arg-max (cm.argmax.png) confusion matrices and, with
+--vote and a stream, cm.windows.png: stream accuracy against switch latency for every window.
 --vote N adds the figures of GraspSmoother(N): the mean logits of the last N frames of the same
 recording (causal), what the service publishes with hoi.window = N (default 1 = single frames);
 a list (--vote 1,5,10,20; each 1..100) evaluates every window on the same logits in one pass; e<alpha>
@@ -296,6 +299,13 @@ void write_outputs(const CommandLine& cl, const nlohmann::json& j) {
     hrc::ml::write_json(rj, j["argmax"]);
     const auto out2 = hrc::ml::plot_confusion_matrix(rj, fs::path(cl.get("png")).replace_extension(".argmax.png"));
     (void)out2;
+    const auto votes = j.value("votes", nlohmann::json::array());
+    if (std::any_of(votes.begin(), votes.end(), [](const auto& v) { return v.contains("stream"); })) {
+      const fs::path wj = cl.get("png") + ".windows.json";  // stream accuracy vs switch latency per window
+      hrc::ml::write_json(wj, {{"votes", votes}, {"argmax", {{"title", j["argmax"].value("title", "")}}}});
+      const auto out3 = hrc::ml::plot_with_script("grasp_windows.py", wj, fs::path(cl.get("png")).replace_extension(".windows.png"));
+      if (!out3.written) std::fprintf(stderr, "warning: no window PNG written: %s\n", out3.message.c_str());
+    }
   }
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 /// @file plot.hpp
-/// Confusion-matrix PNG through tools/plot/confusion_matrix.py (matplotlib).
+/// PNGs through the scripts in tools/plot/ (matplotlib): the confusion matrix and other report plots.
 
 #include <filesystem>
 #include <string>
@@ -17,5 +17,10 @@ struct PlotOutcome {
 /// and /usr/bin/python3 in turn. Never throws.
 [[nodiscard]] PlotOutcome plot_confusion_matrix(const std::filesystem::path& report_json,
                                                 const std::filesystem::path& png);
+
+/// Runs tools/plot/<script> report_json png with the same interpreters (e.g. "grasp_windows.py").
+/// Never throws.
+[[nodiscard]] PlotOutcome plot_with_script(const std::string& script, const std::filesystem::path& report_json,
+                                           const std::filesystem::path& png);
 
 }  // namespace hrc::ml
