@@ -670,3 +670,153 @@ TEST(LearnedTailTest, EndGateLimitFollowsHowTheAuthoredRepetitionsEnd) {
   EXPECT_NEAR(on.second, 1.2, 1e-12);
   EXPECT_FALSE(static_cast<bool>(hc::validate([] { hc::TriggerConfig x; x.tail_from_templates = 11; return x; }())));
 }
+
+TEST(VerifyTest, NormalisationOfATinyCurveIsHandComputed) {
+  // Square (0,0), (2,0), (2,2), (0,2): mean (1, 1), every point sqrt(2) from it, radius sqrt(2).
+  const std::vector<hc::Vec2> sq{{0, 0}, {2, 0}, {2, 2}, {0, 2}};
+  const auto sc = hc::curve_scale(sq.data(), sq.size());
+  EXPECT_NEAR(sc.mean.x(), 1.0, 1e-12);
+  EXPECT_NEAR(sc.mean.y(), 1.0, 1e-12);
+  EXPECT_NEAR(sc.radius, std::sqrt(2.0), 1e-12);
+  const auto u = hc::normalised_curve(sq);
+  const double h = 1.0 / std::sqrt(2.0);
+  const std::vector<hc::Vec2> want{{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  for (std::size_t i = 0; i < u.size(); ++i) EXPECT_NEAR((u[i] - want[i]).norm(), 0.0, 1e-12) << i;
+
+  // The same square at half size, moved by (5, -3): normalised away, cost 0.
+  std::vector<hc::Vec2> small;
+  for (const auto& p : sq) small.push_back(0.5 * p + hc::Vec2(5, -3));
+  EXPECT_NEAR(hc::verify_match(small.data(), small.size(), u, sc.radius, 2.0, 0.25).cost, 0.0, 1e-12);
+  // At a tenth of the size the ratio 0.1 is clamped to 1/2: the stretch becomes 0.2 u. Aligned
+  // point by point each cost is |0.2 u_i - u_i| = 0.8 (any other alignment costs more: 1.02 to a
+  // neighbour, 1.2 to the opposite corner), so the mean is 0.8; the 25 % tail is the last sample, 0.8.
+  std::vector<hc::Vec2> tiny;
+  for (const auto& p : sq) tiny.push_back(0.1 * p);
+  const auto c = hc::verify_match(tiny.data(), tiny.size(), u, sc.radius, 2.0, 0.25);
+  EXPECT_NEAR(c.cost, 0.8, 1e-12);
+  EXPECT_NEAR(c.tail, 0.8, 1e-12);
+  // A gain of 10 allows it: cost 0.
+  EXPECT_NEAR(hc::verify_match(tiny.data(), tiny.size(), u, sc.radius, 10.0, 0.25).cost, 0.0, 1e-12);
+}
+
+TEST(VerifyTest, DtwWithTailHasTheTwoRowDistance) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int rep = 0; rep < 20; ++rep) {
+    std::vector<hc::Vec2> s(5 + rep % 7), t(4 + rep % 5);
+    for (auto& p : s) p = hc::Vec2(u(rng), u(rng));
+    for (auto& p : t) p = hc::Vec2(u(rng), u(rng));
+    double tail = -1.0;
+    EXPECT_NEAR(hc::dtw_distance_tail(s.data(), s.size(), t.data(), t.size(), t.size() - 1, &tail), hc::dtw_distance(s, t), 1e-12);
+    // The path ends in the last cell, so a tail of the last template sample has a mean cost > 0.
+    EXPECT_GT(tail, 0.0);
+    EXPECT_NEAR(hc::dtw_distance_tail(s.data(), s.size(), t.data(), t.size(), t.size(), &tail), hc::dtw_distance(s, t), 1e-12);
+    EXPECT_EQ(tail, 0.0);  // no tail
+  }
+}
+
+namespace {
+hc::TriggerConfig verify_config(double s_max) {
+  hc::TriggerConfig c = drift_config();  // eps = 5 for the 20-sample semicircle, confirm 0.2 s
+  c.tail_fraction = 0.2;
+  c.verify_max_score = s_max;
+  c.verify_a = 0.3;
+  c.verify_max_gain = 2.0;
+  return c;
+}
+// Repetitions at half the template's size, centred 0.3 above it: (0.5 cos, 0.3 + 0.5 sin).
+std::vector<int> small_offset_session(hc::TriggerDetector& det, double* min_score = nullptr) {
+  std::vector<int> fired;
+  int frame = 0;
+  double lo = hc::kInf;
+  const auto push = [&](const hc::Vec2& p, int rep) {
+    if (det.push(0.1 * frame++, at(p.x(), p.y()))) fired.push_back(rep);
+    lo = std::min(lo, det.last_score());
+  };
+  for (int i = 0; i < 10; ++i) push({0, -5}, -1);
+  for (int k = 0; k < 6; ++k) {
+    for (const auto& p : semicircle(1.0, 20)) push(0.5 * p + hc::Vec2(0, 0.3), k);
+    for (int i = 0; i < 10; ++i) push({0, -5}, k);
+  }
+  if (min_score) *min_score = lo;
+  return fired;
+}
+}  // namespace
+
+TEST(VerifyTest, SmallOffsetRepetitionFiresOnlyWithTheVerification) {
+  const auto tmpl = semicircle(1.0, 20);
+  // Plain SPRING: every repetition scores between 1 and 3 (never below threshold): no firing.
+  hc::TriggerDetector off(first_two(), tmpl, verify_config(0.0), 10.0);
+  double lo = 0.0;
+  EXPECT_TRUE(small_offset_session(off, &lo).empty());
+  EXPECT_GE(lo, 1.0);
+  EXPECT_LT(lo, 3.0);
+  EXPECT_EQ(off.verify_count(), 0u);
+  // With the second chance (S = 3) each repetition's minimum is checked once; normalised, the
+  // matched stretch is the template itself (cost 0 <= 0.3) and all six fire, 0.2 s after the end.
+  hc::TriggerDetector on(first_two(), tmpl, verify_config(3.0), 10.0);
+  EXPECT_EQ(small_offset_session(on), (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(on.verify_count(), 6u);
+  EXPECT_LT(on.last_verify().cost, 0.05);
+  // A minimum above S is not verified at all.
+  hc::TriggerDetector above(first_two(), tmpl, verify_config(lo * 0.99 > 1.0 ? lo * 0.99 : 1.001), 10.0);
+  EXPECT_TRUE(small_offset_session(above).empty());
+  EXPECT_EQ(above.verify_count(), 0u);
+}
+
+TEST(VerifyTest, IdleMotionAtTheTemplatesStartIsRejected) {
+  // Noise (SD 0.05) at the semicircle's start (1, 0): plain score about 25.5 / 5 = 5.1, so with
+  // S = 10 its minima are checked, but the stretch's radius (about 0.05-0.1 vs the template's
+  // 0.9) is amplified at most 2x: it stays a small blob, far from the normalised template.
+  const auto idle = [](double gain, double wiggle) {
+    hc::TriggerConfig c = verify_config(10.0);
+    c.verify_max_gain = gain;
+    hc::TriggerDetector det(first_two(), semicircle(1.0, 20), c, 10.0);
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0.0, wiggle > 0.0 ? 0.005 : 0.05);
+    const auto tiny = semicircle(wiggle, 20);
+    int fired = 0;
+    for (int i = 0; i < 600; ++i) {
+      // With a wiggle: every 40 frames the template's shape at wiggle x its size, from (1, 0).
+      const hc::Vec2 p = wiggle > 0.0 && i % 40 < 20 ? hc::Vec2(tiny[i % 40] + hc::Vec2(1.0 - wiggle, 0.0)) : hc::Vec2(1.0, 0.0);
+      fired += det.push(0.1 * i, at(p.x() + noise(rng), p.y() + noise(rng))).has_value();
+    }
+    return std::make_pair(fired, det.verify_count());
+  };
+  const auto noise = idle(2.0, 0.0);
+  EXPECT_EQ(noise.first, 0);
+  EXPECT_GT(noise.second, 5u);
+  // A tremor shaped like the gesture at a tenth of its size (the clamp's effect on such a curve
+  // is hand-computed above: cost 0.8 at g = 2, 0 at g = 10): checked and rejected too.
+  const auto tremor = idle(2.0, 0.1);
+  EXPECT_EQ(tremor.first, 0);
+  EXPECT_GT(tremor.second, 5u);
+}
+
+TEST(VerifyTest, ValidationNamesTheFieldAndTheRange) {
+  const auto message = [](const hc::TriggerConfig& c) {
+    const auto st = hc::validate(c);
+    return st ? std::string() : st.error().message;
+  };
+  EXPECT_TRUE(static_cast<bool>(hc::validate(verify_config(2.0))));
+  EXPECT_TRUE(static_cast<bool>(hc::validate(verify_config(0.0))));
+  const struct {
+    double hc::TriggerConfig::*field;
+    double value;
+    const char* message;
+  } cases[] = {
+      {&hc::TriggerConfig::verify_max_score, 1.0, "trigger.verify_max_score must be 0 (off) or in (1, 10]"},
+      {&hc::TriggerConfig::verify_max_score, -1.0, "trigger.verify_max_score must be 0 (off) or in (1, 10]"},
+      {&hc::TriggerConfig::verify_max_score, 10.5, "trigger.verify_max_score must be 0 (off) or in (1, 10]"},
+      {&hc::TriggerConfig::verify_a, 0.0, "trigger.verify_a must be in (0, 10]"},
+      {&hc::TriggerConfig::verify_a, 11.0, "trigger.verify_a must be in (0, 10]"},
+      {&hc::TriggerConfig::verify_max_gain, 0.9, "trigger.verify_max_gain must be in [1, 10]"},
+      {&hc::TriggerConfig::verify_max_gain, 10.5, "trigger.verify_max_gain must be in [1, 10]"},
+      {&hc::TriggerConfig::verify_confirm_s, 2.5, "trigger.verify_confirm_s must be in [0, 2]"},
+  };
+  for (const auto& k : cases) {
+    hc::TriggerConfig c = verify_config(2.0);
+    c.*k.field = k.value;
+    EXPECT_EQ(message(c), k.message) << k.value;
+  }
+}

@@ -53,6 +53,31 @@ double dtw_distance(const std::vector<P>& s, const std::vector<P>& t) {
   return dtw_distance(s.data(), s.size(), t.data(), t.size(), a, b);
 }
 
+/// DTW distance of dtw_distance() (same recurrence and tie order: diagonal, then s-step, then
+/// t-step) that also follows the optimal path's cells with t index >= tail_begin (0-based):
+/// *tail_mean = their mean local cost (0 if the path has none). Two rows, O(m) memory.
+template <class P>
+double dtw_distance_tail(const P* s, std::size_t n, const P* t, std::size_t m, std::size_t tail_begin,
+                         double* tail_mean) {
+  struct Cell { double d, tc, tn; };
+  std::vector<Cell> prev(m + 1, Cell{kInf, 0.0, 0.0}), cur(m + 1, Cell{kInf, 0.0, 0.0});
+  prev[0].d = 0.0;
+  for (std::size_t i = 1; i <= n; ++i) {
+    cur[0] = Cell{kInf, 0.0, 0.0};
+    for (std::size_t j = 1; j <= m; ++j) {
+      const Cell* best = &prev[j - 1];
+      if (prev[j].d < best->d) best = &prev[j];
+      if (cur[j - 1].d < best->d) best = &cur[j - 1];
+      const double local = (s[i - 1] - t[j - 1]).norm();
+      const bool tail = j - 1 >= tail_begin;
+      cur[j] = Cell{local + best->d, best->tc + (tail ? local : 0.0), best->tn + (tail ? 1.0 : 0.0)};
+    }
+    std::swap(prev, cur);
+  }
+  if (tail_mean) *tail_mean = prev[m].tn > 0.0 ? prev[m].tc / prev[m].tn : 0.0;
+  return prev[m].d;
+}
+
 /// Reference subsequence DTW: for every end e of x, min over starts b <= e of <x[b..e], y>.
 /// O(T^2 m); used only to check the streaming implementation.
 template <class P>

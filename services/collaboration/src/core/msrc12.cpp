@@ -273,7 +273,10 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   gates.reserve(act.clip.size());
   const auto c0 = std::chrono::steady_clock::now();
   for (const auto& f : act_trigger.frames) {
-    if (auto d = det.push(f.t, f.v)) fired.push_back(d->time);
+    if (auto d = det.push(f.t, f.v)) {
+      fired.push_back(d->time);
+      if (det.last_verified()) r.verified_firings.push_back(d->time);
+    }
     scores.push_back(det.last_score());
     gates.push_back(det.last_gate());
   }

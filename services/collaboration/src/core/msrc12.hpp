@@ -91,6 +91,8 @@ struct Msrc12PairResult {
   std::vector<int> missed_gate_tail, missed_gate_short, missed_gate_long;
   /// Firings that matched no action point, and the signed offset to the nearest AP.
   std::vector<double> false_firings, false_nearest_ap_s;
+  /// Firings made by the second-chance verification (TriggerConfig::verify_max_score).
+  std::vector<double> verified_firings;
   std::vector<double> progress_errors;  ///< |est - actual| fractions, 100 per cycle
   std::vector<double> progress_signed;  ///< est - actual, same order (bias per actual progress)
   /// Reference, not a model output: |min(1, elapsed / authored cycle duration) - actual|, i.e. a

@@ -45,6 +45,14 @@ Status validate(const TriggerConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "trigger.tail_from_templates must be in [0, 10] (0 = off)");
   if (!(cfg.relative_confirm_s >= 0.0) || cfg.relative_confirm_s > 2.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.relative_confirm_s must be in [0, 2]");
+  if (!(cfg.verify_max_score == 0.0 || (cfg.verify_max_score > 1.0 && cfg.verify_max_score <= 10.0)))
+    return make_error(ErrorCode::InvalidArgument, "trigger.verify_max_score must be 0 (off) or in (1, 10]");
+  if (!(cfg.verify_a > 0.0) || cfg.verify_a > 10.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.verify_a must be in (0, 10]");
+  if (!(cfg.verify_max_gain >= 1.0) || cfg.verify_max_gain > 10.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.verify_max_gain must be in [1, 10]");
+  if (!(cfg.verify_confirm_s >= 0.0) || cfg.verify_confirm_s > 2.0)
+    return make_error(ErrorCode::InvalidArgument, "trigger.verify_confirm_s must be in [0, 2]");
   return {};
 }
 
@@ -80,6 +88,44 @@ std::vector<Vec2> curve_velocity(const std::vector<Vec2>& curve, double rate_hz,
   for (std::size_t i = L; i < curve.size(); ++i) v[i] = (curve[i] - curve[i - L]) * k;
   for (std::size_t i = 0; i < L; ++i) v[i] = v[L];
   return v;
+}
+
+CurveScale curve_scale(const Vec2* c, std::size_t n) {
+  CurveScale out;
+  if (n == 0) return out;
+  for (std::size_t i = 0; i < n; ++i) out.mean += c[i];
+  out.mean /= static_cast<double>(n);
+  double ss = 0.0;
+  for (std::size_t i = 0; i < n; ++i) ss += (c[i] - out.mean).squaredNorm();
+  out.radius = std::sqrt(ss / static_cast<double>(n));
+  return out;
+}
+
+std::vector<Vec2> normalised_curve(const std::vector<Vec2>& c) {
+  const CurveScale sc = curve_scale(c.data(), c.size());
+  std::vector<Vec2> out;
+  out.reserve(c.size());
+  for (const auto& p : c) out.push_back((p - sc.mean) / std::max(sc.radius, 1e-9));
+  return out;
+}
+
+VerifyCost verify_match(const Vec2* s, std::size_t n, const std::vector<Vec2>& template_unit,
+                        double template_radius, double max_gain, double tail_fraction) {
+  VerifyCost out;
+  const std::size_t m = template_unit.size();
+  if (n == 0 || m == 0) return out;
+  const CurveScale sc = curve_scale(s, n);
+  const double rt = std::max(template_radius, 1e-9);
+  // Amplitude ratio clamped: idle noise is not blown up to the template's size.
+  const double ratio = std::clamp(sc.radius / rt, 1.0 / max_gain, max_gain);
+  std::vector<Vec2> v;
+  v.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) v.push_back((s[i] - sc.mean) / (rt * ratio));
+  const auto tail_begin = tail_fraction > 0.0
+                              ? static_cast<std::size_t>(std::floor(static_cast<double>(m) * (1.0 - std::min(tail_fraction, 1.0))))
+                              : m;
+  out.cost = dtw_distance_tail(v.data(), n, template_unit.data(), m, tail_begin, &out.tail) / static_cast<double>(m);
+  return out;
 }
 
 TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<std::vector<Vec2>> curves,
@@ -154,9 +200,15 @@ TriggerDetector::Template TriggerDetector::make_template(std::vector<Vec2> c) co
   const double tail = cfg_.tail_factor * (cfg_.velocity_tail_positions ? eps / scale : eps) /
                       static_cast<double>(std::max<std::size_t>(n, 1));
   auto velocity = vel ? curve_velocity(c, rate_hz_, cfg_.velocity_lag) : std::vector<Vec2>{};
+  std::vector<Vec2> unit;
+  double radius = 0.0;
+  if (cfg_.verify_max_score > 0.0) {
+    radius = curve_scale(c.data(), c.size()).radius;
+    unit = normalised_curve(c);
+  }
   Spring sp(std::move(c), cfg_.tail_fraction, cfg_.max_speedup - 1);
   if (vel) sp.set_velocity(std::move(velocity), vw_, cfg_.velocity_tail_positions);
-  return {std::move(sp), eps, static_cast<double>(n) / rate_hz_, tail};
+  return {std::move(sp), eps, static_cast<double>(n) / rate_hz_, tail, std::move(unit), radius};
 }
 
 void TriggerDetector::adopt(std::int64_t start, std::int64_t end) {
@@ -195,13 +247,16 @@ void TriggerDetector::reset() {
   times_.clear();
   frames_.clear();
   cand_.reset();
+  near_.reset();
+  prev_near_score_ = kInf;
+  near_blocked_ = false;
   last_d_ = last_score_ = 0.0;
 }
 
 std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   times_.push_back(t);
   const Vec2 x = proj_.project(v);
-  if (cfg_.adapt_max > 0) frames_.push_back(x);
+  if (cfg_.adapt_max > 0 || cfg_.verify_max_score > 0.0) frames_.push_back(x);
   if (recent_.empty()) {
     for (auto& tp : templates_) tp.spring.push(x);
   } else {
@@ -210,7 +265,7 @@ std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   }
   auto det = decide(t);
   if (det) {  // re-arm; last_distance()/last_score() still describe this push
-    if (cfg_.adapt_max > 0 && cand_score_ <= cfg_.adapt_confidence &&
+    if (cfg_.adapt_max > 0 && !last_verified_ && cand_score_ <= cfg_.adapt_confidence &&
         (!cfg_.adapt_authored_only || cand_template_ < authored_))
       adopt(cand_start_, cand_end_);
     const double d = last_d_, sc = last_score_;
@@ -230,6 +285,10 @@ std::optional<Detection> TriggerDetector::decide(double t) {
   last_score_ = kInf;
   last_gate_ = Gate::None;
   double gated_score = kInf;
+  last_verified_ = false;
+  const bool verify = cfg_.verify_max_score > 0.0;
+  double near = kInf;  // verification: best score in [level, S) that passes the duration gates
+  std::size_t near_k = 0;
   for (const auto& tp : templates_) {
     const double d = tp.spring.distance();
     if (d / tp.eps < last_score_) { last_score_ = d / tp.eps; last_d_ = d; }
@@ -242,9 +301,17 @@ std::optional<Detection> TriggerDetector::decide(double t) {
   for (std::size_t k = 0; k < templates_.size(); ++k) {
     const auto& tp = templates_[k];
     const double score = tp.spring.distance() / tp.eps;
-    if (!(score < level) || score >= best) continue;
-    Gate g = Gate::None;
+    const bool near_miss = verify && score >= level && score < cfg_.verify_max_score && score < near;
+    if (!near_miss && (!(score < level) || score >= best)) continue;
     const double len = t - times_[static_cast<std::size_t>(tp.spring.match_start())] + 1.0 / rate_hz_;
+    if (near_miss) {  // second chance: the duration gates only (the end gate is the verifier's)
+      if (len >= cfg_.min_duration_ratio * tp.duration && len <= cfg_.max_duration_ratio * tp.duration) {
+        near = score;
+        near_k = k;
+      }
+      continue;
+    }
+    Gate g = Gate::None;
     if (cfg_.tail_fraction > 0.0 && tp.spring.tail_mean_cost() > level * tp.tail_limit) g = Gate::Tail;
     else if (len < cfg_.min_duration_ratio * tp.duration) g = Gate::TooShort;
     else if (len > cfg_.max_duration_ratio * tp.duration) g = Gate::TooLong;
@@ -264,6 +331,11 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     cand_end_ = sp.now();
     cand_start_ = sp.match_start();
   }
+  if (verify) {
+    if (cand_) near_.reset();  // the plain rule has a candidate: it decides
+    else track_near_miss(t, near, near_k);
+    if (!cand_) return verify_near_miss(t);
+  }
   if (!cand_) return std::nullopt;
   const double wait = cand_score_ >= 1.0 ? std::max(cfg_.confirm_s, cfg_.relative_confirm_s) : cfg_.confirm_s;
   bool confirmed = (t - cand_->match_end) >= wait - 1e-9;
@@ -275,6 +347,45 @@ std::optional<Detection> TriggerDetector::decide(double t) {
   if (!confirmed) return std::nullopt;
   Detection out = *cand_;
   out.time = t;
+  return out;
+}
+
+void TriggerDetector::track_near_miss(double t, double score, std::size_t k) {
+  // A new minimum starts only on a falling score after a rejected one (one check per minimum).
+  if (score < prev_near_score_) near_blocked_ = false;
+  prev_near_score_ = score;
+  if (near_blocked_ || !(score < kInf) || (near_ && score >= near_score_)) return;
+  const auto& sp = templates_[k].spring;
+  near_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance()};
+  near_score_ = score;
+  near_template_ = k;
+  near_start_ = sp.match_start();
+  near_end_ = sp.now();
+}
+
+std::optional<Detection> TriggerDetector::verify_near_miss(double t) {
+  if (!near_ || (t - near_->match_end) < std::max(cfg_.confirm_s, cfg_.verify_confirm_s) - 1e-9) return std::nullopt;
+  // Once per minimum: the stretch SPRING matched, against every template.
+  const Vec2* s = frames_.data() + near_start_;
+  const auto n = static_cast<std::size_t>(near_end_ - near_start_ + 1);
+  ++verify_count_;
+  last_verify_ = VerifyCost{};
+  bool pass = false;
+  for (const auto& tp : templates_) {
+    const VerifyCost c = verify_match(s, n, tp.unit, tp.radius, cfg_.verify_max_gain, cfg_.tail_fraction);
+    pass = pass || (c.cost <= cfg_.verify_a && (cfg_.tail_fraction <= 0.0 || c.tail <= cfg_.tail_factor * cfg_.verify_a));
+    if (c.cost < last_verify_.cost) last_verify_ = c;
+  }
+  Detection out = *near_;
+  near_.reset();
+  if (!pass) {
+    near_blocked_ = true;
+    return std::nullopt;
+  }
+  out.time = t;
+  cand_score_ = near_score_;
+  cand_template_ = near_template_;
+  last_verified_ = true;
   return out;
 }
 

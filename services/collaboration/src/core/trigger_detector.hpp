@@ -11,6 +11,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/dtw.hpp"
 #include "core/pca_projection.hpp"
 #include "core/score_baseline.hpp"
 #include "core/spring.hpp"
@@ -90,9 +91,45 @@ struct TriggerConfig {
   /// raised to tail_from_templates x the largest tail cost of another authored template matched
   /// against it (how differently the author's own repetitions end), if that is higher. 0 = off.
   double tail_from_templates{0.0};  ///< [0, 10]
+  /// Second-chance verification of near misses. A candidate local minimum that is rejected only
+  /// because its score min_k d_k / eps_k is in [1, verify_max_score) (the duration gates passed;
+  /// SPRING's end gate is not consulted) is checked once, when it has not improved for confirm_s:
+  /// the matched stretch (SPRING match start .. the minimum) and each template are normalised by
+  /// their own mean and RMS radius (the stretch's radius relative to the template's clamped to
+  /// [1/verify_max_gain, verify_max_gain]); it fires if for some template the DTW distance of the
+  /// normalised curves / the template length is <= verify_a and, with tail_fraction > 0, the mean
+  /// local cost of that path over the template's last tail_fraction is <= tail_factor x verify_a.
+  /// The check is made after max(confirm_s, verify_confirm_s) without improvement (a verified
+  /// firing re-arms the detector, so it must not pre-empt a better minimum of the same repetition).
+  /// A rejected minimum is not checked again; the next one needs a new descent of the score.
+  /// 0 = off (default).
+  double verify_max_score{0.0};  ///< S: 0 (off) or (1, 10]
+  double verify_a{0.5};          ///< mean normalised cost per template sample, (0, 10]
+  double verify_max_gain{2.0};   ///< g, [1, 10]
+  double verify_confirm_s{0.0};  ///< [0, 2]
 };
 
 Status validate(const TriggerConfig& cfg);
+
+/// Mean and RMS radius about the mean of a curve (radius 0 for an empty or constant curve).
+struct CurveScale {
+  Vec2 mean{Vec2::Zero()};
+  double radius{0.0};
+};
+CurveScale curve_scale(const Vec2* c, std::size_t n);
+/// (c_i - mean) / radius for the curve's own mean and radius (a radius below 1e-9 counts as 1e-9).
+std::vector<Vec2> normalised_curve(const std::vector<Vec2>& c);
+/// Result of verify_match(): DTW distance of the normalised curves / template length, and the mean
+/// local cost of that path over the template tail (0 without a tail).
+struct VerifyCost {
+  double cost{kInf};
+  double tail{0.0};
+};
+/// Second-chance check (TriggerConfig::verify_*) of stretch s[0..n) against a template given by its
+/// normalised curve and radius: s is centred on its own mean and divided by template_radius x
+/// clamp(r_s / template_radius, 1 / max_gain, max_gain), r_s its RMS radius; then two-row DTW.
+VerifyCost verify_match(const Vec2* s, std::size_t n, const std::vector<Vec2>& template_unit,
+                        double template_radius, double max_gain, double tail_fraction);
 
 /// A fired trigger.
 struct Detection {
@@ -141,11 +178,18 @@ class TriggerDetector {
   Gate last_gate() const { return last_gate_; }
   /// Template that produced the candidate or the last detection.
   std::size_t best_template() const { return cand_template_; }
+  /// Second-chance verification: checks made since construction, the lowest-cost template's result
+  /// of the last check, and whether the detection returned by the last push came from a check.
+  std::size_t verify_count() const { return verify_count_; }
+  VerifyCost last_verify() const { return last_verify_; }
+  bool last_verified() const { return last_verified_; }
 
  private:
   struct Template {
     Spring spring;
     double eps, duration, tail_limit;
+    std::vector<Vec2> unit;  // verification on: the curve normalised by its mean and radius
+    double radius{0.0};      // its RMS radius about the mean
   };
   Vec2 stream_velocity(const Vec2& x);
   std::optional<Detection> decide(double t);
@@ -153,6 +197,8 @@ class TriggerDetector {
   Template make_template(std::vector<Vec2> c) const;
   void adopt(std::int64_t start, std::int64_t end);
   void learn_tail_limits(const std::vector<std::vector<Vec2>>& curves);
+  void track_near_miss(double t, double score, std::size_t k);
+  std::optional<Detection> verify_near_miss(double t);
 
   PcaProjection proj_;
   TriggerConfig cfg_;
@@ -161,7 +207,7 @@ class TriggerDetector {
   std::size_t authored_{0};          // templates_[0, authored_) are never replaced
   std::size_t adapt_next_{0};        // FIFO: adapted slot replaced next once adapt_max are held
   double vw_{0.0};                   // velocity weight of the Spring rows (0: off)
-  std::vector<Vec2> frames_;         // adaptation on: projected frames since reset
+  std::vector<Vec2> frames_;         // adaptation or verification on: projected frames since reset
   std::vector<double> times_;  // stream time of each push since reset
   std::vector<Vec2> recent_;   // last velocity_lag projected frames (ring; kept across re-arms)
   std::size_t recent_n_{0};
@@ -176,6 +222,16 @@ class TriggerDetector {
   std::size_t cand_template_{0};
   std::int64_t cand_end_{0};
   std::int64_t cand_start_{0};
+  // Second-chance verification: the near-miss local minimum being waited on.
+  std::optional<Detection> near_;
+  double near_score_{0.0};
+  std::size_t near_template_{0};
+  std::int64_t near_start_{0}, near_end_{0};
+  double prev_near_score_{kInf};  // this frame's best near-miss score, for the next frame
+  bool near_blocked_{false};      // a minimum was rejected: wait for the score to fall again
+  std::size_t verify_count_{0};
+  VerifyCost last_verify_;
+  bool last_verified_{false};
 };
 
 /// The paper's detector: full DTW of the last n frames against the group at each frame (O(n^2)).

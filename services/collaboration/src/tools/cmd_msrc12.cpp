@@ -125,7 +125,7 @@ nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
 nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
           {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
-          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
+          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"verify_max_score", p.trigger.verify_max_score}, {"verify_a", p.trigger.verify_a}, {"verify_max_gain", p.trigger.verify_max_gain}, {"verify_confirm_s", p.trigger.verify_confirm_s}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)}};
 }
@@ -133,7 +133,7 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
@@ -150,7 +150,15 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --tune-adapt: with --tune, also choose adaptation on train after per-gesture a: off or M 1-3 x C 0.3 / 0.6 / 1 x authored-only x eps factor 1 / 0.7\n"
            "  [--relative RHO] [--relative-max S] [--relative-window W] [--relative-quantile Q] [--relative-confirm C]\n"
            "  [--tune-relative] [--trigger-highpass T] [--trigger-normalise T [--normalise-floor F] [--normalise-centre 0|1]]\n"
-           "  [--tail-learned F]\n"
+           "  [--tail-learned F] [--verify S [--verify-a A] [--verify-gain G] [--verify-confirm C]]\n"
+           "  --verify S: second chance for near misses, 0 = off: a local minimum rejected only because its\n"
+           "    score is in [1, S) (duration gates passed) is checked once: the matched stretch and each\n"
+           "    template, each centred on its mean and scaled by its RMS radius (stretch / template radius\n"
+           "    clamped to [1/G, G]), fire if DTW / template length <= A and the path's mean cost over the\n"
+           "    template tail <= --tail-factor x A; S in (1, 10]\n"
+           "  --verify-a A: verification limit, (0, 10] (default 0.5)\n"
+           "  --verify-gain G: largest amplitude ratio normalised away, [1, 10] (default 2)\n"
+           "  --verify-confirm C: the check waits max(--confirm, C) s without improvement, [0, 2] (default 0)\n"
            "  --relative RHO: relative (prominence) acceptance, 0 = off: also accept a local minimum with score\n"
            "    1 <= s < S when s <= RHO x B, B = the Q-quantile of the detector's own score over the last W s\n"
            "    (the end gate's limit is scaled the same way); RHO in [0, 1)\n"
@@ -208,6 +216,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
                   NumFlag{"--relative-window", &proto.trigger.relative_window_s, 0.5, 60},
                   NumFlag{"--relative-quantile", &proto.trigger.relative_quantile, 0.05, 0.95},
                   NumFlag{"--relative-confirm", &proto.trigger.relative_confirm_s, 0, 2},
+                  NumFlag{"--verify", &proto.trigger.verify_max_score, 0, 10},
+                  NumFlag{"--verify-a", &proto.trigger.verify_a, 1e-6, 10},
+                  NumFlag{"--verify-gain", &proto.trigger.verify_max_gain, 1, 10},
+                  NumFlag{"--verify-confirm", &proto.trigger.verify_confirm_s, 0, 2},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
@@ -225,6 +237,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
     return kExitUsage;
   }
   proto.trigger_normalise_centre = norm_centre == 1.0;
+  if (proto.trigger.verify_max_score != 0.0 && !(proto.trigger.verify_max_score > 1.0)) {
+    std::cerr << "error: option --verify = '" << *a->get("--verify") << "' must be 0 (off) or in (1, 10]\n";
+    return kExitUsage;
+  }
   if (auto ts = a->get("--time-scales")) {
     std::stringstream ss(*ts);
     std::string cell;
@@ -385,7 +401,8 @@ int cmd_eval_msrc12(int argc, char** argv) {
                           {"detections_s", r.detections}, {"missed_s", r.missed_aps},
                           {"missed_min_score", r.missed_min_score}, {"missed_nearest_firing_s", r.missed_nearest_firing_s},
                           {"missed_end_gate_frames", r.missed_gate_tail}, {"missed_too_short_frames", r.missed_gate_short},
-                          {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s}});
+                          {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s},
+                          {"verified_s", r.verified_firings}});
     return per_pair;
   };
   report["test_pairs"] = pairs_json(rtest);
