@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <random>
+#include <string>
 
 #include "core/eval_metrics.hpp"
 #include "core/score_baseline.hpp"
@@ -34,6 +36,25 @@ Figures run(const hc::GeneratorConfig& g, const hc::ModelConfig& cfg, double act
   const auto s = hc::summarize(pairs);
   return {s["triggers"]["detected_pct"].get<double>(), s["triggers"]["within_window_pct"].get<double>(),
           s["triggers"]["error_ms"]["mean"].get<double>(), s["progress"]["error_pct"]["mean"].get<double>()};
+}
+
+/// One out-of-range value of a TriggerConfig field and the validation message it must give.
+struct BadField {
+  double hc::TriggerConfig::*field;
+  double value;
+  const char* message;
+};
+
+/// Sets each case's field on a copy of `base` (which must validate) and expects validate() to fail
+/// with exactly the case's message.
+void expect_validation_errors(const hc::TriggerConfig& base, std::initializer_list<BadField> cases) {
+  EXPECT_TRUE(static_cast<bool>(hc::validate(base)));
+  for (const auto& k : cases) {
+    hc::TriggerConfig c = base;
+    c.*k.field = k.value;
+    const auto st = hc::validate(c);
+    EXPECT_EQ(st ? std::string() : st.error().message, k.message) << k.value;
+  }
 }
 
 }  // namespace
@@ -622,28 +643,14 @@ TEST(RelativeAcceptanceTest, NoGestureNeverFires) {
 }
 
 TEST(RelativeAcceptanceTest, ValidationNamesTheFieldAndTheRange) {
-  const auto message = [](const hc::TriggerConfig& c) {
-    const auto st = hc::validate(c);
-    return st ? std::string() : st.error().message;
-  };
-  EXPECT_TRUE(static_cast<bool>(hc::validate(relative_config())));
-  const struct {
-    double hc::TriggerConfig::*field;
-    double value;
-    const char* message;
-  } cases[] = {
+  expect_validation_errors(relative_config(), {
       {&hc::TriggerConfig::relative_ratio, 1.0, "trigger.relative_ratio must be in [0, 1) (0 = off)"},
       {&hc::TriggerConfig::relative_ratio, -0.1, "trigger.relative_ratio must be in [0, 1) (0 = off)"},
       {&hc::TriggerConfig::relative_max_score, 1.0, "trigger.relative_max_score must be in (1, 10]"},
       {&hc::TriggerConfig::relative_window_s, 0.1, "trigger.relative_window_s must be in [0.5, 60]"},
       {&hc::TriggerConfig::relative_quantile, 0.99, "trigger.relative_quantile must be in [0.05, 0.95]"},
       {&hc::TriggerConfig::relative_confirm_s, 2.5, "trigger.relative_confirm_s must be in [0, 2]"},
-  };
-  for (const auto& k : cases) {
-    hc::TriggerConfig c = relative_config();
-    c.*k.field = k.value;
-    EXPECT_EQ(message(c), k.message) << k.value;
-  }
+  });
 }
 
 TEST(LearnedTailTest, EndGateLimitFollowsHowTheAuthoredRepetitionsEnd) {
@@ -794,17 +801,8 @@ TEST(VerifyTest, IdleMotionAtTheTemplatesStartIsRejected) {
 }
 
 TEST(VerifyTest, ValidationNamesTheFieldAndTheRange) {
-  const auto message = [](const hc::TriggerConfig& c) {
-    const auto st = hc::validate(c);
-    return st ? std::string() : st.error().message;
-  };
-  EXPECT_TRUE(static_cast<bool>(hc::validate(verify_config(2.0))));
-  EXPECT_TRUE(static_cast<bool>(hc::validate(verify_config(0.0))));
-  const struct {
-    double hc::TriggerConfig::*field;
-    double value;
-    const char* message;
-  } cases[] = {
+  EXPECT_TRUE(static_cast<bool>(hc::validate(verify_config(0.0))));  // off
+  expect_validation_errors(verify_config(2.0), {
       {&hc::TriggerConfig::verify_max_score, 1.0, "trigger.verify_max_score must be 0 (off) or in (1, 10]"},
       {&hc::TriggerConfig::verify_max_score, -1.0, "trigger.verify_max_score must be 0 (off) or in (1, 10]"},
       {&hc::TriggerConfig::verify_max_score, 10.5, "trigger.verify_max_score must be 0 (off) or in (1, 10]"},
@@ -813,10 +811,5 @@ TEST(VerifyTest, ValidationNamesTheFieldAndTheRange) {
       {&hc::TriggerConfig::verify_max_gain, 0.9, "trigger.verify_max_gain must be in [1, 10]"},
       {&hc::TriggerConfig::verify_max_gain, 10.5, "trigger.verify_max_gain must be in [1, 10]"},
       {&hc::TriggerConfig::verify_confirm_s, 2.5, "trigger.verify_confirm_s must be in [0, 2]"},
-  };
-  for (const auto& k : cases) {
-    hc::TriggerConfig c = verify_config(2.0);
-    c.*k.field = k.value;
-    EXPECT_EQ(message(c), k.message) << k.value;
-  }
+  });
 }
