@@ -164,7 +164,8 @@ TEST_F(ThresholdsWindowTest, MetaRoundTripAndOlderModels) {
   EXPECT_EQ(hv::GraspClassifier::load(dir).net().spec().thresholds_window_alpha, 0.0);
   spec.thresholds_window_alpha = 0.1;  // exponential: stored, and absent for a box
   hv::LandmarkNet::create(spec).save(dir);
-  const auto& back = hv::GraspClassifier::load(dir).net().spec();
+  const auto loaded = hv::GraspClassifier::load(dir);
+  const auto& back = loaded.net().spec();
   EXPECT_DOUBLE_EQ(back.thresholds_window_alpha, 0.1);
   EXPECT_EQ(hv::thresholds_window(back), hv::GraspWindow::exponential(0.1));
   std::ifstream in(dir / "meta.json");
