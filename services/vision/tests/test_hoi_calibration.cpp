@@ -231,9 +231,7 @@ using hrc::vision::test::run_hoi;
 TEST(HoiTrainCliTest, CalibWindowErrorsNameTheOption) {
   // checked before the data are loaded: the (missing) data directory is never reached
   const std::string base = "train --data /nonexistent --classes a,b --out /nonexistent/m ";
-  const struct {
-    std::string args, want;
-  } cases[] = {
+  hrc::vision::test::expect_cli_errors(base, {
       {"--calib-window 0", "--calib-window '0': expected a window length 1..100"},
       {"--calib-window e0", "--calib-window 'e0'"},
       {"--calib-window e1.5", "0 < alpha <= 1"},
@@ -244,12 +242,7 @@ TEST(HoiTrainCliTest, CalibWindowErrorsNameTheOption) {
       {"--calib-split tail --holdout 0.2", "not with --holdout"},
       {"--calib-window 15 --calib-split random", "use tail with --calib-window > 1"},
       {"--calib-split last", "--calib-split 'last': expected random or tail"},
-  };
-  for (const auto& c : cases) {
-    const auto [code, out] = run_hoi(base + c.args);
-    EXPECT_EQ(code, 1) << c.args << ": " << out;
-    EXPECT_NE(out.find(c.want), std::string::npos) << c.args << ": " << out;
-  }
+  });
 }
 
 TEST(HoiTrainCliTest, HelpDescribesCalibWindow) {

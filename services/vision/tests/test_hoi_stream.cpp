@@ -183,9 +183,7 @@ using hrc::vision::test::run_hoi;
 TEST(HoiCliTest, WindowAndStreamOptionErrorsNameTheOption) {
   // checked before the model is loaded: the (missing) model directory is never reached
   const std::string base = "eval --model /nonexistent --test /nonexistent ";
-  const struct {
-    std::string args, want;
-  } cases[] = {
+  hrc::vision::test::expect_cli_errors(base, {
       {"--vote 0", "--vote '0'"},
       {"--vote 5,5", "given twice"},
       {"--vote 1 5", "--vote takes one comma-separated list"},
@@ -197,12 +195,7 @@ TEST(HoiCliTest, WindowAndStreamOptionErrorsNameTheOption) {
       {"--fps 0", "--fps '0': expected frames per second"},
       {"--fps 12hz", "--fps '12hz'"},
       {"--window-mean median", "--window-mean 'median': expected logits or probs"},
-  };
-  for (const auto& c : cases) {
-    const auto [code, out] = run_hoi(base + c.args);
-    EXPECT_EQ(code, 1) << c.args << ": " << out;
-    EXPECT_NE(out.find(c.want), std::string::npos) << c.args << ": " << out;
-  }
+  });
 }
 
 TEST(HoiCliTest, HelpDescribesTheWindowOptions) {

@@ -156,19 +156,15 @@ Result<MotionClip> normalised(const MotionClip& clip, double tau_s, double floor
   if (!(tau_s > 0.0)) return make_error(ErrorCode::InvalidArgument, "normalise: tau_s must be > 0");
   if (!(floor_m > 0.0)) return make_error(ErrorCode::InvalidArgument, "normalise: floor_m must be > 0");
   if (!(reference_m > 0.0)) return make_error(ErrorCode::InvalidArgument, "normalise: reference_m must be > 0");
-  MotionClip out = clip;
-  if (clip.empty()) return out;
-  Vec9 mean = clip.frames.front().v;
-  double msd = reference_m * reference_m;  // moving mean squared deviation per coordinate
+  MotionClip out = highpassed(clip, tau_s);  // deviation from the causal moving mean
+  double msd = reference_m * reference_m;     // moving mean squared deviation per coordinate
   for (std::size_t i = 0; i < clip.size(); ++i) {
     const double dt = i == 0 ? 0.0 : clip.frames[i].t - clip.frames[i - 1].t;
-    const double w = 1.0 - std::exp(-dt / tau_s);
-    mean += w * (clip.frames[i].v - mean);
-    const Vec9 dev = clip.frames[i].v - mean;
-    msd += w * (dev.squaredNorm() / 9.0 - msd);
+    const Vec9 dev = out.frames[i].v;
+    msd += (1.0 - std::exp(-dt / tau_s)) * (dev.squaredNorm() / 9.0 - msd);
     const double gain = reference_m / std::max(std::sqrt(msd), floor_m);
     out.frames[i].v = gain * dev;
-    if (!centre) out.frames[i].v += mean;
+    if (!centre) out.frames[i].v += clip.frames[i].v - dev;  // the moving mean back
   }
   return out;
 }

@@ -101,9 +101,12 @@ std::string window_text(const hv::GraspWindow& w) {
   return buf;
 }
 
-/// The report's "frames" of a window: the box length, or for an exponential window the box length
-/// with the same mean age (2 / alpha - 1), so scripts that sort by it keep working.
-double report_frames(const hv::GraspWindow& w) { return w.is_exponential() ? 2.0 / w.alpha - 1.0 : double(w.frames); }
+/// The report's "frames" of a window: the box length (a whole number, as before), or for an
+/// exponential window the box length with the same mean age (2 / alpha - 1), so scripts that sort by
+/// it keep working.
+nlohmann::json report_frames(const hv::GraspWindow& w) {
+  return w.is_exponential() ? nlohmann::json(2.0 / w.alpha - 1.0) : nlohmann::json(w.frames);
+}
 
 /// Options of the window (--window-mean) and of the back-to-back stream of recordings
 /// (--stream-orders/--stream-seed/--fps).

@@ -72,7 +72,6 @@ class GraspSmoother {
     rows_.clear();
     ema_.clear();
   }
-  [[nodiscard]] std::size_t frames() const { return window_.frames; }
   [[nodiscard]] const GraspWindow& window() const { return window_; }
   [[nodiscard]] GraspWindowMean mean() const { return mean_; }
 
