@@ -21,6 +21,9 @@ collaboration:
     max_speedup: 0            # slope constraint: a match at most R x faster than the group; 0 = off, else [1, 10]
     tail_fraction: 0.2        # end gate over the last fraction of the group, [0, 1] (0 = off)
     tail_factor: 1.0          # end gate limit in units of a*spread, (0, 10]
+    expect_max_score: 0       # expected-time acceptance: accept score < S near the authored end time; 0 = off, else (1, 10]
+    expect_tolerance: 0.15    # its window, +- this fraction of the authored delay, (0, 0.5]
+    expect_cycles: 2          # windows at 1..C authored delays after arming or the last firing, [1, 10]
     monotonic_progress: true  # never report a lower progress than before
     sqrt_exponent: 0.5        # progress normalisation d_i / i^e, [0, 1]
     sync_complete: 0.95       # progress at which a Synchronize/Empty group completes, [0.01, 1]

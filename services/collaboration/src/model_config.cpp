@@ -20,6 +20,10 @@ void read_model_config(config::Reader& cfg, const std::string& prefix, ModelConf
   cfg.read(key("max_speedup"), t.max_speedup, 0, 10);
   cfg.read(key("tail_fraction"), t.tail_fraction, 0.0, 1.0);
   cfg.read(key("tail_factor"), t.tail_factor, 1e-6, 10.0);
+  // Expected-time acceptance (README "Beyond the paper" 13): 0 = off, else in (1, 10].
+  cfg.read(key("expect_max_score"), t.expect_max_score, 0.0, 10.0);
+  cfg.read(key("expect_tolerance"), t.expect_tolerance, 1e-6, 0.5);
+  cfg.read(key("expect_cycles"), t.expect_cycles, 1, 10);
   cfg.read(key("monotonic_progress"), m.progress.monotonic);
   cfg.read(key("sqrt_exponent"), m.progress.sqrt_exponent, 0.0, 1.0);
   cfg.read(key("sync_complete"), m.sync_complete, 0.01, 1.0);

@@ -61,3 +61,21 @@ TEST(ModelConfigTest, OtherRangeErrorsNameTheirField) {
   EXPECT_NE(r.status.error().message.find("collaboration.model.a"), std::string::npos) << r.status.error().message;
   EXPECT_NE(r.status.error().message.find("collaboration.model.tail_fraction"), std::string::npos);
 }
+
+TEST(ModelConfigTest, ExpectedTimeAcceptanceIsReadAndItsScoreValidated) {
+  const auto r = read_yaml("collaboration:\n  model:\n    expect_max_score: 1.3\n    expect_tolerance: 0.2\n    expect_cycles: 1\n");
+  ASSERT_TRUE(r.status) << r.status.error().message;
+  EXPECT_DOUBLE_EQ(r.model.trigger.expect_max_score, 1.3);
+  EXPECT_DOUBLE_EQ(r.model.trigger.expect_tolerance, 0.2);
+  EXPECT_EQ(r.model.trigger.expect_cycles, 1);
+  EXPECT_DOUBLE_EQ(read_yaml("collaboration:\n  model: {}\n").model.trigger.expect_max_score, 0.0);  // off
+  // 1.0 is inside the reader's [0, 10] but not a valid level: the core's check names the field.
+  const auto bad = read_yaml("collaboration:\n  model:\n    expect_max_score: 1.0\n");
+  ASSERT_FALSE(bad.status);
+  EXPECT_NE(bad.status.error().message.find("expect_max_score must be 0 (off) or in (1, 10]"), std::string::npos)
+      << bad.status.error().message;
+  const auto wide = read_yaml("collaboration:\n  model:\n    expect_tolerance: 0.7\n");
+  ASSERT_FALSE(wide.status);
+  EXPECT_NE(wide.status.error().message.find("collaboration.model.expect_tolerance"), std::string::npos)
+      << wide.status.error().message;
+}

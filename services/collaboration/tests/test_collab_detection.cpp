@@ -653,6 +653,123 @@ TEST(RelativeAcceptanceTest, ValidationNamesTheFieldAndTheRange) {
   });
 }
 
+namespace {
+hc::TriggerConfig expect_config() {
+  hc::TriggerConfig c = relative_config();  // eps = 5, end gate limit 0.25 per sample, confirm 0.2 s
+  c.relative_ratio = 0.0;
+  c.expect_max_score = 1.3;
+  c.expect_tolerance = 0.2;
+  c.expect_cycles = 2;
+  return c;
+}
+// scaled_session's repetition k ends at frame lead_in + 60 k + 19 (10 Hz), so every 6 s.
+double rep_end(int lead_in, int k) { return 0.1 * (lead_in + 60 * k + 19); }
+}  // namespace
+
+TEST(ExpectedTimeTest, WindowsAreAtWholePeriodsAfterTheAnchor) {
+  hc::TriggerConfig c = expect_config();
+  c.expect_tolerance = 0.15;
+  hc::TriggerDetector det(first_two(), semicircle(1.0, 20), c, 10.0);
+  EXPECT_FALSE(det.in_expected_window(12.0));  // no expect() yet
+  det.expect(2.0, 10.0);                         // windows [11.7, 12.3] and [13.7, 14.3]
+  for (double t : {11.71, 12.0, 12.29, 13.71, 14.29}) EXPECT_TRUE(det.in_expected_window(t)) << t;
+  for (double t : {10.0, 10.2, 11.69, 12.31, 13.0, 14.31, 16.0}) EXPECT_FALSE(det.in_expected_window(t)) << t;
+  det.expect(2.0);  // no anchor: no window until the first firing
+  EXPECT_FALSE(det.in_expected_window(12.0));
+  det.expect(0.0, 10.0);  // off
+  EXPECT_FALSE(det.in_expected_window(12.0));
+}
+
+TEST(ExpectedTimeTest, NearMissesFireOnlyWhereTheyAreExpected) {
+  // Radius 1.3: each sample is 0.3 from the template, d = 6, score 1.2, tail cost 0.3 > 0.25:
+  // rejected by the plain rule. In a window the level is 1.3: 1.2 < 1.3 and 0.3 < 1.3 x 0.25.
+  const auto tmpl = semicircle(1.0, 20);
+  const int lead = 30;
+  hc::TriggerDetector off(first_two(), tmpl, expect_config(), 10.0);  // expect() never called
+  EXPECT_TRUE(scaled_session(off, 6, 1.3, lead).empty());
+
+  // The authored period (6 s) from the end of a virtual repetition before the session: each
+  // repetition ends in a window, each firing re-anchors on its match end, so all fire; an
+  // expected-time candidate waits relative_confirm_s (0.5 s), not confirm_s.
+  hc::TriggerDetector on(first_two(), tmpl, expect_config(), 10.0);
+  on.expect(6.0, rep_end(lead, -1));
+  std::vector<double> delays;
+  EXPECT_EQ(scaled_session(on, 6, 1.3, lead, &delays), (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  for (double d : delays) EXPECT_NEAR(d, 0.5, 1e-9);
+
+  // A wrong period (9 s, windows +- 0.9 s at +9 and +18 s): repetitions end at +6, +12, +18, ...
+  // Only repetition 2 (at +18 = 2 periods) fires; it re-anchors, and 3 periods of 6 s later is 2
+  // periods of 9 s: repetition 5.
+  hc::TriggerConfig wrong_cfg = expect_config();
+  wrong_cfg.expect_tolerance = 0.1;
+  hc::TriggerDetector wrong(first_two(), tmpl, wrong_cfg, 10.0);
+  wrong.expect(9.0, rep_end(lead, -1));
+  EXPECT_EQ(scaled_session(wrong, 6, 1.3, lead), (std::vector<int>{2, 5}));
+  // With one window per anchor only the first period counts: nothing fires.
+  wrong_cfg.expect_cycles = 1;
+  hc::TriggerDetector one(first_two(), tmpl, wrong_cfg, 10.0);
+  one.expect(9.0, rep_end(lead, -1));
+  EXPECT_TRUE(scaled_session(one, 6, 1.3, lead).empty());
+
+  // Without an anchor nothing is expected before a first firing, so nothing fires.
+  hc::TriggerDetector no_anchor(first_two(), tmpl, expect_config(), 10.0);
+  no_anchor.expect(6.0);
+  EXPECT_TRUE(scaled_session(no_anchor, 6, 1.3, lead).empty());
+  // A clear repetition (radius 1) fires by the plain rule and anchors the windows: then the near
+  // misses that follow at the authored period fire too.
+  hc::TriggerDetector anchored(first_two(), tmpl, expect_config(), 10.0);
+  anchored.expect(6.0);
+  EXPECT_EQ(scaled_session(anchored, 1, 1.0, lead).size(), 1u);
+  int frame = lead + 60;
+  std::vector<int> fired;
+  for (int k = 0; k < 3; ++k) {
+    for (const auto& p : semicircle(1.3, 20))
+      if (anchored.push(0.1 * frame++, at(p.x(), p.y()))) fired.push_back(k);
+    for (int i = 0; i < 40; ++i)
+      if (anchored.push(0.1 * frame++, at(0, -5))) fired.push_back(k);
+  }
+  EXPECT_EQ(fired, (std::vector<int>{0, 1, 2}));
+
+  // Radius 1.6 scores 2.4 >= 1.3: never accepted, expected or not.
+  hc::TriggerDetector far(first_two(), tmpl, expect_config(), 10.0);
+  far.expect(6.0, rep_end(lead, -1));
+  EXPECT_TRUE(scaled_session(far, 6, 1.6, lead).empty());
+}
+
+TEST(ExpectedTimeTest, ValidationNamesTheFieldAndTheRange) {
+  expect_validation_errors(expect_config(), {
+      {&hc::TriggerConfig::expect_max_score, 1.0, "trigger.expect_max_score must be 0 (off) or in (1, 10]"},
+      {&hc::TriggerConfig::expect_max_score, 11.0, "trigger.expect_max_score must be 0 (off) or in (1, 10]"},
+      {&hc::TriggerConfig::expect_tolerance, 0.0, "trigger.expect_tolerance must be in (0, 0.5]"},
+      {&hc::TriggerConfig::expect_tolerance, 0.6, "trigger.expect_tolerance must be in (0, 0.5]"},
+  });
+  hc::TriggerConfig c = expect_config();
+  c.expect_cycles = 0;
+  const auto st = hc::validate(c);
+  EXPECT_EQ(st ? std::string() : st.error().message, "trigger.expect_cycles must be in [1, 10]");
+}
+
+TEST(ExpectedTimeTest, GhostArModelRecoversTriggersAtAStrictThreshold) {
+  // The collaboration model arms each trigger with its authored delay (from activation, or from
+  // the preceding Synchronize group's start when watched ahead). At a = 0.4, below the plateau of
+  // the generated takes (README: 0.6-1.0 detect all), the plain rule misses some gestures; the
+  // expected-time level recovers them without false detections.
+  hc::GeneratorConfig g;
+  g.users = 2;
+  g.seed = 1001;
+  hc::ModelConfig strict;
+  strict.trigger.a = 0.4;
+  hc::ModelConfig with = strict;
+  with.trigger.expect_max_score = 1.3;
+  with.trigger.expect_tolerance = 0.2;
+  const auto f_off = run(g, strict), f_on = run(g, with);
+  // 144 triggers: 138 -> 141 detected.
+  EXPECT_LT(f_off.detected_pct, 97.0);
+  EXPECT_GE(f_on.detected_pct, f_off.detected_pct + 2.0);
+  EXPECT_GE(f_on.within_pct, f_off.within_pct);
+  EXPECT_LE(f_on.progress_pct, f_off.progress_pct);
+}
+
 TEST(LearnedTailTest, EndGateLimitFollowsHowTheAuthoredRepetitionsEnd) {
   // A and B differ only in their last sample ((4, 0) vs (4, 1)); with 5 samples the 20 % tail is
   // that sample, so each matched against the other has tail cost 1. Default limit: eps / n = 0.5.

@@ -27,6 +27,11 @@ struct CompiledGroup {
   std::optional<TriggerDetector> trigger;
   std::optional<ProgressEstimator> progress;
   std::optional<RobotClip> action;
+  // Expected-time acceptance (TriggerConfig::expect_*): authored seconds from the moment the
+  // detector is armed to the gesture's end, when armed on activation and when armed ahead while the
+  // preceding Synchronize / Empty group runs; the anchor is the first frame after arming.
+  double expect_own_s{0.0}, expect_ahead_s{0.0}, expect_s{0.0};
+  bool expect_pending{false};
 };
 
 struct Runner {
@@ -64,11 +69,18 @@ void CollaborationModel::Impl::activate(Runner& r, std::size_t idx, double t, st
     return;
   }
   auto& g = r.groups[idx];
-  if (g.trigger && !keep_trigger) g.trigger->reset();
+  if (g.trigger && !keep_trigger) {
+    g.trigger->reset();
+    g.expect_s = g.expect_own_s;
+    g.expect_pending = cfg.trigger.expect_max_score > 0.0;
+  }
   if (g.progress) g.progress->reset();
   ev.push_back(GroupActivated{r.robot, idx, g.group.name, g.group.type, t});
   if (!g.trigger && cfg.lookahead_trigger && next_is_trigger(r)) {
-    r.groups[idx + 1].trigger->reset();
+    auto& next = r.groups[idx + 1];
+    next.trigger->reset();
+    next.expect_s = next.expect_ahead_s;
+    next.expect_pending = cfg.trigger.expect_max_score > 0.0;
     r.lookahead_armed = true;
   }
 }
@@ -81,6 +93,13 @@ void CollaborationModel::Impl::complete(Runner& r, double t, std::vector<Event>&
 void CollaborationModel::Impl::step(Runner& r, const MotionFrame& f, std::vector<Event>& ev) {
   if (r.current >= r.groups.size()) return;
   auto& g = r.groups[r.current];
+  auto feed = [&](CompiledGroup& tg) {
+    if (tg.expect_pending) {
+      tg.trigger->expect(tg.expect_s, f.t);
+      tg.expect_pending = false;
+    }
+    return tg.trigger->push(f.t, f.v);
+  };
   auto fire = [&](CompiledGroup& tg, std::size_t idx, const Detection& d) {
     ev.push_back(TriggerFired{r.robot, idx, tg.group.name, f.t, d.distance});
     if (tg.action)
@@ -88,7 +107,7 @@ void CollaborationModel::Impl::step(Runner& r, const MotionFrame& f, std::vector
                                 tg.action->q.empty() ? Eigen::VectorXd{} : tg.action->q.front(), f.t});
   };
   if (g.trigger) {
-    if (auto d = g.trigger->push(f.t, f.v)) {
+    if (auto d = feed(g)) {
       fire(g, r.current, *d);
       activate(r, r.current + 1, f.t, ev, false);
     }
@@ -101,7 +120,7 @@ void CollaborationModel::Impl::step(Runner& r, const MotionFrame& f, std::vector
                               g.action->sample(p), f.t});
   if (r.lookahead_armed) {
     auto& next = r.groups[r.current + 1];
-    if (auto d = next.trigger->push(f.t, f.v)) {
+    if (auto d = feed(next)) {
       ev.push_back(SyncProgress{r.robot, r.current, g.group.name, g.group.type, 1.0, f.t});
       fire(next, r.current + 1, *d);
       activate(r, r.current + 2, f.t, ev, false);
@@ -134,9 +153,12 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
       auto pg = pca_project(task.clip, g.begin, g.end);
       if (!pg) return pg.error();
       CompiledGroup cg{g, std::nullopt, std::nullopt, std::nullopt};
-      if (g.type == GroupType::Trigger)
+      if (g.type == GroupType::Trigger) {
         cg.trigger.emplace(pg->projection, pg->curve, cfg.trigger, task.clip.rate_hz);
-      else
+        cg.expect_own_s = static_cast<double>(g.end - g.begin) / task.clip.rate_hz;
+        const std::size_t prev_begin = r.groups.empty() ? g.begin : r.groups.back().group.begin;
+        cg.expect_ahead_s = static_cast<double>(g.end - prev_begin) / task.clip.rate_hz;
+      } else
         cg.progress.emplace(pg->projection, pg->curve, cfg.progress);
       const long ui = ts.user_index(g);
       if (ui >= 0)

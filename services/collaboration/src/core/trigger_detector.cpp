@@ -53,6 +53,12 @@ Status validate(const TriggerConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "trigger.verify_max_gain must be in [1, 10]");
   if (!(cfg.verify_confirm_s >= 0.0) || cfg.verify_confirm_s > 2.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.verify_confirm_s must be in [0, 2]");
+  if (!(cfg.expect_max_score == 0.0 || (cfg.expect_max_score > 1.0 && cfg.expect_max_score <= 10.0)))
+    return make_error(ErrorCode::InvalidArgument, "trigger.expect_max_score must be 0 (off) or in (1, 10]");
+  if (!(cfg.expect_tolerance > 0.0) || cfg.expect_tolerance > 0.5)
+    return make_error(ErrorCode::InvalidArgument, "trigger.expect_tolerance must be in (0, 0.5]");
+  if (cfg.expect_cycles < 1 || cfg.expect_cycles > 10)
+    return make_error(ErrorCode::InvalidArgument, "trigger.expect_cycles must be in [1, 10]");
   return {};
 }
 
@@ -182,14 +188,28 @@ void TriggerDetector::learn_tail_limits(const std::vector<std::vector<Vec2>>& cu
   }
 }
 
-double TriggerDetector::acceptance_level(double best_score) const {
-  // T depends on the baseline only; it is computed only when some template scores below S_max
-  // (otherwise it cannot matter), so a stream far from the gesture costs no quantile query.
-  if (!(cfg_.relative_ratio > 0.0) || !(best_score < cfg_.relative_max_score) ||
-      baseline_.size() < baseline_min_)
-    return 1.0;
-  const double level = cfg_.relative_ratio * baseline_.quantile(cfg_.relative_quantile);
-  return std::max(1.0, std::min(cfg_.relative_max_score, level));
+double TriggerDetector::acceptance_level(double best_score, double t) const {
+  // T depends on the baseline and the expected windows only; the baseline is queried only when
+  // some template scores below S_max (otherwise it cannot matter), so a stream far from the
+  // gesture costs no quantile query.
+  double level = 1.0;
+  if (cfg_.relative_ratio > 0.0 && best_score < cfg_.relative_max_score && baseline_.size() >= baseline_min_)
+    level = std::max(1.0, std::min(cfg_.relative_max_score, cfg_.relative_ratio * baseline_.quantile(cfg_.relative_quantile)));
+  if (cfg_.expect_max_score > 0.0 && best_score < cfg_.expect_max_score && in_expected_window(t))
+    level = std::max(level, cfg_.expect_max_score);
+  return level;
+}
+
+void TriggerDetector::expect(double period_s, double anchor_t) {
+  expect_period_ = std::isfinite(period_s) && period_s > 0.0 ? period_s : 0.0;
+  expect_anchor_ = anchor_t;
+}
+
+bool TriggerDetector::in_expected_window(double t) const {
+  if (!(expect_period_ > 0.0) || !std::isfinite(expect_anchor_)) return false;
+  const double x = (t - expect_anchor_) / expect_period_;
+  const double k = std::round(x);
+  return k >= 1.0 && k <= static_cast<double>(cfg_.expect_cycles) && std::abs(x - k) <= cfg_.expect_tolerance;
 }
 
 TriggerDetector::Template TriggerDetector::make_template(std::vector<Vec2> c) const {
@@ -268,6 +288,7 @@ std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
     if (cfg_.adapt_max > 0 && !last_verified_ && cand_score_ <= cfg_.adapt_confidence &&
         (!cfg_.adapt_authored_only || cand_template_ < authored_))
       adopt(cand_start_, cand_end_);
+    if (expect_period_ > 0.0) expect_anchor_ = det->match_end;
     const double d = last_d_, sc = last_score_;
     reset();
     last_d_ = d;
@@ -278,8 +299,8 @@ std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
 
 std::optional<Detection> TriggerDetector::decide(double t) {
   // Best admissible template: below its eps, end gate passed, plausible match duration.
-  // Relative acceptance (TriggerConfig::relative_ratio) raises the level from 1 to T, for the
-  // score and the end gate alike.
+  // Relative and expected-time acceptance (TriggerConfig::relative_ratio, expect_max_score) raise
+  // the level from 1 to T, for the score and the end gate alike.
   double best = kInf;
   std::size_t best_k = 0;
   last_score_ = kInf;
@@ -293,7 +314,7 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     const double d = tp.spring.distance();
     if (d / tp.eps < last_score_) { last_score_ = d / tp.eps; last_d_ = d; }
   }
-  const double level = acceptance_level(last_score_);
+  const double level = acceptance_level(last_score_, t);
   last_accept_ = level;
   // After use (B is of the preceding window). The first n_min frames after a re-arm are left out:
   // no match of template length exists yet and their scores are inflated.

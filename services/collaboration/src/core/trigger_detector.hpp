@@ -8,6 +8,7 @@
 /// lets the matched stretch be shorter or longer than n frames (speed changes, pauses).
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -107,6 +108,16 @@ struct TriggerConfig {
   double verify_a{0.5};          ///< mean normalised cost per template sample, (0, 10]
   double verify_max_gain{2.0};   ///< g, [1, 10]
   double verify_confirm_s{0.0};  ///< [0, 2]
+  /// Expected-time acceptance (the authored timing as a prior): when the caller has told the
+  /// detector when the gesture should end (expect(period, anchor)), a candidate minimum with score
+  /// 1 <= s < expect_max_score whose match ends within expect_tolerance x period of anchor + k x
+  /// period (k = 1 .. expect_cycles) is accepted too; the end gate's limit is scaled by the same
+  /// level, the duration gates are unchanged, and such a candidate waits max(confirm_s,
+  /// relative_confirm_s) like a relatively accepted one. Every firing moves the anchor to its match
+  /// end. 0 = off (default).
+  double expect_max_score{0.0};  ///< S_e: 0 (off) or (1, 10]
+  double expect_tolerance{0.15}; ///< half-width of a window as a fraction of the period, (0, 0.5]
+  int expect_cycles{2};          ///< windows after the anchor, [1, 10]
 };
 
 Status validate(const TriggerConfig& cfg);
@@ -158,6 +169,13 @@ class TriggerDetector {
   void clear_adapted();
   /// Number of adapted templates currently held (<= adapt_max).
   std::size_t adapted_count() const { return templates_.size() - authored_; }
+  /// Expected-time acceptance (TriggerConfig::expect_*): the gesture is expected to end period_s
+  /// after anchor_t, and every period_s after that (up to expect_cycles); each firing moves the
+  /// anchor to its match end. A NaN anchor opens no window before the first firing; period_s <= 0
+  /// (or a non-finite one) turns the prior off. Kept across re-arms.
+  void expect(double period_s, double anchor_t = std::numeric_limits<double>::quiet_NaN());
+  /// Whether a match ending at stream time t lies in an expected window (false when off).
+  bool in_expected_window(double t) const;
   /// Feeds one frame; returns a detection when the trigger fires (then the detector re-arms).
   std::optional<Detection> push(double t, const Vec9& v);
   /// eps of the first template.
@@ -193,7 +211,7 @@ class TriggerDetector {
   };
   Vec2 stream_velocity(const Vec2& x);
   std::optional<Detection> decide(double t);
-  double acceptance_level(double best_score) const;
+  double acceptance_level(double best_score, double t) const;
   Template make_template(std::vector<Vec2> c) const;
   void adopt(std::int64_t start, std::int64_t end);
   void learn_tail_limits(const std::vector<std::vector<Vec2>>& curves);
@@ -216,6 +234,8 @@ class TriggerDetector {
   std::size_t baseline_min_{0};     // samples needed before the baseline is used
   std::size_t baseline_skip_{0};    // frames after a re-arm not added (shortest authored template)
   double last_accept_{1.0};
+  double expect_period_{0.0};  // expected-time acceptance: 0 = no prior
+  double expect_anchor_{std::numeric_limits<double>::quiet_NaN()};
   Gate last_gate_{Gate::None};
   std::optional<Detection> cand_;
   double cand_score_{0.0};

@@ -12,7 +12,7 @@
 namespace hrc::collaboration::cli {
 
 const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete", "--progress-smooth",
-                                                   "--velocity", "--max-speedup", "--adapt", "--adapt-confidence"};
+                                                   "--velocity", "--max-speedup", "--adapt", "--adapt-confidence", "--expect", "--expect-tolerance"};
 const std::vector<std::string> kModelSwitchFlags = {"--no-monotonic", "--spring-confirm", "--no-lookahead"};
 const char* kModelFlagsHelp =
     "  --a X               trigger threshold coefficient, eps = a*n*spread (default see README), (0, 100]\n"
@@ -26,7 +26,10 @@ const char* kModelFlagsHelp =
     "  --velocity W        velocity (first-difference) features alongside positions, weight W (0 = off), [0, 10]\n"
     "  --max-speedup R     slope constraint: a match at most R x faster than the group (0 = off), [0, 10]\n"
     "  --adapt M           online template adaptation: keep up to M fired matches as extra templates (0 = off), [0, 10]\n"
-    "  --adapt-confidence C  adopt a fired match only if its score d / eps <= C, (0, 1]\n";
+    "  --adapt-confidence C  adopt a fired match only if its score d / eps <= C, (0, 1]\n"
+    "  --expect S          expected-time acceptance: also accept a match with score in [1, S) that ends within\n"
+    "                      D x its authored delay of when the authored clip says it should (0 = off), 0 or (1, 10]\n"
+    "  --expect-tolerance D  half-width of that window as a fraction of the authored delay, (0, 0.5]\n";
 
 bool Args::has(const std::string& s) const { return std::find(switches.begin(), switches.end(), s) != switches.end(); }
 
@@ -93,6 +96,14 @@ Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
   auto ac = number_flag(a, "--adapt-confidence", cfg.trigger.adapt_confidence, 1e-6, 1.0);
   if (!ac) return ac.error();
   cfg.trigger.adapt_confidence = *ac;
+  auto ex = number_flag(a, "--expect", cfg.trigger.expect_max_score, 0.0, 10.0);
+  if (!ex) return ex.error();
+  if (*ex != 0.0 && !(*ex > 1.0))
+    return make_error(ErrorCode::InvalidArgument, "option --expect = '" + *a.get("--expect") + "' must be 0 (off) or in (1, 10]");
+  cfg.trigger.expect_max_score = *ex;
+  auto et = number_flag(a, "--expect-tolerance", cfg.trigger.expect_tolerance, 1e-6, 0.5);
+  if (!et) return et.error();
+  cfg.trigger.expect_tolerance = *et;
   if (auto th = a.get("--threshold")) {
     if (*th == "rel") cfg.trigger.threshold = ThresholdMode::RelativeToSpread;
     else if (*th == "abs") cfg.trigger.threshold = ThresholdMode::Absolute;
@@ -113,6 +124,7 @@ nlohmann::json to_json(const ModelConfig& c) {
           {"max_duration_ratio", c.trigger.max_duration_ratio},
           {"max_speedup", c.trigger.max_speedup}, {"velocity_weight", c.trigger.velocity_weight},
           {"adapt_max", c.trigger.adapt_max}, {"adapt_confidence", c.trigger.adapt_confidence},
+          {"expect_max_score", c.trigger.expect_max_score}, {"expect_tolerance", c.trigger.expect_tolerance},
           {"sync_complete", c.sync_complete},
           {"monotonic_progress", c.progress.monotonic}, {"progress_smoothing", c.progress.smoothing},
           {"lookahead_trigger", c.lookahead_trigger}};
