@@ -51,6 +51,32 @@ TEST(Msrc12Test, TriggerScoreIsHandComputable) {
   EXPECT_EQ(hc::msrc12_trigger_score(0, 0, 0, 0.0), 0.0);
 }
 
+TEST(Msrc12Test, FiringsAreMatchedWithinTheWindowAndCountedAsThePaperDoes) {
+  // APs 10, 13, 16. Firings: 8.6 (1.4 s early), 13.2, 13.4 (a second one near 13), 17.1 (1.1 s late).
+  hc::Msrc12PairResult r;
+  hc::match_msrc12_detections({8.6, 13.2, 13.4, 17.1}, {10.0, 13.0, 16.0}, 1.0, r);
+  // Within 1 s, one to one: only 13.2 matches; the other three are false detections.
+  EXPECT_EQ(r.matched, 1u);
+  EXPECT_EQ(r.false_detections, 3u);
+  ASSERT_EQ(r.errors_s.size(), 1u);
+  EXPECT_NEAR(r.errors_s[0], 0.2, 1e-9);
+  EXPECT_EQ(r.missed_aps, (std::vector<double>{10.0, 16.0}));
+  ASSERT_EQ(r.missed_nearest_firing_s.size(), 2u);
+  EXPECT_NEAR(r.missed_nearest_firing_s[0], -1.4, 1e-9);
+  EXPECT_NEAR(r.missed_nearest_firing_s[1], 1.1, 1e-9);
+  // The paper's counting: intervals (8.5, 11.5], (11.5, 14.5], (14.5, 17.5]; first firing in each.
+  EXPECT_EQ(r.interval_detected, 3u);
+  ASSERT_EQ(r.interval_errors_s.size(), 3u);
+  EXPECT_NEAR(r.interval_errors_s[0], 1.4, 1e-9);
+  EXPECT_NEAR(r.interval_errors_s[1], 0.2, 1e-9);
+  EXPECT_NEAR(r.interval_errors_s[2], 1.1, 1e-9);
+  // No firing at all: nothing is detected either way.
+  hc::Msrc12PairResult none;
+  hc::match_msrc12_detections({}, {10.0, 13.0}, 1.0, none);
+  EXPECT_EQ(none.matched + none.interval_detected + none.false_detections, 0u);
+  EXPECT_EQ(none.missed_aps.size(), 2u);
+}
+
 TEST(Msrc12Test, PerGestureAIsTheBestScoringCandidate) {
   std::map<double, std::vector<hc::Msrc12PairResult>> by_a;
   // G1: a = 0.5 -> 80 - 0 - 2 = 78; a = 1.0 -> 100 - 50 - 2 = 48   => 0.5
@@ -77,6 +103,39 @@ TEST(Msrc12Test, WithinSequenceActsOnlyOnUnseenRepetitions) {
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_EQ(r->action_points, s.action_points.size() - 4);
   for (double t : r->detections) EXPECT_GT(t, s.action_points[3]);
+}
+
+TEST(Msrc12Test, TemplateLeadFiresEarlier) {
+  // Templates that end 0.2 s before their action points make the detector fire earlier: the mean
+  // signed offset (firing - nearest AP, matched firings) of the first 30 sequences drops
+  // (default protocol, confirm 0.1 s).
+  const std::filesystem::path dir = std::filesystem::path(HRC_SHARED_DATA_DIR) / "msrc12-head-hands";
+  if (!std::filesystem::exists(dir / "sequences.csv")) GTEST_SKIP() << "no data at " << dir;
+  auto seqs = hc::load_msrc12(dir);
+  ASSERT_TRUE(seqs);
+  const auto mean_offset = [&](double lead) {
+    hc::Msrc12Protocol p;
+    p.templates = 3;
+    p.centre_tau_s = 3.0;
+    p.template_lead_s = lead;
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < 30 && i < seqs->size(); ++i) {
+      auto r = hc::evaluate_msrc12_within((*seqs)[i], p);
+      if (!r) continue;
+      const auto& aps = (*seqs)[i].action_points;
+      for (double t : r->detections) {
+        double best = 1e9;
+        for (double ap : aps)
+          if (std::abs(t - ap) < std::abs(best)) best = t - ap;
+        if (std::abs(best) <= p.window_s) { sum += best; ++n; }
+      }
+    }
+    EXPECT_GT(n, 100);
+    return n ? sum / n : 0.0;
+  };
+  const double plain = mean_offset(0.0), lead = mean_offset(0.2);
+  EXPECT_LT(lead, plain - 0.07) << plain << " " << lead;  // measured: -0.044 -> -0.147 s
 }
 
 TEST(Msrc12Test, HighpassSubtractsTheCausalMovingAverage) {

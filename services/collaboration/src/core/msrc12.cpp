@@ -91,10 +91,8 @@ Result<std::vector<Msrc12Sequence>> load_msrc12(const std::filesystem::path& dir
   return out;
 }
 
-namespace {
-
-void match_detections(const std::vector<double>& det, const std::vector<double>& aps, double window,
-                      Msrc12PairResult& r) {
+void match_msrc12_detections(const std::vector<double>& det, const std::vector<double>& aps, double window,
+                             Msrc12PairResult& r) {
   struct Cand { double err; std::size_t d, a; };
   std::vector<Cand> c;
   for (std::size_t i = 0; i < det.size(); ++i)
@@ -119,9 +117,17 @@ void match_detections(const std::vector<double>& det, const std::vector<double>&
     if (!used_a[j]) { r.missed_aps.push_back(aps[j]); r.missed_nearest_firing_s.push_back(nearest(aps[j], det)); }
   for (std::size_t i = 0; i < det.size(); ++i)
     if (!used_d[i]) { r.false_firings.push_back(det[i]); r.false_nearest_ap_s.push_back(nearest(det[i], aps)); }
+  // The paper's counting: the first firing in each AP's interval (det is in time order).
+  for (std::size_t j = 0; j < aps.size(); ++j) {
+    const double before = j > 0 ? aps[j] - aps[j - 1] : (aps.size() > 1 ? aps[1] - aps[0] : window);
+    const double after = j + 1 < aps.size() ? aps[j + 1] - aps[j] : before;
+    const double lo = aps[j] - 0.5 * before, hi = aps[j] + 0.5 * after;
+    const auto it = std::find_if(det.begin(), det.end(), [&](double t) { return t > lo && t <= hi; });
+    if (it == det.end()) continue;
+    ++r.interval_detected;
+    r.interval_errors_s.push_back(std::abs(*it - aps[j]));
+  }
 }
-
-}  // namespace
 
 MotionClip body_centred(const MotionClip& clip, double tau_s) {
   MotionClip out = clip;
@@ -201,7 +207,7 @@ std::map<int, double> choose_per_gesture_a(const std::map<double, std::vector<Ms
 }
 
 Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, const Msrc12Sequence& act_in,
-                                              const Msrc12Protocol& pr_in) {
+                                              const Msrc12Protocol& pr_in, double expect_anchor) {
   Msrc12Protocol pr = pr_in;
   if (auto it = pr.a_per_gesture.find(author_in.gesture); it != pr.a_per_gesture.end()) pr.trigger.a = it->second;
   Msrc12Sequence centred_a, centred_b;
@@ -231,10 +237,11 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   const MotionClip& act_trigger = *act_features;
   // Trigger templates: repetitions k .. k+templates-1 of A, each from AP_j - f (AP_j - AP_{j-1}) to AP_j.
   std::vector<std::pair<std::size_t, std::size_t>> ranges;
+  double period = 0.0;  // mean authored repetition (expected-time acceptance)
   for (std::size_t j = k; j < k + std::max<std::size_t>(pr.templates, 1) && j < ap.size(); ++j) {
     const double t_start = ap[j] - pr.template_fraction * (ap[j] - ap[j - 1]);
-    const std::size_t b = clip.index_at(t_start), e = clip.index_at(ap[j]) + 1;
-    if (e > b + 3 && e <= clip.size()) ranges.emplace_back(b, e);
+    const std::size_t b = clip.index_at(t_start), e = clip.index_at(ap[j] - pr.template_lead_s) + 1;
+    if (e > b + 3 && e <= clip.size()) { ranges.emplace_back(b, e); period += ap[j] - ap[j - 1]; }
   }
   if (ranges.empty()) return make_error(ErrorCode::OutOfRange, author.id + ": template too short");
   std::size_t total = 0;
@@ -254,6 +261,7 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
     col += static_cast<Eigen::Index>(e - b);
   }
   TriggerDetector det(fit.projection, std::move(curves), pr.trigger, clip.rate_hz);
+  if (pr.trigger.expect_max_score > 0.0) det.expect(period / static_cast<double>(ranges.size()), expect_anchor);
 
   Msrc12PairResult r;
   r.author = author.id;
@@ -277,7 +285,7 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
     gates.push_back(det.last_gate());
   }
   r.update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
-  match_detections(fired, act.action_points, pr.window_s, r);
+  match_msrc12_detections(fired, act.action_points, pr.window_s, r);
   r.detections = fired;
   for (double apt : r.missed_aps) {
     double lo = std::numeric_limits<double>::infinity();
@@ -342,7 +350,7 @@ Result<Msrc12PairResult> evaluate_msrc12_within(const Msrc12Sequence& seq, const
     if (f.t > cut) act.clip.frames.push_back(f);
   for (double t : ap)
     if (t > cut) act.action_points.push_back(t);
-  return evaluate_msrc12_pair(seq, act, pr);
+  return evaluate_msrc12_pair(seq, act, pr, cut);
 }
 
 }  // namespace hrc::collaboration

@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -37,6 +38,9 @@ struct Msrc12Protocol {
   TriggerConfig trigger;
   ProgressConfig progress;
   double template_fraction{0.6};  ///< f: template length as a fraction of the previous AP interval, (0, 1]
+  /// Anticipation: each trigger template ends this many seconds before its action point, so the
+  /// detector fires about that much earlier (its confirmation wait is taken out of the latency).
+  double template_lead_s{0.0};  ///< [0, 0.5]
   std::size_t author_rep{1};      ///< k: which action point of A is authored (>= 1)
   /// Number of authored repetitions k, k+1, ... of A used as trigger templates (>= 1; fewer if A
   /// has fewer). One PCA is fitted on all of them; the detector takes the best-matching one.
@@ -91,6 +95,12 @@ struct Msrc12PairResult {
   std::vector<int> missed_gate_tail, missed_gate_short, missed_gate_long;
   /// Firings that matched no action point, and the signed offset to the nearest AP.
   std::vector<double> false_firings, false_nearest_ap_s;
+  /// The paper's counting (GhostAR counts a trigger detected if the model fired for it at all, and
+  /// reports separately how many were within 1 s): AP j is detected if some firing falls in its
+  /// interval (midway from AP_{j-1} to midway to AP_{j+1}; half the neighbouring interval beyond the
+  /// first and last AP); the error is that of the first firing in it.
+  std::size_t interval_detected{0};
+  std::vector<double> interval_errors_s;
   /// Firings made by the second-chance verification (TriggerConfig::verify_max_score).
   std::vector<double> verified_firings;
   std::vector<double> progress_errors;  ///< |est - actual| fractions, 100 per cycle
@@ -102,6 +112,12 @@ struct Msrc12PairResult {
   double update_seconds{0};
 };
 
+/// Matches firings (time order) with action points: one to one, nearest first, within window
+/// seconds (matched, errors_s, false_detections, missed_* offsets, false_*), and the paper's
+/// counting (interval_detected, interval_errors_s). Appends to r.
+void match_msrc12_detections(const std::vector<double>& detections, const std::vector<double>& action_points,
+                             double window, Msrc12PairResult& r);
+
 /// Trigger score used for tuning: % APs matched - false detections per 100 APs - 0.01 x mean error (ms).
 double msrc12_trigger_score(std::size_t action_points, std::size_t matched, std::size_t false_detections,
                             double mean_error_ms);
@@ -112,13 +128,18 @@ double msrc12_trigger_score(std::size_t action_points, std::size_t matched, std:
 std::map<int, double> choose_per_gesture_a(const std::map<double, std::vector<Msrc12PairResult>>& results_by_a);
 
 /// Evaluates one ordered (author, act) pair. Fails if author has too few action points.
+/// With expected-time acceptance (protocol.trigger.expect_max_score > 0) the period is the mean
+/// authored repetition (AP_j - AP_{j-1} over the templates) and the first window opens one period
+/// after expect_anchor (act clock; NaN: only after the detector's first firing).
 Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author, const Msrc12Sequence& act,
-                                              const Msrc12Protocol& protocol);
+                                              const Msrc12Protocol& protocol,
+                                              double expect_anchor = std::numeric_limits<double>::quiet_NaN());
 
 /// Within one sequence (the paper's setting: the user acts what they authored, same session):
 /// author from the first repetitions of seq as in evaluate_msrc12_pair, then act with the rest of
 /// seq, starting after the last authored action point (trigger templates and progress cycle), so
-/// no acted frame was seen while authoring. Needs at least 2 acted action points.
+/// no acted frame was seen while authoring. Needs at least 2 acted action points. The expected-time
+/// anchor is the last authored action point.
 Result<Msrc12PairResult> evaluate_msrc12_within(const Msrc12Sequence& seq, const Msrc12Protocol& protocol);
 
 }  // namespace hrc::collaboration

@@ -28,9 +28,9 @@ std::string gesture_key(int g) {
 }
 
 nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double window_s) {
-  std::size_t aps = 0, matched = 0, fals = 0, frames = 0;
+  std::size_t aps = 0, matched = 0, fals = 0, frames = 0, in_interval = 0;
   double secs = 0;
-  std::vector<double> err, perr, clock;
+  std::vector<double> err, perr, clock, ierr;
   std::map<std::string, std::vector<double>> per_g;
   for (const auto& r : rs) {
     aps += r.action_points;
@@ -39,6 +39,8 @@ nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double wi
     frames += r.frames;
     secs += r.update_seconds;
     err.insert(err.end(), r.errors_s.begin(), r.errors_s.end());
+    in_interval += r.interval_detected;
+    ierr.insert(ierr.end(), r.interval_errors_s.begin(), r.interval_errors_s.end());
     auto& g = per_g[gesture_key(r.gesture)];
     g.insert(g.end(), r.errors_s.begin(), r.errors_s.end());
     perr.insert(perr.end(), r.progress_errors.begin(), r.progress_errors.end());
@@ -51,7 +53,12 @@ nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double wi
           {"triggers",
            {{"total", aps}, {"detected", matched}, {"detected_pct", pct(matched)}, {"window_s", window_s},
             {"false_detections", fals}, {"false_per_100_action_points", pct(fals)},
-            {"error_ms", to_json(compute_stats(err), 1000.0)}, {"per_group_error_ms", pg}}},
+            {"error_ms", to_json(compute_stats(err), 1000.0)}, {"per_group_error_ms", pg},
+            {"paper_counting",
+             {{"definition", "detected if some firing falls in the AP's interval (midway to the neighbouring APs); "
+                             "error of the first firing in it (GhostAR: 99.3 % detected, 95.6 % within 1 s)"},
+              {"detected", in_interval}, {"detected_pct", pct(in_interval)},
+              {"error_ms", to_json(compute_stats(ierr), 1000.0)}}}}},
           {"progress", {{"error_pct", to_json(compute_stats(perr), 100.0)},
                         {"clock_reference_error_pct", to_json(compute_stats(clock), 100.0)}}},
           {"update", {{"frames", frames}, {"us_per_frame", frames ? 1e6 * secs / static_cast<double>(frames) : 0.0}}}};
@@ -125,16 +132,16 @@ nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
 nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
           {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
-          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"verify_max_score", p.trigger.verify_max_score}, {"verify_a", p.trigger.verify_a}, {"verify_max_gain", p.trigger.verify_max_gain}, {"verify_confirm_s", p.trigger.verify_confirm_s}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
-          {"template_fraction", p.template_fraction}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
+          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"verify_max_score", p.trigger.verify_max_score}, {"verify_a", p.trigger.verify_a}, {"verify_max_gain", p.trigger.verify_max_gain}, {"verify_confirm_s", p.trigger.verify_confirm_s}, {"expect_max_score", p.trigger.expect_max_score}, {"expect_tolerance", p.trigger.expect_tolerance}, {"expect_cycles", p.trigger.expect_cycles}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
+          {"template_fraction", p.template_fraction}, {"template_lead_s", p.template_lead_s}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)}};
 }
 
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--swap-split", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -159,6 +166,17 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --verify-a A: verification limit, (0, 10] (default 0.5)\n"
            "  --verify-gain G: largest amplitude ratio normalised away, [1, 10] (default 2)\n"
            "  --verify-confirm C: the check waits max(--confirm, C) s without improvement, [0, 2] (default 0)\n"
+           "  [--expect S [--expect-tolerance D] [--expect-cycles C]] [--tune-expect] [--lead S] [--swap-split]\n"
+           "  --lead S: each trigger template ends S s before its action point, so the detector fires about\n"
+           "    that much earlier (anticipation), [0, 0.5] (default 0)\n"
+           "  --expect S: expected-time acceptance, 0 = off: also accept a local minimum with score in [1, S)\n"
+           "    whose match ends within D x P of anchor + k x P (k = 1..C; P = the mean authored repetition,\n"
+           "    anchor = the last firing, at first the last authored action point with --within); the end\n"
+           "    gate's limit is scaled the same way and it waits max(--confirm, --relative-confirm); S in (1, 10]\n"
+           "  --expect-tolerance D: half-width of a window as a fraction of P, (0, 0.5] (default 0.15)\n"
+           "  --expect-cycles C: windows after the anchor, [1, 10] (default 2)\n"
+           "  --tune-expect: with --tune, also choose it on train after per-gesture a (and --tune-adapt,\n"
+           "    --tune-relative): off or S 1.3 / 1.6 / 2 x D 0.1 / 0.2 / 0.3 x C 1 / 3\n"
            "  --relative RHO: relative (prominence) acceptance, 0 = off: also accept a local minimum with score\n"
            "    1 <= s < S when s <= RHO x B, B = the Q-quantile of the detector's own score over the last W s\n"
            "    (the end gate's limit is scaled the same way); RHO in [0, 1)\n"
@@ -189,7 +207,8 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "the previous action-point interval earlier) and act with all of B. --within: author from the\n"
            "first repetitions of a sequence and act with its later ones (the paper's setting). A detection\n"
            "within --window s (default 1) of an action point matches it, others are false detections.\n"
-           "Persons are split in two: train (1st, 3rd, ... in sorted order) and test; --tune grid-searches\n"
+           "Persons are split in two: train (1st, 3rd, ... in sorted order) and test (--swap-split: the other\n"
+           "way round, the second fold of a 2-fold check); --tune grid-searches\n"
            "a, confirm, min duration, max speed-up (and with --per-gesture-a one a per gesture) and the progress\n"
            "smoothing on train only; figures are reported for both splits.\n";
     return a->has("--help") ? kExitOk : kExitUsage;
@@ -202,9 +221,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double speedup = static_cast<double>(proto.trigger.max_speedup);
   double vlag = static_cast<double>(proto.trigger.velocity_lag);
   double adapt = static_cast<double>(proto.trigger.adapt_max);
+  double expect_cycles = static_cast<double>(proto.trigger.expect_cycles);
   double norm_centre = proto.trigger_normalise_centre ? 1.0 : 0.0;
   for (auto nf : {NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
-                  NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--rep", &rep, 1, 8},
+                  NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--lead", &proto.template_lead_s, 0, 0.5}, NumFlag{"--rep", &rep, 1, 8},
                   NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600}, NumFlag{"--trigger-highpass", &proto.trigger_highpass_tau_s, 0, 600},
                   NumFlag{"--trigger-normalise", &proto.trigger_normalise_tau_s, 0, 600}, NumFlag{"--normalise-floor", &proto.trigger_normalise_floor_m, 0.001, 1}, NumFlag{"--normalise-centre", &norm_centre, 0, 1}, NumFlag{"--tail-learned", &proto.trigger.tail_from_templates, 0, 10},
                   NumFlag{"--templates", &templates, 1, 20}, NumFlag{"--max-speedup", &speedup, 0, 10},
@@ -220,6 +240,9 @@ int cmd_eval_msrc12(int argc, char** argv) {
                   NumFlag{"--verify-a", &proto.trigger.verify_a, 1e-6, 10},
                   NumFlag{"--verify-gain", &proto.trigger.verify_max_gain, 1, 10},
                   NumFlag{"--verify-confirm", &proto.trigger.verify_confirm_s, 0, 2},
+                  NumFlag{"--expect", &proto.trigger.expect_max_score, 0, 10},
+                  NumFlag{"--expect-tolerance", &proto.trigger.expect_tolerance, 1e-6, 0.5},
+                  NumFlag{"--expect-cycles", &expect_cycles, 1, 10},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
@@ -232,6 +255,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.trigger.max_speedup = static_cast<int>(speedup);
   proto.trigger.velocity_lag = static_cast<int>(vlag);
   proto.trigger.adapt_max = static_cast<int>(adapt);
+  proto.trigger.expect_cycles = static_cast<int>(expect_cycles);
   if (norm_centre != 0.0 && norm_centre != 1.0) {
     std::cerr << "error: option --normalise-centre = '" << *a->get("--normalise-centre") << "' must be 0 or 1\n";
     return kExitUsage;
@@ -239,6 +263,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.trigger_normalise_centre = norm_centre == 1.0;
   if (proto.trigger.verify_max_score != 0.0 && !(proto.trigger.verify_max_score > 1.0)) {
     std::cerr << "error: option --verify = '" << *a->get("--verify") << "' must be 0 (off) or in (1, 10]\n";
+    return kExitUsage;
+  }
+  if (proto.trigger.expect_max_score != 0.0 && !(proto.trigger.expect_max_score > 1.0)) {
+    std::cerr << "error: option --expect = '" << *a->get("--expect") << "' must be 0 (off) or in (1, 10]\n";
     return kExitUsage;
   }
   if (auto ts = a->get("--time-scales")) {
@@ -277,7 +305,8 @@ int cmd_eval_msrc12(int argc, char** argv) {
   for (const auto& s : *seqs) { by[{s.person, s.gesture}].push_back(&s); persons.insert(s.person); }
   std::set<std::string> train_persons;
   std::size_t idx = 0;
-  for (const auto& p : persons) if (idx++ % 2 == 0) train_persons.insert(p);
+  const std::size_t train_parity = a->has("--swap-split") ? 1 : 0;  // the other fold of the 2-fold split
+  for (const auto& p : persons) if (idx++ % 2 == train_parity) train_persons.insert(p);
   std::vector<Pair> train, test;
   const bool within = a->has("--within");
   for (const auto& [key, v] : by)
@@ -372,6 +401,21 @@ int cmd_eval_msrc12(int argc, char** argv) {
             }
       proto = best_rel_p;
     }
+    if (a->has("--tune-expect")) {  // expected-time acceptance at the chosen setting (S = 0: off)
+      double best_ex = try_setting(proto, {{"expect_max_score", proto.trigger.expect_max_score}});
+      Msrc12Protocol best_ex_p = proto;
+      for (double sx : {1.3, 1.6, 2.0})
+        for (double tol : {0.1, 0.2, 0.3})
+          for (int cyc : {1, 3}) {
+            Msrc12Protocol p = proto;
+            p.trigger.expect_max_score = sx;
+            p.trigger.expect_tolerance = tol;
+            p.trigger.expect_cycles = cyc;
+            const double sc = try_setting(p, {{"expect_max_score", sx}, {"expect_tolerance", tol}, {"expect_cycles", cyc}});
+            if (sc > best_ex) { best_ex = sc; best_ex_p = p; }
+          }
+      proto = best_ex_p;
+    }
     double best_prog = 1e9;  // progress smoothing: lowest mean error on train
     for (double sm : {0.0, 0.2, 0.4, 0.8, 1.2}) {
       Msrc12Protocol p = proto;
@@ -385,7 +429,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   auto rtrain = run(train, proto, true);
   auto rtest = run(test, proto, true);
   nlohmann::json report{{"command", "eval-msrc12"}, {"dataset", dir.string()}, {"params", protocol_json(proto)},
-                        {"split", "persons alternately train/test in sorted order"},
+                        {"split", train_parity ? "persons alternately test/train in sorted order (--swap-split)" : "persons alternately train/test in sorted order"},
                         {"protocol", within ? "within: author from the first repetitions of a sequence, act with its later ones"
                                             : "cross: author from sequence A, act with the other sequence B of that person and gesture"},
                         {"train", summarize_msrc(rtrain, proto.window_s)}, {"test", summarize_msrc(rtest, proto.window_s)}};
