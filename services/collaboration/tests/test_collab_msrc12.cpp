@@ -4,20 +4,31 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <optional>
 
 #include "core/msrc12.hpp"
 
 namespace hc = hrc::collaboration;
 
+namespace {
+std::filesystem::path msrc12_dir() { return std::filesystem::path(HRC_SHARED_DATA_DIR) / "msrc12-head-hands"; }
+// The real data, loaded once for the tests that use it; nullptr if it is absent.
+const hc::Result<std::vector<hc::Msrc12Sequence>>* msrc12_data() {
+  static const auto data = std::filesystem::exists(msrc12_dir() / "sequences.csv")
+                               ? std::optional(hc::load_msrc12(msrc12_dir()))
+                               : std::nullopt;
+  return data ? &*data : nullptr;
+}
+}  // namespace
+
 TEST(Msrc12Test, SmokeOnePersonOneGesture) {
-  const std::filesystem::path dir = std::filesystem::path(HRC_SHARED_DATA_DIR) / "msrc12-head-hands";
-  if (!std::filesystem::exists(dir / "sequences.csv")) GTEST_SKIP() << "no data at " << dir;
-  auto seqs = hc::load_msrc12(dir);
-  ASSERT_TRUE(seqs) << seqs.error().message;
-  EXPECT_GT(seqs->size(), 400u);
+  const auto* seqs = msrc12_data();
+  if (!seqs) GTEST_SKIP() << "no data at " << msrc12_dir();
+  ASSERT_TRUE(*seqs) << seqs->error().message;
+  EXPECT_GT((*seqs)->size(), 400u);
   const hc::Msrc12Sequence* a = nullptr;
   const hc::Msrc12Sequence* b = nullptr;
-  for (const auto& s : *seqs) {
+  for (const auto& s : **seqs) {
     if (s.gesture != 1 || s.person != "06") continue;
     (a ? b : a) = &s;
   }
@@ -92,11 +103,10 @@ TEST(Msrc12Test, PerGestureAIsTheBestScoringCandidate) {
 }
 
 TEST(Msrc12Test, WithinSequenceActsOnlyOnUnseenRepetitions) {
-  const std::filesystem::path dir = std::filesystem::path(HRC_SHARED_DATA_DIR) / "msrc12-head-hands";
-  if (!std::filesystem::exists(dir / "sequences.csv")) GTEST_SKIP() << "no data at " << dir;
-  auto seqs = hc::load_msrc12(dir);
-  ASSERT_TRUE(seqs);
-  const auto& s = seqs->front();
+  const auto* seqs = msrc12_data();
+  if (!seqs) GTEST_SKIP() << "no data at " << msrc12_dir();
+  ASSERT_TRUE(*seqs);
+  const auto& s = (*seqs)->front();
   hc::Msrc12Protocol p;
   p.templates = 3;  // authored: APs 1..3 (and the cycles 1-2, 2-3); acted: APs 4.. only
   auto r = hc::evaluate_msrc12_within(s, p);
@@ -109,10 +119,9 @@ TEST(Msrc12Test, TemplateLeadFiresEarlier) {
   // Templates that end 0.2 s before their action points make the detector fire earlier: the mean
   // signed offset (firing - nearest AP, matched firings) of the first 30 sequences drops
   // (default protocol, confirm 0.1 s).
-  const std::filesystem::path dir = std::filesystem::path(HRC_SHARED_DATA_DIR) / "msrc12-head-hands";
-  if (!std::filesystem::exists(dir / "sequences.csv")) GTEST_SKIP() << "no data at " << dir;
-  auto seqs = hc::load_msrc12(dir);
-  ASSERT_TRUE(seqs);
+  const auto* seqs = msrc12_data();
+  if (!seqs) GTEST_SKIP() << "no data at " << msrc12_dir();
+  ASSERT_TRUE(*seqs);
   const auto mean_offset = [&](double lead) {
     hc::Msrc12Protocol p;
     p.templates = 3;
@@ -120,10 +129,10 @@ TEST(Msrc12Test, TemplateLeadFiresEarlier) {
     p.template_lead_s = lead;
     double sum = 0.0;
     int n = 0;
-    for (std::size_t i = 0; i < 30 && i < seqs->size(); ++i) {
-      auto r = hc::evaluate_msrc12_within((*seqs)[i], p);
+    for (std::size_t i = 0; i < 30 && i < (*seqs)->size(); ++i) {
+      auto r = hc::evaluate_msrc12_within((**seqs)[i], p);
       if (!r) continue;
-      const auto& aps = (*seqs)[i].action_points;
+      const auto& aps = (**seqs)[i].action_points;
       for (double t : r->detections) {
         double best = 1e9;
         for (double ap : aps)
