@@ -736,12 +736,64 @@ TEST(ExpectedTimeTest, NearMissesFireOnlyWhereTheyAreExpected) {
   EXPECT_TRUE(scaled_session(far, 6, 1.6, lead).empty());
 }
 
+TEST(ExpectedTimeTest, TempoTrackingFollowsAFasterUser) {
+  // Authored period 6 s, the user repeats every 5 s (20 gesture + 30 rest frames at 10 Hz). Four
+  // clear repetitions (radius 1) fire by the plain rule; with gain 0.5 each moves P towards the
+  // 5 s interval: 6 -> 5.5 -> 5.25 -> 5.125. Then three near misses (radius 1.3, score 1.2) end
+  // 5 s after the last firing: inside [P - 0.1 P, P + 0.1 P] only if P followed the user.
+  const auto session = [](double gain, double* period) {
+    hc::TriggerConfig c = expect_config();
+    c.expect_tolerance = 0.1;
+    c.expect_cycles = 1;
+    c.expect_tempo_gain = gain;
+    hc::TriggerDetector det(first_two(), semicircle(1.0, 20), c, 10.0);
+    det.expect(6.0);
+    std::vector<int> fired;
+    int frame = 0;
+    for (int i = 0; i < 30; ++i) det.push(0.1 * frame++, at(0, -5));
+    for (int k = 0; k < 7; ++k) {
+      for (const auto& p : semicircle(k < 4 ? 1.0 : 1.3, 20))
+        if (det.push(0.1 * frame++, at(p.x(), p.y()))) fired.push_back(k);
+      for (int i = 0; i < 30; ++i)
+        if (det.push(0.1 * frame++, at(0, -5))) fired.push_back(k);
+      if (k == 3) *period = det.expected_period();
+    }
+    return fired;
+  };
+  double p_on = 0.0, p_off = 0.0;
+  EXPECT_EQ(session(0.5, &p_on), (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
+  EXPECT_NEAR(p_on, 5.125, 1e-6);
+  EXPECT_EQ(session(0.0, &p_off), (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_DOUBLE_EQ(p_off, 6.0);
+
+  // The period stays within [0.5, 2] x the authored one, and a firing far from a whole number of
+  // periods (here 0.5 P) leaves it alone.
+  hc::TriggerConfig c = expect_config();
+  c.expect_tempo_gain = 1.0;
+  hc::TriggerDetector det(first_two(), semicircle(1.0, 20), c, 10.0);
+  det.expect(20.0);
+  int frame = 0;
+  for (int k = 0; k < 3; ++k) {
+    for (const auto& p : semicircle(1.0, 20)) det.push(0.1 * frame++, at(p.x(), p.y()));
+    for (int i = 0; i < 30; ++i) det.push(0.1 * frame++, at(0, -5));
+  }
+  EXPECT_DOUBLE_EQ(det.expected_period(), 20.0);  // 5 s intervals are 0.25 P: no update
+  det.expect(6.0);
+  for (int k = 0; k < 3; ++k) {
+    for (const auto& p : semicircle(1.0, 20)) det.push(0.1 * frame++, at(p.x(), p.y()));
+    for (int i = 0; i < 30; ++i) det.push(0.1 * frame++, at(0, -5));
+  }
+  EXPECT_DOUBLE_EQ(det.expected_period(), 5.0);  // the first firing anchors, then 6 -> 5 (gain 1)
+}
+
 TEST(ExpectedTimeTest, ValidationNamesTheFieldAndTheRange) {
   expect_validation_errors(expect_config(), {
       {&hc::TriggerConfig::expect_max_score, 1.0, "trigger.expect_max_score must be 0 (off) or in (1, 10]"},
       {&hc::TriggerConfig::expect_max_score, 11.0, "trigger.expect_max_score must be 0 (off) or in (1, 10]"},
       {&hc::TriggerConfig::expect_tolerance, 0.0, "trigger.expect_tolerance must be in (0, 0.5]"},
       {&hc::TriggerConfig::expect_tolerance, 0.6, "trigger.expect_tolerance must be in (0, 0.5]"},
+      {&hc::TriggerConfig::expect_tempo_gain, -0.1, "trigger.expect_tempo_gain must be in [0, 1]"},
+      {&hc::TriggerConfig::expect_tempo_gain, 1.5, "trigger.expect_tempo_gain must be in [0, 1]"},
   });
   hc::TriggerConfig c = expect_config();
   c.expect_cycles = 0;

@@ -1,5 +1,6 @@
 #include "core/trigger_detector.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/dtw.hpp"
@@ -59,6 +60,8 @@ Status validate(const TriggerConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "trigger.expect_tolerance must be in (0, 0.5]");
   if (cfg.expect_cycles < 1 || cfg.expect_cycles > 10)
     return make_error(ErrorCode::InvalidArgument, "trigger.expect_cycles must be in [1, 10]");
+  if (!(cfg.expect_tempo_gain >= 0.0 && cfg.expect_tempo_gain <= 1.0))
+    return make_error(ErrorCode::InvalidArgument, "trigger.expect_tempo_gain must be in [0, 1]");
   return {};
 }
 
@@ -202,7 +205,21 @@ double TriggerDetector::acceptance_level(double best_score, double t) const {
 
 void TriggerDetector::expect(double period_s, double anchor_t) {
   expect_period_ = std::isfinite(period_s) && period_s > 0.0 ? period_s : 0.0;
+  expect_base_period_ = expect_period_;
   expect_anchor_ = anchor_t;
+}
+
+void TriggerDetector::track_tempo(double match_end) {
+  if (cfg_.expect_tempo_gain > 0.0 && std::isfinite(expect_anchor_)) {
+    const double x = (match_end - expect_anchor_) / expect_period_;
+    const double k = std::round(x);
+    if (k >= 1.0 && k <= static_cast<double>(cfg_.expect_cycles) && std::abs(x - k) <= 0.35) {
+      const double g = cfg_.expect_tempo_gain;
+      expect_period_ = std::clamp((1.0 - g) * expect_period_ + g * (match_end - expect_anchor_) / k,
+                                  0.5 * expect_base_period_, 2.0 * expect_base_period_);
+    }
+  }
+  expect_anchor_ = match_end;
 }
 
 bool TriggerDetector::in_expected_window(double t) const {
@@ -288,7 +305,7 @@ std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
     if (cfg_.adapt_max > 0 && !last_verified_ && cand_score_ <= cfg_.adapt_confidence &&
         (!cfg_.adapt_authored_only || cand_template_ < authored_))
       adopt(cand_start_, cand_end_);
-    if (expect_period_ > 0.0) expect_anchor_ = det->match_end;
+    if (expect_period_ > 0.0) track_tempo(det->match_end);
     const double d = last_d_, sc = last_score_;
     reset();
     last_d_ = d;

@@ -118,6 +118,10 @@ struct TriggerConfig {
   double expect_max_score{0.0};  ///< S_e: 0 (off) or (1, 10]
   double expect_tolerance{0.15}; ///< half-width of a window as a fraction of the period, (0, 0.5]
   int expect_cycles{2};          ///< windows after the anchor, [1, 10]
+  /// Tempo tracking of the expected windows: a firing whose interval I from the anchor lies
+  /// within 0.35 of a whole number k of periods moves the period towards I / k with this gain
+  /// (P <- (1 - g) P + g I / k, kept within [0.5, 2] x the period given to expect()). 0 = off.
+  double expect_tempo_gain{0.0};  ///< g, [0, 1]
 };
 
 Status validate(const TriggerConfig& cfg);
@@ -176,6 +180,8 @@ class TriggerDetector {
   void expect(double period_s, double anchor_t = std::numeric_limits<double>::quiet_NaN());
   /// Whether a match ending at stream time t lies in an expected window (false when off).
   bool in_expected_window(double t) const;
+  /// The current period of the expected windows (0 when off); moves with expect_tempo_gain.
+  double expected_period() const { return expect_period_; }
   /// Feeds one frame; returns a detection when the trigger fires (then the detector re-arms).
   std::optional<Detection> push(double t, const Vec9& v);
   /// eps of the first template.
@@ -213,6 +219,7 @@ class TriggerDetector {
   std::optional<Detection> decide(double t);
   double acceptance_level(double best_score, double t) const;
   Template make_template(std::vector<Vec2> c) const;
+  void track_tempo(double match_end);  // moves the anchor (and the period, expect_tempo_gain)
   void adopt(std::int64_t start, std::int64_t end);
   void learn_tail_limits(const std::vector<std::vector<Vec2>>& curves);
   void track_near_miss(double t, double score, std::size_t k);
@@ -235,6 +242,7 @@ class TriggerDetector {
   std::size_t baseline_skip_{0};    // frames after a re-arm not added (shortest authored template)
   double last_accept_{1.0};
   double expect_period_{0.0};  // expected-time acceptance: 0 = no prior
+  double expect_base_period_{0.0};  // the period given to expect() (bounds the tempo tracking)
   double expect_anchor_{std::numeric_limits<double>::quiet_NaN()};
   Gate last_gate_{Gate::None};
   std::optional<Detection> cand_;

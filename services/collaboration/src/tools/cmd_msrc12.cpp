@@ -132,7 +132,7 @@ nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
 nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
           {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
-          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"verify_max_score", p.trigger.verify_max_score}, {"verify_a", p.trigger.verify_a}, {"verify_max_gain", p.trigger.verify_max_gain}, {"verify_confirm_s", p.trigger.verify_confirm_s}, {"expect_max_score", p.trigger.expect_max_score}, {"expect_tolerance", p.trigger.expect_tolerance}, {"expect_cycles", p.trigger.expect_cycles}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
+          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"verify_max_score", p.trigger.verify_max_score}, {"verify_a", p.trigger.verify_a}, {"verify_max_gain", p.trigger.verify_max_gain}, {"verify_confirm_s", p.trigger.verify_confirm_s}, {"expect_max_score", p.trigger.expect_max_score}, {"expect_tolerance", p.trigger.expect_tolerance}, {"expect_cycles", p.trigger.expect_cycles}, {"expect_tempo_gain", p.trigger.expect_tempo_gain}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"template_lead_s", p.template_lead_s}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)}};
 }
@@ -140,7 +140,7 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--swap-split", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
@@ -166,7 +166,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --verify-a A: verification limit, (0, 10] (default 0.5)\n"
            "  --verify-gain G: largest amplitude ratio normalised away, [1, 10] (default 2)\n"
            "  --verify-confirm C: the check waits max(--confirm, C) s without improvement, [0, 2] (default 0)\n"
-           "  [--expect S [--expect-tolerance D] [--expect-cycles C]] [--tune-expect] [--lead S] [--swap-split]\n"
+           "  [--expect S [--expect-tolerance D] [--expect-cycles C] [--expect-tempo G]] [--tune-expect] [--lead S] [--swap-split]\n"
            "  --lead S: each trigger template ends S s before its action point, so the detector fires about\n"
            "    that much earlier (anticipation), [0, 0.5] (default 0)\n"
            "  --expect S: expected-time acceptance, 0 = off: also accept a local minimum with score in [1, S)\n"
@@ -175,8 +175,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "    gate's limit is scaled the same way and it waits max(--confirm, --relative-confirm); S in (1, 10]\n"
            "  --expect-tolerance D: half-width of a window as a fraction of P, (0, 0.5] (default 0.15)\n"
            "  --expect-cycles C: windows after the anchor, [1, 10] (default 2)\n"
+           "  --expect-tempo G: tempo tracking, [0, 1] (default 0 = off): a firing k periods (+-0.35) after\n"
+           "    the anchor moves P towards its interval / k with gain G (P stays in [0.5, 2] x the authored P)\n"
            "  --tune-expect: with --tune, also choose it on train after per-gesture a (and --tune-adapt,\n"
-           "    --tune-relative): off or S 1.3 / 1.6 / 2 x D 0.1 / 0.2 / 0.3 x C 1 / 3\n"
+           "    --tune-relative): off or S 1.3 / 1.6 / 2 x D 0.1 / 0.2 / 0.3 x C 1 / 3 x G 0 / 0.3 / 0.6\n"
            "  --relative RHO: relative (prominence) acceptance, 0 = off: also accept a local minimum with score\n"
            "    1 <= s < S when s <= RHO x B, B = the Q-quantile of the detector's own score over the last W s\n"
            "    (the end gate's limit is scaled the same way); RHO in [0, 1)\n"
@@ -243,6 +245,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                   NumFlag{"--expect", &proto.trigger.expect_max_score, 0, 10},
                   NumFlag{"--expect-tolerance", &proto.trigger.expect_tolerance, 1e-6, 0.5},
                   NumFlag{"--expect-cycles", &expect_cycles, 1, 10},
+                  NumFlag{"--expect-tempo", &proto.trigger.expect_tempo_gain, 0, 1},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
@@ -406,14 +409,17 @@ int cmd_eval_msrc12(int argc, char** argv) {
       Msrc12Protocol best_ex_p = proto;
       for (double sx : {1.3, 1.6, 2.0})
         for (double tol : {0.1, 0.2, 0.3})
-          for (int cyc : {1, 3}) {
-            Msrc12Protocol p = proto;
-            p.trigger.expect_max_score = sx;
-            p.trigger.expect_tolerance = tol;
-            p.trigger.expect_cycles = cyc;
-            const double sc = try_setting(p, {{"expect_max_score", sx}, {"expect_tolerance", tol}, {"expect_cycles", cyc}});
-            if (sc > best_ex) { best_ex = sc; best_ex_p = p; }
-          }
+          for (int cyc : {1, 3})
+            for (double g : {0.0, 0.3, 0.6}) {
+              Msrc12Protocol p = proto;
+              p.trigger.expect_max_score = sx;
+              p.trigger.expect_tolerance = tol;
+              p.trigger.expect_cycles = cyc;
+              p.trigger.expect_tempo_gain = g;
+              const double sc = try_setting(p, {{"expect_max_score", sx}, {"expect_tolerance", tol}, {"expect_cycles", cyc},
+                                                 {"expect_tempo_gain", g}});
+              if (sc > best_ex) { best_ex = sc; best_ex_p = p; }
+            }
       proto = best_ex_p;
     }
     double best_prog = 1e9;  // progress smoothing: lowest mean error on train
