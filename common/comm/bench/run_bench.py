@@ -12,6 +12,7 @@ document on stdout; progress goes to stderr. Standard library only. See docs/ben
 """
 import argparse
 import atexit
+import fcntl
 import json
 import os
 import platform
@@ -84,17 +85,33 @@ class Runner:
         self.bin_dir = args.bin_dir
         self.profile_dir = args.profile_dir
         self.domain = args.domain_base
+        self.lease = None  # the open lock file of the current domain
         self.workdir = tempfile.mkdtemp(prefix="hrc_bench_")
         self.any_killed = False
         self.spinners = []
         self.cpus = args.pin_cpus or (None, None)  # (ping CPU, pong CPU); None: the scheduler places it
 
     def next_domain(self):
-        d = self.domain
-        self.domain += 1
-        if self.domain > self.args.domain_max:
-            self.domain = self.args.domain_base
-        return d
+        """The next domain id in --domain-base..--domain-max that no other process leases (the flock
+        leases of the test support, common/comm/tests/support/domain_lease.hpp), leased until the next call."""
+        if self.lease:
+            self.lease.close()
+            self.lease = None
+        lease_dir = os.path.join(os.environ.get("TMPDIR") or "/tmp", f"hrc-{os.getuid()}", "dds-domains")
+        os.makedirs(lease_dir, exist_ok=True)
+        for _ in range(self.args.domain_max - self.args.domain_base + 1):
+            d = self.domain
+            self.domain = self.domain + 1 if self.domain < self.args.domain_max else self.args.domain_base
+            f = open(os.path.join(lease_dir, f"{d}.lock"), "a")
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                f.close()
+                continue
+            self.lease = f
+            return d
+        sys.exit(f"bench_dds: every domain id in {self.args.domain_base}..{self.args.domain_max} is leased "
+                 f"by another process (under {lease_dir})")
 
     def env(self, vendor, domain, raw):
         e = dict(os.environ)
@@ -280,6 +297,8 @@ def main():
     args = ap.parse_args()
     if not args.bin_dir:
         ap.error("--bin-dir is required (or run the generated bin/bench_dds)")
+    if not 0 <= args.domain_base <= args.domain_max <= 232:
+        ap.error(f"--domain-base {args.domain_base} / --domain-max {args.domain_max}: need 0 <= base <= max <= 232")
     sizes = [parse_size(s) for s in args.sizes.split(",")] if args.sizes else (
         [64, 65536] if args.quick else [64, 1024, 65536, 1048576])
     pairs = args.pairs.split(",") if args.pairs else list(PAIRS)

@@ -1,7 +1,7 @@
 # Tests of hrc::comm: unit tests, the conformance suite once per vendor, and the cross-process interop
 # matrix and kill detection for every vendor pair. All DDS traffic stays on loopback (localhost profiles),
 # each test on its own domain id.
-add_library(hrc_test_support STATIC support/child_process.cpp)
+add_library(hrc_test_support STATIC support/child_process.cpp support/domain_lease.cpp)
 target_include_directories(hrc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(hrc_test_support PRIVATE hrc_warnings)
 
@@ -9,6 +9,7 @@ add_executable(hrc_interop_peer interop/interop_peer.cpp)
 target_link_libraries(hrc_interop_peer PRIVATE hrc::comm hrc::idl hrc_warnings)
 
 hrc_add_test(test_comm_writer_loss SOURCES unit/test_writer_loss.cpp)
+hrc_add_test(test_comm_domain_lease SOURCES unit/test_domain_lease.cpp LINK hrc_test_support)
 hrc_add_test(test_comm_qos_mapping SOURCES unit/test_qos_mapping.cpp
   LINK hrc::comm fastrtps fastcdr CycloneDDS::ddsc)
 

@@ -12,11 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "domain_lease.hpp"  // hrc_test_support
+
 namespace hrc::cli::testing {
 
-/// The domain id of this test process (100 + pid % 100), exported as HRC_DOMAIN_ID for the children too.
+/// A domain id leased to this test process (hrc::testing::unique_domain_id), exported as
+/// HRC_DOMAIN_ID for the children too.
 inline int use_unique_domain() {
-  const int id = 100 + static_cast<int>(getpid() % 100);
+  const int id = hrc::testing::unique_domain_id(0);
   setenv("HRC_DOMAIN_ID", std::to_string(id).c_str(), 1);
   return id;
 }

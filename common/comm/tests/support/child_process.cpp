@@ -112,6 +112,4 @@ std::int64_t monotonic_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-int unique_domain_id(int salt) { return 1 + static_cast<int>((static_cast<unsigned>(getpid()) * 31u + static_cast<unsigned>(salt)) % 200u); }
-
 }  // namespace hrc::testing

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "domain_lease.hpp"  // unique_domain_id
+
 namespace hrc::testing {
 
 class ChildProcess {
@@ -38,8 +40,5 @@ class ChildProcess {
 
 /// Steady-clock time in ns (CLOCK_MONOTONIC: comparable across processes on one machine).
 std::int64_t monotonic_ns();
-
-/// A DDS domain id for this test process, 1..200, so that parallel tests do not see each other.
-int unique_domain_id(int salt);
 
 }  // namespace hrc::testing
