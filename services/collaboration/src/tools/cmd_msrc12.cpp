@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <set>
@@ -366,62 +367,50 @@ int cmd_eval_msrc12(int argc, char** argv) {
       }
       proto.a_per_gesture = choose_per_gesture_a(by_a);
     }
-    if (a->has("--tune-adapt")) {  // online template adaptation at the chosen setting (M = 0: off)
-      double best_ad = try_setting(proto, {{"adapt_max", proto.trigger.adapt_max}, {"adapt_confidence", proto.trigger.adapt_confidence}});
-      Msrc12Protocol best_ad_p = proto;
-      for (int m : {1, 2, 3})
-        for (double c : {0.3, 0.6, 1.0})
-          for (bool anchored : {false, true})
-            for (double ef : {1.0, 0.7}) {
-              Msrc12Protocol p = proto;
-              p.trigger.adapt_max = m;
-              p.trigger.adapt_confidence = c;
-              p.trigger.adapt_authored_only = anchored;
-              p.trigger.adapt_eps_factor = ef;
-              const double sc = try_setting(p, {{"adapt_max", m}, {"adapt_confidence", c}, {"adapt_authored_only", anchored},
-                                                 {"adapt_eps_factor", ef}});
-              if (sc > best_ad) { best_ad = sc; best_ad_p = p; }
-            }
-      proto = best_ad_p;
-    }
-    if (a->has("--tune-relative")) {  // relative acceptance at the chosen setting (rho = 0: off)
-      double best_rel = try_setting(proto, {{"relative_ratio", proto.trigger.relative_ratio}});
-      Msrc12Protocol best_rel_p = proto;
+    // Grid search over named axes (the first one outermost) from the chosen setting, which stays
+    // unless a grid point scores higher on train; `off` names the starting point in the tuning log.
+    struct Axis {
+      const char* key;
+      std::vector<nlohmann::json> values;
+      std::function<void(Msrc12Protocol&, const nlohmann::json&)> set;
+    };
+    const auto tune_grid = [&](const nlohmann::json& off, const std::vector<Axis>& axes) {
+      double grid_best_sc = try_setting(proto, off);
+      Msrc12Protocol grid_best = proto;
+      std::vector<std::size_t> at(axes.size(), 0);
+      for (std::size_t i = axes.size(); i > 0;) {
+        Msrc12Protocol p = proto;
+        nlohmann::json keys = nlohmann::json::object();
+        for (std::size_t k = 0; k < axes.size(); ++k) {
+          axes[k].set(p, axes[k].values[at[k]]);
+          keys[axes[k].key] = axes[k].values[at[k]];
+        }
+        const double sc = try_setting(p, keys);
+        if (sc > grid_best_sc) { grid_best_sc = sc; grid_best = p; }
+        for (i = axes.size(); i > 0 && ++at[i - 1] == axes[i - 1].values.size(); --i) at[i - 1] = 0;  // odometer
+      }
+      proto = grid_best;
+    };
+    if (a->has("--tune-adapt"))  // online template adaptation at the chosen setting (M = 0: off)
+      tune_grid({{"adapt_max", proto.trigger.adapt_max}, {"adapt_confidence", proto.trigger.adapt_confidence}},
+                {{"adapt_max", {1, 2, 3}, [](auto& p, const auto& v) { p.trigger.adapt_max = v.template get<int>(); }},
+                 {"adapt_confidence", {0.3, 0.6, 1.0}, [](auto& p, const auto& v) { p.trigger.adapt_confidence = v; }},
+                 {"adapt_authored_only", {false, true}, [](auto& p, const auto& v) { p.trigger.adapt_authored_only = v; }},
+                 {"adapt_eps_factor", {1.0, 0.7}, [](auto& p, const auto& v) { p.trigger.adapt_eps_factor = v; }}});
+    if (a->has("--tune-relative"))  // relative acceptance at the chosen setting (rho = 0: off)
       // S_max = 2 (1.5 / 2.5 / 3 gave the same or nearly the same train figures in exploration).
-      for (double rho : {0.5, 0.6, 0.7, 0.8})
-        for (double q : {0.5, 0.75, 0.9})
-          for (double w : {3.0, 6.0})
-            for (double rc : {0.5, 0.8}) {
-              Msrc12Protocol p = proto;
-              p.trigger.relative_ratio = rho;
-              p.trigger.relative_max_score = 2.0;
-              p.trigger.relative_window_s = w;
-              p.trigger.relative_quantile = q;
-              p.trigger.relative_confirm_s = rc;
-              const double sc = try_setting(p, {{"relative_ratio", rho}, {"relative_quantile", q}, {"relative_window_s", w},
-                                                 {"relative_confirm_s", rc}});
-              if (sc > best_rel) { best_rel = sc; best_rel_p = p; }
-            }
-      proto = best_rel_p;
-    }
-    if (a->has("--tune-expect")) {  // expected-time acceptance at the chosen setting (S = 0: off)
-      double best_ex = try_setting(proto, {{"expect_max_score", proto.trigger.expect_max_score}});
-      Msrc12Protocol best_ex_p = proto;
-      for (double sx : {1.3, 1.6, 2.0})
-        for (double tol : {0.1, 0.2, 0.3})
-          for (int cyc : {1, 3})
-            for (double g : {0.0, 0.3, 0.6}) {
-              Msrc12Protocol p = proto;
-              p.trigger.expect_max_score = sx;
-              p.trigger.expect_tolerance = tol;
-              p.trigger.expect_cycles = cyc;
-              p.trigger.expect_tempo_gain = g;
-              const double sc = try_setting(p, {{"expect_max_score", sx}, {"expect_tolerance", tol}, {"expect_cycles", cyc},
-                                                 {"expect_tempo_gain", g}});
-              if (sc > best_ex) { best_ex = sc; best_ex_p = p; }
-            }
-      proto = best_ex_p;
-    }
+      tune_grid({{"relative_ratio", proto.trigger.relative_ratio}},
+                {{"relative_ratio", {0.5, 0.6, 0.7, 0.8},
+                  [](auto& p, const auto& v) { p.trigger.relative_ratio = v; p.trigger.relative_max_score = 2.0; }},
+                 {"relative_quantile", {0.5, 0.75, 0.9}, [](auto& p, const auto& v) { p.trigger.relative_quantile = v; }},
+                 {"relative_window_s", {3.0, 6.0}, [](auto& p, const auto& v) { p.trigger.relative_window_s = v; }},
+                 {"relative_confirm_s", {0.5, 0.8}, [](auto& p, const auto& v) { p.trigger.relative_confirm_s = v; }}});
+    if (a->has("--tune-expect"))  // expected-time acceptance at the chosen setting (S = 0: off)
+      tune_grid({{"expect_max_score", proto.trigger.expect_max_score}},
+                {{"expect_max_score", {1.3, 1.6, 2.0}, [](auto& p, const auto& v) { p.trigger.expect_max_score = v; }},
+                 {"expect_tolerance", {0.1, 0.2, 0.3}, [](auto& p, const auto& v) { p.trigger.expect_tolerance = v; }},
+                 {"expect_cycles", {1, 3}, [](auto& p, const auto& v) { p.trigger.expect_cycles = v.template get<int>(); }},
+                 {"expect_tempo_gain", {0.0, 0.3, 0.6}, [](auto& p, const auto& v) { p.trigger.expect_tempo_gain = v; }}});
     double best_prog = 1e9;  // progress smoothing: lowest mean error on train
     for (double sm : {0.0, 0.2, 0.4, 0.8, 1.2}) {
       Msrc12Protocol p = proto;
