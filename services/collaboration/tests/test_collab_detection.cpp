@@ -195,6 +195,34 @@ TEST(MultiTemplateTest, FiresOnTheBestMatchingTemplate) {
   }
 }
 
+TEST(MultiTemplateTest, AddedTemplateUsesItsOwnEpsFactor) {
+  // Stream: far, far, then template B shifted by (0, 0.2), then far. Every template point is at
+  // least 0.2 from every stream frame, so d_B >= 0.6, reached at (0, 2.2) (diagonal path). At
+  // (0, 1.2) d_B = 0.2 + 0.2 + 0.8 = 1.2. eps = 0.3 x 3 = 0.9: with factor 1 the score at (0, 2.2)
+  // is 0.67 and it fires there only; with factor 0.5 (eps 0.45) it is 1.33 and never fires.
+  const std::vector<hc::Vec2> a{{0, 0}, {1, 0}, {2, 0}}, b{{0, 0}, {0, 1}, {0, 2}};
+  const std::vector<hc::Vec9> s{at(10, 10), at(10, 10), at(0, 0.2), at(0, 1.2), at(0, 2.2), at(10, 10)};
+  hc::TriggerConfig c = exact_config();
+  c.a = 0.3;
+  for (double factor : {1.0, 0.5}) {
+    hc::TriggerDetector det(first_two(), a, c, 10.0);
+    det.add_template(b, factor);
+    ASSERT_EQ(det.template_count(), 2u);
+    EXPECT_NEAR(det.tail_limit(1), factor * det.tail_limit(0), 1e-12);  // same length: the factor alone
+    EXPECT_EQ(det.adapted_count(), 0u);                                  // it counts as authored
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const auto d = det.push(0.1 * static_cast<double>(i), s[i]);
+      if (i == 3) { EXPECT_NEAR(det.last_score(), 1.2 / (0.9 * factor), 1e-12); }
+      const bool fires = factor == 1.0 && i == 4;
+      ASSERT_EQ(d.has_value(), fires) << "factor " << factor << " frame " << i;
+      if (fires) {
+        EXPECT_NEAR(d->distance, 0.6, 1e-12);
+        EXPECT_EQ(det.best_template(), 1u);
+      }
+    }
+  }
+}
+
 TEST(MultiTemplateTest, ScoresAreNormalisedByEachTemplatesThreshold) {
   // Stream (i, 0.3), i = 0..5. Six-frame template (i, 0): every local cost is 0.3, d = 1.8, eps = 3,
   // score 0.6. Three-frame template (3..5, 0.7): local costs >= 0.4, d = 1.2, eps = 1.5, score 0.8.

@@ -263,6 +263,15 @@ void TriggerDetector::adopt(std::int64_t start, std::int64_t end) {
   }
 }
 
+void TriggerDetector::add_template(std::vector<Vec2> curve, double eps_factor) {
+  if (curve.size() < 2) return;
+  auto tp = make_template(std::move(curve));
+  tp.eps *= eps_factor;  // the whole path and the end gate alike
+  tp.tail_limit *= eps_factor;
+  templates_.insert(templates_.begin() + static_cast<std::ptrdiff_t>(authored_), std::move(tp));
+  ++authored_;
+}
+
 void TriggerDetector::clear_adapted() {
   templates_.erase(templates_.begin() + static_cast<std::ptrdiff_t>(authored_), templates_.end());
   adapt_next_ = 0;
