@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "core/msrc12.hpp"
+#include "core/msrc12_library.hpp"
 
 namespace hc = hrc::collaboration;
 
@@ -248,5 +249,64 @@ TEST(Msrc12Test, NormaliseRejectsBadParameters) {
     ASSERT_FALSE(n) << x.field;
     EXPECT_EQ(n.error().code, hc::ErrorCode::InvalidArgument);
     EXPECT_NE(n.error().message.find(x.field), std::string::npos) << n.error().message;
+  }
+}
+
+namespace {
+hc::Vec9 xy(double x, double y) {
+  hc::Vec9 v = hc::Vec9::Zero();
+  v(0) = x;
+  v(1) = y;
+  return v;
+}
+hc::Msrc12LibraryEntry entry(const char* person, int gesture, std::vector<std::pair<double, double>> pts) {
+  hc::Msrc12LibraryEntry e{person, gesture, {}};
+  for (auto [x, y] : pts) e.frames.push_back(xy(x, y));
+  return e;
+}
+}  // namespace
+
+TEST(Msrc12LibraryTest, NearestRepetitionsOfOtherPersonsOfTheSameGesture) {
+  // Own template (0,0) (1,0) (2,0); distance = DTW / (|c| + |own|), by hand:
+  // B1 shifted by 0.1: 0.3 / 6 = 0.05; B2 shifted by 1: 3 / 6 = 0.5 (B keeps B1);
+  // E (0,0) (2,0): (1,0) costs 1 either way, 1 / 5 = 0.2; C shifted by 0.5: 1.5 / 6 = 0.25;
+  // A is the author's person and D another gesture: never offered, though both are exact copies.
+  hc::Msrc12Library lib;
+  lib.entries = {entry("A", 1, {{0, 0}, {1, 0}, {2, 0}}),       entry("C", 1, {{0, 0.5}, {1, 0.5}, {2, 0.5}}),
+                 entry("B", 1, {{0, 1}, {1, 1}, {2, 1}}),       entry("D", 2, {{0, 0}, {1, 0}, {2, 0}}),
+                 entry("B", 1, {{0, 0.1}, {1, 0.1}, {2, 0.1}}), entry("E", 1, {{0, 0}, {2, 0}})};
+  hc::PcaProjection proj;  // keeps the first two coordinates
+  proj.p(0, 0) = proj.p(1, 1) = 1.0;
+  const std::vector<std::vector<hc::Vec2>> own{{{0, 0}, {1, 0}, {2, 0}}};
+  const auto two = hc::nearest_library_curves(lib, 1, "A", proj, own, 2);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_NEAR(two[0][0].y(), 0.1, 1e-12);  // B1
+  EXPECT_EQ(two[1].size(), 2u);            // E
+  const auto all = hc::nearest_library_curves(lib, 1, "A", proj, own, 10);
+  ASSERT_EQ(all.size(), 3u);  // one per person: B, E, C
+  EXPECT_NEAR(all[2][0].y(), 0.5, 1e-12);
+  EXPECT_TRUE(hc::nearest_library_curves(lib, 1, "A", proj, own, 0).empty());
+  EXPECT_TRUE(hc::nearest_library_curves(lib, 3, "A", proj, own, 5).empty());
+}
+
+TEST(Msrc12LibraryTest, EntriesAreTheAuthoredTriggerRepetitions) {
+  // 30 Hz, x = t; APs at 1, 2, 3, 4 s; templates 2, fraction 0.5: repetitions 1 and 2 run from
+  // 1.5 to 2.0 s and from 2.5 to 3.0 s (16 frames each), as evaluate_msrc12_pair authors them.
+  hc::Msrc12Sequence s{"P_x", 4, "07", {}, {1.0, 2.0, 3.0, 4.0}};
+  s.clip.rate_hz = 30.0;
+  for (int i = 0; i <= 150; ++i) s.clip.frames.push_back({i / 30.0, xy(i / 30.0, 0.0)});
+  hc::Msrc12Protocol p;
+  p.templates = 2;
+  p.template_fraction = 0.5;
+  const auto lib = hc::build_msrc12_library({&s}, p);
+  ASSERT_TRUE(lib) << lib.error().message;
+  ASSERT_EQ(lib->entries.size(), 2u);
+  for (std::size_t j = 0; j < 2; ++j) {
+    const auto& e = lib->entries[j];
+    EXPECT_EQ(e.person, "07");
+    EXPECT_EQ(e.gesture, 4);
+    ASSERT_EQ(e.frames.size(), 16u);
+    EXPECT_NEAR(e.frames.front()(0), 1.5 + static_cast<double>(j), 1e-12);
+    EXPECT_NEAR(e.frames.back()(0), 2.0 + static_cast<double>(j), 1e-12);
   }
 }

@@ -1,4 +1,5 @@
 #include "core/msrc12.hpp"
+#include "core/msrc12_library.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -175,6 +176,25 @@ Result<MotionClip> normalised(const MotionClip& clip, double tau_s, double floor
   return out;
 }
 
+Result<MotionClip> msrc12_trigger_features(const MotionClip& c, const Msrc12Protocol& pr) {
+  MotionClip out = pr.trigger_highpass_tau_s > 0.0 ? highpassed(c, pr.trigger_highpass_tau_s) : c;
+  if (!(pr.trigger_normalise_tau_s > 0.0)) return out;
+  return normalised(out, pr.trigger_normalise_tau_s, pr.trigger_normalise_floor_m, pr.trigger_normalise_centre,
+                    pr.trigger_normalise_reference_m);
+}
+
+std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, const std::vector<double>& ap,
+                                                        const Msrc12Protocol& pr) {
+  std::vector<Msrc12TemplateRange> ranges;
+  const std::size_t k = pr.author_rep;
+  for (std::size_t j = std::max<std::size_t>(k, 1); j < k + std::max<std::size_t>(pr.templates, 1) && j < ap.size(); ++j) {
+    const double t_start = ap[j] - pr.template_fraction * (ap[j] - ap[j - 1]);
+    const std::size_t b = clip.index_at(t_start), e = clip.index_at(ap[j] - pr.template_lead_s) + 1;
+    if (e > b + 3 && e <= clip.size()) ranges.push_back({b, e, j});
+  }
+  return ranges;
+}
+
 double msrc12_trigger_score(std::size_t action_points, std::size_t matched, std::size_t false_detections,
                             double mean_error_ms) {
   if (action_points == 0) return 0.0;
@@ -223,44 +243,39 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   const std::size_t k = pr.author_rep;
   if (k < 1 || k + 1 >= ap.size()) return make_error(ErrorCode::OutOfRange, author.id + ": too few action points");
   // The trigger detector's features, authored and acted alike (progress uses the body-centred clips).
-  const auto trigger_features = [&pr](const MotionClip& c) -> Result<MotionClip> {
-    MotionClip out = pr.trigger_highpass_tau_s > 0.0 ? highpassed(c, pr.trigger_highpass_tau_s) : c;
-    if (!(pr.trigger_normalise_tau_s > 0.0)) return out;
-    return normalised(out, pr.trigger_normalise_tau_s, pr.trigger_normalise_floor_m, pr.trigger_normalise_centre,
-                      pr.trigger_normalise_reference_m);
-  };
-  const auto author_trigger = trigger_features(author.clip);
+  const auto author_trigger = msrc12_trigger_features(author.clip, pr);
   if (!author_trigger) return author_trigger.error();
-  const auto act_features = trigger_features(act.clip);
+  const auto act_features = msrc12_trigger_features(act.clip, pr);
   if (!act_features) return act_features.error();
   const MotionClip& clip = *author_trigger;
   const MotionClip& act_trigger = *act_features;
-  // Trigger templates: repetitions k .. k+templates-1 of A, each from AP_j - f (AP_j - AP_{j-1}) to AP_j.
-  std::vector<std::pair<std::size_t, std::size_t>> ranges;
-  double period = 0.0;  // mean authored repetition (expected-time acceptance)
-  for (std::size_t j = k; j < k + std::max<std::size_t>(pr.templates, 1) && j < ap.size(); ++j) {
-    const double t_start = ap[j] - pr.template_fraction * (ap[j] - ap[j - 1]);
-    const std::size_t b = clip.index_at(t_start), e = clip.index_at(ap[j] - pr.template_lead_s) + 1;
-    if (e > b + 3 && e <= clip.size()) { ranges.emplace_back(b, e); period += ap[j] - ap[j - 1]; }
-  }
+  const auto ranges = msrc12_template_ranges(clip, ap, pr);
   if (ranges.empty()) return make_error(ErrorCode::OutOfRange, author.id + ": template too short");
+  double period = 0.0;  // mean authored repetition (expected-time acceptance)
+  for (const auto& rg : ranges) period += ap[rg.rep] - ap[rg.rep - 1];
   std::size_t total = 0;
-  for (auto [b, e] : ranges) total += e - b;
+  for (const auto& rg : ranges) total += rg.end - rg.begin;
   Eigen::Matrix<double, 9, Eigen::Dynamic> all(9, static_cast<Eigen::Index>(total));
   Eigen::Index col = 0;
-  for (auto [b, e] : ranges) {
-    const auto m = to_matrix(clip, b, e);
+  for (const auto& rg : ranges) {
+    const auto m = to_matrix(clip, rg.begin, rg.end);
     all.middleCols(col, m.cols()) = m;
     col += m.cols();
   }
   const auto fit = pca_project(all);
   std::vector<std::vector<Vec2>> curves;
   col = 0;
-  for (auto [b, e] : ranges) {
-    curves.emplace_back(fit.curve.begin() + col, fit.curve.begin() + col + static_cast<Eigen::Index>(e - b));
-    col += static_cast<Eigen::Index>(e - b);
+  for (const auto& rg : ranges) {
+    const auto len = static_cast<Eigen::Index>(rg.end - rg.begin);
+    curves.emplace_back(fit.curve.begin() + col, fit.curve.begin() + col + len);
+    col += len;
   }
+  std::vector<std::vector<Vec2>> extra;  // gesture library: other persons' nearest repetitions
+  if (pr.library && pr.library_templates > 0)
+    extra = nearest_library_curves(*pr.library, author.gesture, author.person, fit.projection, curves,
+                                   pr.library_templates);
   TriggerDetector det(fit.projection, std::move(curves), pr.trigger, clip.rate_hz);
+  for (auto& c : extra) det.add_template(std::move(c), pr.library_eps_factor);
   if (pr.trigger.expect_max_score > 0.0) det.expect(period / static_cast<double>(ranges.size()), expect_anchor);
 
   Msrc12PairResult r;

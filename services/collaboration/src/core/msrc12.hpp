@@ -14,7 +14,9 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/progress_estimator.hpp"
@@ -33,6 +35,8 @@ struct Msrc12Sequence {
 /// Loads sequences.csv, action_points.csv and sequences/<id>.csv. progress(i, n) is called per file.
 Result<std::vector<Msrc12Sequence>> load_msrc12(const std::filesystem::path& dir,
                                                 const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+struct Msrc12Library;  // msrc12_library.hpp
 
 struct Msrc12Protocol {
   TriggerConfig trigger;
@@ -63,7 +67,26 @@ struct Msrc12Protocol {
   /// Per-gesture threshold coefficient (gesture id -> a), chosen on the training persons only
   /// (choose_per_gesture_a); gestures not listed use trigger.a.
   std::map<int, double> a_per_gesture;
+  /// Gesture library (beyond the paper; msrc12_library.hpp): other persons' authored repetitions
+  /// of the same gesture, offered as extra trigger templates. Off unless set and
+  /// library_templates > 0; the author's own person is never used.
+  std::shared_ptr<const Msrc12Library> library;
+  std::size_t library_templates{0};  ///< at most this many other persons' repetitions per group
+  double library_eps_factor{0.8};    ///< eps (and end gate) of a library template = this x the rule's
 };
+
+/// The trigger detector's features of a (body-centred) clip: the high-pass and the amplitude
+/// normalisation of the protocol, if on (identity otherwise).
+Result<MotionClip> msrc12_trigger_features(const MotionClip& clip, const Msrc12Protocol& protocol);
+/// Frame ranges [begin, end) of the trigger templates of a clip with action points ap:
+/// repetitions author_rep .. author_rep + templates - 1, repetition j from
+/// AP_j - template_fraction (AP_j - AP_{j-1}) to AP_j - template_lead_s (too short ones skipped).
+struct Msrc12TemplateRange {
+  std::size_t begin, end;  ///< frames [begin, end) of the clip
+  std::size_t rep;         ///< j: the repetition ends at action point j
+};
+std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, const std::vector<double>& ap,
+                                                        const Msrc12Protocol& protocol);
 
 /// Causal body-centring of a clip (see Msrc12Protocol::centre_tau_s).
 MotionClip body_centred(const MotionClip& clip, double tau_s);

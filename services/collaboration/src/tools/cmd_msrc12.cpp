@@ -11,6 +11,7 @@
 
 #include "core/eval_metrics.hpp"
 #include "core/msrc12.hpp"
+#include "core/msrc12_library.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/commands.hpp"
 #include "tools/defaults.hpp"
@@ -135,14 +136,15 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
           {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
           {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"verify_max_score", p.trigger.verify_max_score}, {"verify_a", p.trigger.verify_a}, {"verify_max_gain", p.trigger.verify_max_gain}, {"verify_confirm_s", p.trigger.verify_confirm_s}, {"expect_max_score", p.trigger.expect_max_score}, {"expect_tolerance", p.trigger.expect_tolerance}, {"expect_cycles", p.trigger.expect_cycles}, {"expect_tempo_gain", p.trigger.expect_tempo_gain}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"template_lead_s", p.template_lead_s}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
-          {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)}};
+          {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)},
+          {"library_templates", p.library_templates}, {"library_eps_factor", p.library_eps_factor}};
 }
 
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--swap-split", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--swap-split", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -168,6 +170,13 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --verify-gain G: largest amplitude ratio normalised away, [1, 10] (default 2)\n"
            "  --verify-confirm C: the check waits max(--confirm, C) s without improvement, [0, 2] (default 0)\n"
            "  [--expect S [--expect-tolerance D] [--expect-cycles C] [--expect-tempo G]] [--tune-expect] [--lead S] [--swap-split]\n"
+           "  [--library M [--library-eps F]] [--tune-library]\n"
+           "  --library M: gesture library, 0 = off: each group also gets the M other persons' authored\n"
+           "    repetitions of its gesture nearest (DTW) to its own templates, one per person, from the train\n"
+           "    persons only (never the author's own person), [0, 10]\n"
+           "  --library-eps F: eps and end-gate limit of a library template = F x the rule's, (0, 2] (default 0.8)\n"
+           "  --tune-library: with --tune, also choose it on train, last (after per-gesture a, --tune-adapt,\n"
+           "    --tune-relative, --tune-expect): off or M 1 / 2 / 4 x F 0.6 / 0.8 / 1\n"
            "  --lead S: each trigger template ends S s before its action point, so the detector fires about\n"
            "    that much earlier (anticipation), [0, 0.5] (default 0)\n"
            "  --expect S: expected-time acceptance, 0 = off: also accept a local minimum with score in [1, S)\n"
@@ -226,6 +235,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double adapt = static_cast<double>(proto.trigger.adapt_max);
   double expect_cycles = static_cast<double>(proto.trigger.expect_cycles);
   double norm_centre = proto.trigger_normalise_centre ? 1.0 : 0.0;
+  double library = static_cast<double>(proto.library_templates);
   for (auto nf : {NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
                   NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--lead", &proto.template_lead_s, 0, 0.5}, NumFlag{"--rep", &rep, 1, 8},
                   NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600}, NumFlag{"--trigger-highpass", &proto.trigger_highpass_tau_s, 0, 600},
@@ -247,6 +257,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                   NumFlag{"--expect-tolerance", &proto.trigger.expect_tolerance, 1e-6, 0.5},
                   NumFlag{"--expect-cycles", &expect_cycles, 1, 10},
                   NumFlag{"--expect-tempo", &proto.trigger.expect_tempo_gain, 0, 1},
+                  NumFlag{"--library", &library, 0, 10}, NumFlag{"--library-eps", &proto.library_eps_factor, 1e-6, 2},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
@@ -260,6 +271,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.trigger.velocity_lag = static_cast<int>(vlag);
   proto.trigger.adapt_max = static_cast<int>(adapt);
   proto.trigger.expect_cycles = static_cast<int>(expect_cycles);
+  proto.library_templates = static_cast<std::size_t>(library);
   if (norm_centre != 0.0 && norm_centre != 1.0) {
     std::cerr << "error: option --normalise-centre = '" << *a->get("--normalise-centre") << "' must be 0 or 1\n";
     return kExitUsage;
@@ -317,6 +329,15 @@ int cmd_eval_msrc12(int argc, char** argv) {
     for (auto* x : v)
       for (auto* y : v)
         if (within ? x == y : x != y) (train_persons.count(key.first) ? train : test).emplace_back(x, y);
+  if (proto.library_templates > 0 || a->has("--tune-library")) {  // from the training persons only
+    std::vector<const Msrc12Sequence*> train_seqs;
+    for (const auto& s : *seqs)
+      if (train_persons.count(s.person)) train_seqs.push_back(&s);
+    auto lib = build_msrc12_library(train_seqs, proto);
+    if (!lib) { std::cerr << "error: " << lib.error().message << "\n"; return kExitUsage; }
+    std::cerr << "gesture library: " << lib->entries.size() << " repetitions of " << train_persons.size() << " train persons\n";
+    proto.library = std::make_shared<const Msrc12Library>(std::move(*lib));
+  }
   const auto cap = static_cast<std::size_t>(max_pairs);
   if (train.size() > cap) train.resize(cap);
   if (test.size() > cap) test.resize(cap);
@@ -411,6 +432,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
                  {"expect_tolerance", {0.1, 0.2, 0.3}, [](auto& p, const auto& v) { p.trigger.expect_tolerance = v; }},
                  {"expect_cycles", {1, 3}, [](auto& p, const auto& v) { p.trigger.expect_cycles = v.template get<int>(); }},
                  {"expect_tempo_gain", {0.0, 0.3, 0.6}, [](auto& p, const auto& v) { p.trigger.expect_tempo_gain = v; }}});
+    if (a->has("--tune-library"))  // gesture library last, on top of everything chosen above (M = 0: off)
+      tune_grid({{"library_templates", proto.library_templates}},
+                {{"library_templates", {1, 2, 4}, [](auto& p, const auto& v) { p.library_templates = v.template get<std::size_t>(); }},
+                 {"library_eps_factor", {0.6, 0.8, 1.0}, [](auto& p, const auto& v) { p.library_eps_factor = v; }}});
     double best_prog = 1e9;  // progress smoothing: lowest mean error on train
     for (double sm : {0.0, 0.2, 0.4, 0.8, 1.2}) {
       Msrc12Protocol p = proto;

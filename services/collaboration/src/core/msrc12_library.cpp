@@ -1,0 +1,53 @@
+#include "core/msrc12_library.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <map>
+
+#include "core/dtw.hpp"
+
+namespace hrc::collaboration {
+
+Result<Msrc12Library> build_msrc12_library(const std::vector<const Msrc12Sequence*>& sequences,
+                                           const Msrc12Protocol& pr) {
+  Msrc12Library lib;
+  for (const auto* s : sequences) {
+    const MotionClip centred = pr.centre_tau_s > 0.0 ? body_centred(s->clip, pr.centre_tau_s) : s->clip;
+    const auto features = msrc12_trigger_features(centred, pr);
+    if (!features) return features.error();
+    for (const auto& rg : msrc12_template_ranges(*features, s->action_points, pr)) {
+      Msrc12LibraryEntry e{s->person, s->gesture, {}};
+      for (std::size_t i = rg.begin; i < rg.end; ++i) e.frames.push_back(features->frames[i].v);
+      lib.entries.push_back(std::move(e));
+    }
+  }
+  return lib;
+}
+
+std::vector<std::vector<Vec2>> nearest_library_curves(const Msrc12Library& library, int gesture,
+                                                      const std::string& exclude_person,
+                                                      const PcaProjection& projection,
+                                                      const std::vector<std::vector<Vec2>>& own, std::size_t m) {
+  struct Best { double d = std::numeric_limits<double>::infinity(); std::vector<Vec2> curve; };
+  std::map<std::string, Best> per_person;
+  if (m == 0 || own.empty()) return {};
+  for (const auto& e : library.entries) {
+    if (e.gesture != gesture || e.person == exclude_person || e.frames.size() < 2) continue;
+    std::vector<Vec2> c;
+    c.reserve(e.frames.size());
+    for (const auto& v : e.frames) c.push_back(projection.project(v));
+    double d = std::numeric_limits<double>::infinity();
+    for (const auto& o : own)
+      if (!o.empty()) d = std::min(d, dtw_distance(c, o) / static_cast<double>(c.size() + o.size()));
+    auto& b = per_person[e.person];
+    if (d < b.d) { b.d = d; b.curve = std::move(c); }
+  }
+  std::vector<const Best*> order;
+  for (const auto& [person, b] : per_person) order.push_back(&b);
+  std::stable_sort(order.begin(), order.end(), [](const Best* x, const Best* y) { return x->d < y->d; });
+  std::vector<std::vector<Vec2>> out;
+  for (std::size_t i = 0; i < order.size() && i < m; ++i) out.push_back(order[i]->curve);
+  return out;
+}
+
+}  // namespace hrc::collaboration
