@@ -78,13 +78,13 @@ struct Msrc12Protocol {
 /// The trigger detector's features of a (body-centred) clip: the high-pass and the amplitude
 /// normalisation of the protocol, if on (identity otherwise).
 Result<MotionClip> msrc12_trigger_features(const MotionClip& clip, const Msrc12Protocol& protocol);
-/// Frame ranges [begin, end) of the trigger templates of a clip with action points ap:
-/// repetitions author_rep .. author_rep + templates - 1, repetition j from
-/// AP_j - template_fraction (AP_j - AP_{j-1}) to AP_j - template_lead_s (too short ones skipped).
 struct Msrc12TemplateRange {
   std::size_t begin, end;  ///< frames [begin, end) of the clip
   std::size_t rep;         ///< j: the repetition ends at action point j
 };
+/// Frame ranges of the trigger templates of a clip with action points ap: repetitions
+/// author_rep .. author_rep + templates - 1, repetition j from AP_j - template_fraction
+/// (AP_j - AP_{j-1}) to AP_j - template_lead_s (too short ones skipped).
 std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, const std::vector<double>& ap,
                                                         const Msrc12Protocol& protocol);
 

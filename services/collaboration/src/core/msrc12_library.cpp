@@ -28,9 +28,9 @@ std::vector<std::vector<Vec2>> nearest_library_curves(const Msrc12Library& libra
                                                       const std::string& exclude_person,
                                                       const PcaProjection& projection,
                                                       const std::vector<std::vector<Vec2>>& own, std::size_t m) {
+  if (m == 0 || own.empty()) return {};
   struct Best { double d = std::numeric_limits<double>::infinity(); std::vector<Vec2> curve; };
   std::map<std::string, Best> per_person;
-  if (m == 0 || own.empty()) return {};
   for (const auto& e : library.entries) {
     if (e.gesture != gesture || e.person == exclude_person || e.frames.size() < 2) continue;
     std::vector<Vec2> c;

@@ -168,8 +168,9 @@ class TriggerDetector {
   TriggerDetector(PcaProjection projection, std::vector<std::vector<Vec2>> curves, TriggerConfig cfg,
                   double rate_hz);
   /// Adds a template (projected with this detector's PCA) whose eps and end-gate limit are
-  /// eps_factor x the rule's for its length, e.g. another person's performance of the gesture (MSRC-12 gesture
-  /// library). It counts as authored (never replaced by adaptation). Call before the first push.
+  /// eps_factor x the rule's for its length, e.g. another person's performance of the gesture
+  /// (MSRC-12 gesture library). It counts as authored (never replaced by adaptation). Call before
+  /// the first push; a curve of fewer than 2 samples is ignored.
   void add_template(std::vector<Vec2> curve, double eps_factor);
   /// Re-arms: forgets the stream and any candidate (adapted templates are kept).
   void reset();
