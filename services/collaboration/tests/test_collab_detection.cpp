@@ -262,6 +262,30 @@ TEST(ProgressSmoothingTest, ExactTempoIsTrackedExactlyAndAPauseSlowsTheOutput) {
   EXPECT_LT(second_half, first_half);       // and decelerates
 }
 
+TEST(ProgressSmoothingTest, TrackerStartedAtTheUsersTempoFollowsATwiceFasterUser) {
+  // The user moves at 2x the authored tempo (frame k at ramp[2k + 1]); the raw DTW argmin is then
+  // 2k + 2 (checked below), i.e. progress 2 (k + 1) / n. A tracker started at tempo 2 predicts
+  // exactly that, so its innovation stays 0 and it equals the truth; started at the authored
+  // tempo it lags behind.
+  const std::size_t n = 60;
+  std::vector<hc::Vec2> ramp;
+  for (std::size_t i = 0; i < n; ++i) ramp.emplace_back(0.05 * static_cast<double>(i), 0.0);
+  hc::ProgressConfig raw, smooth;
+  smooth.smoothing = 0.3;
+  hc::ProgressEstimator er(first_two(), ramp, raw), fast(first_two(), ramp, smooth), slow(first_two(), ramp, smooth);
+  fast.reset(2.0);
+  slow.reset(0.0);  // not positive: the authored tempo
+  double lag = 0.0;
+  for (std::size_t k = 0; k < n / 2; ++k) {
+    const auto v = at(ramp[2 * k + 1].x(), 0);
+    const double truth = 2.0 * static_cast<double>(k + 1) / n;
+    ASSERT_NEAR(er.push(v), truth, 1e-12) << k;
+    EXPECT_NEAR(fast.push(v), truth, 1e-12) << k;
+    lag += truth - slow.push(v);
+  }
+  EXPECT_GT(lag / static_cast<double>(n / 2), 0.05);  // the authored-tempo start lags by > 5 % on average
+}
+
 TEST(SlopeConstraintTest, TwiceFasterFiresFiveTimesFasterDoesNot) {
   // Template (i, 0), i = 0..9, 10 Hz: 1 s. Stream: far (-20, 0) frames, the gesture, far (30, 30).
   std::vector<hc::Vec2> y;

@@ -310,3 +310,16 @@ TEST(Msrc12LibraryTest, EntriesAreTheAuthoredTriggerRepetitions) {
     EXPECT_NEAR(e.frames.back()(0), 2.0 + static_cast<double>(j), 1e-12);
   }
 }
+
+TEST(Msrc12Test, UserTempoIsTheMeanOfTheLastPlausibleCycles) {
+  // Acted APs 0, 2, 3, 7, 8.5: cycles 2, 1, 4, 1.5; authored cycle 2 (plausible: 1..4).
+  const std::vector<double> aps{0.0, 2.0, 3.0, 7.0, 8.5};
+  EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo(aps, 0, 2.0, 1.0, 3), 1.0);        // no acted cycle yet
+  EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo(aps, 2, 2.0, 1.0, 1), 2.0);        // last cycle 1 s: twice as fast
+  EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo(aps, 2, 2.0, 1.0, 3), 2.0 / 1.5);  // mean of 2 and 1
+  EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo(aps, 4, 2.0, 1.0, 2), 2.0 / 2.75); // mean of 1.5 and 4
+  EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo(aps, 4, 2.0, 0.5, 1), std::sqrt(2.0 / 1.5));
+  EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo(aps, 4, 2.0, 0.0, 3), 1.0);        // weight 0: off
+  EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo(aps, 3, 1.0, 1.0, 3), 1.0 / 1.5);  // authored 1: the 4 s cycle is skipped
+  EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo({0.0, 10.0}, 1, 2.0, 1.0, 3), 1.0); // only an implausible cycle
+}

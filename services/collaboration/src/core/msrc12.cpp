@@ -195,6 +195,19 @@ std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, 
   return ranges;
 }
 
+double msrc12_user_tempo(const std::vector<double>& aps, std::size_t j, double authored, double weight,
+                         std::size_t cycles) {
+  if (!(weight > 0.0) || !(authored > 0.0)) return 1.0;
+  double sum = 0.0;  // the user's last acted cycles of plausible length
+  std::size_t n = 0;
+  for (std::size_t i = std::min(j, aps.empty() ? 0 : aps.size() - 1); i > 0 && n < std::max<std::size_t>(cycles, 1); --i) {
+    const double c = aps[i] - aps[i - 1];
+    if (c <= 2.0 * authored && c >= 0.5 * authored) { sum += c; ++n; }
+  }
+  if (n == 0) return 1.0;
+  return std::clamp(std::pow(authored * static_cast<double>(n) / sum, weight), 0.5, 2.0);
+}
+
 double msrc12_trigger_score(std::size_t action_points, std::size_t matched, std::size_t false_detections,
                             double mean_error_ms) {
   if (action_points == 0) return 0.0;
@@ -333,7 +346,9 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   for (std::size_t j = 0; j + 1 < aps.size(); ++j) {
     const double s = aps[j], en = aps[j + 1];
     if (en - s > 2.0 * typical || en - s < 0.5 * typical) continue;  // long pause or missed annotation
-    for (auto& e : ests) e.reset();
+    const double prev = j > 0 ? aps[j] - aps[j - 1] : typical;  // the user's last cycle
+    const double tempo = msrc12_user_tempo(aps, j, typical, pr.progress_user_tempo, pr.progress_user_cycles);
+    for (auto& e : ests) e.reset(tempo);
     std::vector<std::pair<double, double>> tp;
     for (std::size_t i = act.clip.index_at(s); i < act.clip.size() && act.clip.frames[i].t <= en; ++i) {
       double sum = 0.0;
@@ -348,6 +363,7 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
       r.progress_errors.push_back(std::abs(estp - q / 100.0));
       r.progress_signed.push_back(estp - q / 100.0);
       r.progress_clock_errors.push_back(std::abs(std::min(1.0, (t - s) / typical) - q / 100.0));
+      r.progress_last_cycle_clock_errors.push_back(std::abs(std::min(1.0, (t - s) / prev) - q / 100.0));
     }
   }
   return r;

@@ -67,6 +67,12 @@ struct Msrc12Protocol {
   /// Per-gesture threshold coefficient (gesture id -> a), chosen on the training persons only
   /// (choose_per_gesture_a); gestures not listed use trigger.a.
   std::map<int, double> a_per_gesture;
+  /// Progress: start each acted cycle's tracker (ProgressConfig::smoothing > 0) at
+  /// (authored cycle / U)^w instead of the authored tempo (w = 0, the default), U the mean of the
+  /// user's last progress_user_cycles acted cycles (AP_j - AP_{j-1}, those within 0.5-2x the
+  /// authored cycle), clamped to [0.5, 2]; the first acted cycle keeps the authored tempo. [0, 1]
+  double progress_user_tempo{0.0};
+  std::size_t progress_user_cycles{1};  ///< >= 1
   /// Gesture library (beyond the paper; msrc12_library.hpp): other persons' authored repetitions
   /// of the same gesture, offered as extra trigger templates. Off unless set and
   /// library_templates > 0; the author's own person is never used.
@@ -131,6 +137,9 @@ struct Msrc12PairResult {
   /// Reference, not a model output: |min(1, elapsed / authored cycle duration) - actual|, i.e. a
   /// clock that assumes the author's tempo. Shows how much of the error DTW removes (or adds).
   std::vector<double> progress_clock_errors;
+  /// Reference, same: a clock at the user's previous acted cycle, |min(1, elapsed / (AP_j -
+  /// AP_{j-1})) - actual| (the authored cycle for the first acted cycle).
+  std::vector<double> progress_last_cycle_clock_errors;
   std::size_t frames{0};
   double update_seconds{0};
 };
@@ -140,6 +149,13 @@ struct Msrc12PairResult {
 /// counting (interval_detected, interval_errors_s). Appends to r.
 void match_msrc12_detections(const std::vector<double>& detections, const std::vector<double>& action_points,
                              double window, Msrc12PairResult& r);
+
+/// Tempo (Msrc12Protocol::progress_user_tempo) at which the progress tracker of acted cycle j
+/// (from aps[j] to aps[j + 1]) starts: (authored / U)^weight clamped to [0.5, 2], U the mean of
+/// the last `cycles` acted cycles aps[i] - aps[i - 1], i <= j, that lie within 0.5-2x authored.
+/// 1 (the authored tempo) if weight is 0 or there is no such cycle yet.
+double msrc12_user_tempo(const std::vector<double>& aps, std::size_t j, double authored, double weight,
+                         std::size_t cycles);
 
 /// Trigger score used for tuning: % APs matched - false detections per 100 APs - 0.01 x mean error (ms).
 double msrc12_trigger_score(std::size_t action_points, std::size_t matched, std::size_t false_detections,

@@ -24,13 +24,14 @@ ProgressEstimator::ProgressEstimator(PcaProjection projection, std::vector<Vec2>
   reset();
 }
 
-void ProgressEstimator::reset() {
+void ProgressEstimator::reset(double tempo) {
+  if (!(tempo > 0.0) || !std::isfinite(tempo)) tempo = 1.0;
   prev_.assign(curve_.size() + 1, kInf);
   cur_.assign(curve_.size() + 1, kInf);
   prev_[0] = 0.0;  // D[0][0] = 0: the first live frame aligns with the group start
   progress_ = 0.0;
   track_p_ = 0.0;
-  track_v_ = curve_.empty() ? 0.0 : 1.0 / static_cast<double>(curve_.size());
+  track_v_ = curve_.empty() ? 0.0 : tempo / static_cast<double>(curve_.size());
 }
 
 double ProgressEstimator::push(const Vec9& v) {

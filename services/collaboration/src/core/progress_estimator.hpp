@@ -31,7 +31,10 @@ Status validate(const ProgressConfig& cfg);
 class ProgressEstimator {
  public:
   ProgressEstimator(PcaProjection projection, std::vector<Vec2> curve, ProgressConfig cfg);
-  void reset();
+  /// Restarts the group. tempo: the alpha-beta tracker (smoothing > 0) starts predicting at
+  /// tempo x the authored rate (e.g. the authored / the user's last duration of this group); a
+  /// non-positive or non-finite tempo means 1.
+  void reset(double tempo = 1.0);
   /// Feeds one frame; returns progress in (0, 1].
   double push(const Vec9& v);
   double progress() const { return progress_; }

@@ -32,7 +32,7 @@ std::string gesture_key(int g) {
 nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double window_s) {
   std::size_t aps = 0, matched = 0, fals = 0, frames = 0, in_interval = 0;
   double secs = 0;
-  std::vector<double> err, perr, clock, ierr;
+  std::vector<double> err, perr, clock, last_clock, ierr;
   std::map<std::string, std::vector<double>> per_g;
   for (const auto& r : rs) {
     aps += r.action_points;
@@ -47,6 +47,7 @@ nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double wi
     g.insert(g.end(), r.errors_s.begin(), r.errors_s.end());
     perr.insert(perr.end(), r.progress_errors.begin(), r.progress_errors.end());
     clock.insert(clock.end(), r.progress_clock_errors.begin(), r.progress_clock_errors.end());
+    last_clock.insert(last_clock.end(), r.progress_last_cycle_clock_errors.begin(), r.progress_last_cycle_clock_errors.end());
   }
   nlohmann::json pg = nlohmann::json::object();
   for (auto& [k, v] : per_g) pg[k] = to_json(compute_stats(v), 1000.0);
@@ -62,7 +63,8 @@ nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double wi
               {"detected", in_interval}, {"detected_pct", pct(in_interval)},
               {"error_ms", to_json(compute_stats(ierr), 1000.0)}}}}},
           {"progress", {{"error_pct", to_json(compute_stats(perr), 100.0)},
-                        {"clock_reference_error_pct", to_json(compute_stats(clock), 100.0)}}},
+                        {"clock_reference_error_pct", to_json(compute_stats(clock), 100.0)},
+                        {"last_cycle_clock_reference_error_pct", to_json(compute_stats(last_clock), 100.0)}}},
           {"update", {{"frames", frames}, {"us_per_frame", frames ? 1e6 * secs / static_cast<double>(frames) : 0.0}}}};
 }
 
@@ -136,14 +138,14 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
           {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
           {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"verify_max_score", p.trigger.verify_max_score}, {"verify_a", p.trigger.verify_a}, {"verify_max_gain", p.trigger.verify_max_gain}, {"verify_confirm_s", p.trigger.verify_confirm_s}, {"expect_max_score", p.trigger.expect_max_score}, {"expect_tolerance", p.trigger.expect_tolerance}, {"expect_cycles", p.trigger.expect_cycles}, {"expect_tempo_gain", p.trigger.expect_tempo_gain}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"template_lead_s", p.template_lead_s}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
-          {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)},
+          {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"progress_user_tempo", p.progress_user_tempo}, {"progress_user_cycles", p.progress_user_cycles}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)},
           {"library_templates", p.library_templates}, {"library_eps_factor", p.library_eps_factor}};
 }
 
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--swap-split", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
@@ -151,7 +153,12 @@ int cmd_eval_msrc12(int argc, char** argv) {
         << "usage: hrc-collab eval-msrc12 <dir> [--json] [--report out.json] [--png out.png] [--tune]\n"
            "  [--within] [--templates K] [--per-gesture-a] [--a X] [--threshold rel|abs] [--confirm S]\n"
            "  [--spring-confirm] [--min-duration R] [--max-speedup R] [--fraction F] [--rep K] [--window S] [--max-pairs N]\n"
-           "  [--no-monotonic] [--progress-exp E] [--progress-smooth T] [--centre-tau S]\n"
+           "  [--no-monotonic] [--progress-exp E] [--progress-smooth T] [--progress-user-tempo W [--progress-user-cycles N]]\n"
+           "  [--centre-tau S]\n"
+           "  --progress-smooth T: alpha-beta tracking of the progress, time constant T x the cycle, [0, 2] (0 = off)\n"
+           "  --progress-user-tempo W: with T > 0, each acted cycle's tracker starts at (authored cycle / U)^W x\n"
+           "    the authored tempo, U the mean of the user's last N acted cycles (--progress-user-cycles, default 1,\n"
+           "    [1, 20]); [0, 1] (default 0: the authored tempo); --tune chooses T, W and N on train\n"
            "  [--velocity W] [--velocity-lag L] [--time-scales s1,s2,..] [--adapt M] [--adapt-confidence C] [--tune-adapt]\n"
            "  --adapt M: online template adaptation, up to M fired matches become extra templates (0 = off)\n"
            "  --adapt-confidence C: adopt a fired match only if its score d / eps <= C (default 1)\n"
@@ -222,7 +229,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "Persons are split in two: train (1st, 3rd, ... in sorted order) and test (--swap-split: the other\n"
            "way round, the second fold of a 2-fold check); --tune grid-searches\n"
            "a, confirm, min duration, max speed-up (and with --per-gesture-a one a per gesture) and the progress\n"
-           "smoothing on train only; figures are reported for both splits.\n";
+           "smoothing and user tempo on train only; figures are reported for both splits.\n";
     return a->has("--help") ? kExitOk : kExitUsage;
   }
   Msrc12Protocol proto = msrc12_defaults();
@@ -236,6 +243,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double expect_cycles = static_cast<double>(proto.trigger.expect_cycles);
   double norm_centre = proto.trigger_normalise_centre ? 1.0 : 0.0;
   double library = static_cast<double>(proto.library_templates);
+  double user_cycles = static_cast<double>(proto.progress_user_cycles);
   for (auto nf : {NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
                   NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--lead", &proto.template_lead_s, 0, 0.5}, NumFlag{"--rep", &rep, 1, 8},
                   NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600}, NumFlag{"--trigger-highpass", &proto.trigger_highpass_tau_s, 0, 600},
@@ -257,6 +265,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                   NumFlag{"--expect-tolerance", &proto.trigger.expect_tolerance, 1e-6, 0.5},
                   NumFlag{"--expect-cycles", &expect_cycles, 1, 10},
                   NumFlag{"--expect-tempo", &proto.trigger.expect_tempo_gain, 0, 1},
+                  NumFlag{"--progress-user-tempo", &proto.progress_user_tempo, 0, 1}, NumFlag{"--progress-user-cycles", &user_cycles, 1, 20},
                   NumFlag{"--library", &library, 0, 10}, NumFlag{"--library-eps", &proto.library_eps_factor, 1e-6, 2},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
@@ -272,6 +281,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.trigger.adapt_max = static_cast<int>(adapt);
   proto.trigger.expect_cycles = static_cast<int>(expect_cycles);
   proto.library_templates = static_cast<std::size_t>(library);
+  proto.progress_user_cycles = static_cast<std::size_t>(user_cycles);
   if (norm_centre != 0.0 && norm_centre != 1.0) {
     std::cerr << "error: option --normalise-centre = '" << *a->get("--normalise-centre") << "' must be 0 or 1\n";
     return kExitUsage;
@@ -436,15 +446,22 @@ int cmd_eval_msrc12(int argc, char** argv) {
       tune_grid({{"library_templates", proto.library_templates}},
                 {{"library_templates", {1, 2, 4}, [](auto& p, const auto& v) { p.library_templates = v.template get<std::size_t>(); }},
                  {"library_eps_factor", {0.6, 0.8, 1.0}, [](auto& p, const auto& v) { p.library_eps_factor = v; }}});
-    double best_prog = 1e9;  // progress smoothing: lowest mean error on train
-    for (double sm : {0.0, 0.2, 0.4, 0.8, 1.2}) {
-      Msrc12Protocol p = proto;
-      p.progress.smoothing = sm;
-      const double e = summarize_msrc(run(train, p, false), p.window_s)["progress"]["error_pct"]["mean"].get<double>();
-      tuning.push_back({{"progress_smoothing", sm}, {"progress_error_mean_pct", e}});
-      std::cerr << "tune progress smoothing=" << sm << " error=" << e << "\n";
-      if (e < best_prog) { best_prog = e; proto.progress.smoothing = sm; }
-    }
+    // Progress: smoothing x the user's tempo (weight w on the mean of the last N acted cycles;
+    // w = 0: the authored tempo): lowest mean error on train.
+    double best_prog = 1e9;
+    for (double sm : {0.0, 0.2, 0.4, 0.8, 1.2})
+      for (auto [w, n] : std::vector<std::pair<double, std::size_t>>{{0.0, 1}, {0.5, 1}, {0.5, 3}, {0.5, 10}, {1.0, 1}, {1.0, 3}, {1.0, 10}}) {
+        if (sm == 0.0 && w > 0.0) continue;  // the tempo only starts the smoothing tracker
+        Msrc12Protocol p = proto;
+        p.progress.smoothing = sm;
+        p.progress_user_tempo = w;
+        p.progress_user_cycles = n;
+        const double e = summarize_msrc(run(train, p, false), p.window_s)["progress"]["error_pct"]["mean"].get<double>();
+        tuning.push_back({{"progress_smoothing", sm}, {"progress_user_tempo", w}, {"progress_user_cycles", n},
+                          {"progress_error_mean_pct", e}});
+        std::cerr << "tune progress smoothing=" << sm << " user_tempo=" << w << " user_cycles=" << n << " error=" << e << "\n";
+        if (e < best_prog) { best_prog = e; proto.progress.smoothing = sm; proto.progress_user_tempo = w; proto.progress_user_cycles = n; }
+      }
   }
   auto rtrain = run(train, proto, true);
   auto rtest = run(test, proto, true);
