@@ -238,12 +238,24 @@ TEST(MultiTemplateTest, ScoresAreNormalisedByEachTemplatesThreshold) {
   EXPECT_NEAR(det.threshold(), 1.5, 1e-12);  // eps of the first template
 }
 
-TEST(ProgressSmoothingTest, ExactTempoIsTrackedExactlyAndAPauseSlowsTheOutput) {
-  const std::size_t n = 60;
+namespace {
+// A straight group (0.05 i, 0), i < n, for the progress tests.
+std::vector<hc::Vec2> progress_ramp(std::size_t n) {
   std::vector<hc::Vec2> ramp;
   for (std::size_t i = 0; i < n; ++i) ramp.emplace_back(0.05 * static_cast<double>(i), 0.0);
-  hc::ProgressConfig raw, smooth;
-  smooth.smoothing = 0.3;
+  return ramp;
+}
+hc::ProgressConfig smoothing_config(double t) {
+  hc::ProgressConfig c;
+  c.smoothing = t;
+  return c;
+}
+}  // namespace
+
+TEST(ProgressSmoothingTest, ExactTempoIsTrackedExactlyAndAPauseSlowsTheOutput) {
+  const std::size_t n = 60;
+  const auto ramp = progress_ramp(n);
+  const hc::ProgressConfig raw, smooth = smoothing_config(0.3);
   hc::ProgressEstimator er(first_two(), ramp, raw), es(first_two(), ramp, smooth);
   for (std::size_t i = 0; i < n / 2; ++i) {  // authored tempo: the DTW argmin is i + 1, the tracker stays on it
     EXPECT_NEAR(es.push(at(ramp[i].x(), 0)), static_cast<double>(i + 1) / n, 1e-12);
@@ -268,10 +280,8 @@ TEST(ProgressSmoothingTest, TrackerStartedAtTheUsersTempoFollowsATwiceFasterUser
   // exactly that, so its innovation stays 0 and it equals the truth; started at the authored
   // tempo it lags behind.
   const std::size_t n = 60;
-  std::vector<hc::Vec2> ramp;
-  for (std::size_t i = 0; i < n; ++i) ramp.emplace_back(0.05 * static_cast<double>(i), 0.0);
-  hc::ProgressConfig raw, smooth;
-  smooth.smoothing = 0.3;
+  const auto ramp = progress_ramp(n);
+  const hc::ProgressConfig raw, smooth = smoothing_config(0.3);
   hc::ProgressEstimator er(first_two(), ramp, raw), fast(first_two(), ramp, smooth), slow(first_two(), ramp, smooth);
   fast.reset(2.0);
   slow.reset(0.0);  // not positive: the authored tempo
