@@ -217,6 +217,7 @@ TEST(MultiTemplateTest, AddedTemplateUsesItsOwnEpsFactor) {
       ASSERT_EQ(d.has_value(), fires) << "factor " << factor << " frame " << i;
       if (fires) {
         EXPECT_NEAR(d->distance, 0.6, 1e-12);
+        EXPECT_NEAR(d->score, 0.6 / 0.9, 1e-12);  // the firing carries its template's score
         EXPECT_EQ(det.best_template(), 1u);
       }
     }

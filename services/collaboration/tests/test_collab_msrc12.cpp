@@ -89,6 +89,30 @@ TEST(Msrc12Test, FiringsAreMatchedWithinTheWindowAndCountedAsThePaperDoes) {
   EXPECT_EQ(none.missed_aps.size(), 2u);
 }
 
+TEST(Msrc12Test, OffsetMissesAreConfidentUnmatchedFiringsOneToTwoWindowsAway) {
+  // APs 10, 14, 18, 22, 26. Firings 10.2, 12.7 (AP 14 missed: 1.3 s early), 18.1, 23.6 (AP 22
+  // missed: 1.6 s late), 28.5 (AP 26 missed: 2.5 s late, beyond 2 windows).
+  const std::vector<double> det = {10.2, 12.7, 18.1, 23.6, 28.5};
+  const auto with_scores = [&](std::vector<double> scores) {
+    hc::Msrc12PairResult r;
+    hc::match_msrc12_detections(det, {10.0, 14.0, 18.0, 22.0, 26.0}, 1.0, r);
+    r.detections = det;
+    r.detection_scores = std::move(scores);
+    return r;
+  };
+  // Matched firings 10.2 and 18.1 score 0.4 and 0.6: median (upper of two) 0.6.
+  const auto r = with_scores({0.4, 0.35, 0.6, 0.6, 0.1});
+  ASSERT_EQ(r.missed_aps.size(), 3u);
+  EXPECT_EQ(hc::msrc12_offset_misses(r, 1.0), 2u);   // 12.7 and 23.6; 28.5 is too far
+  EXPECT_EQ(hc::msrc12_offset_misses(with_scores({0.4, 0.35, 0.6, 0.9, 0.1}), 1.0), 1u);  // 23.6 scored worse
+  // Fewer than two matched firings: no reference score, nothing is counted.
+  hc::Msrc12PairResult one;
+  hc::match_msrc12_detections({10.2, 12.7}, {10.0, 14.0}, 1.0, one);
+  one.detections = {10.2, 12.7};
+  one.detection_scores = {0.4, 0.3};
+  EXPECT_EQ(hc::msrc12_offset_misses(one, 1.0), 0u);
+}
+
 TEST(Msrc12Test, PerGestureAIsTheBestScoringCandidate) {
   std::map<double, std::vector<hc::Msrc12PairResult>> by_a;
   // G1: a = 0.5 -> 80 - 0 - 2 = 78; a = 1.0 -> 100 - 50 - 2 = 48   => 0.5

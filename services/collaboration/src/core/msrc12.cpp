@@ -195,6 +195,33 @@ std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, 
   return ranges;
 }
 
+std::size_t msrc12_offset_misses(const Msrc12PairResult& r, double window) {
+  const std::size_t n = std::min(r.detections.size(), r.detection_scores.size());
+  std::vector<bool> unmatched(n, false);
+  std::vector<double> matched_scores;
+  for (std::size_t i = 0; i < n; ++i) {
+    unmatched[i] = std::find(r.false_firings.begin(), r.false_firings.end(), r.detections[i]) != r.false_firings.end();
+    if (!unmatched[i]) matched_scores.push_back(r.detection_scores[i]);
+  }
+  if (matched_scores.size() < 2) return 0;
+  const auto mid = matched_scores.begin() + static_cast<std::ptrdiff_t>(matched_scores.size() / 2);
+  std::nth_element(matched_scores.begin(), mid, matched_scores.end());
+  const double median = *mid;
+  std::vector<bool> used(n, false);
+  std::size_t count = 0;
+  for (double ap : r.missed_aps) {
+    std::size_t best = n;
+    for (std::size_t i = 0; i < n; ++i)
+      if (best == n || std::abs(r.detections[i] - ap) < std::abs(r.detections[best] - ap)) best = i;
+    if (best == n || used[best] || !unmatched[best] || r.detection_scores[best] > median) continue;
+    const double off = std::abs(r.detections[best] - ap);
+    if (off <= window || off > 2.0 * window) continue;
+    used[best] = true;
+    ++count;
+  }
+  return count;
+}
+
 double msrc12_user_tempo(const std::vector<double>& aps, std::size_t j, double authored, double weight,
                          std::size_t cycles) {
   if (!(weight > 0.0) || !(authored > 0.0)) return 1.0;
@@ -307,6 +334,7 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   for (const auto& f : act_trigger.frames) {
     if (auto d = det.push(f.t, f.v)) {
       fired.push_back(d->time);
+      r.detection_scores.push_back(d->score);
       if (det.last_verified()) r.verified_firings.push_back(d->time);
     }
     scores.push_back(det.last_score());

@@ -114,6 +114,7 @@ struct Msrc12PairResult {
   std::size_t action_points{0}, matched{0}, false_detections{0};
   std::vector<double> errors_s;         ///< |detection - AP| of matched detections
   std::vector<double> detections;       ///< firing times (s, act clock)
+  std::vector<double> detection_scores; ///< Detection::score of each firing, same order
   /// Diagnostics of each action point that no firing matched: its time, the lowest detector
   /// score min_k d_k / eps_k within window_s of it (< 1: below threshold, but gated, not a local
   /// minimum long enough, or the detector re-armed), and the signed offset of the nearest firing
@@ -149,6 +150,14 @@ struct Msrc12PairResult {
 /// counting (interval_detected, interval_errors_s). Appends to r.
 void match_msrc12_detections(const std::vector<double>& detections, const std::vector<double>& action_points,
                              double window, Msrc12PairResult& r);
+
+/// Misses that a confident firing explains (diagnostics of the 1 s criterion): the firing nearest
+/// to the missed AP lies more than window and at most 2 x window away, matched no AP, and scored
+/// at most the median score of the pair's matched firings, i.e. the motion matched the authored
+/// repetitions' end as well as where the firings were right, and the annotated AP sits elsewhere
+/// in the motion. Each firing explains at most one miss. Uses detections, detection_scores,
+/// missed_aps and false_firings; 0 if fewer than 2 firings were matched.
+std::size_t msrc12_offset_misses(const Msrc12PairResult& r, double window);
 
 /// Tempo (Msrc12Protocol::progress_user_tempo) at which the progress tracker of acted cycle j
 /// (from aps[j] to aps[j + 1]) starts: (authored / U)^weight clamped to [0.5, 2], U the mean of

@@ -372,7 +372,7 @@ std::optional<Detection> TriggerDetector::decide(double t) {
   if (best <= gated_score) last_gate_ = Gate::None;
   if (best < level && (!cand_ || best < cand_score_)) {
     const auto& sp = templates_[best_k].spring;
-    cand_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance()};
+    cand_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance(), best};
     cand_score_ = best;
     cand_template_ = best_k;
     cand_end_ = sp.now();
@@ -403,7 +403,7 @@ void TriggerDetector::track_near_miss(double t, double score, std::size_t k) {
   prev_near_score_ = score;
   if (near_blocked_ || !(score < kInf) || (near_ && score >= near_score_)) return;
   const auto& sp = templates_[k].spring;
-  near_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance()};
+  near_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance(), score};
   near_score_ = score;
   near_template_ = k;
   near_start_ = sp.match_start();
@@ -459,7 +459,7 @@ std::optional<Detection> NaiveTriggerDetector::push(double t, const Vec9& v) {
   for (std::size_t k = 0; k < n; ++k) ordered_[k] = window_[(count_ + k) % n];
   const double d = dtw_distance(ordered_.data(), n, curve_.data(), n, row_a_, row_b_);
   last_d_ = d;
-  if (d < eps_ && (!cand_ || d < cand_->distance)) cand_ = Detection{t, t, t, d};
+  if (d < eps_ && (!cand_ || d < cand_->distance)) cand_ = Detection{t, t, t, d, d / eps_};
   if (cand_ && (t - cand_->match_end) >= cfg_.confirm_s - 1e-9) {
     Detection out = *cand_;
     out.time = t;

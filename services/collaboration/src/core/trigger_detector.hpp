@@ -152,6 +152,7 @@ struct Detection {
   double match_end{0.0};   ///< stream time of the best match end (the local minimum)
   double match_start{0.0}; ///< stream time of the best match start
   double distance{0.0};    ///< DTW distance at the minimum
+  double score{0.0};       ///< distance / eps of the matching template (< 1 unless accepted at a raised level)
 };
 
 /// Streaming trigger detector for one group (O(n) per frame and template).

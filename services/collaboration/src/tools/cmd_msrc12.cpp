@@ -82,13 +82,15 @@ std::vector<Msrc12PairResult> run(const std::vector<Pair>& pairs, const Msrc12Pr
 
 /// Where misses and false detections come from: misses by the lowest score near the AP and by
 /// whether a firing was close (early/late, outside the window); false detections by the offset to
-/// the nearest AP; the sequences with the most misses / false detections.
+/// the nearest AP; the sequences with the most misses / false detections; the misses a confident
+/// firing 1-2 windows away explains (msrc12_offset_misses: the annotation, not the motion, moved).
 nlohmann::json diagnostics(const std::vector<Msrc12PairResult>& rs, double window_s) {
   std::size_t never_below = 0, below = 0, fired_early = 0, fired_late = 0, no_firing_near = 0;
-  std::size_t f_before = 0, f_after = 0, f_far = 0, g_tail = 0, g_short = 0, g_long = 0;
+  std::size_t f_before = 0, f_after = 0, f_far = 0, g_tail = 0, g_short = 0, g_long = 0, offset = 0;
   std::vector<std::pair<std::size_t, std::string>> worst_miss, worst_false;
   std::vector<double> min_scores;
   for (const auto& r : rs) {
+    offset += msrc12_offset_misses(r, window_s);
     for (std::size_t j = 0; j < r.missed_aps.size(); ++j) {
       const double sc = r.missed_min_score[j], off = r.missed_nearest_firing_s[j];
       (sc < 1.0 ? below : never_below)++;
@@ -115,6 +117,7 @@ nlohmann::json diagnostics(const std::vector<Msrc12PairResult>& rs, double windo
   return {{"missed", {{"never_below_threshold", never_below}, {"below_threshold_not_fired", below},
                       {"nearest_firing_early_by_1_to_3_windows", fired_early}, {"nearest_firing_late_by_1_to_3_windows", fired_late},
                       {"no_firing_within_3_windows", no_firing_near},
+                      {"confident_firing_1_to_2_windows_away", offset},
                       {"end_gate_rejected_near_ap", g_tail}, {"too_short_rejected_near_ap", g_short}, {"too_long_rejected_near_ap", g_long}, {"min_score", to_json(compute_stats(min_scores), 1.0)},
                       {"sequences_with_misses", worst_miss.size()}, {"worst_sequences", top(worst_miss)}}},
           {"false", {{"before_nearest_ap", f_before}, {"after_nearest_ap", f_after}, {"farther_than_3_windows", f_far},
@@ -479,7 +482,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
     for (const auto& r : rs)
       per_pair.push_back({{"author", r.author}, {"act", r.act}, {"action_points", r.action_points},
                           {"matched", r.matched}, {"false_detections", r.false_detections},
-                          {"detections_s", r.detections}, {"missed_s", r.missed_aps},
+                          {"detections_s", r.detections}, {"detection_scores", r.detection_scores}, {"missed_s", r.missed_aps},
                           {"missed_min_score", r.missed_min_score}, {"missed_nearest_firing_s", r.missed_nearest_firing_s},
                           {"missed_end_gate_frames", r.missed_gate_tail}, {"missed_too_short_frames", r.missed_gate_short},
                           {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s},
