@@ -1045,3 +1045,86 @@ TEST(VerifyTest, ValidationNamesTheFieldAndTheRange) {
       {&hc::TriggerConfig::verify_confirm_s, 2.5, "trigger.verify_confirm_s must be in [0, 2]"},
   });
 }
+
+TEST(RearmOverlapTest, AnEarlyFiringNoLongerHidesTheRepetitionsEnd) {
+  // Template (0,0) (1,0) (2,0) (3,0), eps = 0.375 x 4 = 1.5, confirm 0, 10 Hz. Stream: far, then
+  // (0,0) (1,0) (2,0), a pause at (2,0) for two more frames, then (3,0), then far. At frame 3 the
+  // template's end is not reached yet, but d = 0 + 0 + 0 + |(2,0) - (3,0)| = 1 < 1.5: it fires
+  // early (match frames 1..3, L = 0.3 s). Off: later matches start after that firing; at frame 6
+  // the best is (2,0)->T0..T2, (3,0)->T3, d = 2 + 1 + 0 + 0 = 3: the repetition's end never fires.
+  // Overlap 0.7 keeps floor(0.7 x 3) = 2 frames of the fired match ((1,0), (2,0)), and a later match
+  // must end at or after 0.3 + 0.7 x 0.3 = 0.51 s: at frame 6 (0.6 s) the path (1,0)->T0 (cost 1),
+  // (1,0)->T1, (2,0) x 3->T2, (3,0)->T3 has d = 1 and fires, starting before the first firing.
+  // Overlap 0.3 keeps floor(0.9) = 0 frames: as off.
+  const std::vector<hc::Vec2> tpl{{0, 0}, {1, 0}, {2, 0}, {3, 0}};
+  hc::TriggerConfig c = exact_config();
+  c.a = 0.375;
+  const auto run = [&](const std::vector<hc::Vec9>& s) {
+    hc::TriggerDetector det(first_two(), tpl, c, 10.0);
+    std::vector<hc::Detection> fired;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (auto d = det.push(0.1 * static_cast<double>(i), s[i])) fired.push_back(*d);
+    return fired;
+  };
+  const std::vector<hc::Vec9> paused{at(10, 10), at(0, 0), at(1, 0), at(2, 0), at(2, 0), at(2, 0), at(3, 0), at(10, 10)};
+  for (double q : {0.0, 0.3, 0.7}) {
+    c.rearm_overlap = q;
+    ASSERT_TRUE(hc::validate(c));
+    const auto fired = run(paused);
+    ASSERT_EQ(fired.size(), q == 0.7 ? 2u : 1u) << "overlap " << q;
+    EXPECT_NEAR(fired[0].time, 0.3, 1e-12);
+    EXPECT_NEAR(fired[0].match_start, 0.1, 1e-12);
+    EXPECT_NEAR(fired[0].distance, 1.0, 1e-12);
+    if (q == 0.7) {
+      EXPECT_NEAR(fired[1].time, 0.6, 1e-12);
+      EXPECT_NEAR(fired[1].match_start, 0.2, 1e-12);  // before the first firing: replayed frames
+      EXPECT_NEAR(fired[1].distance, 1.0, 1e-12);
+    }
+  }
+  // Without the pause, (3,0) comes at 0.4 s: the same d = 1 path ends before 0.51 s, so the end of
+  // the fired match does not fire twice.
+  c.rearm_overlap = 0.7;
+  EXPECT_EQ(run({at(10, 10), at(0, 0), at(1, 0), at(2, 0), at(3, 0), at(10, 10), at(10, 10)}).size(), 1u);
+  c.rearm_overlap = 0.95;
+  const auto st = hc::validate(c);
+  EXPECT_EQ(st ? std::string() : st.error().message, "trigger.rearm_overlap must be in [0, 0.9]");
+}
+
+TEST(RearmOverlapTest, ReplayedFramesKeepTheirVelocities) {
+  // After an overlapping re-arm the detector must score the stream as fresh SPRING columns started
+  // at the first kept frame, with each kept frame's original stream velocity. Reference: a
+  // detector that never fires (confirm 10 s), fed the frames before the first kept one, re-armed
+  // by hand (reset() keeps the velocity ring, as the firing does), then fed the rest.
+  const std::vector<hc::Vec2> tpl{{0, 0}, {1, 0}, {2, 0}, {3, 0}};
+  hc::TriggerConfig c = exact_config();
+  c.a = 0.375;
+  c.velocity_weight = 0.5;
+  c.rearm_overlap = 0.7;
+  std::vector<hc::Vec9> s;
+  for (double x : {10.0, 0.0, 1.0, 2.0, 2.5, 3.0, 3.2, 1.0, 10.0}) s.push_back(at(x, x == 10.0 ? 10.0 : 0.0));
+  const auto frame = [](double t) { return static_cast<std::size_t>(std::lround(10.0 * t)); };
+  hc::TriggerDetector det(first_two(), tpl, c, 10.0);
+  std::vector<double> dist(s.size());
+  std::optional<hc::Detection> first;
+  std::size_t fired_at = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    auto d = det.push(0.1 * static_cast<double>(i), s[i]);
+    dist[i] = det.last_distance();
+    if (d && !first) { first = d; fired_at = i; }
+  }
+  ASSERT_TRUE(first.has_value());
+  const std::size_t start = frame(first->match_start), end = frame(first->match_end);
+  const std::size_t keep = static_cast<std::size_t>(std::floor(0.7 * static_cast<double>(end - start + 1)));
+  ASSERT_GT(keep, 0u);
+  hc::TriggerConfig rc = c;
+  rc.confirm_s = 10.0;
+  rc.rearm_overlap = 0.0;
+  hc::TriggerDetector ref(first_two(), tpl, rc, 10.0);
+  const std::size_t from = end + 1 - keep;
+  for (std::size_t i = 0; i < from; ++i) ref.push(0.1 * static_cast<double>(i), s[i]);
+  ref.reset();
+  for (std::size_t i = from; i < s.size(); ++i) {
+    ref.push(0.1 * static_cast<double>(i), s[i]);
+    if (i > fired_at) { EXPECT_NEAR(dist[i], ref.last_distance(), 1e-12) << "frame " << i; }
+  }
+}

@@ -62,6 +62,8 @@ Status validate(const TriggerConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "trigger.expect_cycles must be in [1, 10]");
   if (!(cfg.expect_tempo_gain >= 0.0 && cfg.expect_tempo_gain <= 1.0))
     return make_error(ErrorCode::InvalidArgument, "trigger.expect_tempo_gain must be in [0, 1]");
+  if (!(cfg.rearm_overlap >= 0.0 && cfg.rearm_overlap <= 0.9))
+    return make_error(ErrorCode::InvalidArgument, "trigger.rearm_overlap must be in [0, 0.9]");
   return {};
 }
 
@@ -288,10 +290,34 @@ Vec2 TriggerDetector::stream_velocity(const Vec2& x) {
   return v;
 }
 
+void TriggerDetector::rearm_with_overlap(std::int64_t start, std::int64_t end) {
+  // Keep the last rearm_overlap of the fired match [start, end] and every frame after it.
+  const auto keep = static_cast<std::int64_t>(std::floor(cfg_.rearm_overlap * static_cast<double>(end - start + 1)));
+  const auto from = static_cast<std::size_t>(std::clamp<std::int64_t>(end + 1 - keep, 0, static_cast<std::int64_t>(times_.size())));
+  // ... and the next match must end at least as long after the fired one as it may reuse of it.
+  const double fired_len = times_[static_cast<std::size_t>(end)] - times_[static_cast<std::size_t>(start)] + 1.0 / rate_hz_;
+  const double until = times_[static_cast<std::size_t>(end)] + cfg_.rearm_overlap * fired_len;
+  std::vector<double> t(times_.begin() + static_cast<std::ptrdiff_t>(from), times_.end());
+  std::vector<Vec2> x(frames_.begin() + static_cast<std::ptrdiff_t>(from), frames_.end());
+  std::vector<Vec2> dx;
+  if (!velocities_.empty()) dx.assign(velocities_.begin() + static_cast<std::ptrdiff_t>(from), velocities_.end());
+  reset();
+  times_ = std::move(t);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (dx.empty()) for (auto& tp : templates_) tp.spring.push(x[i]);
+    else for (auto& tp : templates_) tp.spring.push(x[i], dx[i]);
+  }
+  frames_ = std::move(x);
+  velocities_ = std::move(dx);
+  rearm_until_ = until;
+}
+
 void TriggerDetector::reset() {
   for (auto& tp : templates_) tp.spring.reset();
   times_.clear();
   frames_.clear();
+  velocities_.clear();
+  rearm_until_ = -kInf;
   cand_.reset();
   near_.reset();
   prev_near_score_ = kInf;
@@ -302,11 +328,12 @@ void TriggerDetector::reset() {
 std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   times_.push_back(t);
   const Vec2 x = proj_.project(v);
-  if (cfg_.adapt_max > 0 || cfg_.verify_max_score > 0.0) frames_.push_back(x);
+  if (cfg_.adapt_max > 0 || cfg_.verify_max_score > 0.0 || cfg_.rearm_overlap > 0.0) frames_.push_back(x);
   if (recent_.empty()) {
     for (auto& tp : templates_) tp.spring.push(x);
   } else {
     const Vec2 dx = stream_velocity(x);
+    if (cfg_.rearm_overlap > 0.0) velocities_.push_back(dx);
     for (auto& tp : templates_) tp.spring.push(x, dx);
   }
   auto det = decide(t);
@@ -316,7 +343,8 @@ std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
       adopt(cand_start_, cand_end_);
     if (expect_period_ > 0.0) track_tempo(det->match_end);
     const double d = last_d_, sc = last_score_;
-    reset();
+    if (cfg_.rearm_overlap > 0.0 && !last_verified_) rearm_with_overlap(cand_start_, cand_end_);
+    else reset();
     last_d_ = d;
     last_score_ = sc;
   }
@@ -370,7 +398,7 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     best_k = k;
   }
   if (best <= gated_score) last_gate_ = Gate::None;
-  if (best < level && (!cand_ || best < cand_score_)) {
+  if (best < level && (!cand_ || best < cand_score_) && t >= rearm_until_) {
     const auto& sp = templates_[best_k].spring;
     cand_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance(), best};
     cand_score_ = best;

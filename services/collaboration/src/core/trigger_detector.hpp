@@ -122,6 +122,13 @@ struct TriggerConfig {
   /// within 0.35 of a whole number k of periods moves the period towards I / k with this gain
   /// (P <- (1 - g) P + g I / k, kept within [0.5, 2] x the period given to expect()). 0 = off.
   double expect_tempo_gain{0.0};  ///< g, [0, 1]
+  /// Re-arming with overlap: after a firing, a later match may start up to this fraction q of the
+  /// fired match's length L before the fired match's end (those frames are replayed into the fresh
+  /// SPRING columns) and must end at least q x L after it. A firing early in a repetition then no
+  /// longer leaves too little of it for the repetition's true end to match, while the end of the
+  /// fired match cannot fire twice. 0 = off (default): later matches start after the firing, the
+  /// paper's re-arm. [0, 0.9]
+  double rearm_overlap{0.0};
 };
 
 Status validate(const TriggerConfig& cfg);
@@ -227,6 +234,7 @@ class TriggerDetector {
   Template make_template(std::vector<Vec2> c) const;
   void track_tempo(double match_end);  // moves the anchor (and the period, expect_tempo_gain)
   void adopt(std::int64_t start, std::int64_t end);
+  void rearm_with_overlap(std::int64_t start, std::int64_t end);
   void learn_tail_limits(const std::vector<std::vector<Vec2>>& curves);
   void track_near_miss(double t, double score, std::size_t k);
   std::optional<Detection> verify_near_miss(double t);
@@ -238,7 +246,9 @@ class TriggerDetector {
   std::size_t authored_{0};          // templates_[0, authored_) are never replaced
   std::size_t adapt_next_{0};        // FIFO: adapted slot replaced next once adapt_max are held
   double vw_{0.0};                   // velocity weight of the Spring rows (0: off)
-  std::vector<Vec2> frames_;         // adaptation or verification on: projected frames since reset
+  std::vector<Vec2> frames_;         // adaptation, verification or overlap on: projected frames since reset
+  std::vector<Vec2> velocities_;     // overlap and velocity on: stream velocity of each frame since reset
+  double rearm_until_{-kInf};        // overlap: no match may end before this (stream time)
   std::vector<double> times_;  // stream time of each push since reset
   std::vector<Vec2> recent_;   // last velocity_lag projected frames (ring; kept across re-arms)
   std::size_t recent_n_{0};
