@@ -34,7 +34,7 @@ hrc_add_tool(hrc-collab
     src/tools/cmd_msrc12.cpp
   LINK hrc::collaboration_core)
 
-foreach(t dtw detection authoring persistence msrc12)
+foreach(t dtw detection acceptance rearm authoring persistence msrc12)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
 
