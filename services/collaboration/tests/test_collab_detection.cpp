@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <tuple>
 
 #include "trigger_test_fixtures.hpp"
 
@@ -410,4 +411,36 @@ TEST(VelocityFeatureTest, EndGateOnPositionsOnlyLeavesTheVelocityTermOut) {
     EXPECT_DOUBLE_EQ(sc.push(hc::Vec2(3, 4), hc::Vec2(1, 0)), 7.0);
     EXPECT_DOUBLE_EQ(sc.tail_mean_cost(), positions_only ? 5.0 : 7.0);
   }
+}
+
+TEST(ConfirmGainTest, SmallImprovementsOnAHeldPoseDoNotPostponeTheFiring) {
+  // Template (0,0) (1,0) (2,0) (2,0) (2,0) (2,0): the gesture ends in a held pose. Stream at 10 Hz:
+  // far, (0,0), (1,0), then the hold at (2, y) with y = 0.010, 0.009, ..., 0.006, then far. The best
+  // path ending at frame 3 puts the four hold samples on (2, 0.010): d = 0.040; then each new hold
+  // frame takes over the last samples: d = 0.010 + 3 x 0.009 = 0.037 (frame 4), 0.035 (5), 0.034
+  // (6); at frame 7 all five hold frames must be matched: 0.040. Confirmation 0.2 s.
+  // Gain 0: every improvement restarts the wait: fires at 0.8 s on the 0.034 minimum (frame 6).
+  // Gain 0.1: 0.037 is not below 0.9 x 0.040 = 0.036, 0.035 is (frame 5); 0.034 is not below
+  // 0.9 x 0.035: fires at 0.7 s. Gain 0.15: none of them is below 0.034: fires at 0.5 s.
+  const std::vector<hc::Vec2> tpl{{0, 0}, {1, 0}, {2, 0}, {2, 0}, {2, 0}, {2, 0}};
+  const std::vector<hc::Vec9> s{at(10, 10), at(0, 0), at(1, 0), at(2, 0.010), at(2, 0.009), at(2, 0.008),
+                                at(2, 0.007), at(2, 0.006), at(10, 10), at(10, 10)};
+  hc::TriggerConfig c = exact_config();
+  c.confirm_s = 0.2;
+  for (auto [gain, time, match_end, dist] : std::vector<std::tuple<double, double, double, double>>{
+           {0.0, 0.8, 0.6, 0.034}, {0.1, 0.7, 0.5, 0.035}, {0.15, 0.5, 0.3, 0.040}}) {
+    c.confirm_min_gain = gain;
+    ASSERT_TRUE(hc::validate(c));
+    hc::TriggerDetector det(first_two(), tpl, c, 10.0);
+    std::vector<hc::Detection> fired;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (auto d = det.push(0.1 * static_cast<double>(i), s[i])) fired.push_back(*d);
+    ASSERT_EQ(fired.size(), 1u) << "gain " << gain;
+    EXPECT_NEAR(fired[0].time, time, 1e-9) << "gain " << gain;
+    EXPECT_NEAR(fired[0].match_end, match_end, 1e-9) << "gain " << gain;
+    EXPECT_NEAR(fired[0].distance, dist, 1e-12) << "gain " << gain;
+  }
+  c.confirm_min_gain = 0.6;
+  const auto st = hc::validate(c);
+  EXPECT_EQ(st ? std::string() : st.error().message, "trigger.confirm_min_gain must be in [0, 0.5]");
 }

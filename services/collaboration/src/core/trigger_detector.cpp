@@ -11,6 +11,8 @@ Status validate(const TriggerConfig& cfg) {
   if (!(cfg.a > 0.0) || cfg.a > 100.0) return make_error(ErrorCode::InvalidArgument, "trigger.a must be in (0, 100]");
   if (cfg.confirm_s < 0.0 || cfg.confirm_s > 2.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.confirm_s must be in [0, 2]");
+  if (!(cfg.confirm_min_gain >= 0.0 && cfg.confirm_min_gain <= 0.5))
+    return make_error(ErrorCode::InvalidArgument, "trigger.confirm_min_gain must be in [0, 0.5]");
   if (cfg.min_duration_ratio < 0.0 || cfg.min_duration_ratio > 1.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.min_duration_ratio must be in [0, 1]");
   if (cfg.tail_fraction < 0.0 || cfg.tail_fraction > 1.0)
@@ -398,7 +400,7 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     best_k = k;
   }
   if (best <= gated_score) last_gate_ = Gate::None;
-  if (best < level && (!cand_ || best < cand_score_) && t >= rearm_until_) {
+  if (best < level && (!cand_ || best < (1.0 - cfg_.confirm_min_gain) * cand_score_) && t >= rearm_until_) {
     const auto& sp = templates_[best_k].spring;
     cand_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance(), best};
     cand_score_ = best;

@@ -37,6 +37,10 @@ struct TriggerConfig {
   ThresholdMode threshold{ThresholdMode::RelativeToSpread};  ///< meaning of a
   ConfirmMode confirm{ConfirmMode::LocalMin};              ///< candidate confirmation rule
   double confirm_s{0.1};   ///< LocalMin: seconds without improvement before firing, [0, 2]
+  /// LocalMin: a lower score replaces the candidate (and restarts the wait) only if it is below
+  /// (1 - confirm_min_gain) x the candidate's, so noise on a held final pose does not keep
+  /// postponing the firing. 0 = any improvement (the paper's local minimum). [0, 0.5]
+  double confirm_min_gain{0.0};
   double min_duration_ratio{0.4};  ///< reject matches shorter than this x group duration, [0, 1]
   double max_duration_ratio{3.0};  ///< reject matches longer than this x group duration, >= 1
   /// Slope constraint on the SPRING path: no stretch of the match may be more than this many times

@@ -139,7 +139,7 @@ nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
 nlohmann::json protocol_json(const Msrc12Protocol& p) {
   return {{"a", p.trigger.a}, {"threshold", p.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
           {"confirm_s", p.trigger.confirm_s}, {"min_duration_ratio", p.trigger.min_duration_ratio}, {"max_speedup", p.trigger.max_speedup}, {"tail_factor", p.trigger.tail_factor},
-          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"verify_max_score", p.trigger.verify_max_score}, {"verify_a", p.trigger.verify_a}, {"verify_max_gain", p.trigger.verify_max_gain}, {"verify_confirm_s", p.trigger.verify_confirm_s}, {"expect_max_score", p.trigger.expect_max_score}, {"expect_tolerance", p.trigger.expect_tolerance}, {"expect_cycles", p.trigger.expect_cycles}, {"expect_tempo_gain", p.trigger.expect_tempo_gain}, {"rearm_overlap", p.trigger.rearm_overlap}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
+          {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"verify_max_score", p.trigger.verify_max_score}, {"verify_a", p.trigger.verify_a}, {"verify_max_gain", p.trigger.verify_max_gain}, {"verify_confirm_s", p.trigger.verify_confirm_s}, {"expect_max_score", p.trigger.expect_max_score}, {"expect_tolerance", p.trigger.expect_tolerance}, {"expect_cycles", p.trigger.expect_cycles}, {"expect_tempo_gain", p.trigger.expect_tempo_gain}, {"rearm_overlap", p.trigger.rearm_overlap}, {"confirm_min_gain", p.trigger.confirm_min_gain}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"template_lead_s", p.template_lead_s}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"progress_user_tempo", p.progress_user_tempo}, {"progress_user_cycles", p.progress_user_cycles}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)},
           {"library_templates", p.library_templates}, {"library_eps_factor", p.library_eps_factor}};
@@ -148,8 +148,8 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--swap-split", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--swap-split", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -187,7 +187,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --library-eps F: eps and end-gate limit of a library template = F x the rule's, (0, 2] (default 0.8)\n"
            "  --tune-library: with --tune, also choose it on train, last (after per-gesture a, --tune-adapt,\n"
            "    --tune-relative, --tune-expect): off or M 1 / 2 / 4 x F 0.6 / 0.8 / 1\n"
-           "  [--rearm-overlap Q] [--tune-rearm]\n"
+           "  [--confirm-gain G] [--tune-confirm-gain] [--rearm-overlap Q] [--tune-rearm]\n"
+           "  --confirm-gain G: a lower score restarts the confirmation wait only if below (1 - G) x the\n"
+           "    candidate's, [0, 0.5] (default 0: any improvement)\n"
+           "  --tune-confirm-gain: with --tune, also choose it on train after per-gesture a: off or 0.02 / 0.05 / 0.1\n"
            "  --rearm-overlap Q: after a firing, a later match may start up to Q x the fired match's length\n"
            "    before its end (0 = off: only after the firing), [0, 0.9]\n"
            "  --tune-rearm: with --tune, also choose it on train right after per-gesture a: off or 0.25 / 0.4 / 0.55\n"
@@ -276,6 +279,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                   NumFlag{"--library", &library, 0, 10}, NumFlag{"--library-eps", &proto.library_eps_factor, 1e-6, 2},
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--rearm-overlap", &proto.trigger.rearm_overlap, 0, 0.9},
+                  NumFlag{"--confirm-gain", &proto.trigger.confirm_min_gain, 0, 0.5},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
     auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
@@ -430,6 +434,9 @@ int cmd_eval_msrc12(int argc, char** argv) {
       }
       proto = grid_best;
     };
+    if (a->has("--tune-confirm-gain"))  // the confirmation's minimum gain at the chosen setting (0: off)
+      tune_grid({{"confirm_min_gain", proto.trigger.confirm_min_gain}},
+                {{"confirm_min_gain", {0.02, 0.05, 0.1}, [](auto& p, const auto& v) { p.trigger.confirm_min_gain = v; }}});
     if (a->has("--tune-rearm"))  // re-arming with overlap at the chosen setting (0: off)
       tune_grid({{"rearm_overlap", proto.trigger.rearm_overlap}},
                 {{"rearm_overlap", {0.25, 0.4, 0.55}, [](auto& p, const auto& v) { p.trigger.rearm_overlap = v; }}});
