@@ -306,8 +306,10 @@ void TriggerDetector::rearm_with_overlap(std::int64_t start, std::int64_t end) {
   reset();
   times_ = std::move(t);
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if (dx.empty()) for (auto& tp : templates_) tp.spring.push(x[i]);
-    else for (auto& tp : templates_) tp.spring.push(x[i], dx[i]);
+    for (auto& tp : templates_) {
+      if (dx.empty()) tp.spring.push(x[i]);
+      else tp.spring.push(x[i], dx[i]);
+    }
   }
   frames_ = std::move(x);
   velocities_ = std::move(dx);
