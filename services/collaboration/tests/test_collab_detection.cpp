@@ -440,7 +440,8 @@ TEST(ConfirmGainTest, SmallImprovementsOnAHeldPoseDoNotPostponeTheFiring) {
     EXPECT_NEAR(fired[0].match_end, match_end, 1e-9) << "gain " << gain;
     EXPECT_NEAR(fired[0].distance, dist, 1e-12) << "gain " << gain;
   }
-  c.confirm_min_gain = 0.6;
-  const auto st = hc::validate(c);
-  EXPECT_EQ(st ? std::string() : st.error().message, "trigger.confirm_min_gain must be in [0, 0.5]");
+  expect_validation_errors(exact_config(), {
+      {&hc::TriggerConfig::confirm_min_gain, 0.6, "trigger.confirm_min_gain must be in [0, 0.5]"},
+      {&hc::TriggerConfig::confirm_min_gain, -0.01, "trigger.confirm_min_gain must be in [0, 0.5]"},
+  });
 }

@@ -138,9 +138,10 @@ TEST(RearmOverlapTest, AnEarlyFiringNoLongerHidesTheRepetitionsEnd) {
   // the fired match does not fire twice.
   c.rearm_overlap = 0.7;
   EXPECT_EQ(run({at(10, 10), at(0, 0), at(1, 0), at(2, 0), at(3, 0), at(10, 10), at(10, 10)}).size(), 1u);
-  c.rearm_overlap = 0.95;
-  const auto st = hc::validate(c);
-  EXPECT_EQ(st ? std::string() : st.error().message, "trigger.rearm_overlap must be in [0, 0.9]");
+  expect_validation_errors(exact_config(), {
+      {&hc::TriggerConfig::rearm_overlap, 0.95, "trigger.rearm_overlap must be in [0, 0.9]"},
+      {&hc::TriggerConfig::rearm_overlap, -0.1, "trigger.rearm_overlap must be in [0, 0.9]"},
+  });
 }
 
 TEST(RearmOverlapTest, ReplayedFramesKeepTheirVelocities) {
