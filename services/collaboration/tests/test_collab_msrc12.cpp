@@ -1,11 +1,14 @@
 // Smoke test on the real MSRC-12 head+hands data (skipped if the shared data is absent).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <optional>
 
+#include "core/dtw.hpp"
 #include "core/msrc12.hpp"
 #include "core/msrc12_library.hpp"
 
@@ -346,4 +349,90 @@ TEST(Msrc12Test, UserTempoIsTheMeanOfTheLastPlausibleCycles) {
   EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo(aps, 4, 2.0, 0.0, 3), 1.0);        // weight 0: off
   EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo(aps, 3, 1.0, 1.0, 3), 1.0 / 1.5);  // authored 1: the 4 s cycle is skipped
   EXPECT_DOUBLE_EQ(hc::msrc12_user_tempo({0.0, 10.0}, 1, 2.0, 1.0, 3), 1.0); // only an implausible cycle
+}
+
+TEST(Msrc12SelfCalibrationTest, SelfScoreIsTheMedianHeldOutScoreAgainstTheOtherRepetitions) {
+  // Three authored semicircles of radius 1, 1.2 and 1.5, 30 frames each, back to back (+10 still
+  // frames). Held-out repetition k runs through a detector of the other two; the reference is the
+  // brute-force subsequence DTW over the same frames (starts from a third of a repetition before
+  // it), each template's distance divided by its eps = a x n x spread, lowest over the ends within
+  // a fifth of a repetition (6 frames) of its end. The self score is the middle of the three.
+  const double radius[] = {1.0, 1.2, 1.5};
+  const int len = 30;
+  const auto clip = clip_of(3 * len + 10, 1.0 / 30.0, [&](int i) {
+    const int k = std::min(i / len, 2);
+    const double u = std::min(1.0, static_cast<double>(i - k * len) / (len - 1));
+    return xy(-radius[k] * std::cos(M_PI * u), radius[k] * std::sin(M_PI * u));
+  });
+  const std::vector<hc::Msrc12TemplateRange> ranges = {{0, 30, 1}, {30, 60, 2}, {60, 90, 3}};
+  Eigen::Matrix<double, 9, Eigen::Dynamic> all(9, 90);
+  for (int i = 0; i < 90; ++i) all.col(i) = clip.frames[static_cast<std::size_t>(i)].v;
+  const auto fit = hc::pca_project(all);
+  std::vector<std::vector<hc::Vec2>> curves;
+  for (const auto& r : ranges) curves.emplace_back(fit.curve.begin() + static_cast<long>(r.begin), fit.curve.begin() + static_cast<long>(r.end));
+  hc::TriggerConfig cfg;
+  cfg.a = 1.0;
+  cfg.confirm_s = 1.0;  // no firing (and re-arm) inside the scored stretch
+  cfg.expect_max_score = 1.5;  // ignored: the calibration uses the plain rule
+  std::vector<double> expected;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::size_t from = ranges[k].begin - std::min<std::size_t>(ranges[k].begin, len / 3);
+    const std::size_t to = std::min<std::size_t>(clip.size(), ranges[k].end + len / 5);
+    std::vector<hc::Vec2> stream;
+    for (std::size_t i = from; i < to; ++i) stream.push_back(fit.projection.project(clip.frames[i].v));
+    double lo = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < 3; ++j) {
+      if (j == k) continue;
+      const auto d = hc::subsequence_dtw_bruteforce(stream, curves[j]);
+      const double eps = hc::trigger_threshold(cfg, curves[j].size(), fit.projection.spread);
+      for (std::size_t i = from; i < to; ++i)
+        if (i + len / 5 + 1 >= ranges[k].end) lo = std::min(lo, d[i - from] / eps);
+    }
+    expected.push_back(lo);
+  }
+  EXPECT_GT(expected[0], 0.0);
+  std::vector<double> sorted = expected;
+  std::sort(sorted.begin(), sorted.end());
+  const double s = hc::msrc12_self_score(clip, ranges, fit.projection, curves, cfg);
+  EXPECT_NEAR(s, sorted[1], 1e-9) << expected[0] << " " << expected[1] << " " << expected[2];
+  // One repetition gives nothing to compare with.
+  EXPECT_TRUE(std::isnan(hc::msrc12_self_score(clip, {ranges[0]}, fit.projection, {curves[0]}, cfg)));
+}
+
+TEST(Msrc12SelfCalibrationTest, FactorIsTheSelfScoreOverTheTargetWithinTheCap) {
+  const auto* seqs = msrc12_data();
+  if (!seqs) GTEST_SKIP() << "no data at " << msrc12_dir();
+  ASSERT_TRUE(*seqs);
+  hc::Msrc12Protocol p;
+  p.templates = 3;
+  p.centre_tau_s = 3.0;
+  auto off = hc::evaluate_msrc12_within((*seqs)->front(), p);
+  ASSERT_TRUE(off) << off.error().message;
+  EXPECT_TRUE(std::isnan(off->self_score));
+  EXPECT_EQ(off->self_factor, 1.0);
+  std::size_t capped = 0, free = 0;
+  for (double target : {0.01, 0.3, 0.99}) {
+    p.self_target = target;
+    p.self_cap = 1.5;
+    for (std::size_t i = 0; i < 20 && i < (*seqs)->size(); ++i) {
+      auto r = hc::evaluate_msrc12_within((**seqs)[i], p);
+      if (!r) continue;
+      ASSERT_TRUE(std::isfinite(r->self_score));
+      EXPECT_NEAR(r->self_factor, std::clamp(r->self_score / target, 1.0 / 1.5, 1.5), 1e-12);
+      (std::abs(r->self_factor - 1.0) > 0.49 || std::abs(r->self_factor - 1.0 / 1.5) < 1e-12 ? capped : free) += 1;
+    }
+  }
+  EXPECT_GT(capped, 0u);
+  EXPECT_GT(free, 0u);
+  // The factor multiplies a: at the cap it fires exactly as a 1.5x looser a without calibration.
+  p.self_target = 0.01;
+  auto cal = hc::evaluate_msrc12_within((*seqs)->front(), p);
+  ASSERT_TRUE(cal);
+  ASSERT_DOUBLE_EQ(cal->self_factor, 1.5);
+  p.self_target = 0.0;
+  p.trigger.a *= 1.5;
+  auto loose = hc::evaluate_msrc12_within((*seqs)->front(), p);
+  ASSERT_TRUE(loose);
+  EXPECT_EQ(cal->detections, loose->detections);
+  EXPECT_NE(cal->detections, off->detections);
 }

@@ -195,6 +195,36 @@ std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, 
   return ranges;
 }
 
+double msrc12_self_score(const MotionClip& clip, const std::vector<Msrc12TemplateRange>& ranges,
+                         const PcaProjection& projection, const std::vector<std::vector<Vec2>>& curves,
+                         const TriggerConfig& cfg_in) {
+  if (ranges.size() < 2 || curves.size() != ranges.size()) return std::numeric_limits<double>::quiet_NaN();
+  TriggerConfig cfg = cfg_in;  // the plain rule: no acceptance beyond the threshold
+  cfg.expect_max_score = 0.0;
+  cfg.relative_ratio = 0.0;
+  cfg.adapt_max = 0;
+  cfg.verify_max_score = 0.0;
+  std::vector<double> s;
+  for (std::size_t k = 0; k < ranges.size(); ++k) {
+    std::vector<std::vector<Vec2>> others;
+    for (std::size_t j = 0; j < ranges.size(); ++j)
+      if (j != k) others.push_back(curves[j]);
+    TriggerDetector det(projection, std::move(others), cfg, clip.rate_hz);
+    const std::size_t len = ranges[k].end - ranges[k].begin;
+    const std::size_t from = ranges[k].begin - std::min(ranges[k].begin, len / 3);
+    const std::size_t to = std::min(clip.size(), ranges[k].end + len / 5);
+    double lo = std::numeric_limits<double>::infinity();
+    for (std::size_t i = from; i < to; ++i) {
+      det.push(clip.frames[i].t, clip.frames[i].v);
+      if (i + len / 5 + 1 >= ranges[k].end) lo = std::min(lo, det.last_score());
+    }
+    s.push_back(lo);
+  }
+  const auto mid = s.begin() + static_cast<std::ptrdiff_t>(s.size() / 2);
+  std::nth_element(s.begin(), mid, s.end());
+  return *mid;
+}
+
 std::size_t msrc12_offset_misses(const Msrc12PairResult& r, double window) {
   const std::size_t n = std::min(r.detections.size(), r.detection_scores.size());
   std::vector<bool> unmatched(n, false);
@@ -310,6 +340,14 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
     curves.emplace_back(fit.curve.begin() + col, fit.curve.begin() + col + len);
     col += len;
   }
+  double self_score = std::numeric_limits<double>::quiet_NaN(), self_factor = 1.0;
+  if (pr.self_target > 0.0) {  // threshold where a held-out authored repetition scores self_target
+    self_score = msrc12_self_score(clip, ranges, fit.projection, curves, pr.trigger);
+    if (std::isfinite(self_score)) {
+      self_factor = std::clamp(self_score / pr.self_target, 1.0 / pr.self_cap, pr.self_cap);
+      pr.trigger.a *= self_factor;
+    }
+  }
   std::vector<std::vector<Vec2>> extra;  // gesture library: other persons' nearest repetitions
   if (pr.library && pr.library_templates > 0)
     extra = nearest_library_curves(*pr.library, author.gesture, author.person, fit.projection, curves,
@@ -325,6 +363,8 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   r.person = author.person;
   r.action_points = act.action_points.size();
   r.frames = act.clip.size();
+  r.self_score = self_score;
+  r.self_factor = self_factor;
   std::vector<double> fired;
   std::vector<double> scores;  // detector score per act frame (diagnostics of misses)
   std::vector<TriggerDetector::Gate> gates;

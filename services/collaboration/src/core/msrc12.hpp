@@ -79,6 +79,13 @@ struct Msrc12Protocol {
   std::shared_ptr<const Msrc12Library> library;
   std::size_t library_templates{0};  ///< at most this many other persons' repetitions per group
   double library_eps_factor{0.8};    ///< eps (and end gate) of a library template = this x the rule's
+  /// Self-calibrated threshold (beyond the paper; needs >= 2 templates): a is multiplied by
+  /// clamp(s / self_target, 1 / self_cap, self_cap), s = msrc12_self_score of the authored
+  /// repetitions, so the threshold is set where a held-out authored repetition scores
+  /// self_target: looser for a user whose repetitions differ among themselves, stricter for a
+  /// consistent one. 0 = off (default), else (0, 1].
+  double self_target{0.0};
+  double self_cap{1.5};  ///< [1, 4]
 };
 
 /// The trigger detector's features of a (body-centred) clip: the high-pass and the amplitude
@@ -93,6 +100,16 @@ struct Msrc12TemplateRange {
 /// (AP_j - AP_{j-1}) to AP_j - template_lead_s (too short ones skipped).
 std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, const std::vector<double>& ap,
                                                         const Msrc12Protocol& protocol);
+
+/// How well the authored repetitions match one another: for each template range k, a detector
+/// (cfg without expected-time, relative, adaptive or verifying acceptance) built from the other
+/// ranges' curves runs over range k with a third of its length before it and a fifth after; s_k
+/// is its lowest score within a fifth of the range's length of the range's end. Returns the median
+/// of the s_k (the upper middle one), or NaN with fewer than 2 ranges. Curves are ranges projected
+/// with projection, in order.
+double msrc12_self_score(const MotionClip& clip, const std::vector<Msrc12TemplateRange>& ranges,
+                         const PcaProjection& projection, const std::vector<std::vector<Vec2>>& curves,
+                         const TriggerConfig& cfg);
 
 /// Causal body-centring of a clip (see Msrc12Protocol::centre_tau_s).
 MotionClip body_centred(const MotionClip& clip, double tau_s);
@@ -143,6 +160,10 @@ struct Msrc12PairResult {
   std::vector<double> progress_last_cycle_clock_errors;
   std::size_t frames{0};
   double update_seconds{0};
+  /// Self-calibrated threshold (Msrc12Protocol::self_target): msrc12_self_score and the factor
+  /// applied to a (NaN and 1 when off).
+  double self_score{std::numeric_limits<double>::quiet_NaN()};
+  double self_factor{1.0};
 };
 
 /// Matches firings (time order) with action points: one to one, nearest first, within window

@@ -142,14 +142,15 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
           {"velocity_weight", p.trigger.velocity_weight}, {"velocity_lag", p.trigger.velocity_lag}, {"velocity_tail_positions", p.trigger.velocity_tail_positions}, {"time_scales", p.trigger.time_scales}, {"adapt_max", p.trigger.adapt_max}, {"adapt_confidence", p.trigger.adapt_confidence}, {"adapt_authored_only", p.trigger.adapt_authored_only}, {"adapt_eps_factor", p.trigger.adapt_eps_factor}, {"relative_ratio", p.trigger.relative_ratio}, {"relative_max_score", p.trigger.relative_max_score}, {"relative_window_s", p.trigger.relative_window_s}, {"relative_quantile", p.trigger.relative_quantile}, {"relative_confirm_s", p.trigger.relative_confirm_s}, {"tail_from_templates", p.trigger.tail_from_templates}, {"verify_max_score", p.trigger.verify_max_score}, {"verify_a", p.trigger.verify_a}, {"verify_max_gain", p.trigger.verify_max_gain}, {"verify_confirm_s", p.trigger.verify_confirm_s}, {"expect_max_score", p.trigger.expect_max_score}, {"expect_tolerance", p.trigger.expect_tolerance}, {"expect_cycles", p.trigger.expect_cycles}, {"expect_tempo_gain", p.trigger.expect_tempo_gain}, {"rearm_overlap", p.trigger.rearm_overlap}, {"confirm_min_gain", p.trigger.confirm_min_gain}, {"confirm", p.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
           {"template_fraction", p.template_fraction}, {"template_lead_s", p.template_lead_s}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"progress_user_tempo", p.progress_user_tempo}, {"progress_user_cycles", p.progress_user_cycles}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)},
-          {"library_templates", p.library_templates}, {"library_eps_factor", p.library_eps_factor}};
+          {"library_templates", p.library_templates}, {"library_eps_factor", p.library_eps_factor},
+          {"self_target", p.self_target}, {"self_cap", p.self_cap}};
 }
 
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--swap-split", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -187,6 +188,13 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --library-eps F: eps and end-gate limit of a library template = F x the rule's, (0, 2] (default 0.8)\n"
            "  --tune-library: with --tune, also choose it on train, last (after per-gesture a, --tune-adapt,\n"
            "    --tune-relative, --tune-expect): off or M 1 / 2 / 4 x F 0.6 / 0.8 / 1\n"
+           "  [--self-target T [--self-cap C]] [--tune-self]\n"
+           "  --self-target T: self-calibrated threshold, 0 = off: a is multiplied by clamp(s / T, 1/C, C),\n"
+           "    s = the median score of each authored repetition against the others (so a held-out authored\n"
+           "    repetition scores T); needs --templates >= 2; T in [0, 1]\n"
+           "  --self-cap C: largest factor either way, [1, 4] (default 1.5)\n"
+           "  --tune-self: with --tune, also choose it on train right after per-gesture a: off or T 0.3 / 0.4 /\n"
+           "    0.5 / 0.6 x C 1.25 / 1.5 / 2\n"
            "  [--confirm-gain G] [--tune-confirm-gain] [--rearm-overlap Q] [--tune-rearm]\n"
            "  --confirm-gain G: a lower score restarts the confirmation wait only if below (1 - G) x the\n"
            "    candidate's, [0, 0.5] (default 0: any improvement)\n"
@@ -280,6 +288,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--rearm-overlap", &proto.trigger.rearm_overlap, 0, 0.9},
                   NumFlag{"--confirm-gain", &proto.trigger.confirm_min_gain, 0, 0.5},
+                  NumFlag{"--self-target", &proto.self_target, 0, 1}, NumFlag{"--self-cap", &proto.self_cap, 1, 4},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
     auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
@@ -294,6 +303,11 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.trigger.expect_cycles = static_cast<int>(expect_cycles);
   proto.library_templates = static_cast<std::size_t>(library);
   proto.progress_user_cycles = static_cast<std::size_t>(user_cycles);
+  if ((proto.self_target > 0.0 || a->has("--tune-self")) && proto.templates < 2) {
+    std::cerr << "error: option --self-target / --tune-self needs --templates >= 2 (is " << proto.templates
+              << "): the calibration matches each authored repetition against the others\n";
+    return kExitUsage;
+  }
   if (norm_centre != 0.0 && norm_centre != 1.0) {
     std::cerr << "error: option --normalise-centre = '" << *a->get("--normalise-centre") << "' must be 0 or 1\n";
     return kExitUsage;
@@ -434,6 +448,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
       }
       proto = grid_best;
     };
+    if (a->has("--tune-self"))  // self-calibrated threshold on top of per-gesture a (T = 0: off)
+      tune_grid({{"self_target", proto.self_target}},
+                {{"self_target", {0.3, 0.4, 0.5, 0.6}, [](auto& p, const auto& v) { p.self_target = v; }},
+                 {"self_cap", {1.25, 1.5, 2.0}, [](auto& p, const auto& v) { p.self_cap = v; }}});
     if (a->has("--tune-confirm-gain"))  // the confirmation's minimum gain at the chosen setting (0: off)
       tune_grid({{"confirm_min_gain", proto.trigger.confirm_min_gain}},
                 {{"confirm_min_gain", {0.02, 0.05, 0.1}, [](auto& p, const auto& v) { p.trigger.confirm_min_gain = v; }}});
@@ -501,7 +519,9 @@ int cmd_eval_msrc12(int argc, char** argv) {
                           {"missed_min_score", r.missed_min_score}, {"missed_nearest_firing_s", r.missed_nearest_firing_s},
                           {"missed_end_gate_frames", r.missed_gate_tail}, {"missed_too_short_frames", r.missed_gate_short},
                           {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s},
-                          {"verified_s", r.verified_firings}});
+                          {"verified_s", r.verified_firings},
+                          {"self_score", std::isfinite(r.self_score) ? nlohmann::json(r.self_score) : nlohmann::json(nullptr)},
+                          {"self_factor", r.self_factor}});
     return per_pair;
   };
   report["test_pairs"] = pairs_json(rtest);
