@@ -302,11 +302,14 @@ Status CollaborationNode::dispatch(const std::string& verb, const Cmd& cmd, cons
       {"assign", &CollaborationNode::op_assign},   {"preview", &CollaborationNode::op_preview},
       {"act", &CollaborationNode::op_act},         {"stop", &CollaborationNode::op_stop},
       {"save", &CollaborationNode::op_save},       {"load", &CollaborationNode::op_load},
-      {"status", &CollaborationNode::op_status}};
+      {"status", &CollaborationNode::op_status},
+      {"record_example", &CollaborationNode::op_record_example},
+      {"clear_examples", &CollaborationNode::op_clear_examples}};
   const auto it = kHandlers.find(verb);
   if (it == kHandlers.end())
     return make_error(ErrorCode::InvalidArgument, "unknown action '" + verb + "' (record, stop_recording, extend, group, "
-                                                  "ungroup, trim, assign, preview, act, stop, save, load, status)");
+                                                  "ungroup, record_example, clear_examples, trim, assign, preview, act, "
+                                                  "stop, save, load, status)");
   if (verb != "record" && verb != "load" && verb != "status" && !session_)
     return make_error(ErrorCode::NotAllowed, "no task: record or load one first");
   return (this->*(it->second))(cmd, args);
@@ -382,6 +385,18 @@ Status CollaborationNode::op_ungroup(const Cmd& cmd, const Args& args) {
     return make_error(ErrorCode::OutOfRange, "ungroup: group " + std::to_string(cmd.step_index) + " >= " +
                                                  std::to_string(ts.groups().size()) + " groups of '" + ts.robot() + "'");
   return session_->ungroup(ts.robot(), ts.groups()[cmd.step_index].begin);
+}
+
+Status CollaborationNode::op_record_example(const Cmd& cmd, const Args& args) {
+  auto ri = robot_index(args);
+  if (!ri) return ri.error();
+  return session_->record_example(session_->task().robots[*ri].robot(), cmd.step_index);
+}
+
+Status CollaborationNode::op_clear_examples(const Cmd& cmd, const Args& args) {
+  auto ri = robot_index(args);
+  if (!ri) return ri.error();
+  return session_->clear_examples(session_->task().robots[*ri].robot(), cmd.step_index);
 }
 
 Status CollaborationNode::op_trim(const Cmd&, const Args& args) {

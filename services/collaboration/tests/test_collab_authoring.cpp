@@ -1,6 +1,7 @@
 // Authoring FSM: transition table (TEST_P over every mode x operation) and operation errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 #include <tuple>
 
@@ -14,7 +15,8 @@ namespace {
 
 constexpr Mode kModes[] = {Mode::HumanAuthoring, Mode::RobotAuthoring, Mode::Observation, Mode::Preview, Mode::Action};
 constexpr Op kOps[] = {Op::Record, Op::FinishRecording, Op::Extend, Op::Group, Op::Ungroup, Op::Trim, Op::SelectGroup,
-                       Op::AssignRobotAction, Op::CancelRobotAuthoring, Op::Preview, Op::StopPreview, Op::Act, Op::StopAction};
+                       Op::AssignRobotAction, Op::CancelRobotAuthoring, Op::Preview, Op::StopPreview, Op::Act, Op::StopAction,
+                       Op::RecordExample, Op::ClearExamples};
 
 /// Expected workflow, written independently of the implementation's table.
 std::optional<Mode> expected(Mode m, Op op) {
@@ -24,8 +26,8 @@ std::optional<Mode> expected(Mode m, Op op) {
       if (op == Op::FinishRecording) return Mode::Observation;
       return std::nullopt;
     case Mode::Observation:
-      if (op == Op::Group || op == Op::Ungroup || op == Op::Trim) return Mode::Observation;
-      if (op == Op::Extend) return Mode::HumanAuthoring;
+      if (op == Op::Group || op == Op::Ungroup || op == Op::Trim || op == Op::ClearExamples) return Mode::Observation;
+      if (op == Op::Extend || op == Op::RecordExample) return Mode::HumanAuthoring;
       if (op == Op::SelectGroup) return Mode::RobotAuthoring;
       if (op == Op::Preview) return Mode::Preview;
       if (op == Op::Act) return Mode::Action;
@@ -187,4 +189,73 @@ TEST_F(SessionTest, FullWorkflowRecordGroupAuthorPreviewAct) {
   EXPECT_GT(setpoints, 50u);
   ASSERT_TRUE(s.stop_action());
   EXPECT_EQ(s.mode(), Mode::Observation);
+}
+
+namespace {
+// Records frames k = 0..n-1 at 90 Hz starting at t0 (any clock), right hand x = amplitude x sin.
+void record_wave(hc::AuthoringSession& s, int n, double t0, double amplitude) {
+  for (int k = 0; k < n; ++k) {
+    hc::MotionFrame f;
+    f.t = t0 + k / 90.0;
+    f.v(6) = amplitude * std::sin(k / 10.0);
+    ASSERT_TRUE(s.record(f));
+  }
+}
+}  // namespace
+
+TEST_F(SessionTest, RecordedExampleIsAddedToTheTriggerGroup) {
+  record_line(3.0);
+  ASSERT_TRUE(s.finish_recording());
+  ASSERT_TRUE(s.group("arm", {"wave", hc::GroupType::Trigger, 10, 100}));
+  ASSERT_TRUE(s.group("arm", {"carry", hc::GroupType::Synchronize, 100, 200}));
+  ASSERT_TRUE(s.record_example("arm", 0));
+  EXPECT_EQ(s.mode(), Mode::HumanAuthoring);
+  record_wave(s, 120, 50.0, 0.7);
+  ASSERT_TRUE(s.finish_recording());
+  EXPECT_EQ(s.mode(), Mode::Observation);
+  EXPECT_EQ(s.task().clip.size(), 271u);  // the clip itself is unchanged
+  const auto& g = s.task().robots[0].groups()[0];
+  ASSERT_EQ(g.examples.size(), 1u);
+  ASSERT_EQ(g.examples[0].size(), 120u);  // recorded at the clip rate: kept frame for frame
+  EXPECT_NEAR(g.examples[0][30](6), 0.7 * std::sin(3.0), 1e-9);
+  ASSERT_TRUE(s.clear_examples("arm", 0));
+  EXPECT_TRUE(s.task().robots[0].groups()[0].examples.empty());
+}
+
+TEST_F(SessionTest, ExampleErrorsLeaveTheTaskUnchanged) {
+  record_line(3.0);
+  ASSERT_TRUE(s.finish_recording());
+  ASSERT_TRUE(s.group("arm", {"wave", hc::GroupType::Trigger, 10, 100}));
+  ASSERT_TRUE(s.group("arm", {"carry", hc::GroupType::Synchronize, 100, 200}));
+  EXPECT_EQ(s.record_example("arm", 1).error().code, hc::ErrorCode::InvalidArgument);  // not a trigger
+  EXPECT_EQ(s.record_example("arm", 2).error().code, hc::ErrorCode::OutOfRange);
+  EXPECT_EQ(s.record_example("nobody", 0).error().code, hc::ErrorCode::NotFound);
+  EXPECT_EQ(s.clear_examples("arm", 5).error().code, hc::ErrorCode::OutOfRange);
+  EXPECT_EQ(s.mode(), Mode::Observation);
+  // 20 frames for a 90-frame group: below 0.25 x its length. Dropped, back in Observation.
+  ASSERT_TRUE(s.record_example("arm", 0));
+  record_wave(s, 20, 0.0, 0.7);
+  auto st = s.finish_recording();
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().code, hc::ErrorCode::OutOfRange);
+  EXPECT_NE(st.error().message.find("0.25"), std::string::npos) << st.error().message;
+  EXPECT_NE(st.error().message.find("dropped"), std::string::npos) << st.error().message;
+  EXPECT_EQ(s.mode(), Mode::Observation);
+  EXPECT_TRUE(s.task().robots[0].groups()[0].examples.empty());
+  // Longer than 4 x the group: dropped too.
+  ASSERT_TRUE(s.record_example("arm", 0));
+  record_wave(s, 361, 0.0, 0.7);
+  EXPECT_EQ(s.finish_recording().error().code, hc::ErrorCode::OutOfRange);
+  // At most kMaxExamples.
+  for (std::size_t i = 0; i < hc::kMaxExamples; ++i) {
+    ASSERT_TRUE(s.record_example("arm", 0));
+    record_wave(s, 90, 0.0, 0.7);
+    ASSERT_TRUE(s.finish_recording());
+  }
+  EXPECT_EQ(s.record_example("arm", 0).error().code, hc::ErrorCode::OutOfRange);
+  EXPECT_EQ(s.task().robots[0].groups()[0].examples.size(), hc::kMaxExamples);
+  // A group given with examples is refused: they go through add_example's checks.
+  hc::Group g{"pre", hc::GroupType::Trigger, 220, 260};
+  g.examples.push_back(std::vector<hc::Vec9>(40, hc::Vec9::Zero()));
+  EXPECT_EQ(s.group("arm", g).error().code, hc::ErrorCode::InvalidArgument);
 }

@@ -127,6 +127,55 @@ TEST(MultiTemplateTest, FiresOnTheBestMatchingTemplate) {
   }
 }
 
+namespace {
+// Right hand on a semicircle of radius 0.3 m from (-0.3, 0) to (0.3, 0) over 60 frames at 90 Hz,
+// through (0, 0.3) (sign 1) or (0, -0.3) (sign -1), with `still` frames at rest before and after.
+std::vector<hc::Vec9> semicircle_frames(double sign, int still) {
+  std::vector<hc::Vec9> out;
+  for (int i = -still; i < 60 + still; ++i) {
+    const double u = std::clamp(i / 59.0, 0.0, 1.0);
+    hc::Vec9 v = hc::Vec9::Zero();
+    v(6) = -0.3 * std::cos(M_PI * u);
+    v(7) = sign * 0.3 * std::sin(M_PI * u);
+    out.push_back(v);
+  }
+  return out;
+}
+// Times of the TriggerFired events of a model of `task` acting with frames f at 90 Hz.
+std::vector<double> fired(const hc::AuthoredTask& task, const std::vector<hc::Vec9>& f) {
+  auto model = hc::CollaborationModel::create(task, {});
+  EXPECT_TRUE(model) << model.error().message;
+  std::vector<double> out;
+  for (std::size_t i = 0; model && i < f.size(); ++i)
+    for (const auto& e : model->push(hc::MotionFrame{static_cast<double>(i) / 90.0, f[i]}))
+      if (const auto* t = std::get_if<hc::TriggerFired>(&e)) out.push_back(t->time);
+  return out;
+}
+}  // namespace
+
+TEST(MultiTemplateTest, TriggerGroupExamplesAreFurtherTemplatesOfTheModel) {
+  // Authored: the upper semicircle (frames 20..79 of the clip) as a Trigger group. The user then
+  // performs the lower one. Its mean distance to the group (about 0.38 m per frame) is far above
+  // a x spread (0.8 x 0.23 m), so the group alone never fires; recorded as an example of the
+  // group, it fires within 0.2 s of the end of the gesture (frame 40 + 59), and the authored
+  // performance still fires as well.
+  hc::AuthoredTask task;
+  task.name = "examples";
+  task.clip.rate_hz = 90.0;
+  const auto up = semicircle_frames(1.0, 20), down = semicircle_frames(-1.0, 40);
+  for (std::size_t i = 0; i < up.size(); ++i) task.clip.frames.push_back({static_cast<double>(i) / 90.0, up[i]});
+  task.robots.emplace_back("arm");
+  ASSERT_TRUE(task.robots[0].add_group({"arc", hc::GroupType::Trigger, 20, 80}, task.clip.size()));
+  EXPECT_TRUE(fired(task, down).empty());
+  ASSERT_EQ(fired(task, semicircle_frames(1.0, 40)).size(), 1u);
+  const auto example = semicircle_frames(-1.0, 0);
+  ASSERT_TRUE(task.robots[0].add_example(0, example, task.clip.rate_hz));
+  const auto with = fired(task, down);
+  ASSERT_EQ(with.size(), 1u);
+  EXPECT_NEAR(with[0], 99.0 / 90.0, 0.2);
+  EXPECT_EQ(fired(task, semicircle_frames(1.0, 40)).size(), 1u);
+}
+
 TEST(MultiTemplateTest, AddedTemplateUsesItsOwnEpsFactor) {
   // Stream: far, far, then template B shifted by (0, 0.2), then far. Every template point is at
   // least 0.2 from every stream frame, so d_B >= 0.6, reached at (0, 2.2) (diagonal path). At

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -102,6 +103,44 @@ TEST(TaskJsonTest, MaxSpeedupRoundTripsAndIsRangeChecked) {
   auto bad = hc::CollaborationModel::create(t, cfg);
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().message.find("max_speedup"), std::string::npos);
+}
+
+TEST(TaskJsonTest, TriggerExamplesRoundTripAndBadOnesNameTheField) {
+  auto t = make_task();
+  const auto& g0 = t.robots[0].groups()[0];
+  ASSERT_EQ(g0.type, hc::GroupType::Trigger);
+  std::vector<hc::Vec9> ex;
+  for (std::size_t i = g0.begin; i < g0.end; i += 2) ex.push_back(t.clip.frames[i].v * 1.1);  // twice as fast
+  ASSERT_TRUE(t.robots[0].add_example(0, ex, t.clip.rate_hz));
+  EXPECT_EQ(nlohmann::json::parse(hc::task_to_json(t))["robots"][0]["groups"][1].count("examples"), 0u);
+  auto back = hc::task_from_json(hc::task_to_json(t));
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_EQ(back->robots[0].groups()[0].examples.size(), 1u);
+  ASSERT_EQ(back->robots[0].groups()[0].examples[0].size(), ex.size());
+  EXPECT_TRUE(back->robots[0].groups()[0].examples[0][7].isApprox(ex[7]));
+  EXPECT_TRUE(back->robots[1].groups()[0].examples.empty());
+  // The task with its example is what the model compiles (two templates for the group).
+  EXPECT_TRUE(hc::CollaborationModel::create(*back, {}));
+  const auto bad = [&](const std::function<void(nlohmann::json&)>& edit, const std::string& field, const std::string& what) {
+    auto j = nlohmann::json::parse(hc::task_to_json(t));
+    edit(j["robots"][0]["groups"]);
+    auto r = hc::task_from_json(j.dump());
+    ASSERT_FALSE(r) << field;
+    EXPECT_NE(r.error().message.find(field), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find(what), std::string::npos) << r.error().message;
+  };
+  const std::string name = g0.name;
+  bad([](auto& g) { g[0]["examples"][0][3] = {1, 2}; }, "groups[" + name + "].examples[0][3]", "9 values");
+  bad([](auto& g) { g[0]["examples"][0][3][4] = "x"; }, "groups[" + name + "].examples[0][3]", "not a number");
+  bad([](auto& g) { g[0]["examples"] = 5; }, "groups[" + name + "].examples", "array");
+  bad([](auto& g) {
+        auto& e = g[0]["examples"][0];
+        e = nlohmann::json(std::vector<nlohmann::json>(e.begin(), e.begin() + 3));
+      }, "groups[" + name + "].examples[0]", "0.25");
+  std::size_t sync = 0;
+  while (t.robots[0].groups()[sync].type != hc::GroupType::Synchronize) ++sync;
+  bad([&](auto& g) { g[sync]["examples"] = g[0]["examples"]; }, ".examples[0]", "only trigger groups");
+  EXPECT_EQ(t.robots[0].add_example(sync, ex, t.clip.rate_hz).error().code, hc::ErrorCode::InvalidArgument);
 }
 
 TEST(TaskStoreTest, SaveLoadListRemove) {

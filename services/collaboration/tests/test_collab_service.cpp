@@ -15,6 +15,7 @@
 
 #include "child_process.hpp"
 #include "core/take_generator.hpp"
+#include "core/task_store.hpp"
 #include "hrc/comm/participant.hpp"
 #include "hrc/comm/qos_profiles.hpp"
 #include "hrc/comm/wait.hpp"
@@ -301,6 +302,44 @@ TEST_F(CollabServiceTest, InvalidAuthoringCommandIsAnErrorAndLeavesTheTaskUnchan
   EXPECT_NE(after->message.find("mode=Observation"), std::string::npos) << after->message;
   // Still usable: the task acts after the errors.
   expect_ok(command("act", {}), "act after errors");
+}
+
+TEST_F(CollabServiceTest, RecordedExampleOfATriggerIsStoredAndActs) {
+  // One more performance of G2 (the act take's, as a user would repeat the gesture) is recorded as
+  // an example of G2; one for S1 is refused. The saved task holds the example, and it acts.
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  const auto& b = takes().act;
+  const auto& g2 = label(b, "G2");
+  expect_ok(command("record_example", {{"robot", "arm"}}, "", 1), "record_example G2");
+  play(b, b.clip.index_at(g2.start), b.clip.index_at(g2.end) + 1);
+  expect_ok(command("stop_recording", {}), "stop_recording (example)");
+  auto sync = command("record_example", {}, "", 3);
+  ASSERT_TRUE(sync);
+  EXPECT_NE(sync->message.find("invalid_argument"), std::string::npos) << sync->message;
+  EXPECT_NE(sync->message.find("mode=Observation"), std::string::npos) << sync->message;
+  expect_ok(command("save", {}), "save");
+  {
+    auto store = hc::TaskStore::open(db);
+    ASSERT_TRUE(store) << store.error().message;
+    auto task = store->load("assembly");
+    ASSERT_TRUE(task) << task.error().message;
+    const auto& groups = task->robots[0].groups();
+    ASSERT_EQ(groups[1].name, "G2");
+    ASSERT_EQ(groups[1].examples.size(), 1u);
+    // Published at 6x real time and resampled to the clip rate: about the labelled length.
+    EXPECT_NEAR(static_cast<double>(groups[1].examples[0].size()), (g2.end - g2.start) * task->clip.rate_hz, 8.0);
+    EXPECT_TRUE(groups[0].examples.empty());
+  }
+  expect_ok(command("act", {}), "act");
+  play(b, 0, b.clip.size());
+  ASSERT_TRUE(wait_for([&] { return fired.size() >= 3; }, 10s)) << svc->transcript();
+  std::lock_guard<std::mutex> lock(m);
+  for (const char* g : {"G1", "G2", "G3"}) {
+    const auto t = fired_at(g);
+    ASSERT_TRUE(t) << g << " did not fire";
+    EXPECT_NEAR(*t, label(b, g).end, kTriggerTolS) << g;
+  }
 }
 
 TEST_F(CollabServiceTest, ResumesAtTheSavedGroupAfterSigkill) {

@@ -21,6 +21,8 @@ constexpr std::array kTable{
     Transition{M::Preview, Op::StopPreview, M::Observation},
     Transition{M::Observation, Op::Act, M::Action},
     Transition{M::Action, Op::StopAction, M::Observation},
+    Transition{M::Observation, Op::RecordExample, M::HumanAuthoring},
+    Transition{M::Observation, Op::ClearExamples, M::Observation},
 };
 
 }  // namespace
@@ -39,7 +41,8 @@ const char* to_string(Mode m) {
 const char* to_string(Op op) {
   constexpr const char* names[] = {"Record", "FinishRecording", "Extend", "Group", "Ungroup", "Trim",
                                    "SelectGroup", "AssignRobotAction", "CancelRobotAuthoring",
-                                   "Preview", "StopPreview", "Act", "StopAction"};
+                                   "Preview", "StopPreview", "Act", "StopAction", "RecordExample",
+                                   "ClearExamples"};
   return names[static_cast<int>(op)];
 }
 
@@ -77,6 +80,7 @@ Status AuthoringSession::record(const MotionFrame& frame) {
 Status AuthoringSession::finish_recording(double rate_hz) {
   if (auto st = allow(Op::FinishRecording); !st) return st;
   if (recording_.size() < 2) return make_error(ErrorCode::EmptyClip, "finish_recording: nothing recorded (need >= 2 frames)");
+  if (example_for_) return finish_example();
   auto clip = extending_ ? collaboration::extend(task_.clip, recording_) : resample(recording_, rate_hz);
   if (!clip) return clip.error();
   task_.clip = std::move(*clip);
@@ -84,6 +88,47 @@ Status AuthoringSession::finish_recording(double rate_hz) {
   extending_ = false;
   go(Op::FinishRecording);
   return {};
+}
+
+Status AuthoringSession::finish_example() {
+  const auto [ri, gi] = *example_for_;
+  example_for_.reset();
+  auto rec = resample(recording_, task_.clip.rate_hz);
+  recording_ = {};
+  go(Op::FinishRecording);  // back to Observation whatever happens to the example
+  if (!rec) return rec.error();
+  std::vector<Vec9> frames;
+  frames.reserve(rec->size());
+  for (const auto& f : rec->frames) frames.push_back(f.v);
+  auto st = task_.robots[ri].add_example(gi, std::move(frames), task_.clip.rate_hz);
+  if (!st) return make_error(st.error().code, st.error().message + "; the recording was dropped");
+  return {};
+}
+
+Status AuthoringSession::record_example(const std::string& robot, std::size_t group_index) {
+  if (auto st = allow(Op::RecordExample); !st) return st;
+  auto ri = find_robot(task_, robot);
+  if (!ri) return ri.error();
+  const auto& groups = task_.robots[*ri].groups();
+  if (group_index >= groups.size())
+    return make_error(ErrorCode::OutOfRange, "record_example: group " + std::to_string(group_index) + " >= " +
+                                                 std::to_string(groups.size()) + " groups");
+  if (groups[group_index].type != GroupType::Trigger)
+    return make_error(ErrorCode::InvalidArgument, "record_example: group '" + groups[group_index].name +
+                                                      "' is not a trigger group");
+  if (groups[group_index].examples.size() >= kMaxExamples)
+    return make_error(ErrorCode::OutOfRange, "record_example: group '" + groups[group_index].name + "' already has " +
+                                                 std::to_string(kMaxExamples) + " examples (the most allowed)");
+  example_for_ = {*ri, group_index};
+  go(Op::RecordExample);
+  return {};
+}
+
+Status AuthoringSession::clear_examples(const std::string& robot, std::size_t group_index) {
+  if (auto st = allow(Op::ClearExamples); !st) return st;
+  auto ri = find_robot(task_, robot);
+  if (!ri) return ri.error();
+  return task_.robots[*ri].clear_examples(group_index);
 }
 
 Status AuthoringSession::extend() {

@@ -31,6 +31,8 @@ enum class Op {
   StopPreview,
   Act,          ///< start Action mode
   StopAction,
+  RecordExample,  ///< start recording one more performance of a Trigger group (beyond the paper)
+  ClearExamples,  ///< drop a Trigger group's examples
 };
 
 const char* to_string(Mode m);
@@ -70,6 +72,12 @@ class AuthoringSession {
   Status record(const MotionFrame& frame);
   Status finish_recording(double rate_hz = kDefaultClipRateHz);
   Status extend();
+  /// Starts recording a further performance of user group `group_index` of `robot` (a Trigger
+  /// group); finish_recording() resamples it to the clip rate and adds it as an example
+  /// (TaskSequence::add_example). If that fails the recording is dropped, the task is unchanged
+  /// and the session is back in Observation.
+  Status record_example(const std::string& robot, std::size_t group_index);
+  Status clear_examples(const std::string& robot, std::size_t group_index);
   Status group(const std::string& robot, Group g);
   Status ungroup(const std::string& robot, std::size_t frame);
   Status trim(std::size_t begin, std::size_t end);
@@ -88,11 +96,13 @@ class AuthoringSession {
  private:
   Status allow(Op op) const;
   void go(Op op);
+  Status finish_example();
 
   AuthoredTask task_;
   Mode mode_{Mode::HumanAuthoring};
   MotionClip recording_;
   bool extending_{false};
+  std::optional<std::pair<std::size_t, std::size_t>> example_for_;  // robot, group index
   std::optional<std::pair<std::size_t, std::size_t>> selected_;  // robot, group index
   std::optional<CollaborationModel> model_;
 };

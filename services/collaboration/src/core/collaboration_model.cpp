@@ -1,6 +1,7 @@
 #include "core/collaboration_model.hpp"
 
 #include <optional>
+#include <utility>
 
 #include "core/stream_resampler.hpp"
 
@@ -33,6 +34,27 @@ struct CompiledGroup {
   double expect_own_s{0.0}, expect_ahead_s{0.0}, expect_s{0.0};
   bool expect_pending{false};
 };
+
+// One PCA (Algorithm 1) over the group and its examples; one template curve each.
+std::pair<PcaProjection, std::vector<std::vector<Vec2>>> project_with_examples(const MotionClip& clip, const Group& g) {
+  std::size_t total = g.size();
+  for (const auto& e : g.examples) total += e.size();
+  Eigen::Matrix<double, 9, Eigen::Dynamic> all(9, static_cast<Eigen::Index>(total));
+  Eigen::Index col = 0;
+  for (std::size_t i = g.begin; i < g.end; ++i) all.col(col++) = clip.frames[i].v;
+  for (const auto& e : g.examples)
+    for (const auto& v : e) all.col(col++) = v;
+  auto fit = pca_project(all);
+  std::vector<std::vector<Vec2>> curves;
+  auto it = fit.curve.begin();
+  curves.emplace_back(it, it + static_cast<std::ptrdiff_t>(g.size()));
+  it += static_cast<std::ptrdiff_t>(g.size());
+  for (const auto& e : g.examples) {
+    curves.emplace_back(it, it + static_cast<std::ptrdiff_t>(e.size()));
+    it += static_cast<std::ptrdiff_t>(e.size());
+  }
+  return {fit.projection, std::move(curves)};
+}
 
 struct Runner {
   std::string robot;
@@ -154,7 +176,12 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
       if (!pg) return pg.error();
       CompiledGroup cg{g, std::nullopt, std::nullopt, std::nullopt};
       if (g.type == GroupType::Trigger) {
-        cg.trigger.emplace(pg->projection, pg->curve, cfg.trigger, task.clip.rate_hz);
+        if (g.examples.empty()) {
+          cg.trigger.emplace(pg->projection, pg->curve, cfg.trigger, task.clip.rate_hz);
+        } else {  // several performances: one template each (beyond the paper)
+          auto [projection, curves] = project_with_examples(task.clip, g);
+          cg.trigger.emplace(std::move(projection), std::move(curves), cfg.trigger, task.clip.rate_hz);
+        }
         cg.expect_own_s = static_cast<double>(g.end - g.begin) / task.clip.rate_hz;
         const std::size_t prev_begin = r.groups.empty() ? g.begin : r.groups.back().group.begin;
         cg.expect_ahead_s = static_cast<double>(g.end - prev_begin) / task.clip.rate_hz;

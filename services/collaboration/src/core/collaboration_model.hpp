@@ -7,6 +7,7 @@
 /// A group completes when its trigger fires or its progress reaches sync_complete; then the next
 /// one is activated. While a Synchronize/Empty group is active, the following Trigger group is
 /// already watched (look-ahead), so a user who finishes early or pauses long does not miss it.
+/// A Trigger group with examples (Group::examples) gets one template per performance.
 
 #include <memory>
 #include <optional>

@@ -66,14 +66,37 @@ struct GroupTimeline {
   }
 };
 
+
+Status add_examples(TaskSequence& seq, const Take& take, double rate) {
+  auto clip = resample(take.clip, rate);
+  if (!clip) return clip.error();
+  for (std::size_t gi = 0; gi < seq.groups().size(); ++gi) {
+    const Group& g = seq.groups()[gi];
+    if (g.type != GroupType::Trigger) continue;
+    auto lg = std::find_if(take.labels.groups.begin(), take.labels.groups.end(),
+                           [&](const LabelGroup& l) { return l.name == g.name && l.type == GroupType::Trigger; });
+    if (lg == take.labels.groups.end())
+      return make_error(ErrorCode::NotFound, take.name + ": no trigger group '" + g.name + "' for an example");
+    std::vector<Vec9> frames;
+    for (std::size_t i = clip->index_at(lg->start); i <= clip->index_at(lg->end) && i < clip->size(); ++i)
+      frames.push_back(clip->frames[i].v);
+    if (auto st = seq.add_example(gi, std::move(frames), rate); !st)
+      return make_error(st.error().code, take.name + ": " + st.error().message);
+  }
+  return {};
+}
+
 }  // namespace
 
-Result<PairEval> evaluate_pair(const Take& author, const Take& act, const ModelConfig& cfg) {
+Result<PairEval> evaluate_pair(const Take& author, const Take& act, const ModelConfig& cfg,
+                               const std::vector<const Take*>& examples) {
   const double rate = std::round(author.clip.rate_hz);
   auto clip = resample(author.clip, rate);
   if (!clip) return clip.error();
   auto seq = sequence_from_labels(*clip, author.labels, "robot");
   if (!seq) return make_error(seq.error().code, author.name + ": " + seq.error().message);
+  for (const Take* ex : examples)
+    if (auto st = add_examples(*seq, *ex, rate); !st) return st.error();
   AuthoredTask task{author.name, std::move(*clip), {std::move(*seq)}, {}, std::nullopt};
   auto model = CollaborationModel::create(task, cfg);
   if (!model) return model.error();

@@ -44,7 +44,11 @@ struct PairEval {
 };
 
 /// Authors a one-robot task from `author` (its labels become the groups) and acts with `act`.
-Result<PairEval> evaluate_pair(const Take& author, const Take& act, const ModelConfig& cfg);
+/// Each take in `examples` gives every Trigger group one example (TaskSequence::add_example): the
+/// frames of its own group of that name, resampled to the author's rate; the first error (no such
+/// trigger group, a length outside the allowed ratio) names the take and the group.
+Result<PairEval> evaluate_pair(const Take& author, const Take& act, const ModelConfig& cfg,
+                               const std::vector<const Take*>& examples = {});
 
 /// Aggregated report (JSON) over pairs; window_s decides "within" counts and false detections.
 nlohmann::json summarize(const std::vector<PairEval>& pairs, double window_s = 1.0);

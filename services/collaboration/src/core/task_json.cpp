@@ -66,6 +66,23 @@ Status parse_clip(const json& j, MotionClip& clip) {
   return {};
 }
 
+// A Trigger group's example: an array of frames of 9 numbers (no timestamps: the clip's rate).
+Result<std::vector<Vec9>> example_from_json(const json& ex, const std::string& where) {
+  if (!ex.is_array()) return field_error(where, "expected an array of frames [9 values]");
+  std::vector<Vec9> frames;
+  for (std::size_t f = 0; f < ex.size(); ++f) {
+    const std::string fw = where + "[" + std::to_string(f) + "]";
+    if (!ex[f].is_array() || ex[f].size() != 9) return field_error(fw, "expected 9 values");
+    Vec9 v;
+    for (std::size_t k = 0; k < 9; ++k) {
+      if (!ex[f][k].is_number()) return field_error(fw, "not a number");
+      v(static_cast<Eigen::Index>(k)) = ex[f][k].get<double>();
+    }
+    frames.push_back(v);
+  }
+  return frames;
+}
+
 Result<TaskSequence> parse_robot(const json& r, std::size_t i, const MotionClip& clip) {
   const std::string where = "robots[" + std::to_string(i) + "]";
   if (!r.is_object() || !r.contains("robot") || !r["robot"].is_string()) return field_error(where + ".robot", "missing");
@@ -78,6 +95,17 @@ Result<TaskSequence> parse_robot(const json& r, std::size_t i, const MotionClip&
     if (!type) return field_error(where + ".groups.type", type.error().message);
     Group grp{g.value("name", ""), *type, g["begin"].get<std::size_t>(), g["end"].get<std::size_t>()};
     if (auto st = ts.add_group(grp, clip.size()); !st) return field_error(where + ".groups", st.error().message);
+    if (!g.contains("examples")) continue;
+    const std::string gw = where + ".groups[" + grp.name + "].examples";
+    if (!g["examples"].is_array()) return field_error(gw, "expected an array of examples");
+    std::size_t index = 0;  // where add_group put it (groups are kept sorted)
+    while (ts.groups()[index].begin != grp.begin) ++index;
+    for (std::size_t e = 0; e < g["examples"].size(); ++e) {
+      const std::string ew = gw + "[" + std::to_string(e) + "]";
+      auto frames = example_from_json(g["examples"][e], ew);
+      if (!frames) return frames.error();
+      if (auto st = ts.add_example(index, std::move(*frames), clip.rate_hz); !st) return field_error(ew, st.error().message);
+    }
   }
   for (const auto& a : r.value("actions", json::array())) {
     if (!a.is_object() || !a.contains("group") || !a["group"].is_number_unsigned())
@@ -102,8 +130,19 @@ std::string task_to_json(const AuthoredTask& task) {
   json robots = json::array();
   for (const auto& ts : task.robots) {
     json groups = json::array();
-    for (const auto& g : ts.groups())
-      groups.push_back({{"name", g.name}, {"type", to_string(g.type)}, {"begin", g.begin}, {"end", g.end}});
+    for (const auto& g : ts.groups()) {
+      json jg{{"name", g.name}, {"type", to_string(g.type)}, {"begin", g.begin}, {"end", g.end}};
+      if (!g.examples.empty()) {
+        json ex = json::array();
+        for (const auto& e : g.examples) {
+          json rows = json::array();
+          for (const auto& v : e) rows.push_back(std::vector<double>(v.data(), v.data() + 9));
+          ex.push_back(std::move(rows));
+        }
+        jg["examples"] = std::move(ex);
+      }
+      groups.push_back(std::move(jg));
+    }
     json actions = json::array();
     for (const auto& [idx, c] : ts.actions()) actions.push_back({{"group", idx}, {"clip", clip_to_json(c)}});
     robots.push_back({{"robot", ts.robot()}, {"groups", groups}, {"actions", actions}});

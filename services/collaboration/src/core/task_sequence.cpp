@@ -49,6 +49,8 @@ Status TaskSequence::add_group(Group g, std::size_t clip_size) {
   if (clip_size == 0) return make_error(ErrorCode::EmptyClip, "cannot group: the clip is empty");
   if (g.type == GroupType::Empty)
     return make_error(ErrorCode::InvalidArgument, "Empty groups are created automatically");
+  if (!g.examples.empty())
+    return make_error(ErrorCode::InvalidArgument, "group '" + g.name + "': examples are added with add_example");
   if (g.begin >= g.end)
     return make_error(ErrorCode::InvalidArgument, "group '" + g.name + "' is empty (begin >= end)");
   if (g.end > clip_size)
@@ -96,6 +98,39 @@ Status TaskSequence::assign_action(std::size_t index, RobotClip clip, double cli
                             g.name + "' lasts " + std::to_string(want) + " s");
   }
   actions_[index] = std::move(clip);
+  return {};
+}
+
+Status TaskSequence::add_example(std::size_t index, std::vector<Vec9> frames, double clip_rate_hz) {
+  if (index >= groups_.size())
+    return make_error(ErrorCode::OutOfRange, "example: group index " + std::to_string(index) + " >= " +
+                                                 std::to_string(groups_.size()) + " groups");
+  auto& g = groups_[index];
+  if (g.type != GroupType::Trigger)
+    return make_error(ErrorCode::InvalidArgument, "example: group '" + g.name + "' is a " + to_string(g.type) +
+                                                      " group; only trigger groups take examples");
+  if (g.examples.size() >= kMaxExamples)
+    return make_error(ErrorCode::OutOfRange, "example: group '" + g.name + "' already has " +
+                                                 std::to_string(kMaxExamples) + " examples (the most allowed)");
+  const double ratio = static_cast<double>(frames.size()) / static_cast<double>(g.size());
+  if (frames.size() < 2 || ratio < kExampleMinRatio || ratio > kExampleMaxRatio)
+    return make_error(ErrorCode::OutOfRange,
+                      "example: " + std::to_string(frames.size()) + " frames (" +
+                          std::to_string(static_cast<double>(frames.size()) / clip_rate_hz) + " s) for group '" + g.name +
+                          "' of " + std::to_string(g.size()) + " frames; allowed " + std::to_string(kExampleMinRatio) +
+                          "-" + std::to_string(kExampleMaxRatio) + " x the group's length");
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    if (!frames[i].allFinite())
+      return make_error(ErrorCode::InvalidArgument, "example: frame " + std::to_string(i) + " is not finite");
+  g.examples.push_back(std::move(frames));
+  return {};
+}
+
+Status TaskSequence::clear_examples(std::size_t index) {
+  if (index >= groups_.size())
+    return make_error(ErrorCode::OutOfRange, "clear_examples: group index " + std::to_string(index) + " >= " +
+                                                 std::to_string(groups_.size()) + " groups");
+  groups_[index].examples.clear();
   return {};
 }
 

@@ -1,5 +1,7 @@
 /// hrc-collab eval / generate / eval-generated.
+#include <cmath>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "core/eval_metrics.hpp"
@@ -33,14 +35,19 @@ nlohmann::json samples(const std::vector<PairEval>& pairs) {
   return {{"trigger_signed_error_ms", err}, {"progress_error_pct_every_4th", perr}};
 }
 
-/// All ordered pairs (i != j) of the takes of each user.
-Result<std::vector<PairEval>> evaluate_users(const std::vector<std::vector<Take>>& users, const ModelConfig& cfg) {
+/// All ordered pairs (i != j) of the takes of each user; with examples > 0, every trigger group
+/// also gets that many examples from the user's other takes (neither i nor j, in take order).
+Result<std::vector<PairEval>> evaluate_users(const std::vector<std::vector<Take>>& users, const ModelConfig& cfg,
+                                             std::size_t examples = 0) {
   std::vector<PairEval> out;
   for (std::size_t u = 0; u < users.size(); ++u) {
     for (std::size_t i = 0; i < users[u].size(); ++i)
       for (std::size_t j = 0; j < users[u].size(); ++j) {
         if (i == j) continue;
-        auto r = evaluate_pair(users[u][i], users[u][j], cfg);
+        std::vector<const Take*> ex;
+        for (std::size_t k = 0; k < users[u].size() && ex.size() < examples; ++k)
+          if (k != i && k != j) ex.push_back(&users[u][k]);
+        auto r = evaluate_pair(users[u][i], users[u][j], cfg, ex);
         if (!r) return r.error();
         out.push_back(std::move(*r));
       }
@@ -67,14 +74,18 @@ Result<GeneratorConfig> generator_from(const Args& a) {
 }  // namespace
 
 int cmd_eval(int argc, char** argv) {
-  const std::vector<std::string> vf = with({"--author", "--author-labels", "--act", "--act-labels", "--report", "--png"}, kModelValueFlags);
+  const std::vector<std::string> vf = with({"--author", "--author-labels", "--act", "--act-labels", "--example",
+                                            "--example-labels", "--report", "--png"}, kModelValueFlags);
   const std::vector<std::string> sf = with({"--json", "--help"}, kModelSwitchFlags);
   auto a = parse_args(argc, argv, 2, vf, sf);
   if (!a) return usage_error(a.error().message);
   if (a->has("--help")) {
     std::cout << "usage: hrc-collab eval --author A.csv --author-labels A.json --act B.csv --act-labels B.json\n"
+                 "                       [--example C.csv --example-labels C.json]\n"
                  "                       [--json] [--report out.json] [--png out.png] [model options]\n"
                  "Authors the task from take A (its labelled groups) and acts with take B.\n"
+                 "--example: a further performance of the task; its labelled trigger groups become examples\n"
+                 "  of A's trigger groups of the same name (one more detector template each).\n"
                  "CSV header: t,head_x,head_y,head_z,left_x,left_y,left_z,right_x,right_y,right_z (s, m)\n"
                  "Labels: {\"groups\":[{\"name\":\"wave\",\"type\":\"trigger\",\"start\":1.2,\"end\":2.9}, ...]}\n"
               << kModelFlagsHelp << "Exit codes: 0 ok, 2 bad input or usage, 1 other failure.\n";
@@ -88,7 +99,15 @@ int cmd_eval(int argc, char** argv) {
   if (!author) return usage_error(author.error().message);
   auto act = read_take(*a->get("--act"), *a->get("--act-labels"));
   if (!act) return usage_error(act.error().message);
-  auto r = evaluate_pair(*author, *act, *cfg);
+  if (a->get("--example").has_value() != a->get("--example-labels").has_value())
+    return usage_error("--example and --example-labels go together (see --help)");
+  std::optional<Take> example;
+  if (a->get("--example")) {
+    auto ex = read_take(*a->get("--example"), *a->get("--example-labels"));
+    if (!ex) return usage_error(ex.error().message);
+    example = std::move(*ex);
+  }
+  auto r = evaluate_pair(*author, *act, *cfg, example ? std::vector<const Take*>{&*example} : std::vector<const Take*>{});
   if (!r) return usage_error(r.error().message);
   std::vector<PairEval> pairs{*r};
   nlohmann::json report = summarize(pairs);
@@ -131,14 +150,16 @@ int cmd_generate(int argc, char** argv) {
 }
 
 int cmd_eval_generated(int argc, char** argv) {
-  const std::vector<std::string> vf = with({"--users", "--seed", "--takes", "--report", "--png"}, kModelValueFlags);
+  const std::vector<std::string> vf = with({"--users", "--seed", "--takes", "--examples", "--report", "--png"}, kModelValueFlags);
   const std::vector<std::string> sf = with({"--json", "--help", "--tune"}, kModelSwitchFlags);
   auto a = parse_args(argc, argv, 2, vf, sf);
   if (!a) return usage_error(a.error().message);
   if (a->has("--help")) {
-    std::cout << "usage: hrc-collab eval-generated [--users N=12] [--seed S=1] [--takes K=4] [--tune]\n"
+    std::cout << "usage: hrc-collab eval-generated [--users N=12] [--seed S=1] [--takes K=4] [--examples E=0] [--tune]\n"
                  "                                 [--json] [--report out.json] [--png out.png] [model options]\n"
                  "Generates takes and evaluates every ordered (author, act) pair of each user.\n"
+                 "--examples E: each trigger group also gets E examples, the same gesture in the user's other\n"
+                 "  takes (neither the author nor the acted one), so E <= K - 2.\n"
                  "--tune: grid-search a and confirm on 6 users of seed S+1000 (train), report on seed S.\n"
               << kModelFlagsHelp;
     return kExitOk;
@@ -147,6 +168,10 @@ int cmd_eval_generated(int argc, char** argv) {
   if (!g) return usage_error(g.error().message);
   auto cfg = model_config_from(*a, generated_defaults());
   if (!cfg) return usage_error(cfg.error().message);
+  auto examples = number_flag(*a, "--examples", 0, 0, static_cast<double>(g->takes_per_user - 2));
+  if (!examples) return usage_error(examples.error().message);
+  if (*examples != std::floor(*examples)) return usage_error("option --examples must be a whole number");
+  const auto n_examples = static_cast<std::size_t>(*examples);
   nlohmann::json tuning = nlohmann::json::array();
   if (a->has("--tune")) {
     GeneratorConfig tg = *g;
@@ -161,7 +186,7 @@ int cmd_eval_generated(int argc, char** argv) {
         ModelConfig c = *cfg;
         c.trigger.a = av;
         c.trigger.confirm_s = cs;
-        auto r = evaluate_users(*train, c);
+        auto r = evaluate_users(*train, c, n_examples);
         if (!r) return usage_error(r.error().message);
         auto s = summarize(*r);
         const double score = s["triggers"]["within_window_pct"].get<double>() - 0.01 * s["triggers"]["error_ms"]["mean"].get<double>() -
@@ -174,12 +199,13 @@ int cmd_eval_generated(int argc, char** argv) {
   }
   auto users = generate_takes(*g);
   if (!users) return usage_error(users.error().message);
-  auto pairs = evaluate_users(*users, *cfg);
+  auto pairs = evaluate_users(*users, *cfg, n_examples);
   if (!pairs) return usage_error(pairs.error().message);
   nlohmann::json report = summarize(*pairs);
   report["command"] = "eval-generated";
   report["users"] = g->users;
   report["seed"] = g->seed;
+  report["examples"] = n_examples;
   report["params"] = to_json(*cfg);
   if (!tuning.empty()) report["tuning"] = tuning;
   report["samples"] = samples(*pairs);
