@@ -246,7 +246,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "within --window s (default 1) of an action point matches it, others are false detections.\n"
            "Persons are split in two: train (1st, 3rd, ... in sorted order) and test (--swap-split: the other\n"
            "way round, the second fold of a 2-fold check); --tune grid-searches\n"
-           "a, confirm, min duration, max speed-up (and with --per-gesture-a one a per gesture) and the progress\n"
+           "a, confirm, min duration, max speed-up (and with --per-gesture-a one a per gesture, 0.3-1.2) and the progress\n"
            "smoothing and user tempo on train only; figures are reported for both splits.\n";
     return a->has("--help") ? kExitOk : kExitUsage;
   }
@@ -416,8 +416,11 @@ int cmd_eval_msrc12(int argc, char** argv) {
         }
     proto = best_p;
     if (a->has("--per-gesture-a")) {  // per-gesture a at the chosen confirm / min duration
+      // Down to 0.3: with the global grid's lower end (0.5), G1, G9 and G11 sat at the edge.
       std::map<double, std::vector<Msrc12PairResult>> by_a;
-      for (double av : a_grid) {
+      std::vector<double> per_gesture_grid = {0.3, 0.4};
+      per_gesture_grid.insert(per_gesture_grid.end(), a_grid.begin(), a_grid.end());
+      for (double av : per_gesture_grid) {
         Msrc12Protocol p = proto;
         p.trigger.a = av;
         by_a[av] = run(train, p, false);
