@@ -1,13 +1,17 @@
 // Per-frame update cost of trigger detection: streaming SPRING (ours) vs the paper's naive
 // recompute (full DTW of the last n frames at every frame), with 1 and 20 active groups, n = 600.
 // Prints JSON. Usage: bench_collab_update [--n 600] [--frames 3000] [--naive-frames 60]
-//   [--max-speedup R] [--velocity W] [--relative RHO]
+//   [--max-speedup R] [--velocity W] [--relative RHO] [--templates K]
+// --templates K: each streaming group has K templates of n samples (a trigger group with K - 1
+// examples); the naive baseline stays the paper's single template.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <algorithm>
 #include <random>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/progress_estimator.hpp"
@@ -32,6 +36,23 @@ std::vector<hc::Vec9> random_walk(std::size_t n, std::uint64_t seed) {
 
 // Trigger parameters of the streaming detector (--velocity W, --max-speedup R; default: the model's).
 hc::TriggerConfig g_cfg;
+std::size_t g_templates = 1;  // streaming detector only (--templates K)
+
+template <class Detector>
+Detector make_detector(const hc::PcaProjection& p, const std::vector<hc::Vec2>& curve, const hc::TriggerConfig& cfg,
+                       std::size_t g, std::size_t n) {
+  if constexpr (std::is_same_v<Detector, hc::TriggerDetector>) {
+    std::vector<std::vector<hc::Vec2>> curves{curve};
+    for (std::size_t k = 1; k < g_templates; ++k) {  // further performances, projected with the same PCA
+      std::vector<hc::Vec2> c;
+      for (const auto& v : random_walk(n, 1000 * (k + 1) + g)) c.push_back(p.project(v));
+      curves.push_back(std::move(c));
+    }
+    return Detector(p, std::move(curves), cfg, 90.0);
+  } else {
+    return Detector(p, curve, cfg, 90.0);
+  }
+}
 
 template <class Detector>
 double us_per_frame_per_group(std::size_t groups, std::size_t n, std::size_t warm, std::size_t frames,
@@ -44,7 +65,7 @@ double us_per_frame_per_group(std::size_t groups, std::size_t n, std::size_t war
     auto pg = hc::pca_project(m);
     hc::TriggerConfig cfg = g_cfg;
     cfg.a = 1e-6;  // never fire: measure the steady-state update
-    dets.emplace_back(pg.projection, pg.curve, cfg, 90.0);
+    dets.push_back(make_detector<Detector>(pg.projection, pg.curve, cfg, g, n));
   }
   std::size_t k = 0;
   for (; k < warm; ++k)
@@ -99,6 +120,7 @@ int main(int argc, char** argv) {
   const std::size_t frames = arg(argc, argv, "--frames", 3000);
   const std::size_t naive_frames = arg(argc, argv, "--naive-frames", 60);
   g_cfg.max_speedup = static_cast<int>(arg(argc, argv, "--max-speedup", 0));
+  g_templates = std::max<std::size_t>(1, arg(argc, argv, "--templates", 1));
   for (int i = 1; i + 1 < argc; ++i)
     if (!std::strcmp(argv[i], "--velocity")) g_cfg.velocity_weight = std::strtod(argv[i + 1], nullptr);
     else if (!std::strcmp(argv[i], "--relative")) g_cfg.relative_ratio = std::strtod(argv[i + 1], nullptr);
@@ -116,10 +138,10 @@ int main(int argc, char** argv) {
     rows += buf;
   }
   std::printf("{\n  \"benchmark\": \"bench_collab_update\",\n  \"detector\": \"SPRING with end gate (tail 0.2) vs full DTW of last n frames\",\n"
-              "  \"max_speedup\": %d, \"velocity_weight\": %g, \"relative_ratio\": %g,\n"
+              "  \"max_speedup\": %d, \"velocity_weight\": %g, \"relative_ratio\": %g, \"templates\": %zu,\n"
               "  \"frames_streaming\": %zu, \"frames_naive\": %zu,\n  \"results\": [\n%s\n  ],\n"
               "  \"progress_estimator_us_per_frame\": %.3f,\n  \"relative_push_and_quantile_us\": %.3f,\n  \"fired\": %zu\n}\n",
-              g_cfg.max_speedup, g_cfg.velocity_weight, g_cfg.relative_ratio, frames, naive_frames, rows.c_str(),
+              g_cfg.max_speedup, g_cfg.velocity_weight, g_cfg.relative_ratio, g_templates, frames, naive_frames, rows.c_str(),
               progress_us(n, frames, stream), quantile_us(), fired);
   return 0;
 }
