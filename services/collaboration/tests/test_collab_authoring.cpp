@@ -232,6 +232,10 @@ TEST_F(SessionTest, ExampleErrorsLeaveTheTaskUnchanged) {
   EXPECT_EQ(s.record_example("nobody", 0).error().code, hc::ErrorCode::NotFound);
   EXPECT_EQ(s.clear_examples("arm", 5).error().code, hc::ErrorCode::OutOfRange);
   EXPECT_EQ(s.mode(), Mode::Observation);
+  // Nothing recorded: an error, and back in Observation (the clip's own recording would stay).
+  ASSERT_TRUE(s.record_example("arm", 0));
+  EXPECT_EQ(s.finish_recording().error().code, hc::ErrorCode::EmptyClip);
+  EXPECT_EQ(s.mode(), Mode::Observation);
   // 20 frames for a 90-frame group: below 0.25 x its length. Dropped, back in Observation.
   ASSERT_TRUE(s.record_example("arm", 0));
   record_wave(s, 20, 0.0, 0.7);

@@ -79,8 +79,8 @@ Status AuthoringSession::record(const MotionFrame& frame) {
 
 Status AuthoringSession::finish_recording(double rate_hz) {
   if (auto st = allow(Op::FinishRecording); !st) return st;
-  if (recording_.size() < 2) return make_error(ErrorCode::EmptyClip, "finish_recording: nothing recorded (need >= 2 frames)");
   if (example_for_) return finish_example();
+  if (recording_.size() < 2) return make_error(ErrorCode::EmptyClip, "finish_recording: nothing recorded (need >= 2 frames)");
   auto clip = extending_ ? collaboration::extend(task_.clip, recording_) : resample(recording_, rate_hz);
   if (!clip) return clip.error();
   task_.clip = std::move(*clip);
@@ -93,10 +93,11 @@ Status AuthoringSession::finish_recording(double rate_hz) {
 Status AuthoringSession::finish_example() {
   const auto [ri, gi] = *example_for_;
   example_for_.reset();
-  auto rec = resample(recording_, task_.clip.rate_hz);
+  auto rec = recording_.size() >= 2 ? resample(recording_, task_.clip.rate_hz)
+                                    : Result<MotionClip>(make_error(ErrorCode::EmptyClip, "example: nothing recorded (need >= 2 frames)"));
   recording_ = {};
   go(Op::FinishRecording);  // back to Observation whatever happens to the example
-  if (!rec) return rec.error();
+  if (!rec) return make_error(rec.error().code, rec.error().message + "; the recording was dropped");
   std::vector<Vec9> frames;
   frames.reserve(rec->size());
   for (const auto& f : rec->frames) frames.push_back(f.v);
