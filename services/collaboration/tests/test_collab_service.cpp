@@ -220,6 +220,19 @@ struct CollabServiceTest : testing::Test {
     expect_ok(command("save", {}), "save");
   }
 
+  /// In Action mode: plays the act take; G1, G2 and G3 must fire near their labelled ends.
+  void play_act_take_and_expect_triggers() {
+    const auto& b = takes().act;
+    play(b, 0, b.clip.size());
+    ASSERT_TRUE(wait_for([&] { return fired.size() >= 3; }, 10s)) << svc->transcript();
+    std::lock_guard<std::mutex> lock(m);
+    for (const char* g : {"G1", "G2", "G3"}) {
+      const auto t = fired_at(g);
+      ASSERT_TRUE(t) << g << " did not fire";
+      EXPECT_NEAR(*t, label(b, g).end, kTriggerTolS) << g;
+    }
+  }
+
   /// Full-sequence index of a group, from the TaskState reports ("active_step").
   std::optional<std::uint32_t> step_of(const std::string& group) {
     for (const auto& s : states)
@@ -240,16 +253,9 @@ TEST_F(CollabServiceTest, AuthorOverDdsThenActFiresTriggersAndSynchronizes) {
   expect_ok(s, "act");
   EXPECT_EQ(s->phase, cm::TaskPhase::TASK_RUNNING);
   EXPECT_EQ(s->task_id, "assembly");
-  const auto& b = takes().act;
-  play(b, 0, b.clip.size());
-  ASSERT_TRUE(wait_for([&] { return fired.size() >= 3; }, 10s)) << svc->transcript();
+  ASSERT_NO_FATAL_FAILURE(play_act_take_and_expect_triggers());
 
   std::lock_guard<std::mutex> lock(m);
-  for (const char* g : {"G1", "G2", "G3"}) {
-    const auto t = fired_at(g);
-    ASSERT_TRUE(t) << g << " did not fire";
-    EXPECT_NEAR(*t, label(b, g).end, kTriggerTolS) << g;
-  }
   const auto s1 = step_of("S1");
   ASSERT_TRUE(s1) << "S1 was never active";
   std::vector<float> p;
@@ -332,14 +338,7 @@ TEST_F(CollabServiceTest, RecordedExampleOfATriggerIsStoredAndActs) {
     EXPECT_TRUE(groups[0].examples.empty());
   }
   expect_ok(command("act", {}), "act");
-  play(b, 0, b.clip.size());
-  ASSERT_TRUE(wait_for([&] { return fired.size() >= 3; }, 10s)) << svc->transcript();
-  std::lock_guard<std::mutex> lock(m);
-  for (const char* g : {"G1", "G2", "G3"}) {
-    const auto t = fired_at(g);
-    ASSERT_TRUE(t) << g << " did not fire";
-    EXPECT_NEAR(*t, label(b, g).end, kTriggerTolS) << g;
-  }
+  play_act_take_and_expect_triggers();
 }
 
 TEST_F(CollabServiceTest, ResumesAtTheSavedGroupAfterSigkill) {
