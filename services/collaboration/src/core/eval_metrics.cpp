@@ -66,7 +66,8 @@ struct GroupTimeline {
   }
 };
 
-
+// Gives every Trigger group of seq one example from `take`: the frames of its labelled trigger
+// group of the same name, resampled to `rate`.
 Status add_examples(TaskSequence& seq, const Take& take, double rate) {
   auto clip = resample(take.clip, rate);
   if (!clip) return clip.error();
