@@ -141,6 +141,17 @@ TEST(Msrc12Test, WithinSequenceActsOnlyOnUnseenRepetitions) {
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_EQ(r->action_points, s.action_points.size() - 4);
   for (double t : r->detections) EXPECT_GT(t, s.action_points[3]);
+  // Acting after AP 5 instead: the same acted repetitions as with 5 templates.
+  p.within_act_after = 5;
+  auto later = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(later) << later.error().message;
+  EXPECT_EQ(later->action_points, s.action_points.size() - 6);
+  for (double t : later->detections) EXPECT_GT(t, s.action_points[5]);
+  p.within_act_after = 0;
+  p.templates = 5;
+  auto five = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(five);
+  EXPECT_EQ(five->action_points, later->action_points);
 }
 
 TEST(Msrc12Test, TemplateLeadFiresEarlier) {

@@ -440,7 +440,8 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
 Result<Msrc12PairResult> evaluate_msrc12_within(const Msrc12Sequence& seq, const Msrc12Protocol& pr) {
   const auto& ap = seq.action_points;
   const std::size_t k = pr.author_rep;
-  const std::size_t last = std::max(k + std::max<std::size_t>(pr.templates, 1) - 1, k + 1);  // last authored AP
+  const std::size_t last = std::max({k + std::max<std::size_t>(pr.templates, 1) - 1, k + 1,  // last authored AP
+                                     pr.within_act_after});
   if (k < 1 || last + 2 >= ap.size()) return make_error(ErrorCode::OutOfRange, seq.id + ": too few action points");
   const double cut = ap[last];
   Msrc12Sequence act{seq.id, seq.gesture, seq.person, {}, {}};

@@ -50,6 +50,9 @@ struct Msrc12Protocol {
   /// has fewer). One PCA is fitted on all of them; the detector takes the best-matching one.
   std::size_t templates{1};
   double window_s{1.0};           ///< a detection within this of an AP matches it
+  /// Within: act only after action point max(last authored, within_act_after) (0-based index), so
+  /// runs with different numbers of templates can be compared on the same acted repetitions.
+  std::size_t within_act_after{0};
   /// > 0: body-centred features: hands relative to the head, head relative to its exponential
   /// moving average with this time constant (s). Online (causal); removes where the person stands.
   double centre_tau_s{0.0};
@@ -207,8 +210,8 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author, cons
 /// Within one sequence (the paper's setting: the user acts what they authored, same session):
 /// author from the first repetitions of seq as in evaluate_msrc12_pair, then act with the rest of
 /// seq, starting after the last authored action point (trigger templates and progress cycle), so
-/// no acted frame was seen while authoring. Needs at least 2 acted action points. The expected-time
-/// anchor is the last authored action point.
+/// no acted frame was seen while authoring, or after action point within_act_after if that is
+/// later. Needs at least 2 acted action points. The expected-time anchor is where acting starts.
 Result<Msrc12PairResult> evaluate_msrc12_within(const Msrc12Sequence& seq, const Msrc12Protocol& protocol);
 
 }  // namespace hrc::collaboration
