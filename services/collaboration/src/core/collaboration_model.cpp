@@ -1,7 +1,7 @@
 #include "core/collaboration_model.hpp"
 
 #include <optional>
-#include <utility>
+#include <string>
 
 #include "core/stream_resampler.hpp"
 
@@ -36,24 +36,14 @@ struct CompiledGroup {
 };
 
 // One PCA (Algorithm 1) over the group and its examples; one template curve each.
-std::pair<PcaProjection, std::vector<std::vector<Vec2>>> project_with_examples(const MotionClip& clip, const Group& g) {
-  std::size_t total = g.size();
-  for (const auto& e : g.examples) total += e.size();
-  Eigen::Matrix<double, 9, Eigen::Dynamic> all(9, static_cast<Eigen::Index>(total));
-  Eigen::Index col = 0;
-  for (std::size_t i = g.begin; i < g.end; ++i) all.col(col++) = clip.frames[i].v;
-  for (const auto& e : g.examples)
-    for (const auto& v : e) all.col(col++) = v;
-  auto fit = pca_project(all);
-  std::vector<std::vector<Vec2>> curves;
-  auto it = fit.curve.begin();
-  curves.emplace_back(it, it + static_cast<std::ptrdiff_t>(g.size()));
-  it += static_cast<std::ptrdiff_t>(g.size());
+JointProjection project_with_examples(const MotionClip& clip, const Group& g) {
+  std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> parts{to_matrix(clip, g.begin, g.end)};
   for (const auto& e : g.examples) {
-    curves.emplace_back(it, it + static_cast<std::ptrdiff_t>(e.size()));
-    it += static_cast<std::ptrdiff_t>(e.size());
+    Eigen::Matrix<double, 9, Eigen::Dynamic> m(9, static_cast<Eigen::Index>(e.size()));
+    for (std::size_t i = 0; i < e.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = e[i];
+    parts.push_back(std::move(m));
   }
-  return {fit.projection, std::move(curves)};
+  return pca_project_joint(parts);
 }
 
 struct Runner {
@@ -172,21 +162,21 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
     r.robot = ts.robot();
     r.seq = ts.full_sequence(task.clip.size());
     for (const auto& g : r.seq) {
-      auto pg = pca_project(task.clip, g.begin, g.end);
-      if (!pg) return pg.error();
+      if (g.begin >= g.end || g.end > task.clip.size())
+        return make_error(ErrorCode::OutOfRange, "group [" + std::to_string(g.begin) + ", " + std::to_string(g.end) +
+                                                     ") outside clip of " + std::to_string(task.clip.size()) + " frames");
       CompiledGroup cg{g, std::nullopt, std::nullopt, std::nullopt};
       if (g.type == GroupType::Trigger) {
-        if (g.examples.empty()) {
-          cg.trigger.emplace(pg->projection, pg->curve, cfg.trigger, task.clip.rate_hz);
-        } else {  // several performances: one template each (beyond the paper)
-          auto [projection, curves] = project_with_examples(task.clip, g);
-          cg.trigger.emplace(std::move(projection), std::move(curves), cfg.trigger, task.clip.rate_hz);
-        }
+        // One template per performance: the group and its examples (beyond the paper).
+        auto joint = project_with_examples(task.clip, g);
+        cg.trigger.emplace(std::move(joint.projection), std::move(joint.curves), cfg.trigger, task.clip.rate_hz);
         cg.expect_own_s = static_cast<double>(g.end - g.begin) / task.clip.rate_hz;
         const std::size_t prev_begin = r.groups.empty() ? g.begin : r.groups.back().group.begin;
         cg.expect_ahead_s = static_cast<double>(g.end - prev_begin) / task.clip.rate_hz;
-      } else
-        cg.progress.emplace(pg->projection, pg->curve, cfg.progress);
+      } else {
+        const auto pg = pca_project(to_matrix(task.clip, g.begin, g.end));
+        cg.progress.emplace(pg.projection, pg.curve, cfg.progress);
+      }
       const long ui = ts.user_index(g);
       if (ui >= 0)
         if (auto it = ts.actions().find(static_cast<std::size_t>(ui)); it != ts.actions().end())

@@ -323,23 +323,10 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   if (ranges.empty()) return make_error(ErrorCode::OutOfRange, author.id + ": template too short");
   double period = 0.0;  // mean authored repetition (expected-time acceptance)
   for (const auto& rg : ranges) period += ap[rg.rep] - ap[rg.rep - 1];
-  std::size_t total = 0;
-  for (const auto& rg : ranges) total += rg.end - rg.begin;
-  Eigen::Matrix<double, 9, Eigen::Dynamic> all(9, static_cast<Eigen::Index>(total));
-  Eigen::Index col = 0;
-  for (const auto& rg : ranges) {
-    const auto m = to_matrix(clip, rg.begin, rg.end);
-    all.middleCols(col, m.cols()) = m;
-    col += m.cols();
-  }
-  const auto fit = pca_project(all);
-  std::vector<std::vector<Vec2>> curves;
-  col = 0;
-  for (const auto& rg : ranges) {
-    const auto len = static_cast<Eigen::Index>(rg.end - rg.begin);
-    curves.emplace_back(fit.curve.begin() + col, fit.curve.begin() + col + len);
-    col += len;
-  }
+  std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> parts;
+  for (const auto& rg : ranges) parts.push_back(to_matrix(clip, rg.begin, rg.end));
+  auto fit = pca_project_joint(parts);
+  auto& curves = fit.curves;
   double self_score = std::numeric_limits<double>::quiet_NaN(), self_factor = 1.0;
   if (pr.self_target > 0.0) {  // threshold where a held-out authored repetition scores self_target
     self_score = msrc12_self_score(clip, ranges, fit.projection, curves, pr.trigger);

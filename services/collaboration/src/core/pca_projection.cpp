@@ -24,6 +24,25 @@ ProjectedGroup pca_project(const Eigen::Matrix<double, 9, Eigen::Dynamic>& l) {
   return out;
 }
 
+JointProjection pca_project_joint(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts) {
+  Eigen::Index total = 0;
+  for (const auto& m : parts) total += m.cols();
+  Eigen::Matrix<double, 9, Eigen::Dynamic> all(9, total);
+  Eigen::Index col = 0;
+  for (const auto& m : parts) {
+    all.middleCols(col, m.cols()) = m;
+    col += m.cols();
+  }
+  auto fit = pca_project(all);
+  JointProjection out{fit.projection, {}};
+  auto it = fit.curve.begin();
+  for (const auto& m : parts) {
+    out.curves.emplace_back(it, it + m.cols());
+    it += m.cols();
+  }
+  return out;
+}
+
 Result<ProjectedGroup> pca_project(const MotionClip& clip, std::size_t begin, std::size_t end) {
   if (clip.empty()) return make_error(ErrorCode::EmptyClip, "cannot project an empty clip");
   if (begin >= end || end > clip.size())

@@ -36,4 +36,12 @@ Result<ProjectedGroup> pca_project(const MotionClip& clip, std::size_t begin, st
 /// Same on a 9 x n matrix (one frame per column).
 ProjectedGroup pca_project(const Eigen::Matrix<double, 9, Eigen::Dynamic>& l);
 
+/// Several performances of one group (9 x n_k matrices): one PCA fitted on all of them together,
+/// and each projected curve separately, in order (the multi-template trigger detector).
+struct JointProjection {
+  PcaProjection projection;
+  std::vector<std::vector<Vec2>> curves;
+};
+JointProjection pca_project_joint(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts);
+
 }  // namespace hrc::collaboration
