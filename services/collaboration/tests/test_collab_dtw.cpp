@@ -1,4 +1,5 @@
-// DTW (Algorithm 2) against a hand-computed matrix, SPRING against brute force, PCA (Algorithm 1).
+// DTW (Algorithm 2) against a hand-computed matrix and its path, SPRING against brute force, PCA
+// (Algorithm 1) and the consistency-weighted projection.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -169,4 +170,67 @@ TEST(SpringTest, SlopeConstrainedEqualsBruteForceOnRandomData) {
       }
     }
   }
+}
+
+TEST(DtwTest, PathFollowsTheHandComputedMatrix) {
+  // The matrix of MatchesHandComputedMatrix: from D(3, 2) = 1 back via D(2, 1) = 1, D(1, 1) = 0.
+  const auto path = hc::dtw_path(seq({1, 2, 3}), seq({1, 3}));
+  const std::vector<std::pair<std::size_t, std::size_t>> want{{0, 0}, {1, 0}, {2, 1}};
+  EXPECT_EQ(path, want);
+  EXPECT_TRUE(hc::dtw_path(seq({}), seq({1})).empty());
+}
+
+namespace {
+// One performance: a circle of radius 0.3 in coordinates 0 and 1, coordinate 2 = side x 0.4 sin,
+// coordinate 4 = offset; n frames.
+Eigen::Matrix<double, 9, Eigen::Dynamic> performance(int n, double side, double offset) {
+  Eigen::Matrix<double, 9, Eigen::Dynamic> m = Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, n);
+  for (int i = 0; i < n; ++i) {
+    const double ph = 2.0 * M_PI * i / n;
+    m(0, i) = 0.3 * std::cos(ph);
+    m(1, i) = 0.3 * std::sin(ph);
+    m(2, i) = side * 0.4 * std::sin(ph);
+    m(4, i) = offset;
+  }
+  return m;
+}
+}  // namespace
+
+TEST(ProjectionTest, PerformanceScatterIsHalfTheCovarianceOfAlignedDifferences) {
+  // Same motion, offset 0.1 apart in coordinate 4 (orthogonal to the motion): the path is the
+  // diagonal and every difference is -0.1 e4, so S_W = 0.01 / 2 e4 e4^T.
+  const auto sw = hc::performance_scatter({performance(40, 1, 0.0), performance(40, 1, 0.1)});
+  Eigen::Matrix<double, 9, 9> want = Eigen::Matrix<double, 9, 9>::Zero();
+  want(4, 4) = 0.005;
+  EXPECT_LT((sw - want).norm(), 1e-12) << sw;
+  EXPECT_EQ(hc::performance_scatter({performance(40, 1, 0.0)}).norm(), 0.0);
+  EXPECT_LT(hc::performance_scatter({performance(40, 1, 0.0), performance(40, 1, 0.0)}).norm(), 1e-15);
+}
+
+TEST(ProjectionTest, ConsistencyDropsTheDirectionThePerformancesDisagreeOn) {
+  // Coordinate 2 carries the largest variance (0.08 vs 0.045 per circle axis), but the two
+  // performances move it in opposite directions: PCA keeps it, the consistent projection keeps
+  // the circle's plane instead.
+  const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> parts{performance(60, 1, 0.0), performance(60, -1, 0.0)};
+  const auto pca = hc::pca_project_joint(parts);
+  const auto off = hc::pca_project_joint(parts, 0.0);
+  EXPECT_EQ(pca.projection.p, off.projection.p);
+  const auto in_plane = [](const Eigen::Matrix<double, 2, 9>& p) {
+    double s = 0.0;  // the share of each (unit-scaled) axis inside span(e0, e1)
+    for (int r = 0; r < 2; ++r) s += p.row(r).head<2>().squaredNorm() / p.row(r).squaredNorm();
+    return s / 2.0;
+  };
+  EXPECT_NEAR(std::abs(pca.projection.p(0, 2)), 1.0, 1e-9);  // largest variance: coordinate 2
+  EXPECT_LT(in_plane(pca.projection.p), 0.6);
+  const auto cons = hc::pca_project_joint(parts, 1.0);
+  EXPECT_GT(in_plane(cons.projection.p), 0.99) << cons.projection.p;
+  // The axes are scaled so that the projected variance is PCA's: spread unchanged, in metres.
+  EXPECT_NEAR(cons.projection.spread, pca.projection.spread, 1e-9);
+  EXPECT_NEAR(cons.projection.eigenvalues.sum(), pca.projection.eigenvalues.sum(), 1e-9);
+  ASSERT_EQ(cons.curves.size(), 2u);
+  // Both performances project onto the same circle now (up to the common scale).
+  for (std::size_t i = 0; i < cons.curves[0].size(); ++i)
+    EXPECT_LT((cons.curves[0][i] - cons.curves[1][i]).norm(), 1e-6 * cons.projection.spread) << i;
+  // One performance has nothing to compare: plain PCA.
+  EXPECT_EQ(hc::pca_project_joint({parts[0]}, 1.0).projection.p, hc::pca_project_joint({parts[0]}).projection.p);
 }

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace hrc::collaboration {
@@ -28,6 +29,25 @@ Eigen::MatrixXd dtw_matrix(const std::vector<P>& s, const std::vector<P>& t) {
       d(i, j) = (s[static_cast<std::size_t>(i - 1)] - t[static_cast<std::size_t>(j - 1)]).norm() +
                 std::min({d(i - 1, j), d(i - 1, j - 1), d(i, j - 1)});
   return d;
+}
+
+/// Optimal warping path of dtw_matrix() as 0-based (i, j) index pairs from (0, 0) to (n-1, m-1),
+/// backtracked with ties broken diagonal, then s-step, then t-step. Empty if either is empty.
+template <class P>
+std::vector<std::pair<std::size_t, std::size_t>> dtw_path(const std::vector<P>& s, const std::vector<P>& t) {
+  std::vector<std::pair<std::size_t, std::size_t>> path;
+  if (s.empty() || t.empty()) return path;
+  const Eigen::MatrixXd d = dtw_matrix(s, t);
+  Eigen::Index i = static_cast<Eigen::Index>(s.size()), j = static_cast<Eigen::Index>(t.size());
+  while (i > 0 && j > 0) {
+    path.emplace_back(static_cast<std::size_t>(i - 1), static_cast<std::size_t>(j - 1));
+    const double diag = d(i - 1, j - 1), up = d(i - 1, j), left = d(i, j - 1);
+    if (diag <= up && diag <= left) { --i; --j; }
+    else if (up <= left) { --i; }
+    else { --j; }
+  }
+  std::reverse(path.begin(), path.end());
+  return path;
 }
 
 /// DTW distance <s, t> = D[n][m], computed with two rows (O(m) memory).

@@ -325,7 +325,7 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   for (const auto& rg : ranges) period += ap[rg.rep] - ap[rg.rep - 1];
   std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> parts;
   for (const auto& rg : ranges) parts.push_back(to_matrix(clip, rg.begin, rg.end));
-  auto fit = pca_project_joint(parts);
+  auto fit = pca_project_joint(parts, pr.projection_consistency);
   auto& curves = fit.curves;
   double self_score = std::numeric_limits<double>::quiet_NaN(), self_factor = 1.0;
   if (pr.self_target > 0.0) {  // threshold where a held-out authored repetition scores self_target

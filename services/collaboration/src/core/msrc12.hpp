@@ -89,6 +89,9 @@ struct Msrc12Protocol {
   /// consistent one. 0 = off (default), else (0, 1].
   double self_target{0.0};
   double self_cap{1.5};  ///< [1, 4]
+  /// Trigger projection (pca_project_joint's consistency w): 0 = PCA of the authored repetitions
+  /// (default); (0, 1] weighs directions by how consistently the user repeated the gesture.
+  double projection_consistency{0.0};
 };
 
 /// The trigger detector's features of a (body-centred) clip: the high-pass and the amplitude

@@ -1,6 +1,9 @@
 #include "core/pca_projection.hpp"
 
+#include "core/dtw.hpp"
+
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -24,7 +27,33 @@ ProjectedGroup pca_project(const Eigen::Matrix<double, 9, Eigen::Dynamic>& l) {
   return out;
 }
 
-JointProjection pca_project_joint(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts) {
+namespace {
+
+std::vector<Vec9> columns(const Eigen::Matrix<double, 9, Eigen::Dynamic>& m) {
+  std::vector<Vec9> out(static_cast<std::size_t>(m.cols()));
+  for (Eigen::Index i = 0; i < m.cols(); ++i) out[static_cast<std::size_t>(i)] = m.col(i);
+  return out;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 9, 9> performance_scatter(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts) {
+  Eigen::Matrix<double, 9, 9> sw = Eigen::Matrix<double, 9, 9>::Zero();
+  std::size_t cells = 0;
+  std::vector<std::vector<Vec9>> cols;
+  for (const auto& m : parts) cols.push_back(columns(m));
+  for (std::size_t a = 0; a < cols.size(); ++a)
+    for (std::size_t b = a + 1; b < cols.size(); ++b)
+      for (const auto& [i, j] : dtw_path(cols[a], cols[b])) {
+        const Vec9 r = cols[a][i] - cols[b][j];
+        sw += r * r.transpose();
+        ++cells;
+      }
+  return cells == 0 ? sw : Eigen::Matrix<double, 9, 9>(sw / (2.0 * static_cast<double>(cells)));
+}
+
+JointProjection pca_project_joint(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts,
+                                  double consistency) {
   Eigen::Index total = 0;
   for (const auto& m : parts) total += m.cols();
   Eigen::Matrix<double, 9, Eigen::Dynamic> all(9, total);
@@ -34,6 +63,32 @@ JointProjection pca_project_joint(const std::vector<Eigen::Matrix<double, 9, Eig
     col += m.cols();
   }
   auto fit = pca_project(all);
+  if (consistency > 0.0 && parts.size() >= 2 && total > 0) {
+    const Eigen::Matrix<double, 9, 9> sw = performance_scatter(parts);
+    const Eigen::Matrix<double, 9, Eigen::Dynamic> c = all.colwise() - fit.projection.mean;
+    const Eigen::Matrix<double, 9, 9> sb = c * c.transpose() / static_cast<double>(total);
+    const double iso = sw.trace() / 9.0;
+    // A floor keeps B positive definite when the performances agree exactly in some direction.
+    const double floor = 1e-9 * std::max(sb.trace(), 1e-12);
+    const Eigen::Matrix<double, 9, 9> b = consistency * sw + ((1.0 - consistency) * iso + floor) *
+                                                                 Eigen::Matrix<double, 9, 9>::Identity();
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> ges(sb, b);
+    if (ges.info() == Eigen::Success) {
+      Eigen::Matrix<double, 2, 9> p;
+      p.row(0) = ges.eigenvectors().col(8).transpose();
+      p.row(1) = ges.eigenvectors().col(7).transpose();
+      const Eigen::Matrix<double, 2, Eigen::Dynamic> y = p * c;
+      const double ss = y.squaredNorm(), target = fit.projection.eigenvalues.sum();
+      if (ss > 0.0 && target > 0.0) {
+        p *= std::sqrt(target / ss);
+        fit.projection.p = p;
+        const Eigen::Matrix<double, 2, Eigen::Dynamic> z = p * c;
+        fit.projection.eigenvalues = {z.row(0).squaredNorm(), z.row(1).squaredNorm()};
+        fit.projection.spread = std::sqrt(fit.projection.eigenvalues.sum() / static_cast<double>(total));
+        for (Eigen::Index i = 0; i < total; ++i) fit.curve[static_cast<std::size_t>(i)] = z.col(i);
+      }
+    }
+  }
   JointProjection out{fit.projection, {}};
   auto it = fit.curve.begin();
   for (const auto& m : parts) {

@@ -42,6 +42,19 @@ struct JointProjection {
   PcaProjection projection;
   std::vector<std::vector<Vec2>> curves;
 };
-JointProjection pca_project_joint(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts);
+/// consistency w in (0, 1] (beyond the paper; needs >= 2 parts, else plain PCA): instead of the
+/// directions of largest variance, the two that maximise the group's variance relative to how the
+/// performances differ from one another (a Fisher-style ratio, generalised eigenproblem
+/// S_B v = lambda B v): S_B is the covariance of all frames, S_W the covariance of the differences of
+/// DTW-aligned frames of every pair of performances (halved: one performance's share), and
+/// B = w S_W + (1 - w) (tr S_W / 9) I, so w = 0 is PCA. Directions in which the user's own
+/// repetitions disagree count less. The axes are scaled together so that the projected variance
+/// equals PCA's two largest eigenvalues (spread stays in metres).
+JointProjection pca_project_joint(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts,
+                                  double consistency = 0.0);
+
+/// Covariance of one performance's deviation from another (S_W above): the mean outer product of
+/// the differences along the optimal 9-D DTW path of every pair, halved. Zero with < 2 parts.
+Eigen::Matrix<double, 9, 9> performance_scatter(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts);
 
 }  // namespace hrc::collaboration

@@ -143,13 +143,13 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
           {"template_fraction", p.template_fraction}, {"template_lead_s", p.template_lead_s}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"within_act_after", p.within_act_after}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"progress_user_tempo", p.progress_user_tempo}, {"progress_user_cycles", p.progress_user_cycles}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)},
           {"library_templates", p.library_templates}, {"library_eps_factor", p.library_eps_factor},
-          {"self_target", p.self_target}, {"self_cap", p.self_cap}};
+          {"self_target", p.self_target}, {"self_cap", p.self_cap}, {"projection_consistency", p.projection_consistency}};
 }
 
 }  // namespace
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
@@ -197,6 +197,9 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --self-cap C: largest factor either way, [1, 4] (default 1.5)\n"
            "  --tune-self: with --tune, also choose it on train right after per-gesture a: off or T 0.3 / 0.4 /\n"
            "    0.5 / 0.6 x C 1.25 / 1.5 / 2\n"
+           "  [--consistency W]: trigger projection, 0 = PCA (default); (0, 1]: the axes that maximise the\n"
+           "    authored repetitions' variance relative to how they differ from one another (DTW-aligned);\n"
+           "    needs --templates >= 2\n"
            "  [--confirm-gain G] [--tune-confirm-gain] [--rearm-overlap Q] [--tune-rearm]\n"
            "  --confirm-gain G: a lower score restarts the confirmation wait only if below (1 - G) x the\n"
            "    candidate's, [0, 0.5] (default 0: any improvement)\n"
@@ -291,7 +294,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                   NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                   NumFlag{"--rearm-overlap", &proto.trigger.rearm_overlap, 0, 0.9},
                   NumFlag{"--confirm-gain", &proto.trigger.confirm_min_gain, 0, 0.5},
-                  NumFlag{"--act-after", &act_after, 0, 20}, NumFlag{"--self-target", &proto.self_target, 0, 1}, NumFlag{"--self-cap", &proto.self_cap, 1, 4},
+                  NumFlag{"--act-after", &act_after, 0, 20}, NumFlag{"--self-target", &proto.self_target, 0, 1}, NumFlag{"--self-cap", &proto.self_cap, 1, 4}, NumFlag{"--consistency", &proto.projection_consistency, 0, 1},
                   NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                   NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
     auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
@@ -314,6 +317,11 @@ int cmd_eval_msrc12(int argc, char** argv) {
   if ((proto.self_target > 0.0 || a->has("--tune-self")) && proto.templates < 2) {
     std::cerr << "error: option --self-target / --tune-self needs --templates >= 2 (is " << proto.templates
               << "): the calibration matches each authored repetition against the others\n";
+    return kExitUsage;
+  }
+  if (proto.projection_consistency > 0.0 && proto.templates < 2) {
+    std::cerr << "error: option --consistency needs --templates >= 2 (is " << proto.templates
+              << "): it compares the authored repetitions with one another\n";
     return kExitUsage;
   }
   if (norm_centre != 0.0 && norm_centre != 1.0) {
