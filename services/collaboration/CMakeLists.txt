@@ -38,6 +38,13 @@ foreach(t dtw detection acceptance rearm authoring persistence msrc12)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
 
+# The evaluation tool as a user runs it.
+hrc_add_test(test_collab_cli SOURCES tests/test_collab_cli.cpp LINK hrc::collaboration_core TIMEOUT 120)
+if(HRC_BUILD_TESTS)
+  target_compile_definitions(test_collab_cli PRIVATE HRC_COLLAB_TOOL="$<TARGET_FILE:hrc-collab>")
+  add_dependencies(test_collab_cli hrc-collab)
+endif()
+
 # Service configuration of the core's parameters (src/model_config.cpp), testable without DDS.
 add_library(hrc_collaboration_config STATIC src/model_config.cpp)
 target_include_directories(hrc_collaboration_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

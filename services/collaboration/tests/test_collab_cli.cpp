@@ -1,0 +1,100 @@
+// hrc-collab eval-msrc12 as a user runs it: the two-fold report pools the held-out halves, and
+// option errors name the option (skipped where the MSRC-12 data is absent).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+namespace {
+
+std::filesystem::path msrc12_dir() { return std::filesystem::path(HRC_SHARED_DATA_DIR) / "msrc12-head-hands"; }
+
+struct Run {
+  int code;
+  std::string output;  // stdout and stderr
+};
+
+Run run_tool(const std::string& args) {
+  const std::string cmd = std::string("'") + HRC_COLLAB_TOOL + "' " + args + " 2>&1";
+  Run r{-1, {}};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
+  const int st = pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+class CollabCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(msrc12_dir() / "sequences.csv")) GTEST_SKIP() << "no data at " << msrc12_dir();
+    dir_ = std::filesystem::temp_directory_path() / ("hrc_collab_cli_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!dir_.empty()) std::filesystem::remove_all(dir_);
+  }
+  std::filesystem::path dir_;
+};
+
+}  // namespace
+
+TEST_F(CollabCliTest, TwoFoldPoolsBothHeldOutHalvesAndEveryPersonOnce) {
+  const auto report = dir_ / "two_fold.json";
+  const auto r = run_tool("eval-msrc12 '" + msrc12_dir().string() + "' --within --two-fold --max-pairs 3 --report '" +
+                          report.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("both folds, held out (6 pairs"), std::string::npos) << r.output;
+  std::ifstream in(report);
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["folds"].size(), 2u);
+  std::size_t total = 0, detected = 0, fals = 0, pairs = 0;
+  std::set<std::string> held_out[2], trained[2];
+  for (int f = 0; f < 2; ++f) {
+    const auto& t = j["folds"][f]["test"]["triggers"];
+    total += t["total"].get<std::size_t>();
+    detected += t["detected"].get<std::size_t>();
+    fals += t["false_detections"].get<std::size_t>();
+    pairs += j["folds"][f]["test_pairs"].size();
+    for (const auto& p : j["folds"][f]["test_pairs"]) held_out[f].insert(p["act"].get<std::string>());
+    for (const auto& p : j["folds"][f]["train_pairs"]) trained[f].insert(p["act"].get<std::string>());
+    EXPECT_FALSE(j["folds"][f].contains("samples"));  // pooled once, at the top
+  }
+  EXPECT_EQ(pairs, 6u);
+  EXPECT_GT(total, 0u);
+  EXPECT_EQ(j["test"]["triggers"]["total"], total);
+  EXPECT_EQ(j["test"]["triggers"]["detected"], detected);
+  EXPECT_EQ(j["test"]["triggers"]["false_detections"], fals);
+  EXPECT_EQ(j["test"]["pairs"], 6);
+  // The folds swap the halves: what one holds out, the other trains on.
+  EXPECT_NE(j["folds"][0]["split"], j["folds"][1]["split"]);
+  for (const auto& s : held_out[0]) EXPECT_EQ(held_out[1].count(s), 0u) << s;
+  EXPECT_EQ(held_out[0], trained[1]);
+  EXPECT_EQ(held_out[1], trained[0]);
+  std::size_t errors = 0;
+  for (int f = 0; f < 2; ++f) errors += j["folds"][f]["test"]["triggers"]["detected"].get<std::size_t>();
+  EXPECT_EQ(j["samples"]["trigger_abs_error_ms_test"].size(), errors);
+}
+
+TEST_F(CollabCliTest, OptionErrorsNameTheOptionAndWriteNoReport) {
+  const auto report = dir_ / "never.json";
+  const std::string d = "'" + msrc12_dir().string() + "'";
+  auto r = run_tool("eval-msrc12 " + d + " --within --two-fold --swap-split --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--two-fold"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--swap-split"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --templates 1 --consistency 0.5 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--consistency needs --templates >= 2"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --consistency 1.5 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--consistency"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(report));
+}
