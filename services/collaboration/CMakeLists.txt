@@ -23,6 +23,7 @@ hrc_add_core(collaboration
     src/core/eval_metrics.cpp
     src/core/msrc12.cpp
     src/core/msrc12_library.cpp
+    src/core/msrc12_candidates.cpp
   LINK Eigen3::Eigen)
 target_link_libraries(hrc_collaboration_core PUBLIC nlohmann_json::nlohmann_json PRIVATE SQLite::SQLite3)
 

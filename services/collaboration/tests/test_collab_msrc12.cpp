@@ -116,6 +116,51 @@ TEST(Msrc12Test, OffsetMissesAreConfidentUnmatchedFiringsOneToTwoWindowsAway) {
   EXPECT_EQ(hc::msrc12_offset_misses(one, 1.0), 0u);
 }
 
+TEST(Msrc12Test, SubThresholdCandidatesAreLocalMinimaAwayFromFirings) {
+  // 10 frames per second from t = 0; a firing at 1.0 s. Dips: 1.1 at 1.5 s (within 1 s of the
+  // firing: not a candidate), 0.8 at 3.0 s (below 1: the detector's own business), 1.3 at 5.0 s,
+  // a plateau of 2.5 at 8.0-8.1 s (the first of equal values), 3.5 at 11.0 s (above the maximum).
+  std::vector<double> t, score;
+  for (int i = 0; i <= 130; ++i) { t.push_back(0.1 * i); score.push_back(4.0); }
+  score[15] = 1.1;
+  score[30] = 0.8;
+  score[50] = 1.3;
+  score[49] = score[51] = 1.6;
+  score[80] = score[81] = 2.5;
+  score[110] = 3.5;
+  score[120] = std::numeric_limits<double>::quiet_NaN();
+  const auto c = hc::msrc12_candidates(t, score, {1.0}, 1.0, 1.0, 3.0, 3);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_DOUBLE_EQ(c[0].t, 5.0);
+  EXPECT_DOUBLE_EQ(c[0].score, 1.3);
+  EXPECT_DOUBLE_EQ(c[1].t, 8.0);
+  // A dip with a lower one within half frames is not a minimum.
+  score[52] = 1.2;
+  const auto c2 = hc::msrc12_candidates(t, score, {1.0}, 1.0, 1.0, 3.0, 3);
+  ASSERT_EQ(c2.size(), 2u);
+  EXPECT_DOUBLE_EQ(c2[0].t, 5.2);
+}
+
+TEST(Msrc12Test, AcceptingCandidatesAddsTheirFiringsAndCountsTheCost) {
+  // APs 10, 14, 18; the detector fired at 10.1 only. Candidates at 13.8 (score 1.4), 14.3 (1.2,
+  // within 1 s of the added 13.8: dropped), 16.0 (2.5), 18.2 (1.9).
+  const std::vector<double> aps = {10.0, 14.0, 18.0};
+  const std::vector<hc::Msrc12Candidate> c = {{13.8, 1.4}, {14.3, 1.2}, {16.0, 2.5}, {18.2, 1.9}};
+  const auto none = hc::msrc12_accept_candidates({10.1}, c, aps, 1.0, 1.0);
+  EXPECT_EQ(none.detected, 1u);
+  EXPECT_EQ(none.false_detections, 0u);
+  const auto below2 = hc::msrc12_accept_candidates({10.1}, c, aps, 2.0, 1.0);
+  EXPECT_EQ(below2.detected, 3u);  // 10.1, 13.8, 18.2
+  EXPECT_EQ(below2.false_detections, 0u);
+  const auto below3 = hc::msrc12_accept_candidates({10.1}, c, aps, 3.0, 1.0);
+  EXPECT_EQ(below3.detected, 3u);
+  EXPECT_EQ(below3.false_detections, 1u);  // 16.0
+  // Only 14.3 qualifies below 1.3, and it is 0.3 s from AP 14.
+  const auto below13 = hc::msrc12_accept_candidates({10.1}, c, aps, 1.3, 1.0);
+  EXPECT_EQ(below13.detected, 2u);
+  EXPECT_EQ(below13.false_detections, 0u);
+}
+
 TEST(Msrc12Test, PerGestureAIsTheBestScoringCandidate) {
   std::map<double, std::vector<hc::Msrc12PairResult>> by_a;
   // G1: a = 0.5 -> 80 - 0 - 2 = 78; a = 1.0 -> 100 - 50 - 2 = 48   => 0.5

@@ -370,6 +370,14 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   r.update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
   match_msrc12_detections(fired, act.action_points, pr.window_s, r);
   r.detections = fired;
+  r.action_point_times = act.action_points;
+  {
+    std::vector<double> ts;
+    ts.reserve(act.clip.size());
+    for (const auto& f : act.clip.frames) ts.push_back(f.t + pr.trigger.confirm_s);  // when it would fire
+    const auto half = static_cast<std::size_t>(std::max(1.0, std::round(0.13 * act.clip.rate_hz)));
+    r.candidates = msrc12_candidates(ts, scores, fired, pr.window_s, 1.0, 3.0, half);
+  }
   for (double apt : r.missed_aps) {
     double lo = std::numeric_limits<double>::infinity();
     int gt = 0, gs = 0, gl = 0;

@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/msrc12_candidates.hpp"
 #include "core/progress_estimator.hpp"
 #include "core/trigger_detector.hpp"
 
@@ -170,6 +171,11 @@ struct Msrc12PairResult {
   /// applied to a (NaN and 1 when off).
   double self_score{std::numeric_limits<double>::quiet_NaN()};
   double self_factor{1.0};
+  /// Every action point of the acted clip (s), and the detector's sub-threshold candidates
+  /// (msrc12_candidates: score in [1, 3), at their frame time + confirm_s, more than window_s from
+  /// every firing; diagnostics).
+  std::vector<double> action_point_times;
+  std::vector<Msrc12Candidate> candidates;
 };
 
 /// Matches firings (time order) with action points: one to one, nearest first, within window

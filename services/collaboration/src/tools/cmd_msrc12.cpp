@@ -114,7 +114,29 @@ nlohmann::json diagnostics(const std::vector<Msrc12PairResult>& rs, double windo
     for (std::size_t i = 0; i < v.size() && i < 10; ++i) j.push_back({{"sequence", v[i].second}, {"count", v[i].first}});
     return j;
   };
-  return {{"missed", {{"never_below_threshold", never_below}, {"below_threshold_not_fired", below},
+  // The ceiling of any further acceptance rule on the score: accept every sub-threshold candidate
+  // below S (msrc12_candidates), and count how many misses that recovers at what cost.
+  nlohmann::json ceiling = nlohmann::json::array();
+  std::size_t cands = 0, near_missed = 0;
+  for (const auto& r : rs) {
+    cands += r.candidates.size();
+    for (const auto& c : r.candidates)
+      near_missed += std::any_of(r.missed_aps.begin(), r.missed_aps.end(), [&](double ap) { return std::abs(c.t - ap) <= window_s; });
+  }
+  for (double smax : {1.2, 1.5, 2.0, 3.0}) {
+    std::size_t det = 0, fals = 0;
+    for (const auto& r : rs) {
+      const auto acc = msrc12_accept_candidates(r.detections, r.candidates, r.action_point_times, smax, window_s);
+      det += acc.detected;
+      fals += acc.false_detections;
+    }
+    ceiling.push_back({{"accept_below_score", smax}, {"detected", det}, {"false_detections", fals}});
+  }
+  return {{"sub_threshold_candidates", {{"definition", "local minima (+-0.13 s) of the detector score in [1, 3) more than "
+                                                      "one window from every firing, at their frame time + confirm_s"},
+                                        {"count", cands}, {"within_a_window_of_a_missed_ap", near_missed},
+                                        {"if_all_accepted", ceiling}}},
+          {"missed", {{"never_below_threshold", never_below}, {"below_threshold_not_fired", below},
                       {"nearest_firing_early_by_1_to_3_windows", fired_early}, {"nearest_firing_late_by_1_to_3_windows", fired_late},
                       {"no_firing_within_3_windows", no_firing_near},
                       {"confident_firing_1_to_2_windows_away", offset},
