@@ -33,6 +33,8 @@ hrc_add_tool(hrc-collab
     src/tools/cli_common.cpp
     src/tools/cmd_eval.cpp
     src/tools/cmd_msrc12.cpp
+    src/tools/msrc12_fold.cpp
+    src/tools/msrc12_report.cpp
   LINK hrc::collaboration_core)
 
 foreach(t dtw detection acceptance rearm authoring persistence msrc12)
