@@ -80,9 +80,9 @@ JointProjection pca_project_joint(const std::vector<Eigen::Matrix<double, 9, Eig
       const Eigen::Matrix<double, 2, Eigen::Dynamic> y = p * c;
       const double ss = y.squaredNorm(), target = fit.projection.eigenvalues.sum();
       if (ss > 0.0 && target > 0.0) {
-        p *= std::sqrt(target / ss);
-        fit.projection.p = p;
-        const Eigen::Matrix<double, 2, Eigen::Dynamic> z = p * c;
+        const double scale = std::sqrt(target / ss);
+        fit.projection.p = scale * p;
+        const Eigen::Matrix<double, 2, Eigen::Dynamic> z = scale * y;
         fit.projection.eigenvalues = {z.row(0).squaredNorm(), z.row(1).squaredNorm()};
         fit.projection.spread = std::sqrt(fit.projection.eigenvalues.sum() / static_cast<double>(total));
         for (Eigen::Index i = 0; i < total; ++i) fit.curve[static_cast<std::size_t>(i)] = z.col(i);

@@ -1,15 +1,12 @@
 /// hrc-collab eval-msrc12: trigger detection and progress on real Kinect data (MSRC-12).
-#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <functional>
 #include <iostream>
-#include <map>
-#include <set>
 #include <sstream>
+#include <string>
+#include <vector>
 
-#include "core/eval_metrics.hpp"
 #include "core/msrc12.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/commands.hpp"
@@ -272,12 +269,12 @@ int cmd_eval_msrc12(int argc, char** argv) {
                         {"test", summarize_msrc(pooled, window_s)}, {"test_diagnostics", diagnostics(pooled, window_s)},
                         {"test_progress_by_actual_pct", progress_by_actual(pooled)}, {"folds", nlohmann::json::array()}};
   std::vector<double> es;
+  for (const auto& r : pooled) for (double e : r.errors_s) es.push_back(1000.0 * e);
+  report["samples"] = {{"trigger_abs_error_ms_test", es}};
   for (auto& f : folds) {
-    for (double e : f.report["samples"]["trigger_abs_error_ms_test"]) es.push_back(e);
-    f.report.erase("samples");
+    f.report.erase("samples");  // pooled once, above
     report["folds"].push_back(f.report);
   }
-  report["samples"] = {{"trigger_abs_error_ms_test", es}};
   std::ostringstream text;
   for (std::size_t i = 0; i < folds.size(); ++i) text << "fold " << (i + 1) << ": " << fold_text(folds[i]);
   text << "both folds, held out (" << pooled.size() << " pairs, every person once):\n" << describe(report["test"]);
