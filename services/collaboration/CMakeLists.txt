@@ -27,6 +27,15 @@ hrc_add_core(collaboration
   LINK Eigen3::Eigen)
 target_link_libraries(hrc_collaboration_core PUBLIC nlohmann_json::nlohmann_json PRIVATE SQLite::SQLite3)
 
+# The learned motion representation (src/learned/): libtorch is confined to motion_embedding.cpp,
+# and only the evaluation tool links it; the core sees core/feature_map.hpp.
+find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch /usr/share/cmake/Torch)
+add_library(hrc_collaboration_learned STATIC src/learned/motion_embedding.cpp)
+target_include_directories(hrc_collaboration_learned PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(hrc_collaboration_learned PUBLIC hrc::collaboration_core PRIVATE ${TORCH_LIBRARIES} hrc_warnings)
+
+hrc_add_test(test_collab_embedding SOURCES tests/test_collab_embedding.cpp LINK hrc_collaboration_learned TIMEOUT 120)
+
 hrc_add_tool(hrc-collab
   SOURCES
     src/tools/main.cpp
@@ -35,7 +44,7 @@ hrc_add_tool(hrc-collab
     src/tools/cmd_msrc12.cpp
     src/tools/msrc12_fold.cpp
     src/tools/msrc12_report.cpp
-  LINK hrc::collaboration_core)
+  LINK hrc::collaboration_core hrc_collaboration_learned)
 
 foreach(t dtw detection acceptance rearm authoring persistence msrc12)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)

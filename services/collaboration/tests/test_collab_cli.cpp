@@ -96,5 +96,14 @@ TEST_F(CollabCliTest, OptionErrorsNameTheOptionAndWriteNoReport) {
   r = run_tool("eval-msrc12 " + d + " --within --consistency 1.5 --report '" + report.string() + "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--consistency"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --embed-epochs 5 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--embed-epochs needs --embed"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --embed --embed-window 3 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--embed-window = '3' must be a number in [4, 90]"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --embed --tune --tune-library --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--embed without --fusion cannot use the gesture library"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(report));
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <optional>
 
 #include "core/dtw.hpp"
@@ -90,6 +91,44 @@ TEST(Msrc12Test, FiringsAreMatchedWithinTheWindowAndCountedAsThePaperDoes) {
   hc::match_msrc12_detections({}, {10.0, 13.0}, 1.0, none);
   EXPECT_EQ(none.matched + none.interval_detected + none.false_detections, 0u);
   EXPECT_EQ(none.missed_aps.size(), 2u);
+}
+
+TEST(Msrc12Test, FusionAddsTheOtherDetectorsFiringsThatAreNotTheSameOnes) {
+  // APs 1, 3, 5, 7. The positions detector fires at 1.0 and 3.0 (and misses 5 and 7); the other
+  // at 1.3 (the same firing as 1.0: within 0.5 s), 5.1 and 9.0 (more than 1 s from every AP).
+  hc::Msrc12PairResult base;
+  base.action_point_times = {1.0, 3.0, 5.0, 7.0};
+  base.action_points = 4;
+  base.update_seconds = 0.25;
+  base.detections = {1.0, 3.0};
+  base.detection_scores = {0.5, 0.6};
+  hc::match_msrc12_detections(base.detections, base.action_point_times, 1.0, base);
+  base.missed_min_score = {1.5, 2.5};  // of the misses 5 and 7
+  base.missed_gate_tail = {3, 4};
+  base.missed_gate_short = {0, 1};
+  base.missed_gate_long = {0, 0};
+  base.progress_errors = {0.1};
+  hc::Msrc12PairResult extra;
+  extra.detections = {1.3, 5.1, 9.0};
+  extra.detection_scores = {0.7, 0.8, 0.9};
+  extra.update_seconds = 0.5;
+  const auto r = hc::fuse_msrc12_results(base, extra, 0.5, 1.0);
+  EXPECT_EQ(r.detections, (std::vector<double>{1.0, 3.0, 5.1, 9.0}));
+  EXPECT_EQ(r.detection_scores, (std::vector<double>{0.5, 0.6, 0.8, 0.9}));
+  EXPECT_EQ(r.matched, 3u);
+  EXPECT_EQ(r.false_detections, 1u);
+  EXPECT_EQ(r.false_firings, (std::vector<double>{9.0}));
+  EXPECT_EQ(r.missed_aps, (std::vector<double>{7.0}));
+  // The miss that remains keeps the positions detector's diagnostics.
+  EXPECT_EQ(r.missed_min_score, (std::vector<double>{2.5}));
+  EXPECT_EQ(r.missed_gate_tail, (std::vector<int>{4}));
+  EXPECT_EQ(r.missed_gate_short, (std::vector<int>{1}));
+  EXPECT_EQ(r.progress_errors, base.progress_errors);
+  EXPECT_DOUBLE_EQ(r.update_seconds, 0.75);
+  // With a merge window of 0.2 s, 1.3 is a separate firing.
+  const auto narrow = hc::fuse_msrc12_results(base, extra, 0.2, 1.0);
+  EXPECT_EQ(narrow.detections, (std::vector<double>{1.0, 1.3, 3.0, 5.1, 9.0}));
+  EXPECT_EQ(narrow.false_detections, 2u);  // 1.3 is a second firing for AP 1
 }
 
 TEST(Msrc12Test, OffsetMissesAreConfidentUnmatchedFiringsOneToTwoWindowsAway) {
@@ -197,6 +236,52 @@ TEST(Msrc12Test, WithinSequenceActsOnlyOnUnseenRepetitions) {
   auto five = hc::evaluate_msrc12_within(s, p);
   ASSERT_TRUE(five);
   EXPECT_EQ(five->action_points, later->action_points);
+}
+
+namespace {
+/// The identity, counting how often it is applied.
+struct CountingMap : hc::FeatureMap {
+  mutable int calls{0};
+  hc::MotionClip apply(const hc::MotionClip& c) const override {
+    ++calls;
+    return c;
+  }
+};
+}  // namespace
+
+TEST(Msrc12Test, TriggerMapIsChosenPerPersonAndFusingADetectorWithItselfChangesNothing) {
+  const auto* seqs = msrc12_data();
+  if (!seqs) GTEST_SKIP() << "no data at " << msrc12_dir();
+  ASSERT_TRUE(*seqs);
+  const auto& s = (*seqs)->front();
+  const auto other = std::find_if((*seqs)->begin(), (*seqs)->end(), [&](const auto& x) { return x.person != s.person; });
+  ASSERT_NE(other, (*seqs)->end());
+  hc::Msrc12Protocol p;
+  p.templates = 3;
+  p.centre_tau_s = 3.0;
+  const auto positions = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(positions) << positions.error().message;
+  ASSERT_GT(positions->detections.size(), 2u);
+
+  auto all = std::make_shared<CountingMap>(), own = std::make_shared<CountingMap>();
+  p.trigger_map = all;
+  p.trigger_map_by_person[s.person] = own;  // e.g. trained without s.person (cross-fitting)
+  const auto mapped = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(mapped);
+  EXPECT_EQ(own->calls, 2);  // the authored and the acted clip
+  EXPECT_EQ(all->calls, 0);
+  EXPECT_EQ(mapped->detections, positions->detections);  // the identity changes nothing
+  ASSERT_TRUE(hc::evaluate_msrc12_within(*other, p));
+  EXPECT_EQ(all->calls, 2);  // a person without an own map gets trigger_map
+
+  p.trigger_map_by_person.clear();
+  p.trigger_fusion = true;
+  const auto fused = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(fused);
+  EXPECT_EQ(fused->detections, positions->detections);  // every second firing is the same firing
+  EXPECT_EQ(fused->matched, positions->matched);
+  EXPECT_EQ(fused->progress_errors, positions->progress_errors);
+  EXPECT_GT(fused->update_seconds, positions->update_seconds);  // two detectors ran
 }
 
 TEST(Msrc12Test, TemplateLeadFiresEarlier) {

@@ -176,7 +176,9 @@ Result<MotionClip> normalised(const MotionClip& clip, double tau_s, double floor
   return out;
 }
 
-Result<MotionClip> msrc12_trigger_features(const MotionClip& c, const Msrc12Protocol& pr) {
+Result<MotionClip> msrc12_trigger_features(const MotionClip& in, const Msrc12Protocol& pr) {
+  const MotionClip mapped = pr.trigger_map ? pr.trigger_map->apply(in) : MotionClip{};
+  const MotionClip& c = pr.trigger_map ? mapped : in;
   MotionClip out = pr.trigger_highpass_tau_s > 0.0 ? highpassed(c, pr.trigger_highpass_tau_s) : c;
   if (!(pr.trigger_normalise_tau_s > 0.0)) return out;
   return normalised(out, pr.trigger_normalise_tau_s, pr.trigger_normalise_floor_m, pr.trigger_normalise_centre,
@@ -296,8 +298,67 @@ std::map<int, double> choose_per_gesture_a(const std::map<double, std::vector<Ms
   return out;
 }
 
+Msrc12PairResult fuse_msrc12_results(const Msrc12PairResult& base, const Msrc12PairResult& extra, double merge_s,
+                                     double window_s) {
+  std::vector<std::pair<double, double>> fired;  // (time, score)
+  for (std::size_t i = 0; i < base.detections.size(); ++i) fired.emplace_back(base.detections[i], base.detection_scores[i]);
+  for (std::size_t i = 0; i < extra.detections.size(); ++i) {
+    const double t = extra.detections[i];
+    if (std::all_of(base.detections.begin(), base.detections.end(), [&](double b) { return std::abs(b - t) > merge_s; }))
+      fired.emplace_back(t, extra.detection_scores[i]);
+  }
+  std::sort(fired.begin(), fired.end());
+  Msrc12PairResult r = base;
+  r.matched = r.false_detections = r.interval_detected = 0;
+  r.errors_s.clear();
+  r.interval_errors_s.clear();
+  r.missed_aps.clear();
+  r.missed_nearest_firing_s.clear();
+  r.missed_min_score.clear();
+  r.missed_gate_tail.clear();
+  r.missed_gate_short.clear();
+  r.missed_gate_long.clear();
+  r.false_firings.clear();
+  r.false_nearest_ap_s.clear();
+  r.detections.clear();
+  r.detection_scores.clear();
+  for (const auto& [t, sc] : fired) {
+    r.detections.push_back(t);
+    r.detection_scores.push_back(sc);
+  }
+  match_msrc12_detections(r.detections, base.action_point_times, window_s, r);
+  for (double m : r.missed_aps) {
+    const auto it = std::find(base.missed_aps.begin(), base.missed_aps.end(), m);
+    const bool known = it != base.missed_aps.end();
+    const auto j = static_cast<std::size_t>(it - base.missed_aps.begin());
+    r.missed_min_score.push_back(known ? base.missed_min_score[j] : std::numeric_limits<double>::quiet_NaN());
+    r.missed_gate_tail.push_back(known ? base.missed_gate_tail[j] : 0);
+    r.missed_gate_short.push_back(known ? base.missed_gate_short[j] : 0);
+    r.missed_gate_long.push_back(known ? base.missed_gate_long[j] : 0);
+  }
+  r.update_seconds = base.update_seconds + extra.update_seconds;
+  return r;
+}
+
 Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, const Msrc12Sequence& act_in,
                                               const Msrc12Protocol& pr_in, double expect_anchor) {
+  if (auto it = pr_in.trigger_map_by_person.find(author_in.person); it != pr_in.trigger_map_by_person.end()) {
+    Msrc12Protocol own = pr_in;
+    own.trigger_map = it->second;
+    own.trigger_map_by_person.clear();
+    return evaluate_msrc12_pair(author_in, act_in, own, expect_anchor);
+  }
+  if (pr_in.trigger_map && pr_in.trigger_fusion) {  // positions and mapped features, either fires
+    Msrc12Protocol positions = pr_in, mapped = pr_in;
+    positions.trigger_map.reset();
+    positions.trigger_fusion = mapped.trigger_fusion = false;
+    mapped.library_templates = 0;
+    auto base = evaluate_msrc12_pair(author_in, act_in, positions, expect_anchor);
+    if (!base) return base;
+    auto extra = evaluate_msrc12_pair(author_in, act_in, mapped, expect_anchor);
+    if (!extra) return extra;
+    return fuse_msrc12_results(*base, *extra, pr_in.fusion_merge_s, pr_in.window_s);
+  }
   Msrc12Protocol pr = pr_in;
   if (auto it = pr.a_per_gesture.find(author_in.gesture); it != pr.a_per_gesture.end()) pr.trigger.a = it->second;
   Msrc12Sequence centred_a, centred_b;

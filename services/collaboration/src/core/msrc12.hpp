@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/feature_map.hpp"
 #include "core/msrc12_candidates.hpp"
 #include "core/progress_estimator.hpp"
 #include "core/trigger_detector.hpp"
@@ -61,6 +62,19 @@ struct Msrc12Protocol {
   /// causal exponential moving average with this time constant (s), after body-centring: a slow
   /// drift of posture between the authored and the acted repetitions is removed.
   double trigger_highpass_tau_s{0.0};
+  /// Set: the trigger detector (templates and stream, not progress) sees this map of the
+  /// body-centred clip (e.g. a learned MotionEmbedding) instead of its positions; the high-pass and
+  /// the normalisation below then act on the mapped features.
+  std::shared_ptr<const FeatureMap> trigger_map;
+  /// With a trigger map: run two detectors per group, one on the positions (with the gesture
+  /// library, if on) and one on the mapped features (without), and fire when either fires; a
+  /// firing of the mapped detector within fusion_merge_s of a positions firing is the same firing.
+  bool trigger_fusion{false};
+  /// Per person (the author's): a trigger map used instead of trigger_map, e.g. one that was
+  /// trained without that person (cross-fitting, so tuning on the training persons does not see
+  /// a representation fitted to their own motion).
+  std::map<std::string, std::shared_ptr<const FeatureMap>> trigger_map_by_person;
+  double fusion_merge_s{0.5};  ///< (0, 5]
   /// > 0: the trigger detector (templates and stream, not progress) sees amplitude-normalised
   /// features (normalised(), after the high-pass if both are on) with this time constant (s): a
   /// person who moves smaller or larger than when authoring is scaled back to one amplitude.
@@ -95,7 +109,7 @@ struct Msrc12Protocol {
   double projection_consistency{0.0};
 };
 
-/// The trigger detector's features of a (body-centred) clip: the high-pass and the amplitude
+/// The trigger detector's features of a (body-centred) clip: the trigger map, the high-pass and the amplitude
 /// normalisation of the protocol, if on (identity otherwise).
 Result<MotionClip> msrc12_trigger_features(const MotionClip& clip, const Msrc12Protocol& protocol);
 struct Msrc12TemplateRange {
@@ -183,6 +197,13 @@ struct Msrc12PairResult {
 /// counting (interval_detected, interval_errors_s). Appends to r.
 void match_msrc12_detections(const std::vector<double>& detections, const std::vector<double>& action_points,
                              double window, Msrc12PairResult& r);
+
+/// Fusion of two detectors' results on the same pair (Msrc12Protocol::trigger_fusion): base's
+/// firings, plus every firing of extra that is more than merge_s from all of base's, matched again
+/// with the action points. Progress, candidates and the per-miss diagnostics come from base (a
+/// miss that base did not have gets a NaN score and zero gate counts); update time is the sum.
+Msrc12PairResult fuse_msrc12_results(const Msrc12PairResult& base, const Msrc12PairResult& extra, double merge_s,
+                                     double window_s);
 
 /// Misses that a confident firing explains (diagnostics of the 1 s criterion): the firing nearest
 /// to the missed AP lies more than window and at most 2 x window away, matched no AP, and scored

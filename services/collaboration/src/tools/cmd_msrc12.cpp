@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -17,8 +18,8 @@
 namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--fusion-merge"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -112,6 +113,13 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --normalise-floor F: amplitude floor in metres, [0.001, 1] (default 0.05): caps the gain on still stretches\n"
            "  --normalise-centre 0|1: 1 = also remove the moving mean (the posture offset); default 0\n"
            "  --centre-tau S: body-centred features (hands - head, head - EMA(head, S)); 0 = raw\n"
+           "  --embed: the trigger detector sees a learned representation of the body-centred motion (an MLP\n"
+           "    over the last W frames, trained on the fold's train persons so that the same phase of a gesture\n"
+           "    maps to the same point for every person; see src/learned/motion_embedding.hpp)\n"
+           "  --embed-epochs N [1, 1000] (30), --embed-batches N [1, 100000] (200), --embed-window W frames [4, 90] (20),\n"
+           "  --embed-hidden H [8, 1024] (128), --embed-margin M (0, 10] (2), --embed-seed S [0, 1e9] (1)\n"
+           "  --fusion: with --embed, two detectors per group, on the positions and on the learned features;\n"
+           "    either fires (a firing within --fusion-merge S (0, 5] (0.5) s of the other's is the same one)\n"
            "Protocol (cross, default): for each person and gesture with two sequences A, B: author a\n"
            "trigger from repetitions K.. K+templates-1 of A (each ending at its action point, starting F x\n"
            "the previous action-point interval earlier) and act with all of B. --within: author from the\n"
@@ -180,6 +188,35 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.library_templates = static_cast<std::size_t>(library);
   proto.progress_user_cycles = static_cast<std::size_t>(user_cycles);
   proto.within_act_after = static_cast<std::size_t>(act_after);
+  std::optional<EmbeddingConfig> embed;
+  if (a->has("--embed")) {
+    EmbeddingConfig ec;
+    double ep = ec.epochs, win = ec.window, hid = ec.hidden, seed = static_cast<double>(ec.seed), nb = ec.batches;
+    for (auto nf : {NumFlag{"--embed-epochs", &ep, 1, 1000}, NumFlag{"--embed-window", &win, 4, 90}, NumFlag{"--embed-hidden", &hid, 8, 1024},
+                    NumFlag{"--embed-margin", &ec.margin, 1e-6, 10}, NumFlag{"--embed-seed", &seed, 0, 1e9}, NumFlag{"--embed-batches", &nb, 1, 100000}}) {
+      auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
+      if (!v) { std::cerr << "error: " << v.error().message << "\n"; return kExitUsage; }
+      *nf.dst = *v;
+    }
+    ec.epochs = static_cast<int>(ep);
+    ec.window = static_cast<int>(win);
+    ec.hidden = static_cast<int>(hid);
+    ec.batches = static_cast<int>(nb);
+    ec.seed = static_cast<std::uint64_t>(seed);
+    embed = ec;
+    auto m = number_flag(*a, "--fusion-merge", proto.fusion_merge_s, 1e-6, 5);
+    if (!m) { std::cerr << "error: " << m.error().message << "\n"; return kExitUsage; }
+    proto.fusion_merge_s = *m;
+    proto.trigger_fusion = a->has("--fusion");
+    if (!proto.trigger_fusion && (a->has("--tune-library") || a->get("--library"))) {
+      std::cerr << "error: --embed without --fusion cannot use the gesture library (--library, --tune-library): the train\n"
+                   "  persons' detectors use cross-fitted representations that the library's repetitions are not in\n";
+      return kExitUsage;
+    }
+  } else {
+    for (const char* f : {"--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--fusion-merge", "--fusion"})
+      if (a->get(f) || a->has(f)) { std::cerr << "error: option " << f << " needs --embed\n"; return kExitUsage; }
+  }
   if (act_after != std::floor(act_after) || (act_after > 0 && !a->has("--within"))) {
     std::cerr << "error: option --act-after = '" << *a->get("--act-after") << "' must be a whole number, with --within\n";
     return kExitUsage;
@@ -245,7 +282,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   if (!seqs) { std::cerr << "error: " << seqs.error().message << "\n"; return kExitUsage; }
   std::vector<FoldRun> folds;
   for (std::size_t parity : two_fold ? std::vector<std::size_t>{0, 1} : std::vector<std::size_t>{a->has("--swap-split") ? 1u : 0u}) {
-    auto f = evaluate_fold(*a, dir, *seqs, proto, parity, max_pairs);
+    auto f = evaluate_fold(*a, dir, *seqs, proto, parity, max_pairs, embed);
     if (!f) { std::cerr << "error: " << f.error().message << "\n"; return kExitUsage; }
     folds.push_back(std::move(*f));
   }

@@ -1,5 +1,6 @@
 #include "tools/msrc12_fold.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <iostream>
@@ -30,10 +31,64 @@ std::vector<Msrc12PairResult> run(const std::vector<Pair>& pairs, const Msrc12Pr
   return out;
 }
 
+/// Trains the learned trigger representation on the given persons' body-centred sequences.
+Result<std::shared_ptr<MotionEmbedding>> train_embedding(const std::vector<Msrc12Sequence>& seqs,
+                                                         const std::set<std::string>& persons,
+                                                         const Msrc12Protocol& proto, const EmbeddingConfig& cfg,
+                                                         nlohmann::json& log) {
+  std::vector<MotionClip> clips;
+  std::vector<const Msrc12Sequence*> used;
+  for (const auto& s : seqs)
+    if (persons.count(s.person)) {
+      clips.push_back(proto.centre_tau_s > 0.0 ? body_centred(s.clip, proto.centre_tau_s) : s.clip);
+      used.push_back(&s);
+    }
+  std::vector<EmbeddingSequence> data;
+  for (std::size_t i = 0; i < used.size(); ++i)
+    data.push_back({&clips[i], used[i]->action_points, used[i]->gesture, used[i]->person});
+  const auto t0 = std::chrono::steady_clock::now();
+  auto m = MotionEmbedding::train(data, cfg, [&](int e, int n, double loss) {
+    std::cerr << "\rembedding (" << persons.size() << " persons): epoch " << e << "/" << n << ", loss " << loss << std::flush;
+  });
+  std::cerr << "\n";
+  if (!m) return m.error();
+  const auto& l = (*m)->log();
+  log = {{"persons", std::vector<std::string>(persons.begin(), persons.end())},
+         {"window_frames", cfg.window}, {"hidden", cfg.hidden}, {"epochs", cfg.epochs}, {"batches", cfg.batches},
+         {"batch", cfg.batch}, {"lr", cfg.lr}, {"margin", cfg.margin}, {"seed", cfg.seed},
+         {"augment", {{"scale", cfg.aug_scale}, {"rotate_deg", cfg.aug_rotate_deg}, {"offset_m", cfg.aug_offset_m}}},
+         {"sequences", l.sequences}, {"gestures", l.gestures}, {"labelled_frames", l.labelled_frames},
+         {"epoch_loss", l.epoch_loss},
+         {"train_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+  return m;
+}
+
+/// The fold's embeddings: one on all train persons (for the test persons) and, cross-fitted, one
+/// per half of the train persons, used for the persons of the other half, so that tuning and the
+/// train figures never see a representation fitted to the person's own motion.
+Status train_embeddings(const std::vector<Msrc12Sequence>& seqs, const std::set<std::string>& train_persons,
+                        const EmbeddingConfig& cfg, Msrc12Protocol& proto, nlohmann::json& log) {
+  std::set<std::string> half[2];
+  std::size_t i = 0;
+  for (const auto& p : train_persons) half[i++ % 2].insert(p);
+  nlohmann::json all_log, half_log[2];
+  auto all = train_embedding(seqs, train_persons, proto, cfg, all_log);
+  if (!all) return all.error();
+  proto.trigger_map = *all;
+  for (int h = 0; h < 2; ++h) {
+    auto m = train_embedding(seqs, half[h], proto, cfg, half_log[h]);
+    if (!m) return m.error();
+    for (const auto& p : half[1 - h]) proto.trigger_map_by_person[p] = *m;
+  }
+  log = {{"test_persons", all_log}, {"cross_fitted", {half_log[0], half_log[1]}}};
+  return {};
+}
+
 }  // namespace
 
 Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, const std::vector<Msrc12Sequence>& seqs,
-                              Msrc12Protocol proto, std::size_t train_parity, double max_pairs) {
+                              Msrc12Protocol proto, std::size_t train_parity, double max_pairs,
+                              const std::optional<EmbeddingConfig>& embed) {
   std::map<std::pair<std::string, int>, std::vector<const Msrc12Sequence*>> by;
   std::set<std::string> persons;
   for (const auto& s : seqs) { by[{s.person, s.gesture}].push_back(&s); persons.insert(s.person); }
@@ -46,6 +101,14 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
     for (auto* x : v)
       for (auto* y : v)
         if (within ? x == y : x != y) (train_persons.count(key.first) ? train : test).emplace_back(x, y);
+  nlohmann::json embed_log;
+  if (embed) {  // learned trigger representation, from the training persons only
+    if (auto st = train_embeddings(seqs, train_persons, *embed, proto, embed_log); !st) return st.error();
+  }
+  // The library is built from the test persons' representation (positions with --fusion, where
+  // it serves the positions detector only).
+  auto embedding = proto.trigger_map;
+  if (proto.trigger_fusion) proto.trigger_map.reset();
   if (proto.library_templates > 0 || a.has("--tune-library")) {  // from the training persons only
     std::vector<const Msrc12Sequence*> train_seqs;
     for (const auto& s : seqs)
@@ -55,6 +118,7 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
     std::cerr << "gesture library: " << lib->entries.size() << " repetitions of " << train_persons.size() << " train persons\n";
     proto.library = std::make_shared<const Msrc12Library>(std::move(*lib));
   }
+  if (embedding) proto.trigger_map = embedding;
   const auto cap = static_cast<std::size_t>(max_pairs);
   if (train.size() > cap) train.resize(cap);
   if (test.size() > cap) test.resize(cap);
@@ -192,6 +256,7 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
                                             : "cross: author from sequence A, act with the other sequence B of that person and gesture"},
                         {"train", summarize_msrc(rtrain, proto.window_s)}, {"test", summarize_msrc(rtest, proto.window_s)}};
   if (!tuning.empty()) report["tuning"] = tuning;
+  if (embed) report["embedding"] = embed_log;
   std::vector<double> es;
   for (const auto& r : rtest) for (double e : r.errors_s) es.push_back(1000.0 * e);
   report["samples"] = {{"trigger_abs_error_ms_test", es}};

@@ -5,10 +5,12 @@
 #include <cstddef>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <vector>
 
 #include "core/msrc12.hpp"
 #include "core/result.hpp"
+#include "learned/motion_embedding.hpp"
 #include "tools/cli_common.hpp"
 
 namespace hrc::collaboration::cli {
@@ -23,8 +25,11 @@ struct FoldRun {
 
 /// Persons alternately train and test in sorted order; the train_parity-th ones (0 or 1) train.
 /// With --tune, every parameter named on the command line's --tune-* options is chosen on the
-/// train pairs only; then both halves are scored with the chosen protocol.
+/// train pairs only; then both halves are scored with the chosen protocol. With embed, a
+/// MotionEmbedding is trained on the train persons' sequences first and becomes the protocol's
+/// trigger map (for tuning and scoring alike).
 Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, const std::vector<Msrc12Sequence>& seqs,
-                              Msrc12Protocol proto, std::size_t train_parity, double max_pairs);
+                              Msrc12Protocol proto, std::size_t train_parity, double max_pairs,
+                              const std::optional<EmbeddingConfig>& embed = std::nullopt);
 
 }  // namespace hrc::collaboration::cli

@@ -1,0 +1,160 @@
+// The learned trigger representation (src/learned/motion_embedding.hpp) on synthetic gestures
+// whose phase is known exactly: two persons train it, a third (smaller, slower, turned) tests it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "learned/motion_embedding.hpp"
+
+namespace hc = hrc::collaboration;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRate = 30.0;
+
+struct Person {
+  double amplitude, period, turn_rad;
+};
+
+/// Body-centred clip of `reps` repetitions: gesture 1 circles the right hand in the frontal (x-y)
+/// plane, gesture 2 the left hand in the sagittal (y-z) plane; an action point at every cycle start
+/// (phase 0). Small tracking noise.
+hc::MotionClip gesture_clip(int gesture, const Person& p, int reps, std::vector<double>& aps, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.004);
+  hc::MotionClip c;
+  c.rate_hz = kRate;
+  const int n = static_cast<int>(std::round(reps * p.period * kRate));
+  for (int i = 0; i < n; ++i) {
+    const double t = i / kRate, ph = 2.0 * kPi * t / p.period;
+    hc::Vec9 v = hc::Vec9::Zero();
+    v.segment<3>(3) = Eigen::Vector3d(-0.2, -0.4, 0.1);  // left hand, idle
+    v.segment<3>(6) = Eigen::Vector3d(0.2, -0.4, 0.1);   // right hand, idle
+    const double r = 0.2 * p.amplitude;
+    if (gesture == 1) v.segment<3>(6) = Eigen::Vector3d(0.3 + r * std::cos(ph), -0.1 + r * std::sin(ph), 0.2);
+    else v.segment<3>(3) = Eigen::Vector3d(-0.3, -0.1 + r * std::sin(ph), 0.2 + r * std::cos(ph));
+    for (int k = 1; k < 3; ++k) {  // the person turned about the vertical (y)
+      const Eigen::Vector3d x = v.segment<3>(3 * k);
+      v.segment<3>(3 * k) = Eigen::Vector3d(std::cos(p.turn_rad) * x[0] + std::sin(p.turn_rad) * x[2], x[1],
+                                            -std::sin(p.turn_rad) * x[0] + std::cos(p.turn_rad) * x[2]);
+    }
+    for (int k = 0; k < 9; ++k) v[k] += noise(rng);
+    c.frames.push_back({t, v});
+  }
+  aps.clear();
+  for (int j = 0; j <= reps; ++j) aps.push_back(j * p.period);
+  return c;
+}
+
+hc::EmbeddingConfig small_config() {
+  hc::EmbeddingConfig cfg;
+  cfg.window = 8;
+  cfg.hidden = 32;
+  cfg.epochs = 12;
+  cfg.batches = 40;
+  cfg.batch = 64;
+  cfg.threads = 1;
+  cfg.seed = 7;
+  return cfg;
+}
+
+}  // namespace
+
+TEST(EmbeddingTest, SamePhaseMapsTogetherForAnUnseenPersonAndGesturesStayApart) {
+  std::vector<hc::MotionClip> clips;
+  std::vector<std::vector<double>> aps;
+  std::vector<hc::EmbeddingSequence> data;
+  const std::vector<Person> train{{1.0, 1.2, 0.0}, {1.2, 1.6, 0.1}};
+  clips.reserve(4);
+  aps.reserve(4);
+  for (std::size_t p = 0; p < train.size(); ++p)
+    for (int g : {1, 2}) {
+      aps.emplace_back();
+      clips.push_back(gesture_clip(g, train[p], 8, aps.back(), static_cast<unsigned>(10 * p + g)));
+    }
+  for (std::size_t i = 0; i < clips.size(); ++i)
+    data.push_back({&clips[i], aps[i], i % 2 == 0 ? 1 : 2, i < 2 ? "p1" : "p2"});
+  std::vector<double> losses;
+  auto m = hc::MotionEmbedding::train(data, small_config(), [&](int, int, double l) { losses.push_back(l); });
+  ASSERT_TRUE(m) << m.error().message;
+  ASSERT_EQ(losses.size(), 12u);
+  EXPECT_LT(losses.back(), 0.5 * losses.front());
+  EXPECT_EQ((*m)->log().gestures, 2u);
+
+  const Person unseen{0.9, 1.4, 0.15};
+  std::vector<double> ap1, ap2;
+  const auto e1 = (*m)->apply(gesture_clip(1, unseen, 6, ap1, 99));
+  const auto e2 = (*m)->apply(gesture_clip(2, unseen, 6, ap2, 98));
+  ASSERT_EQ(e1.size(), static_cast<std::size_t>(std::round(6 * 1.4 * kRate)));
+  const auto at = [&](const hc::MotionClip& e, int rep, double phase) {
+    return e.frames[e.index_at((rep + phase) * unseen.period)].v;
+  };
+  double same = 0, opposite = 0, across = 0;
+  int n = 0;
+  for (double ph = 0.05; ph < 1.0; ph += 0.1, ++n) {
+    same += (at(e1, 2, ph) - at(e1, 4, ph)).norm();          // two repetitions, same phase
+    opposite += (at(e1, 2, ph) - at(e1, 2, std::fmod(ph + 0.5, 1.0))).norm();  // half a cycle apart
+    across += (at(e1, 3, ph) - at(e2, 3, ph)).norm();        // the other gesture
+  }
+  same /= n;
+  opposite /= n;
+  across /= n;
+  // Trained towards chord distances: 0 for the same phase, 2 half a cycle apart, >= 2 across.
+  EXPECT_LT(same, 0.15 * opposite) << "same " << same << " opposite " << opposite;
+  EXPECT_GT(opposite, 1.4);  // measured 0.14 and 1.67; after one epoch 0.34 and 1.25
+  EXPECT_GT(across, 2.0);
+}
+
+TEST(EmbeddingTest, FeaturesAreCausalAndKeepTheTimestamps) {
+  std::vector<hc::MotionClip> clips(2);
+  std::vector<std::vector<double>> aps(2);
+  clips[0] = gesture_clip(1, {1.0, 1.2, 0.0}, 4, aps[0], 1);
+  clips[1] = gesture_clip(2, {1.0, 1.2, 0.0}, 4, aps[1], 2);
+  auto cfg = small_config();
+  cfg.epochs = 1;
+  auto m = hc::MotionEmbedding::train({{&clips[0], aps[0], 1, "p"}, {&clips[1], aps[1], 2, "p"}}, cfg);
+  ASSERT_TRUE(m) << m.error().message;
+  const auto full = (*m)->apply(clips[0]);
+  auto prefix_clip = clips[0];
+  prefix_clip.frames.resize(50);
+  const auto prefix = (*m)->apply(prefix_clip);
+  ASSERT_EQ(full.size(), clips[0].size());
+  for (std::size_t i = 0; i < prefix.size(); ++i) {
+    EXPECT_EQ(prefix.frames[i].t, clips[0].frames[i].t);
+    EXPECT_TRUE(prefix.frames[i].v.isApprox(full.frames[i].v, 1e-6)) << "frame " << i;
+  }
+  EXPECT_TRUE((*m)->apply(hc::MotionClip{}).empty());
+}
+
+TEST(EmbeddingTest, BadConfigurationsAndDataAreRejectedWithTheFieldNamed) {
+  auto cfg = small_config();
+  cfg.window = 2;
+  auto st = hc::validate(cfg);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("window must be in [4, 90]"), std::string::npos) << st.error().message;
+  cfg = small_config();
+  cfg.same_sequence = 0.8;
+  cfg.other_gesture = 0.5;
+  st = hc::validate(cfg);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("same_sequence + other_gesture"), std::string::npos);
+
+  std::vector<double> aps;
+  const auto one = gesture_clip(1, {1.0, 1.2, 0.0}, 4, aps, 3);
+  auto m = hc::MotionEmbedding::train({{&one, aps, 1, "p"}}, small_config());
+  ASSERT_FALSE(m);
+  EXPECT_EQ(m.error().code, hc::ErrorCode::InvalidArgument);
+  EXPECT_NE(m.error().message.find("at least 2 gestures"), std::string::npos) << m.error().message;
+  auto none = hc::MotionEmbedding::train({{nullptr, aps, 1, "p"}, {&one, aps, 2, "q"}}, small_config());
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("no clip"), std::string::npos);
+  // Action points further apart than max_interval_s label nothing: a pause, not a cycle.
+  auto paused = small_config();
+  paused.max_interval_s = 1.0;
+  const auto other = gesture_clip(2, {1.0, 1.2, 0.0}, 4, aps, 4);
+  auto p = hc::MotionEmbedding::train({{&one, aps, 1, "p"}, {&other, aps, 2, "p"}}, paused);
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.error().message.find("found 0"), std::string::npos) << p.error().message;
+}
