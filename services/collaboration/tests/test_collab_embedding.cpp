@@ -101,6 +101,14 @@ TEST(EmbeddingTest, SamePhaseMapsTogetherForAnUnseenPersonAndGesturesStayApart) 
   same /= n;
   opposite /= n;
   across /= n;
+  // The training objective on the unseen person (no augmentation) is well below the first epoch's.
+  std::vector<double> ap1b, ap2b;
+  const auto u1 = gesture_clip(1, unseen, 6, ap1b, 99), u2 = gesture_clip(2, unseen, 6, ap2b, 98);
+  const auto held = (*m)->loss({{&u1, ap1b, 1, "u"}, {&u2, ap2b, 2, "u"}});
+  ASSERT_TRUE(held) << held.error().message;
+  EXPECT_LT(*held, 0.5 * losses.front()) << *held;
+  EXPECT_FALSE((*m)->loss({{&u1, ap1b, 1, "u"}}));  // one gesture: no pairs across gestures
+  EXPECT_FALSE((*m)->loss({{&u1, ap1b, 1, "u"}, {&u2, ap2b, 2, "u"}}, 0));
   // Trained towards chord distances: 0 for the same phase, 2 half a cycle apart, >= 2 across.
   EXPECT_LT(same, 0.15 * opposite) << "same " << same << " opposite " << opposite;
   EXPECT_GT(opposite, 1.4);  // measured 0.14 and 1.67; after one epoch 0.34 and 1.25

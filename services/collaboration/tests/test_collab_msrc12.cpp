@@ -129,6 +129,13 @@ TEST(Msrc12Test, FusionAddsTheOtherDetectorsFiringsThatAreNotTheSameOnes) {
   const auto narrow = hc::fuse_msrc12_results(base, extra, 0.2, 1.0);
   EXPECT_EQ(narrow.detections, (std::vector<double>{1.0, 1.3, 3.0, 5.1, 9.0}));
   EXPECT_EQ(narrow.false_detections, 2u);  // 1.3 is a second firing for AP 1
+  // Both must fire: only 1.0 has a firing of the other within 0.5 s.
+  const auto both = hc::fuse_msrc12_results(base, extra, 0.5, 1.0, true);
+  EXPECT_EQ(both.detections, (std::vector<double>{1.0}));
+  EXPECT_EQ(both.matched, 1u);
+  EXPECT_EQ(both.missed_aps, (std::vector<double>{3.0, 5.0, 7.0}));
+  EXPECT_TRUE(std::isnan(both.missed_min_score[0]));  // 3.0 was not a miss of base
+  EXPECT_EQ(both.missed_min_score[1], 1.5);
 }
 
 TEST(Msrc12Test, OffsetMissesAreConfidentUnmatchedFiringsOneToTwoWindowsAway) {

@@ -299,10 +299,15 @@ std::map<int, double> choose_per_gesture_a(const std::map<double, std::vector<Ms
 }
 
 Msrc12PairResult fuse_msrc12_results(const Msrc12PairResult& base, const Msrc12PairResult& extra, double merge_s,
-                                     double window_s) {
+                                     double window_s, bool require_both) {
   std::vector<std::pair<double, double>> fired;  // (time, score)
-  for (std::size_t i = 0; i < base.detections.size(); ++i) fired.emplace_back(base.detections[i], base.detection_scores[i]);
-  for (std::size_t i = 0; i < extra.detections.size(); ++i) {
+  const auto near = [merge_s](const std::vector<double>& ts, double t) {
+    return std::any_of(ts.begin(), ts.end(), [&](double x) { return std::abs(x - t) <= merge_s; });
+  };
+  for (std::size_t i = 0; i < base.detections.size(); ++i)
+    if (!require_both || near(extra.detections, base.detections[i]))
+      fired.emplace_back(base.detections[i], base.detection_scores[i]);
+  for (std::size_t i = 0; i < extra.detections.size() && !require_both; ++i) {
     const double t = extra.detections[i];
     if (std::all_of(base.detections.begin(), base.detections.end(), [&](double b) { return std::abs(b - t) > merge_s; }))
       fired.emplace_back(t, extra.detection_scores[i]);
@@ -357,7 +362,7 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
     if (!base) return base;
     auto extra = evaluate_msrc12_pair(author_in, act_in, mapped, expect_anchor);
     if (!extra) return extra;
-    return fuse_msrc12_results(*base, *extra, pr_in.fusion_merge_s, pr_in.window_s);
+    return fuse_msrc12_results(*base, *extra, pr_in.fusion_merge_s, pr_in.window_s, pr_in.fusion_require_both);
   }
   Msrc12Protocol pr = pr_in;
   if (auto it = pr.a_per_gesture.find(author_in.gesture); it != pr.a_per_gesture.end()) pr.trigger.a = it->second;

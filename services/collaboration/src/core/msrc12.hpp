@@ -75,6 +75,9 @@ struct Msrc12Protocol {
   /// a representation fitted to their own motion).
   std::map<std::string, std::shared_ptr<const FeatureMap>> trigger_map_by_person;
   double fusion_merge_s{0.5};  ///< (0, 5]
+  /// Fusion rule: false = either detector fires; true = both must, within fusion_merge_s (the
+  /// positions firing is kept), so looser thresholds can trade independent false firings away.
+  bool fusion_require_both{false};
   /// > 0: the trigger detector (templates and stream, not progress) sees amplitude-normalised
   /// features (normalised(), after the high-pass if both are on) with this time constant (s): a
   /// person who moves smaller or larger than when authoring is scaled back to one amplitude.
@@ -199,11 +202,11 @@ void match_msrc12_detections(const std::vector<double>& detections, const std::v
                              double window, Msrc12PairResult& r);
 
 /// Fusion of two detectors' results on the same pair (Msrc12Protocol::trigger_fusion): base's
-/// firings, plus every firing of extra that is more than merge_s from all of base's, matched again
-/// with the action points. Progress, candidates and the per-miss diagnostics come from base (a
+/// firings, plus every firing of extra that is more than merge_s from all of base's (require_both:
+/// only base's firings with a firing of extra within merge_s), matched again with the action points. Progress, candidates and the per-miss diagnostics come from base (a
 /// miss that base did not have gets a NaN score and zero gate counts); update time is the sum.
 Msrc12PairResult fuse_msrc12_results(const Msrc12PairResult& base, const Msrc12PairResult& extra, double merge_s,
-                                     double window_s);
+                                     double window_s, bool require_both = false);
 
 /// Misses that a confident firing explains (diagnostics of the 1 s criterion): the firing nearest
 /// to the missed AP lies more than window and at most 2 x window away, matched no AP, and scored

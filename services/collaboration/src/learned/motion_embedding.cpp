@@ -115,33 +115,131 @@ MotionEmbedding::~MotionEmbedding() = default;
 const EmbeddingConfig& MotionEmbedding::config() const { return impl_->cfg; }
 const EmbeddingTrainLog& MotionEmbedding::log() const { return impl_->log; }
 
+namespace {
+
+/// The labelled frames of a data set, grouped by gesture.
+struct LabelledSet {
+  std::vector<Labelled> seqs;
+  std::map<int, std::vector<std::size_t>> by_gesture;  // gesture -> indices into seqs
+  std::size_t frames{0};
+};
+
+Result<LabelledSet> label_all(const std::vector<EmbeddingSequence>& data, double max_interval_s) {
+  LabelledSet set;
+  for (const auto& s : data) {
+    if (!s.clip) return make_error(ErrorCode::InvalidArgument, "embedding: a training sequence has no clip");
+    auto l = label(s, max_interval_s);
+    if (l.frames.empty()) continue;
+    set.frames += l.frames.size();
+    set.by_gesture[s.gesture].push_back(set.seqs.size());
+    set.seqs.push_back(std::move(l));
+  }
+  if (set.by_gesture.size() < 2)
+    return make_error(ErrorCode::InvalidArgument,
+                      "embedding: needs sequences of at least 2 gestures with 2 action points at most " +
+                          std::to_string(max_interval_s) + " s apart (found " + std::to_string(set.by_gesture.size()) + ")");
+  return set;
+}
+
+/// One batch of anchor / partner windows: partners from the anchor's sequence, from the same
+/// gesture of another person, or from another gesture (EmbeddingConfig's shares), and for a share
+/// of the same-gesture ones at nearly the anchor's phase.
+struct Batch {
+  std::vector<float> xa, xb, same, target;
+};
+
+class PairSampler {
+ public:
+  PairSampler(const LabelledSet& set, const EmbeddingConfig& cfg, std::uint64_t seed) : set_(set), cfg_(cfg), rng_(seed) {}
+
+  void sample(const std::function<void(const MotionClip&, std::size_t, const Augment&, float*)>& fill, bool augment,
+              Batch& b) {
+    const auto n = static_cast<std::size_t>(cfg_.batch), fw = static_cast<std::size_t>(cfg_.window * kChannels);
+    b.xa.resize(n * fw);
+    b.xb.resize(n * fw);
+    b.same.resize(n);
+    b.target.resize(n);
+    const auto& seqs = set_.seqs;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Labelled& la = seqs[pick(seqs.size())];
+      const auto [ia, pa] = la.frames[pick(la.frames.size())];
+      const double r = u01_(rng_);
+      const Labelled* lb = &la;
+      bool same_gesture = true;
+      if (r >= cfg_.same_sequence && r < cfg_.same_sequence + cfg_.other_gesture) {
+        same_gesture = false;
+        do lb = &seqs[pick(seqs.size())]; while (lb->seq->gesture == la.seq->gesture);
+      } else if (r >= cfg_.same_sequence) {  // same gesture, another person if there is one
+        const auto& g = set_.by_gesture.at(la.seq->gesture);
+        for (int tries = 0; tries < 8; ++tries) {
+          lb = &seqs[g[pick(g.size())]];
+          if (lb->seq->person != la.seq->person) break;
+        }
+      }
+      std::size_t ib;
+      double pb;
+      if (same_gesture && u01_(rng_) < cfg_.near_phase) {
+        double ph = pa + (u01_(rng_) - 0.5) * 0.2;
+        ph -= std::floor(ph);
+        std::tie(ib, pb) = at_phase(*lb, ph);
+      } else {
+        std::tie(ib, pb) = lb->frames[pick(lb->frames.size())];
+      }
+      fill(*la.seq->clip, ia, augment ? draw(cfg_, rng_) : Augment{}, &b.xa[k * fw]);
+      fill(*lb->seq->clip, ib, augment ? draw(cfg_, rng_) : Augment{}, &b.xb[k * fw]);
+      const double dp = std::abs(pa - pb), circ = std::min(dp, 1.0 - dp);
+      b.same[k] = same_gesture ? 1.f : 0.f;
+      b.target[k] = static_cast<float>(2.0 * std::sin(kPi * circ));
+    }
+  }
+
+ private:
+  std::size_t pick(std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng_); }
+  // A frame of sequence l at phase ph of a random cycle (ph in [0, 1)), with the phase it really has.
+  std::pair<std::size_t, double> at_phase(const Labelled& l, double ph) {
+    const auto& ap = l.seq->action_points;
+    const std::size_t j = l.intervals[pick(l.intervals.size())];
+    const double len = ap[j + 1] - ap[j];
+    const std::size_t i = l.seq->clip->index_at(ap[j] + ph * len);
+    return {i, std::clamp((l.seq->clip->frames[i].t - ap[j]) / len, 0.0, 0.999999)};
+  }
+
+  const LabelledSet& set_;
+  const EmbeddingConfig& cfg_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> u01_{0.0, 1.0};
+};
+
+/// Contrastive loss of a batch: same gesture (d - chord)^2, other gestures relu(margin - d)^2.
+torch::Tensor batch_loss(nn::Sequential& net, Batch& b, const EmbeddingConfig& cfg) {
+  const auto n = static_cast<std::int64_t>(b.same.size());
+  const auto in = static_cast<std::int64_t>(cfg.window * kChannels);
+  auto ta = torch::from_blob(b.xa.data(), {n, in});
+  auto tb = torch::from_blob(b.xb.data(), {n, in});
+  auto ts = torch::from_blob(b.same.data(), {n});
+  auto tt = torch::from_blob(b.target.data(), {n});
+  auto d = torch::sqrt((net->forward(ta) - net->forward(tb)).pow(2).sum(1) + 1e-9);
+  auto ls = (ts * (d - tt).pow(2)).sum() / torch::clamp_min(ts.sum(), 1.0);
+  auto ld = ((1 - ts) * torch::relu(cfg.margin - d).pow(2)).sum() / torch::clamp_min((1 - ts).sum(), 1.0);
+  return ls + ld;
+}
+
+}  // namespace
+
 Result<std::shared_ptr<MotionEmbedding>> MotionEmbedding::train(const std::vector<EmbeddingSequence>& data,
                                                                 const EmbeddingConfig& cfg,
                                                                 const std::function<void(int, int, double)>& progress) {
   if (auto st = validate(cfg); !st) return st.error();
-  std::vector<Labelled> seqs;
-  std::map<int, std::vector<std::size_t>> by_gesture;  // gesture -> indices into seqs
-  std::size_t labelled = 0;
-  for (const auto& s : data) {
-    if (!s.clip) return make_error(ErrorCode::InvalidArgument, "embedding: a training sequence has no clip");
-    auto l = label(s, cfg.max_interval_s);
-    if (l.frames.empty()) continue;
-    labelled += l.frames.size();
-    by_gesture[s.gesture].push_back(seqs.size());
-    seqs.push_back(std::move(l));
-  }
-  if (by_gesture.size() < 2)
-    return make_error(ErrorCode::InvalidArgument,
-                      "embedding: training needs sequences of at least 2 gestures with 2 action points at most " +
-                          std::to_string(cfg.max_interval_s) + " s apart (found " + std::to_string(by_gesture.size()) + ")");
+  auto set = label_all(data, cfg.max_interval_s);
+  if (!set) return set.error();
   auto impl = std::make_unique<Impl>();
   impl->cfg = cfg;
-  impl->log.labelled_frames = labelled;
-  impl->log.sequences = seqs.size();
-  impl->log.gestures = by_gesture.size();
+  impl->log.labelled_frames = set->frames;
+  impl->log.sequences = set->seqs.size();
+  impl->log.gestures = set->by_gesture.size();
   // Per-channel normalisation over the labelled frames.
   std::vector<double> sum(kChannels, 0.0), sq(kChannels, 0.0);
-  for (const auto& l : seqs)
+  for (const auto& l : set->seqs)
     for (const auto& [i, ph] : l.frames)
       for (int c = 0; c < kChannels; ++c) {
         const double v = l.seq->clip->frames[i].v[c];
@@ -150,10 +248,11 @@ Result<std::shared_ptr<MotionEmbedding>> MotionEmbedding::train(const std::vecto
       }
   impl->mean.resize(kChannels);
   impl->sd.resize(kChannels);
+  const auto nf = static_cast<double>(set->frames);
   for (int c = 0; c < kChannels; ++c) {
-    const double m = sum[c] / static_cast<double>(labelled);
+    const double m = sum[c] / nf;
     impl->mean[c] = static_cast<float>(m);
-    impl->sd[c] = static_cast<float>(std::sqrt(std::max(1e-8, sq[c] / static_cast<double>(labelled) - m * m)));
+    impl->sd[c] = static_cast<float>(std::sqrt(std::max(1e-8, sq[c] / nf - m * m)));
   }
   torch::set_num_threads(cfg.threads);
   torch::manual_seed(cfg.seed);
@@ -161,68 +260,16 @@ Result<std::shared_ptr<MotionEmbedding>> MotionEmbedding::train(const std::vecto
   const auto h = static_cast<std::int64_t>(cfg.hidden);
   impl->net = nn::Sequential(nn::Linear(in, h), nn::ReLU(), nn::Linear(h, h), nn::ReLU(), nn::Linear(h, kChannels));
   torch::optim::Adam opt(impl->net->parameters(), torch::optim::AdamOptions(cfg.lr));
-
-  std::mt19937_64 rng(cfg.seed);
-  std::uniform_real_distribution<double> u01(0.0, 1.0);
-  auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
-  // A frame of sequence l at phase ph of a random cycle (ph in [0, 1)), with the phase it really has.
-  auto at_phase = [&](const Labelled& l, double ph) {
-    const auto& ap = l.seq->action_points;
-    const std::size_t j = l.intervals[pick(l.intervals.size())];
-    const double len = ap[j + 1] - ap[j];
-    const std::size_t i = l.seq->clip->index_at(ap[j] + ph * len);
-    const double real = std::clamp((l.seq->clip->frames[i].t - ap[j]) / len, 0.0, 0.999999);
-    return std::pair{i, real};
-  };
-  std::vector<std::size_t> all_seqs(seqs.size());
-  for (std::size_t k = 0; k < seqs.size(); ++k) all_seqs[k] = k;
-  const auto b = static_cast<std::size_t>(cfg.batch);
-  const auto fw = static_cast<std::size_t>(in);
-  std::vector<float> xa(b * fw), xb(b * fw), same(b), target(b);
+  PairSampler sampler(*set, cfg, cfg.seed);
+  const Impl& im = *impl;
+  const auto fill = [&im](const MotionClip& c, std::size_t i, const Augment& a, float* dst) { im.fill(c, i, a, dst); };
+  Batch batch;
+  impl->net->train();
   for (int epoch = 1; epoch <= cfg.epochs; ++epoch) {
     double total = 0.0;
-    impl->net->train();
     for (int it = 0; it < cfg.batches; ++it) {
-      for (std::size_t k = 0; k < b; ++k) {
-        const Labelled& la = seqs[pick(seqs.size())];
-        const auto [ia, pa] = la.frames[pick(la.frames.size())];
-        const double r = u01(rng);
-        const Labelled* lb = &la;
-        bool same_gesture = true;
-        if (r >= cfg.same_sequence && r < cfg.same_sequence + cfg.other_gesture) {
-          same_gesture = false;
-          do lb = &seqs[pick(seqs.size())]; while (lb->seq->gesture == la.seq->gesture);
-        } else if (r >= cfg.same_sequence) {  // same gesture, another person if there is one
-          const auto& g = by_gesture[la.seq->gesture];
-          for (int tries = 0; tries < 8; ++tries) {
-            lb = &seqs[g[pick(g.size())]];
-            if (lb->seq->person != la.seq->person) break;
-          }
-        }
-        std::size_t ib;
-        double pb;
-        if (same_gesture && u01(rng) < cfg.near_phase) {
-          double ph = pa + (u01(rng) - 0.5) * 0.2;
-          ph -= std::floor(ph);
-          std::tie(ib, pb) = at_phase(*lb, ph);
-        } else {
-          std::tie(ib, pb) = lb->frames[pick(lb->frames.size())];
-        }
-        impl->fill(*la.seq->clip, ia, draw(cfg, rng), &xa[k * fw]);
-        impl->fill(*lb->seq->clip, ib, draw(cfg, rng), &xb[k * fw]);
-        const double dp = std::abs(pa - pb), circ = std::min(dp, 1.0 - dp);
-        same[k] = same_gesture ? 1.f : 0.f;
-        target[k] = static_cast<float>(2.0 * std::sin(kPi * circ));
-      }
-      const auto n = static_cast<std::int64_t>(b);
-      auto ta = torch::from_blob(xa.data(), {n, in}).clone();
-      auto tb = torch::from_blob(xb.data(), {n, in}).clone();
-      auto ts = torch::from_blob(same.data(), {n}).clone();
-      auto tt = torch::from_blob(target.data(), {n}).clone();
-      auto d = torch::sqrt((impl->net->forward(ta) - impl->net->forward(tb)).pow(2).sum(1) + 1e-9);
-      auto ls = (ts * (d - tt).pow(2)).sum() / torch::clamp_min(ts.sum(), 1.0);
-      auto ld = ((1 - ts) * torch::relu(cfg.margin - d).pow(2)).sum() / torch::clamp_min((1 - ts).sum(), 1.0);
-      auto loss = ls + ld;
+      sampler.sample(fill, true, batch);
+      auto loss = batch_loss(impl->net, batch, cfg);
       opt.zero_grad();
       loss.backward();
       opt.step();
@@ -234,6 +281,23 @@ Result<std::shared_ptr<MotionEmbedding>> MotionEmbedding::train(const std::vecto
   impl->net->eval();
   torch::set_num_threads(1);  // apply() is called per clip from a single-threaded evaluation: small matrices
   return std::shared_ptr<MotionEmbedding>(new MotionEmbedding(std::move(impl)));
+}
+
+Result<double> MotionEmbedding::loss(const std::vector<EmbeddingSequence>& data, int batches, std::uint64_t seed) const {
+  if (batches < 1) return make_error(ErrorCode::InvalidArgument, "embedding: batches must be >= 1");
+  auto set = label_all(data, impl_->cfg.max_interval_s);
+  if (!set) return set.error();
+  torch::NoGradGuard no_grad;
+  PairSampler sampler(*set, impl_->cfg, seed);
+  const Impl& im = *impl_;
+  const auto fill = [&im](const MotionClip& c, std::size_t i, const Augment& a, float* dst) { im.fill(c, i, a, dst); };
+  Batch batch;
+  double total = 0.0;
+  for (int it = 0; it < batches; ++it) {
+    sampler.sample(fill, false, batch);
+    total += batch_loss(impl_->net, batch, impl_->cfg).item<double>();
+  }
+  return total / batches;
 }
 
 MotionClip MotionEmbedding::apply(const MotionClip& clip) const {

@@ -76,6 +76,9 @@ class MotionEmbedding : public FeatureMap {
 
   /// Frame i embeds frames max(0, i - window + 1) .. i (the first frame repeated before the start).
   MotionClip apply(const MotionClip& clip) const override;
+  /// Mean loss over `batches` batches of pairs drawn from data (no augmentation; e.g. persons the
+  /// embedding was not trained on), the training objective's measure of how well it generalises.
+  Result<double> loss(const std::vector<EmbeddingSequence>& data, int batches = 50, std::uint64_t seed = 1) const;
   const EmbeddingConfig& config() const;
   const EmbeddingTrainLog& log() const;
 

@@ -19,7 +19,7 @@ namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
   const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--fusion-merge"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion"});
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -119,7 +119,8 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --embed-epochs N [1, 1000] (30), --embed-batches N [1, 100000] (200), --embed-window W frames [4, 90] (20),\n"
            "  --embed-hidden H [8, 1024] (128), --embed-margin M (0, 10] (2), --embed-seed S [0, 1e9] (1)\n"
            "  --fusion: with --embed, two detectors per group, on the positions and on the learned features;\n"
-           "    either fires (a firing within --fusion-merge S (0, 5] (0.5) s of the other's is the same one)\n"
+           "    either fires (a firing within --fusion-merge S (0, 5] (0.5) s of the other's is the same one);\n"
+           "    --fusion-both: both must fire within S (the positions firing is kept)\n"
            "Protocol (cross, default): for each person and gesture with two sequences A, B: author a\n"
            "trigger from repetitions K.. K+templates-1 of A (each ending at its action point, starting F x\n"
            "the previous action-point interval earlier) and act with all of B. --within: author from the\n"
@@ -208,13 +209,18 @@ int cmd_eval_msrc12(int argc, char** argv) {
     if (!m) { std::cerr << "error: " << m.error().message << "\n"; return kExitUsage; }
     proto.fusion_merge_s = *m;
     proto.trigger_fusion = a->has("--fusion");
+    proto.fusion_require_both = a->has("--fusion-both");
+    if (proto.fusion_require_both && !proto.trigger_fusion) {
+      std::cerr << "error: option --fusion-both needs --fusion\n";
+      return kExitUsage;
+    }
     if (!proto.trigger_fusion && (a->has("--tune-library") || a->get("--library"))) {
       std::cerr << "error: --embed without --fusion cannot use the gesture library (--library, --tune-library): the train\n"
                    "  persons' detectors use cross-fitted representations that the library's repetitions are not in\n";
       return kExitUsage;
     }
   } else {
-    for (const char* f : {"--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--fusion-merge", "--fusion"})
+    for (const char* f : {"--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--fusion-merge", "--fusion", "--fusion-both"})
       if (a->get(f) || a->has(f)) { std::cerr << "error: option " << f << " needs --embed\n"; return kExitUsage; }
   }
   if (act_after != std::floor(act_after) || (act_after > 0 && !a->has("--within"))) {

@@ -31,35 +31,50 @@ std::vector<Msrc12PairResult> run(const std::vector<Pair>& pairs, const Msrc12Pr
   return out;
 }
 
-/// Trains the learned trigger representation on the given persons' body-centred sequences.
-Result<std::shared_ptr<MotionEmbedding>> train_embedding(const std::vector<Msrc12Sequence>& seqs,
-                                                         const std::set<std::string>& persons,
-                                                         const Msrc12Protocol& proto, const EmbeddingConfig& cfg,
-                                                         nlohmann::json& log) {
-  std::vector<MotionClip> clips;
+/// Body-centred clips of the given persons' sequences, as embedding data (clips owns the clips).
+std::vector<EmbeddingSequence> embedding_data(const std::vector<Msrc12Sequence>& seqs, const std::set<std::string>& persons,
+                                              const Msrc12Protocol& proto, std::vector<MotionClip>& clips) {
   std::vector<const Msrc12Sequence*> used;
   for (const auto& s : seqs)
-    if (persons.count(s.person)) {
-      clips.push_back(proto.centre_tau_s > 0.0 ? body_centred(s.clip, proto.centre_tau_s) : s.clip);
-      used.push_back(&s);
-    }
+    if (persons.count(s.person)) used.push_back(&s);
+  clips.clear();
+  clips.reserve(used.size());
   std::vector<EmbeddingSequence> data;
-  for (std::size_t i = 0; i < used.size(); ++i)
-    data.push_back({&clips[i], used[i]->action_points, used[i]->gesture, used[i]->person});
+  for (const auto* s : used) {
+    clips.push_back(proto.centre_tau_s > 0.0 ? body_centred(s->clip, proto.centre_tau_s) : s->clip);
+    data.push_back({&clips.back(), s->action_points, s->gesture, s->person});
+  }
+  return data;
+}
+
+/// Trains the learned trigger representation on the given persons' body-centred sequences; logs
+/// its loss (no augmentation) on them and on the held-out persons (a diagnostic, chooses nothing).
+Result<std::shared_ptr<MotionEmbedding>> train_embedding(const std::vector<Msrc12Sequence>& seqs,
+                                                         const std::set<std::string>& persons,
+                                                         const std::set<std::string>& held_out,
+                                                         const Msrc12Protocol& proto, const EmbeddingConfig& cfg,
+                                                         nlohmann::json& log) {
+  std::vector<MotionClip> clips, held_clips;
+  const auto data = embedding_data(seqs, persons, proto, clips);
   const auto t0 = std::chrono::steady_clock::now();
   auto m = MotionEmbedding::train(data, cfg, [&](int e, int n, double loss) {
     std::cerr << "\rembedding (" << persons.size() << " persons): epoch " << e << "/" << n << ", loss " << loss << std::flush;
   });
   std::cerr << "\n";
   if (!m) return m.error();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto own = (*m)->loss(data);
+  const auto other = (*m)->loss(embedding_data(seqs, held_out, proto, held_clips));
   const auto& l = (*m)->log();
   log = {{"persons", std::vector<std::string>(persons.begin(), persons.end())},
          {"window_frames", cfg.window}, {"hidden", cfg.hidden}, {"epochs", cfg.epochs}, {"batches", cfg.batches},
          {"batch", cfg.batch}, {"lr", cfg.lr}, {"margin", cfg.margin}, {"seed", cfg.seed},
          {"augment", {{"scale", cfg.aug_scale}, {"rotate_deg", cfg.aug_rotate_deg}, {"offset_m", cfg.aug_offset_m}}},
          {"sequences", l.sequences}, {"gestures", l.gestures}, {"labelled_frames", l.labelled_frames},
-         {"epoch_loss", l.epoch_loss},
-         {"train_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+         {"epoch_loss", l.epoch_loss}, {"train_seconds", seconds},
+         {"loss_own_persons", own ? nlohmann::json(*own) : nlohmann::json(nullptr)},
+         {"loss_held_out_persons", other ? nlohmann::json(*other) : nlohmann::json(nullptr)}};
+  if (own && other) std::cerr << "embedding loss (no augmentation): own persons " << *own << ", held out " << *other << "\n";
   return m;
 }
 
@@ -67,16 +82,17 @@ Result<std::shared_ptr<MotionEmbedding>> train_embedding(const std::vector<Msrc1
 /// per half of the train persons, used for the persons of the other half, so that tuning and the
 /// train figures never see a representation fitted to the person's own motion.
 Status train_embeddings(const std::vector<Msrc12Sequence>& seqs, const std::set<std::string>& train_persons,
-                        const EmbeddingConfig& cfg, Msrc12Protocol& proto, nlohmann::json& log) {
+                        const std::set<std::string>& test_persons, const EmbeddingConfig& cfg, Msrc12Protocol& proto,
+                        nlohmann::json& log) {
   std::set<std::string> half[2];
   std::size_t i = 0;
   for (const auto& p : train_persons) half[i++ % 2].insert(p);
   nlohmann::json all_log, half_log[2];
-  auto all = train_embedding(seqs, train_persons, proto, cfg, all_log);
+  auto all = train_embedding(seqs, train_persons, test_persons, proto, cfg, all_log);
   if (!all) return all.error();
   proto.trigger_map = *all;
   for (int h = 0; h < 2; ++h) {
-    auto m = train_embedding(seqs, half[h], proto, cfg, half_log[h]);
+    auto m = train_embedding(seqs, half[h], half[1 - h], proto, cfg, half_log[h]);
     if (!m) return m.error();
     for (const auto& p : half[1 - h]) proto.trigger_map_by_person[p] = *m;
   }
@@ -103,7 +119,10 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
         if (within ? x == y : x != y) (train_persons.count(key.first) ? train : test).emplace_back(x, y);
   nlohmann::json embed_log;
   if (embed) {  // learned trigger representation, from the training persons only
-    if (auto st = train_embeddings(seqs, train_persons, *embed, proto, embed_log); !st) return st.error();
+    std::set<std::string> test_persons;
+    for (const auto& p : persons)
+      if (!train_persons.count(p)) test_persons.insert(p);
+    if (auto st = train_embeddings(seqs, train_persons, test_persons, *embed, proto, embed_log); !st) return st.error();
   }
   // The library is built from the test persons' representation (positions with --fusion, where
   // it serves the positions detector only).
