@@ -57,7 +57,7 @@ struct EmbeddingConfig {
 
 Status validate(const EmbeddingConfig& cfg);
 
-/// Loss of the last epoch and how many labelled frames training saw.
+/// The mean loss of each epoch, and how much labelled data training saw.
 struct EmbeddingTrainLog {
   std::vector<double> epoch_loss;
   std::size_t labelled_frames{0}, sequences{0}, gestures{0};

@@ -124,20 +124,19 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
       if (!train_persons.count(p)) test_persons.insert(p);
     if (auto st = train_embeddings(seqs, train_persons, test_persons, *embed, proto, embed_log); !st) return st.error();
   }
-  // The library is built from the test persons' representation (positions with --fusion, where
-  // it serves the positions detector only).
-  auto embedding = proto.trigger_map;
-  if (proto.trigger_fusion) proto.trigger_map.reset();
   if (proto.library_templates > 0 || a.has("--tune-library")) {  // from the training persons only
+    // The library serves the positions detector (with --embed only --fusion allows it), so its
+    // repetitions are positions.
+    Msrc12Protocol positions = proto;
+    positions.trigger_map.reset();
     std::vector<const Msrc12Sequence*> train_seqs;
     for (const auto& s : seqs)
       if (train_persons.count(s.person)) train_seqs.push_back(&s);
-    auto lib = build_msrc12_library(train_seqs, proto);
+    auto lib = build_msrc12_library(train_seqs, positions);
     if (!lib) return lib.error();
     std::cerr << "gesture library: " << lib->entries.size() << " repetitions of " << train_persons.size() << " train persons\n";
     proto.library = std::make_shared<const Msrc12Library>(std::move(*lib));
   }
-  if (embedding) proto.trigger_map = embedding;
   const auto cap = static_cast<std::size_t>(max_pairs);
   if (train.size() > cap) train.resize(cap);
   if (test.size() > cap) test.resize(cap);
