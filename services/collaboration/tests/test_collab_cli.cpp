@@ -105,5 +105,20 @@ TEST_F(CollabCliTest, OptionErrorsNameTheOptionAndWriteNoReport) {
   r = run_tool("eval-msrc12 " + d + " --within --embed --tune --tune-library --report '" + report.string() + "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--embed without --fusion cannot use the gesture library"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --embed-adapt 50 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--embed-adapt needs --embed"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --embed --embed-adapt 2.5 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--embed-adapt = '2.5' must be a whole number"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --embed --embed-adapt-share 0.5 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--embed-adapt-share needs --embed-adapt"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --embed --embed-adapt 50 --embed-adapt-share 2 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--embed-adapt-share = '2' must be a number in [0, 1]"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --embed --embed-max-interval 0.2 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--embed-max-interval = '0.2' must be a number in (0.2, 30]"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(report));
 }

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include "learned/motion_embedding.hpp"
+#include "tools/memo_feature_map.hpp"
 
 namespace hc = hrc::collaboration;
 
@@ -16,6 +18,7 @@ constexpr double kRate = 30.0;
 
 struct Person {
   double amplitude, period, turn_rad;
+  bool mirrored{false};  ///< the person's own style: left and right swapped (the other hand performs)
 };
 
 /// Body-centred clip of `reps` repetitions: gesture 1 circles the right hand in the frontal (x-y)
@@ -35,6 +38,11 @@ hc::MotionClip gesture_clip(int gesture, const Person& p, int reps, std::vector<
     const double r = 0.2 * p.amplitude;
     if (gesture == 1) v.segment<3>(6) = Eigen::Vector3d(0.3 + r * std::cos(ph), -0.1 + r * std::sin(ph), 0.2);
     else v.segment<3>(3) = Eigen::Vector3d(-0.3, -0.1 + r * std::sin(ph), 0.2 + r * std::cos(ph));
+    if (p.mirrored) {
+      const Eigen::Vector3d lh = v.segment<3>(3), rh = v.segment<3>(6);
+      v.segment<3>(3) = Eigen::Vector3d(-rh[0], rh[1], rh[2]);
+      v.segment<3>(6) = Eigen::Vector3d(-lh[0], lh[1], lh[2]);
+    }
     for (int k = 1; k < 3; ++k) {  // the person turned about the vertical (y)
       const Eigen::Vector3d x = v.segment<3>(3 * k);
       v.segment<3>(3 * k) = Eigen::Vector3d(std::cos(p.turn_rad) * x[0] + std::sin(p.turn_rad) * x[2], x[1],
@@ -165,4 +173,137 @@ TEST(EmbeddingTest, BadConfigurationsAndDataAreRejectedWithTheFieldNamed) {
   auto p = hc::MotionEmbedding::train({{&one, aps, 1, "p"}, {&other, aps, 2, "p"}}, paused);
   ASSERT_FALSE(p);
   EXPECT_NE(p.error().message.find("found 0"), std::string::npos) << p.error().message;
+}
+
+namespace {
+
+/// Mean distance between the same phase of two repetitions and between phases half a cycle apart.
+std::pair<double, double> phase_distances(const hc::MotionClip& e, double period, int rep_a, int rep_b) {
+  const auto at = [&](int rep, double phase) { return e.frames[e.index_at((rep + phase) * period)].v; };
+  double same = 0, opposite = 0;
+  int n = 0;
+  for (double ph = 0.05; ph < 1.0; ph += 0.1, ++n) {
+    same += (at(rep_a, ph) - at(rep_b, ph)).norm();
+    opposite += (at(rep_a, ph) - at(rep_a, std::fmod(ph + 0.5, 1.0))).norm();
+  }
+  return {same / n, opposite / n};
+}
+
+}  // namespace
+
+TEST(EmbeddingTest, AdaptationToAUsersAuthoredRepetitionsSeparatesTheirLaterPhases) {
+  std::vector<hc::MotionClip> clips;
+  std::vector<std::vector<double>> aps;
+  std::vector<hc::EmbeddingSequence> data;
+  const std::vector<Person> train{{1.0, 1.2, 0.0}, {1.2, 1.6, 0.1}};
+  clips.reserve(4);
+  aps.reserve(4);
+  for (std::size_t p = 0; p < train.size(); ++p)
+    for (int g : {1, 2}) {
+      aps.emplace_back();
+      clips.push_back(gesture_clip(g, train[p], 8, aps.back(), static_cast<unsigned>(10 * p + g)));
+    }
+  for (std::size_t i = 0; i < clips.size(); ++i)
+    data.push_back({&clips[i], aps[i], i % 2 == 0 ? 1 : 2, i < 2 ? "p1" : "p2"});
+  auto cfg = small_config();
+  cfg.epochs = 40;  // converged: further training on the replay alone changes little
+  auto m = hc::MotionEmbedding::train(data, cfg);
+  ASSERT_TRUE(m) << m.error().message;
+
+  // A user with a style no training person has: gesture 1 with the left hand, about where the
+  // training persons circle the left hand for gesture 2 (in another plane). The authored part is
+  // the first 3 repetitions; 4 and 5 are acted later.
+  const Person user{1.0, 1.4, 0.0, true};
+  std::vector<double> ap_user, ap_other;
+  const auto full = gesture_clip(1, user, 6, ap_user, 51);
+  const auto other = gesture_clip(2, {1.0, 1.4, 0.0}, 6, ap_other, 52);  // gesture 2 as trained
+  hc::MotionClip authored = full;
+  authored.frames.resize(static_cast<std::size_t>(3 * user.period * kRate));
+  const std::vector<double> authored_aps(ap_user.begin(), ap_user.begin() + 4);
+  const auto before_map = (*m)->apply(full);
+
+  hc::EmbeddingAdaptConfig ac;
+  ac.batches = 150;
+  ac.lr = 1e-3;
+  auto adapted = (*m)->adapted({&authored, authored_aps, 1, "u"}, data, ac);
+  ASSERT_TRUE(adapted) << adapted.error().message;
+  const auto after_map = (*adapted)->apply(full);
+  const auto [same1, opp1] = phase_distances(after_map, user.period, 4, 5);
+  // The control: the same further training on a training person's sequence instead of the
+  // user's, so it never sees the user's style.
+  auto control = (*m)->adapted(data[0], data, ac);
+  ASSERT_TRUE(control) << control.error().message;
+  // On repetitions it never saw, the copy adapted to the user meets the training objective
+  // (pairs within those repetitions and against gesture 2) far better than the base and the
+  // control, which map the user's gesture onto gesture 2 (measured: loss 1.14 / 1.07 / 0.28).
+  const std::vector<double> later_aps(ap_user.begin() + 3, ap_user.end());
+  const std::vector<hc::EmbeddingSequence> later{{&full, later_aps, 1, "u"}, {&other, ap_other, 2, "u"}};
+  const auto loss0 = (*m)->loss(later), loss_c = (*control)->loss(later), loss1 = (*adapted)->loss(later);
+  ASSERT_TRUE(loss0 && loss_c && loss1);
+  EXPECT_LT(*loss1, 0.5 * std::min(*loss0, *loss_c)) << "base " << *loss0 << ", control " << *loss_c << ", adapted " << *loss1;
+  const auto across = [&](const hc::MotionEmbedding& e) {  // the user's gesture 1 against gesture 2
+    const auto m1 = e.apply(full), m2 = e.apply(other);
+    double d = 0;
+    for (double ph = 0.05; ph < 1.0; ph += 0.1)
+      d += (m1.frames[m1.index_at((4 + ph) * user.period)].v - m2.frames[m2.index_at((4 + ph) * user.period)].v).norm() / 10.0;
+    return d;
+  };
+  const double across0 = across(**m), across_c = across(**control), across1 = across(**adapted);
+  EXPECT_GT(across1, 2.0 * std::max(across0, across_c)) << across0 << " / " << across_c << " / " << across1;  // 0.54 / 0.57 / 1.65
+  // ... and keeps the user's phases apart: the same phase close, half a cycle apart about 2.
+  EXPECT_LT(same1, 0.15 * opp1) << same1 << " / " << opp1;
+  EXPECT_GT(opp1, 1.4);
+  // The base embedding is a separate model: adapting did not change it.
+  const auto again = (*m)->apply(full);
+  for (std::size_t i = 0; i < full.size(); i += 17) EXPECT_TRUE(again.frames[i].v.isApprox(before_map.frames[i].v, 1e-6));
+  EXPECT_EQ((*adapted)->log().epoch_loss.size(), (*m)->log().epoch_loss.size() + 1);
+
+  // Errors: no labelled cycle (one action point), bad settings, a replay with one gesture.
+  auto none = (*m)->adapted({&authored, {0.0}, 1, "u"}, data, ac);
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("no two action points"), std::string::npos) << none.error().message;
+  auto bad = ac;
+  bad.user_share = 1.5;
+  auto b = (*m)->adapted({&authored, authored_aps, 1, "u"}, data, bad);
+  ASSERT_FALSE(b);
+  EXPECT_NE(b.error().message.find("user_share must be in [0, 1]"), std::string::npos) << b.error().message;
+  auto one = (*m)->adapted({&authored, authored_aps, 1, "u"}, {data[0]}, ac);
+  ASSERT_FALSE(one);
+  EXPECT_NE(one.error().message.find("at least 2 gestures"), std::string::npos) << one.error().message;
+}
+
+namespace {
+
+/// Counts its calls; maps every coordinate x to 2x.
+class CountingMap : public hc::FeatureMap {
+ public:
+  hc::MotionClip apply(const hc::MotionClip& clip) const override {
+    ++calls;
+    hc::MotionClip out = clip;
+    for (auto& f : out.frames) f.v *= 2.0;
+    return out;
+  }
+  mutable int calls{0};
+};
+
+}  // namespace
+
+TEST(MemoFeatureMapTest, MapsEachDistinctClipOnceAndAnswersEqualClipsFromMemory) {
+  auto inner = std::make_shared<CountingMap>();
+  const hc::cli::MemoFeatureMap memo(inner);
+  std::vector<double> aps;
+  const auto a = gesture_clip(1, {1.0, 1.2, 0.0}, 2, aps, 1);
+  auto b = a;
+  b.frames[10].v[4] += 1e-12;  // one value differs: a different clip
+  const auto ma = memo.apply(a);
+  EXPECT_EQ(inner->calls, 1);
+  const auto copy = a;  // an equal clip elsewhere in memory
+  const auto ma2 = memo.apply(copy);
+  EXPECT_EQ(inner->calls, 1);
+  ASSERT_EQ(ma2.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(ma2.frames[i].v, ma.frames[i].v);
+  const auto mb = memo.apply(b);
+  EXPECT_EQ(inner->calls, 2);
+  EXPECT_EQ(mb.frames[10].v[4], 2.0 * b.frames[10].v[4]);
+  EXPECT_EQ(memo.size(), 2u);
 }

@@ -280,6 +280,14 @@ TEST(Msrc12Test, TriggerMapIsChosenPerPersonAndFusingADetectorWithItselfChangesN
   EXPECT_EQ(mapped->detections, positions->detections);  // the identity changes nothing
   ASSERT_TRUE(hc::evaluate_msrc12_within(*other, p));
   EXPECT_EQ(all->calls, 2);  // a person without an own map gets trigger_map
+  auto seq_map = std::make_shared<CountingMap>();
+  p.trigger_map_by_sequence[s.id] = seq_map;  // e.g. adapted to this sequence's authored repetitions
+  ASSERT_TRUE(hc::evaluate_msrc12_within(s, p));
+  EXPECT_EQ(seq_map->calls, 2);  // before the person's map
+  EXPECT_EQ(own->calls, 2);
+  ASSERT_TRUE(hc::evaluate_msrc12_within(*other, p));
+  EXPECT_EQ(all->calls, 4);  // another sequence: as before
+  p.trigger_map_by_sequence.clear();
 
   p.trigger_map_by_person.clear();
   p.trigger_fusion = true;
@@ -289,6 +297,26 @@ TEST(Msrc12Test, TriggerMapIsChosenPerPersonAndFusingADetectorWithItselfChangesN
   EXPECT_EQ(fused->matched, positions->matched);
   EXPECT_EQ(fused->progress_errors, positions->progress_errors);
   EXPECT_GT(fused->update_seconds, positions->update_seconds);  // two detectors ran
+}
+
+TEST(Msrc12Test, AuthoredPartEndsAtTheLastAuthoredActionPoint) {
+  hc::Msrc12Sequence s{"S", 3, "p", {}, {1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0}};
+  for (int i = 0; i <= 80; ++i) s.clip.frames.push_back({0.1 * i, hc::Vec9::Constant(i)});
+  hc::Msrc12Protocol p;
+  p.templates = 3;  // repetitions ending at APs 1, 2, 3
+  auto part = hc::msrc12_authored_part(s, p, true);
+  EXPECT_EQ(part.id, "S");
+  EXPECT_EQ(part.gesture, 3);
+  EXPECT_EQ(part.action_points, (std::vector<double>{1.0, 2.0, 3.0, 4.0}));
+  ASSERT_FALSE(part.clip.frames.empty());
+  EXPECT_NEAR(part.clip.frames.back().t, 4.0, 1e-9);  // up to and including AP 3
+  EXPECT_EQ(part.clip.frames.size(), 41u);
+  p.within_act_after = 5;  // within: acting starts after AP 5, so the user has performed up to it
+  EXPECT_EQ(hc::msrc12_authored_part(s, p, true).action_points.size(), 6u);
+  EXPECT_EQ(hc::msrc12_authored_part(s, p, false).action_points.size(), 4u);  // cross ignores it
+  p.templates = 7;  // more repetitions than the sequence has: nothing is authored
+  EXPECT_TRUE(hc::msrc12_authored_part(s, p, false).action_points.empty());
+  EXPECT_TRUE(hc::msrc12_authored_part(s, p, false).clip.frames.empty());
 }
 
 TEST(Msrc12Test, TemplateLeadFiresEarlier) {

@@ -347,6 +347,13 @@ Msrc12PairResult fuse_msrc12_results(const Msrc12PairResult& base, const Msrc12P
 
 Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, const Msrc12Sequence& act_in,
                                               const Msrc12Protocol& pr_in, double expect_anchor) {
+  if (auto it = pr_in.trigger_map_by_sequence.find(author_in.id); it != pr_in.trigger_map_by_sequence.end()) {
+    Msrc12Protocol own = pr_in;
+    own.trigger_map = it->second;
+    own.trigger_map_by_sequence.clear();
+    own.trigger_map_by_person.clear();
+    return evaluate_msrc12_pair(author_in, act_in, own, expect_anchor);
+  }
   if (auto it = pr_in.trigger_map_by_person.find(author_in.person); it != pr_in.trigger_map_by_person.end()) {
     Msrc12Protocol own = pr_in;
     own.trigger_map = it->second;
@@ -498,11 +505,30 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
   return r;
 }
 
+namespace {
+std::size_t last_authored_ap(const Msrc12Protocol& pr, bool within) {
+  const std::size_t k = pr.author_rep;
+  const std::size_t last = k + std::max<std::size_t>(pr.templates, 1) - 1;
+  return within ? std::max({last, k + 1, pr.within_act_after}) : last;
+}
+}  // namespace
+
+Msrc12Sequence msrc12_authored_part(const Msrc12Sequence& seq, const Msrc12Protocol& pr, bool within) {
+  Msrc12Sequence part{seq.id, seq.gesture, seq.person, {}, {}};
+  part.clip.rate_hz = seq.clip.rate_hz;
+  const std::size_t last = last_authored_ap(pr, within);
+  if (last >= seq.action_points.size()) return part;
+  const double cut = seq.action_points[last];
+  for (const auto& f : seq.clip.frames)
+    if (f.t <= cut) part.clip.frames.push_back(f);
+  part.action_points.assign(seq.action_points.begin(), seq.action_points.begin() + static_cast<std::ptrdiff_t>(last) + 1);
+  return part;
+}
+
 Result<Msrc12PairResult> evaluate_msrc12_within(const Msrc12Sequence& seq, const Msrc12Protocol& pr) {
   const auto& ap = seq.action_points;
   const std::size_t k = pr.author_rep;
-  const std::size_t last = std::max({k + std::max<std::size_t>(pr.templates, 1) - 1, k + 1,  // last authored AP
-                                     pr.within_act_after});
+  const std::size_t last = last_authored_ap(pr, true);  // the last authored AP
   if (k < 1 || last + 2 >= ap.size()) return make_error(ErrorCode::OutOfRange, seq.id + ": too few action points");
   const double cut = ap[last];
   Msrc12Sequence act{seq.id, seq.gesture, seq.person, {}, {}};

@@ -74,6 +74,9 @@ struct Msrc12Protocol {
   /// trained without that person (cross-fitting, so tuning on the training persons does not see
   /// a representation fitted to their own motion).
   std::map<std::string, std::shared_ptr<const FeatureMap>> trigger_map_by_person;
+  /// Per authored sequence (its id; before trigger_map_by_person): a trigger map for that
+  /// sequence alone, e.g. an embedding adapted to the user's authored repetitions.
+  std::map<std::string, std::shared_ptr<const FeatureMap>> trigger_map_by_sequence;
   double fusion_merge_s{0.5};  ///< (0, 5]
   /// Fusion rule: false = either detector fires; true = both must, within fusion_merge_s (the
   /// positions firing is kept), so looser thresholds can trade independent false firings away.
@@ -134,6 +137,11 @@ std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, 
 double msrc12_self_score(const MotionClip& clip, const std::vector<Msrc12TemplateRange>& ranges,
                          const PcaProjection& projection, const std::vector<std::vector<Vec2>>& curves,
                          const TriggerConfig& cfg);
+
+/// The authored part of a sequence: its frames and action points up to the last authored action
+/// point (author_rep + templates - 1; within, at least within_act_after), the repetitions a
+/// user has performed before acting. Empty action points if the sequence has fewer.
+Msrc12Sequence msrc12_authored_part(const Msrc12Sequence& seq, const Msrc12Protocol& protocol, bool within);
 
 /// Causal body-centring of a clip (see Msrc12Protocol::centre_tau_s).
 MotionClip body_centred(const MotionClip& clip, double tau_s);

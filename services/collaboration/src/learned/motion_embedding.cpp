@@ -151,6 +151,8 @@ struct Batch {
 class PairSampler {
  public:
   PairSampler(const LabelledSet& set, const EmbeddingConfig& cfg, std::uint64_t seed) : set_(set), cfg_(cfg), rng_(seed) {}
+  /// Anchors from seqs[index] with probability share (few-shot adaptation to one user).
+  void focus(std::size_t index, double share) { focus_ = index; focus_share_ = share; }
 
   void sample(const std::function<void(const MotionClip&, std::size_t, const Augment&, float*)>& fill, bool augment,
               Batch& b) {
@@ -161,7 +163,7 @@ class PairSampler {
     b.target.resize(n);
     const auto& seqs = set_.seqs;
     for (std::size_t k = 0; k < n; ++k) {
-      const Labelled& la = seqs[pick(seqs.size())];
+      const Labelled& la = seqs[anchor_sequence()];
       const auto [ia, pa] = la.frames[pick(la.frames.size())];
       const double r = u01_(rng_);
       const Labelled* lb = &la;
@@ -195,6 +197,14 @@ class PairSampler {
 
  private:
   std::size_t pick(std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng_); }
+  // Uniform, or with a focus: the focus with probability focus_share_, else one of the others.
+  std::size_t anchor_sequence() {
+    const std::size_t n = set_.seqs.size();
+    if (focus_ >= n || n < 2) return pick(n);
+    if (u01_(rng_) < focus_share_) return focus_;
+    const std::size_t i = pick(n - 1);
+    return i >= focus_ ? i + 1 : i;
+  }
   // A frame of sequence l at phase ph of a random cycle (ph in [0, 1)), with the phase it really has.
   std::pair<std::size_t, double> at_phase(const Labelled& l, double ph) {
     const auto& ap = l.seq->action_points;
@@ -208,6 +218,8 @@ class PairSampler {
   const EmbeddingConfig& cfg_;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> u01_{0.0, 1.0};
+  std::size_t focus_{static_cast<std::size_t>(-1)};
+  double focus_share_{0.0};
 };
 
 /// Contrastive loss of a batch: same gesture (d - chord)^2, other gestures relu(margin - d)^2.
@@ -280,6 +292,60 @@ Result<std::shared_ptr<MotionEmbedding>> MotionEmbedding::train(const std::vecto
   }
   impl->net->eval();
   torch::set_num_threads(1);  // apply() is called per clip from a single-threaded evaluation: small matrices
+  return std::shared_ptr<MotionEmbedding>(new MotionEmbedding(std::move(impl)));
+}
+
+Status validate(const EmbeddingAdaptConfig& c) {
+  auto bad = [](const std::string& f, const std::string& range) {
+    return make_error(ErrorCode::InvalidArgument, "embedding adaptation: " + f + " must be in " + range);
+  };
+  if (c.batches < 1 || c.batches > 100000) return bad("batches", "[1, 100000]");
+  if (!(c.lr > 0.0 && c.lr <= 1.0)) return bad("lr", "(0, 1]");
+  if (!(c.user_share >= 0.0 && c.user_share <= 1.0)) return bad("user_share", "[0, 1]");
+  return {};
+}
+
+Result<std::shared_ptr<MotionEmbedding>> MotionEmbedding::adapted(const EmbeddingSequence& user,
+                                                                  const std::vector<EmbeddingSequence>& replay,
+                                                                  const EmbeddingAdaptConfig& acfg) const {
+  if (auto st = validate(acfg); !st) return st.error();
+  if (!user.clip) return make_error(ErrorCode::InvalidArgument, "embedding adaptation: the user's sequence has no clip");
+  const auto own = label(user, impl_->cfg.max_interval_s);
+  if (own.frames.empty())
+    return make_error(ErrorCode::InvalidArgument, "embedding adaptation: the user's sequence has no two action points at most " +
+                                                      std::to_string(impl_->cfg.max_interval_s) + " s apart");
+  auto set = label_all(replay, impl_->cfg.max_interval_s);
+  if (!set) return set.error();
+  const std::size_t u = set->seqs.size();
+  set->by_gesture[user.gesture].push_back(u);
+  set->frames += own.frames.size();
+  set->seqs.push_back(own);
+  auto impl = std::make_unique<Impl>();
+  impl->cfg = impl_->cfg;
+  impl->log = impl_->log;
+  impl->mean = impl_->mean;
+  impl->sd = impl_->sd;
+  impl->net = nn::Sequential(std::dynamic_pointer_cast<nn::SequentialImpl>(impl_->net->clone()));
+  torch::set_num_threads(impl->cfg.threads);
+  torch::optim::Adam opt(impl->net->parameters(), torch::optim::AdamOptions(acfg.lr));
+  PairSampler sampler(*set, impl->cfg, acfg.seed);
+  sampler.focus(u, acfg.user_share);
+  const Impl& im = *impl;
+  const auto fill = [&im](const MotionClip& c, std::size_t i, const Augment& a, float* dst) { im.fill(c, i, a, dst); };
+  Batch batch;
+  impl->net->train();
+  double total = 0.0;
+  for (int it = 0; it < acfg.batches; ++it) {
+    sampler.sample(fill, true, batch);
+    auto loss = batch_loss(impl->net, batch, impl->cfg);
+    opt.zero_grad();
+    loss.backward();
+    opt.step();
+    total += loss.item<double>();
+  }
+  impl->log.epoch_loss.push_back(total / acfg.batches);  // the adaptation's mean loss, as a last epoch
+  impl->net->eval();
+  torch::set_num_threads(1);
   return std::shared_ptr<MotionEmbedding>(new MotionEmbedding(std::move(impl)));
 }
 

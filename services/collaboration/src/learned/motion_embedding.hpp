@@ -57,6 +57,16 @@ struct EmbeddingConfig {
 
 Status validate(const EmbeddingConfig& cfg);
 
+/// Few-shot adaptation of a trained embedding to one user (MotionEmbedding::adapted).
+struct EmbeddingAdaptConfig {
+  int batches{100};        ///< batches of further training, [1, 100000]
+  double lr{3e-4};         ///< Adam learning rate, (0, 1]
+  double user_share{0.5};  ///< share of anchors from the user's sequence (the rest replay), [0, 1]
+  std::uint64_t seed{1};
+};
+
+Status validate(const EmbeddingAdaptConfig& cfg);
+
 /// The mean loss of each epoch, and how much labelled data training saw.
 struct EmbeddingTrainLog {
   std::vector<double> epoch_loss;
@@ -79,6 +89,15 @@ class MotionEmbedding : public FeatureMap {
   /// Mean loss over `batches` batches of pairs drawn from data (no augmentation; e.g. persons the
   /// embedding was not trained on), the training objective's measure of how well it generalises.
   Result<double> loss(const std::vector<EmbeddingSequence>& data, int batches = 50, std::uint64_t seed = 1) const;
+  /// A copy trained further on the user's authored repetitions (its labelled cycles; the same
+  /// loss and augmentation), the replay data keeping the other gestures apart: anchors come from
+  /// the user with probability user_share and otherwise from the replay data, partners by the
+  /// training shares (the user's own sequence for "same sequence"). The normalisation stays this one's. An
+  /// error if the user has no labelled cycle (consecutive action points at most max_interval_s
+  /// apart) or the replay data fewer than 2 gestures.
+  Result<std::shared_ptr<MotionEmbedding>> adapted(const EmbeddingSequence& user,
+                                                   const std::vector<EmbeddingSequence>& replay,
+                                                   const EmbeddingAdaptConfig& cfg) const;
   const EmbeddingConfig& config() const;
   const EmbeddingTrainLog& log() const;
 

@@ -18,7 +18,7 @@
 namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--fusion-merge"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
@@ -118,7 +118,13 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "    maps to the same point for every person; see src/learned/motion_embedding.hpp). Cross-fitted: the\n"
            "    train persons' pairs (tuning, train figures) use one trained on the other half of the train persons\n"
            "  --embed-epochs N [1, 1000] (30), --embed-batches N [1, 100000] (200), --embed-window W frames [4, 90] (20),\n"
-           "  --embed-hidden H [8, 1024] (128), --embed-margin M (0, 10] (2), --embed-seed S [0, 1e9] (1)\n"
+           "  --embed-hidden H [8, 1024] (128), --embed-margin M (0, 10] (2), --embed-seed S [0, 1e9] (1),\n"
+           "  --embed-max-interval S (0.2, 30] (4): consecutive action points further apart are a pause, not a\n"
+           "    labelled cycle (training and adaptation)\n"
+           "  --embed-adapt N [1, 100000]: few-shot adaptation: each authoring sequence gets its own copy of\n"
+           "    its person's embedding, trained N more batches on its authored repetitions (their labelled\n"
+           "    cycles) with that embedding's training data as replay; --embed-adapt-lr L (0, 1] (3e-4),\n"
+           "    --embed-adapt-share S [0, 1] (0.5): share of anchors from the user's repetitions\n"
            "  --fusion: with --embed, two detectors per group, on the positions and on the learned features;\n"
            "    either fires (a firing within --fusion-merge S (0, 5] (0.5) s of the other's is the same one);\n"
            "    --fusion-both: both must fire within S (the positions firing is kept)\n"
@@ -191,14 +197,20 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.progress_user_cycles = static_cast<std::size_t>(user_cycles);
   proto.within_act_after = static_cast<std::size_t>(act_after);
   std::optional<EmbeddingConfig> embed;
+  std::optional<EmbeddingAdaptConfig> embed_adapt;
   if (a->has("--embed")) {
     EmbeddingConfig ec;
     double ep = ec.epochs, win = ec.window, hid = ec.hidden, seed = static_cast<double>(ec.seed), nb = ec.batches;
     for (auto nf : {NumFlag{"--embed-epochs", &ep, 1, 1000}, NumFlag{"--embed-window", &win, 4, 90}, NumFlag{"--embed-hidden", &hid, 8, 1024},
-                    NumFlag{"--embed-margin", &ec.margin, 1e-6, 10}, NumFlag{"--embed-seed", &seed, 0, 1e9}, NumFlag{"--embed-batches", &nb, 1, 100000}}) {
+                    NumFlag{"--embed-margin", &ec.margin, 1e-6, 10}, NumFlag{"--embed-seed", &seed, 0, 1e9}, NumFlag{"--embed-batches", &nb, 1, 100000},
+                    NumFlag{"--embed-max-interval", &ec.max_interval_s, 0, 30}}) {
       auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
       if (!v) { std::cerr << "error: " << v.error().message << "\n"; return kExitUsage; }
       *nf.dst = *v;
+    }
+    if (!(ec.max_interval_s > 0.2)) {
+      std::cerr << "error: option --embed-max-interval = '" << *a->get("--embed-max-interval") << "' must be a number in (0.2, 30]\n";
+      return kExitUsage;
     }
     ec.epochs = static_cast<int>(ep);
     ec.window = static_cast<int>(win);
@@ -206,6 +218,26 @@ int cmd_eval_msrc12(int argc, char** argv) {
     ec.batches = static_cast<int>(nb);
     ec.seed = static_cast<std::uint64_t>(seed);
     embed = ec;
+    if (a->get("--embed-adapt")) {
+      EmbeddingAdaptConfig ac;
+      double batches = ac.batches;
+      for (auto nf : {NumFlag{"--embed-adapt", &batches, 1, 100000}, NumFlag{"--embed-adapt-lr", &ac.lr, 1e-9, 1},
+                      NumFlag{"--embed-adapt-share", &ac.user_share, 0, 1}}) {
+        auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
+        if (!v) { std::cerr << "error: " << v.error().message << "\n"; return kExitUsage; }
+        *nf.dst = *v;
+      }
+      if (batches != std::floor(batches)) {
+        std::cerr << "error: option --embed-adapt = '" << *a->get("--embed-adapt") << "' must be a whole number\n";
+        return kExitUsage;
+      }
+      ac.batches = static_cast<int>(batches);
+      ac.seed = ec.seed;
+      embed_adapt = ac;
+    } else {
+      for (const char* f : {"--embed-adapt-lr", "--embed-adapt-share"})
+        if (a->get(f)) { std::cerr << "error: option " << f << " needs --embed-adapt\n"; return kExitUsage; }
+    }
     auto m = number_flag(*a, "--fusion-merge", proto.fusion_merge_s, 1e-6, 5);
     if (!m) { std::cerr << "error: " << m.error().message << "\n"; return kExitUsage; }
     proto.fusion_merge_s = *m;
@@ -221,7 +253,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
       return kExitUsage;
     }
   } else {
-    for (const char* f : {"--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--fusion-merge", "--fusion", "--fusion-both"})
+    for (const char* f : {"--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion", "--fusion-both"})
       if (a->get(f) || a->has(f)) { std::cerr << "error: option " << f << " needs --embed\n"; return kExitUsage; }
   }
   if (act_after != std::floor(act_after) || (act_after > 0 && !a->has("--within"))) {
@@ -289,7 +321,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   if (!seqs) { std::cerr << "error: " << seqs.error().message << "\n"; return kExitUsage; }
   std::vector<FoldRun> folds;
   for (std::size_t parity : two_fold ? std::vector<std::size_t>{0, 1} : std::vector<std::size_t>{a->has("--swap-split") ? 1u : 0u}) {
-    auto f = evaluate_fold(*a, dir, *seqs, proto, parity, max_pairs, embed);
+    auto f = evaluate_fold(*a, dir, *seqs, proto, parity, max_pairs, embed, embed_adapt);
     if (!f) { std::cerr << "error: " << f.error().message << "\n"; return kExitUsage; }
     folds.push_back(std::move(*f));
   }

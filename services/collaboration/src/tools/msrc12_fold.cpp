@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "core/msrc12_library.hpp"
+#include "tools/memo_feature_map.hpp"
 #include "tools/msrc12_report.hpp"
 
 namespace hrc::collaboration::cli {
@@ -47,56 +48,95 @@ std::vector<EmbeddingSequence> embedding_data(const std::vector<Msrc12Sequence>&
   return data;
 }
 
+/// A trained embedding and the data it was trained on (the replay data of its adaptations).
+struct TrainedEmbedding {
+  std::shared_ptr<MotionEmbedding> model;
+  std::vector<MotionClip> clips;
+  std::vector<EmbeddingSequence> data;  // points into clips
+  std::set<std::string> persons;
+};
+
 /// Trains the learned trigger representation on the given persons' body-centred sequences; logs
 /// its loss (no augmentation) on them and on the held-out persons (a diagnostic, chooses nothing).
-Result<std::shared_ptr<MotionEmbedding>> train_embedding(const std::vector<Msrc12Sequence>& seqs,
-                                                         const std::set<std::string>& persons,
-                                                         const std::set<std::string>& held_out,
-                                                         const Msrc12Protocol& proto, const EmbeddingConfig& cfg,
-                                                         nlohmann::json& log) {
-  std::vector<MotionClip> clips, held_clips;
-  const auto data = embedding_data(seqs, persons, proto, clips);
+Status train_embedding(const std::vector<Msrc12Sequence>& seqs, const std::set<std::string>& persons,
+                       const std::set<std::string>& held_out, const Msrc12Protocol& proto, const EmbeddingConfig& cfg,
+                       TrainedEmbedding& out, nlohmann::json& log) {
+  std::vector<MotionClip> held_clips;
+  out.persons = persons;
+  out.data = embedding_data(seqs, persons, proto, out.clips);
   const auto t0 = std::chrono::steady_clock::now();
-  auto m = MotionEmbedding::train(data, cfg, [&](int e, int n, double loss) {
+  auto m = MotionEmbedding::train(out.data, cfg, [&](int e, int n, double loss) {
     std::cerr << "\rembedding (" << persons.size() << " persons): epoch " << e << "/" << n << ", loss " << loss << std::flush;
   });
   std::cerr << "\n";
   if (!m) return m.error();
+  out.model = *m;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const auto own = (*m)->loss(data);
-  const auto other = (*m)->loss(embedding_data(seqs, held_out, proto, held_clips));
-  const auto& l = (*m)->log();
+  const auto own = out.model->loss(out.data);
+  const auto other = out.model->loss(embedding_data(seqs, held_out, proto, held_clips));
+  const auto& l = out.model->log();
   log = {{"persons", std::vector<std::string>(persons.begin(), persons.end())},
          {"window_frames", cfg.window}, {"hidden", cfg.hidden}, {"epochs", cfg.epochs}, {"batches", cfg.batches},
-         {"batch", cfg.batch}, {"lr", cfg.lr}, {"margin", cfg.margin}, {"seed", cfg.seed},
+         {"batch", cfg.batch}, {"lr", cfg.lr}, {"margin", cfg.margin}, {"seed", cfg.seed}, {"max_interval_s", cfg.max_interval_s},
          {"augment", {{"scale", cfg.aug_scale}, {"rotate_deg", cfg.aug_rotate_deg}, {"offset_m", cfg.aug_offset_m}}},
          {"sequences", l.sequences}, {"gestures", l.gestures}, {"labelled_frames", l.labelled_frames},
          {"epoch_loss", l.epoch_loss}, {"train_seconds", seconds},
          {"loss_own_persons", own ? nlohmann::json(*own) : nlohmann::json(nullptr)},
          {"loss_held_out_persons", other ? nlohmann::json(*other) : nlohmann::json(nullptr)}};
   if (own && other) std::cerr << "embedding loss (no augmentation): own persons " << *own << ", held out " << *other << "\n";
-  return m;
+  return {};
 }
 
 /// The fold's embeddings: one on all train persons (for the test persons) and, cross-fitted, one
 /// per half of the train persons, used for the persons of the other half, so that tuning and the
-/// train figures never see a representation fitted to the person's own motion.
+/// train figures never see a representation fitted to the person's own motion. With adapt, each
+/// authoring sequence also gets its adapted copy of its person's embedding.
 Status train_embeddings(const std::vector<Msrc12Sequence>& seqs, const std::set<std::string>& train_persons,
-                        const std::set<std::string>& test_persons, const EmbeddingConfig& cfg, Msrc12Protocol& proto,
+                        const std::set<std::string>& test_persons, const EmbeddingConfig& cfg,
+                        const std::optional<EmbeddingAdaptConfig>& adapt, bool within, Msrc12Protocol& proto,
                         nlohmann::json& log) {
   std::set<std::string> half[2];
   std::size_t i = 0;
   for (const auto& p : train_persons) half[i++ % 2].insert(p);
   nlohmann::json all_log, half_log[2];
-  auto all = train_embedding(seqs, train_persons, test_persons, proto, cfg, all_log);
-  if (!all) return all.error();
-  proto.trigger_map = *all;
+  TrainedEmbedding trained[3];  // all train persons, half 0, half 1
+  if (auto st = train_embedding(seqs, train_persons, test_persons, proto, cfg, trained[0], all_log); !st) return st;
+  proto.trigger_map = std::make_shared<MemoFeatureMap>(trained[0].model);
   for (int h = 0; h < 2; ++h) {
-    auto m = train_embedding(seqs, half[h], half[1 - h], proto, cfg, half_log[h]);
-    if (!m) return m.error();
-    for (const auto& p : half[1 - h]) proto.trigger_map_by_person[p] = *m;
+    if (auto st = train_embedding(seqs, half[h], half[1 - h], proto, cfg, trained[1 + h], half_log[h]); !st) return st;
+    auto memo = std::make_shared<MemoFeatureMap>(trained[1 + h].model);
+    for (const auto& p : half[1 - h]) proto.trigger_map_by_person[p] = memo;
   }
   log = {{"test_persons", all_log}, {"cross_fitted", {half_log[0], half_log[1]}}};
+  if (!adapt) return {};
+  const auto base_of = [&](const std::string& person) -> const TrainedEmbedding& {
+    if (half[1].count(person)) return trained[1];  // half 1 is scored with the model of half 0
+    if (half[0].count(person)) return trained[2];
+    return trained[0];
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t done = 0, skipped = 0, n = 0;
+  std::vector<double> losses;
+  for (const auto& s : seqs) {
+    if (!train_persons.count(s.person) && !test_persons.count(s.person)) continue;
+    ++n;
+    const TrainedEmbedding& base = base_of(s.person);
+    Msrc12Sequence part = msrc12_authored_part(s, proto, within);
+    if (proto.centre_tau_s > 0.0) part.clip = body_centred(part.clip, proto.centre_tau_s);
+    EmbeddingAdaptConfig c = *adapt;
+    c.seed = adapt->seed + n;
+    auto m = base.model->adapted({&part.clip, part.action_points, part.gesture, part.person}, base.data, c);
+    if (!m) { ++skipped; continue; }
+    losses.push_back((*m)->log().epoch_loss.back());
+    proto.trigger_map_by_sequence[s.id] = std::make_shared<MemoFeatureMap>(*m);
+    ++done;
+    if (done % 20 == 0) std::cerr << "\rembedding adapted to " << done << " sequences (" << skipped << " without a labelled cycle)" << std::flush;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cerr << "\rembedding adapted to " << done << " sequences (" << skipped << " without a labelled cycle), " << seconds << " s\n";
+  log["adapted"] = {{"batches", adapt->batches}, {"lr", adapt->lr}, {"user_share", adapt->user_share},
+                    {"sequences", done}, {"without_labelled_cycle", skipped}, {"seconds", seconds},
+                    {"adaptation_loss", losses}};
   return {};
 }
 
@@ -104,7 +144,8 @@ Status train_embeddings(const std::vector<Msrc12Sequence>& seqs, const std::set<
 
 Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, const std::vector<Msrc12Sequence>& seqs,
                               Msrc12Protocol proto, std::size_t train_parity, double max_pairs,
-                              const std::optional<EmbeddingConfig>& embed) {
+                              const std::optional<EmbeddingConfig>& embed,
+                              const std::optional<EmbeddingAdaptConfig>& adapt) {
   std::map<std::pair<std::string, int>, std::vector<const Msrc12Sequence*>> by;
   std::set<std::string> persons;
   for (const auto& s : seqs) { by[{s.person, s.gesture}].push_back(&s); persons.insert(s.person); }
@@ -122,13 +163,16 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
     std::set<std::string> test_persons;
     for (const auto& p : persons)
       if (!train_persons.count(p)) test_persons.insert(p);
-    if (auto st = train_embeddings(seqs, train_persons, test_persons, *embed, proto, embed_log); !st) return st.error();
+    if (auto st = train_embeddings(seqs, train_persons, test_persons, *embed, adapt, within, proto, embed_log); !st)
+      return st.error();
   }
   if (proto.library_templates > 0 || a.has("--tune-library")) {  // from the training persons only
     // The library serves the positions detector (with --embed only --fusion allows it), so its
     // repetitions are positions.
     Msrc12Protocol positions = proto;
     positions.trigger_map.reset();
+    positions.trigger_map_by_person.clear();
+    positions.trigger_map_by_sequence.clear();
     std::vector<const Msrc12Sequence*> train_seqs;
     for (const auto& s : seqs)
       if (train_persons.count(s.person)) train_seqs.push_back(&s);

@@ -27,9 +27,11 @@ struct FoldRun {
 /// With --tune, every parameter named on the command line's --tune-* options is chosen on the
 /// train pairs only; then both halves are scored with the chosen protocol. With embed, a
 /// MotionEmbedding is trained on the train persons' sequences first and becomes the protocol's
-/// trigger map (for tuning and scoring alike).
+/// trigger map (for tuning and scoring alike); with adapt, each authoring sequence gets a copy
+/// adapted to its authored repetitions (MotionEmbedding::adapted).
 Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, const std::vector<Msrc12Sequence>& seqs,
                               Msrc12Protocol proto, std::size_t train_parity, double max_pairs,
-                              const std::optional<EmbeddingConfig>& embed = std::nullopt);
+                              const std::optional<EmbeddingConfig>& embed = std::nullopt,
+                              const std::optional<EmbeddingAdaptConfig>& adapt = std::nullopt);
 
 }  // namespace hrc::collaboration::cli
