@@ -68,22 +68,32 @@ hc::EmbeddingConfig small_config() {
   return cfg;
 }
 
-}  // namespace
-
-TEST(EmbeddingTest, SamePhaseMapsTogetherForAnUnseenPersonAndGesturesStayApart) {
+/// Two training persons, 8 repetitions of each gesture.
+struct TrainingSet {
   std::vector<hc::MotionClip> clips;
   std::vector<std::vector<double>> aps;
   std::vector<hc::EmbeddingSequence> data;
-  const std::vector<Person> train{{1.0, 1.2, 0.0}, {1.2, 1.6, 0.1}};
-  clips.reserve(4);
-  aps.reserve(4);
-  for (std::size_t p = 0; p < train.size(); ++p)
-    for (int g : {1, 2}) {
-      aps.emplace_back();
-      clips.push_back(gesture_clip(g, train[p], 8, aps.back(), static_cast<unsigned>(10 * p + g)));
-    }
-  for (std::size_t i = 0; i < clips.size(); ++i)
-    data.push_back({&clips[i], aps[i], i % 2 == 0 ? 1 : 2, i < 2 ? "p1" : "p2"});
+  TrainingSet() {
+    const std::vector<Person> train{{1.0, 1.2, 0.0}, {1.2, 1.6, 0.1}};
+    clips.reserve(4);
+    aps.reserve(4);
+    for (std::size_t p = 0; p < train.size(); ++p)
+      for (int g : {1, 2}) {
+        aps.emplace_back();
+        clips.push_back(gesture_clip(g, train[p], 8, aps.back(), static_cast<unsigned>(10 * p + g)));
+      }
+    for (std::size_t i = 0; i < clips.size(); ++i)
+      data.push_back({&clips[i], aps[i], i % 2 == 0 ? 1 : 2, i < 2 ? "p1" : "p2"});
+  }
+  TrainingSet(const TrainingSet&) = delete;  // data points into clips
+  TrainingSet& operator=(const TrainingSet&) = delete;
+};
+
+}  // namespace
+
+TEST(EmbeddingTest, SamePhaseMapsTogetherForAnUnseenPersonAndGesturesStayApart) {
+  const TrainingSet set;
+  const auto& data = set.data;
   std::vector<double> losses;
   auto m = hc::MotionEmbedding::train(data, small_config(), [&](int, int, double l) { losses.push_back(l); });
   ASSERT_TRUE(m) << m.error().message;
@@ -192,19 +202,8 @@ std::pair<double, double> phase_distances(const hc::MotionClip& e, double period
 }  // namespace
 
 TEST(EmbeddingTest, AdaptationToAUsersAuthoredRepetitionsSeparatesTheirLaterPhases) {
-  std::vector<hc::MotionClip> clips;
-  std::vector<std::vector<double>> aps;
-  std::vector<hc::EmbeddingSequence> data;
-  const std::vector<Person> train{{1.0, 1.2, 0.0}, {1.2, 1.6, 0.1}};
-  clips.reserve(4);
-  aps.reserve(4);
-  for (std::size_t p = 0; p < train.size(); ++p)
-    for (int g : {1, 2}) {
-      aps.emplace_back();
-      clips.push_back(gesture_clip(g, train[p], 8, aps.back(), static_cast<unsigned>(10 * p + g)));
-    }
-  for (std::size_t i = 0; i < clips.size(); ++i)
-    data.push_back({&clips[i], aps[i], i % 2 == 0 ? 1 : 2, i < 2 ? "p1" : "p2"});
+  const TrainingSet set;
+  const auto& data = set.data;
   auto cfg = small_config();
   cfg.epochs = 40;  // converged: further training on the replay alone changes little
   auto m = hc::MotionEmbedding::train(data, cfg);

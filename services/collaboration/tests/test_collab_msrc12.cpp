@@ -297,6 +297,15 @@ TEST(Msrc12Test, TriggerMapIsChosenPerPersonAndFusingADetectorWithItselfChangesN
   EXPECT_EQ(fused->matched, positions->matched);
   EXPECT_EQ(fused->progress_errors, positions->progress_errors);
   EXPECT_GT(fused->update_seconds, positions->update_seconds);  // two detectors ran
+  // The second detector's strictness: a looser one adds firings, a very strict one none.
+  p.fusion_extra_a_factor = 2.0;
+  const auto looser = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(looser);
+  EXPECT_GT(looser->detections.size(), positions->detections.size());
+  p.fusion_extra_a_factor = 0.01;
+  const auto strict = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(strict);
+  EXPECT_EQ(strict->detections, positions->detections);
 }
 
 TEST(Msrc12Test, AuthoredPartEndsAtTheLastAuthoredActionPoint) {

@@ -365,6 +365,8 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
     positions.trigger_map.reset();
     positions.trigger_fusion = mapped.trigger_fusion = false;
     mapped.library_templates = 0;
+    mapped.trigger.a *= pr_in.fusion_extra_a_factor;
+    for (auto& [g, av] : mapped.a_per_gesture) av *= pr_in.fusion_extra_a_factor;
     auto base = evaluate_msrc12_pair(author_in, act_in, positions, expect_anchor);
     if (!base) return base;
     auto extra = evaluate_msrc12_pair(author_in, act_in, mapped, expect_anchor);

@@ -78,6 +78,9 @@ struct Msrc12Protocol {
   /// sequence alone, e.g. an embedding adapted to the user's authored repetitions.
   std::map<std::string, std::shared_ptr<const FeatureMap>> trigger_map_by_sequence;
   double fusion_merge_s{0.5};  ///< (0, 5]
+  /// Fusion: the mapped detector's a (and per-gesture a) is this times the positions detector's,
+  /// so that a stricter second detector adds only its confident firings. (0, 2]
+  double fusion_extra_a_factor{1.0};
   /// Fusion rule: false = either detector fires; true = both must, within fusion_merge_s (the
   /// positions firing is kept), so looser thresholds can trade independent false firings away.
   bool fusion_require_both{false};

@@ -18,8 +18,8 @@
 namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -127,7 +127,8 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "    --embed-adapt-share S [0, 1] (0.5): share of anchors from the user's repetitions\n"
            "  --fusion: with --embed, two detectors per group, on the positions and on the learned features;\n"
            "    either fires (a firing within --fusion-merge S (0, 5] (0.5) s of the other's is the same one);\n"
-           "    --fusion-both: both must fire within S (the positions firing is kept)\n"
+           "    --fusion-both: both must fire within S (the positions firing is kept); --fusion-a F (0, 2] (1):\n"
+           "    the learned detector's a is F x the positions detector's; --tune-fusion: F from 0.5-0.9 on train\n"
            "Protocol (cross, default): for each person and gesture with two sequences A, B: author a\n"
            "trigger from repetitions K.. K+templates-1 of A (each ending at its action point, starting F x\n"
            "the previous action-point interval earlier) and act with all of B. --within: author from the\n"
@@ -241,19 +242,26 @@ int cmd_eval_msrc12(int argc, char** argv) {
     auto m = number_flag(*a, "--fusion-merge", proto.fusion_merge_s, 1e-6, 5);
     if (!m) { std::cerr << "error: " << m.error().message << "\n"; return kExitUsage; }
     proto.fusion_merge_s = *m;
-    proto.trigger_fusion = a->has("--fusion");
-    proto.fusion_require_both = a->has("--fusion-both");
-    if (proto.fusion_require_both && !proto.trigger_fusion) {
-      std::cerr << "error: option --fusion-both needs --fusion\n";
+    auto fa = number_flag(*a, "--fusion-a", proto.fusion_extra_a_factor, 0, 2);
+    if (!fa || !(*fa > 0.0)) {
+      std::cerr << "error: option --fusion-a = '" << a->get("--fusion-a").value_or("") << "' must be a number in (0, 2]\n";
       return kExitUsage;
     }
+    proto.fusion_extra_a_factor = *fa;
+    proto.trigger_fusion = a->has("--fusion");
+    proto.fusion_require_both = a->has("--fusion-both");
+    for (const char* f : {"--fusion-both", "--fusion-a", "--tune-fusion"})
+      if ((a->has(f) || a->get(f)) && !proto.trigger_fusion) {
+        std::cerr << "error: option " << f << " needs --fusion\n";
+        return kExitUsage;
+      }
     if (!proto.trigger_fusion && (a->has("--tune-library") || a->get("--library"))) {
       std::cerr << "error: --embed without --fusion cannot use the gesture library (--library, --tune-library): the train\n"
                    "  persons' detectors use cross-fitted representations that the library's repetitions are not in\n";
       return kExitUsage;
     }
   } else {
-    for (const char* f : {"--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion", "--fusion-both"})
+    for (const char* f : {"--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--tune-fusion", "--fusion", "--fusion-both"})
       if (a->get(f) || a->has(f)) { std::cerr << "error: option " << f << " needs --embed\n"; return kExitUsage; }
   }
   if (act_after != std::floor(act_after) || (act_after > 0 && !a->has("--within"))) {

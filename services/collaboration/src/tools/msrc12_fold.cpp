@@ -258,6 +258,9 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
       }
       proto = grid_best;
     };
+    if (a.has("--tune-fusion"))  // the second detector's strictness, right after per-gesture a (1: as strict)
+      tune_grid({{"fusion_extra_a_factor", proto.fusion_extra_a_factor}},
+                {{"fusion_extra_a_factor", {0.5, 0.6, 0.7, 0.8, 0.9}, [](auto& p, const auto& v) { p.fusion_extra_a_factor = v; }}});
     if (a.has("--tune-self"))  // self-calibrated threshold on top of per-gesture a (T = 0: off)
       tune_grid({{"self_target", proto.self_target}},
                 {{"self_target", {0.3, 0.4, 0.5, 0.6}, [](auto& p, const auto& v) { p.self_target = v; }},

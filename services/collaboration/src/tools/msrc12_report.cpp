@@ -146,7 +146,8 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
           {"library_templates", p.library_templates}, {"library_eps_factor", p.library_eps_factor},
           {"self_target", p.self_target}, {"self_cap", p.self_cap}, {"projection_consistency", p.projection_consistency},
           {"trigger_features", p.trigger_map ? (p.trigger_fusion ? "positions and learned embedding, fused" : "learned embedding") : "positions"},
-          {"fusion_merge_s", p.fusion_merge_s}, {"fusion_require_both", p.fusion_require_both}};
+          {"fusion_merge_s", p.fusion_merge_s}, {"fusion_require_both", p.fusion_require_both},
+          {"fusion_extra_a_factor", p.fusion_extra_a_factor}};
 }
 
 nlohmann::json progress_by_actual(const std::vector<Msrc12PairResult>& rs) {
