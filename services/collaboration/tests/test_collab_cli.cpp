@@ -117,6 +117,9 @@ TEST_F(CollabCliTest, OptionErrorsNameTheOptionAndWriteNoReport) {
   r = run_tool("eval-msrc12 " + d + " --within --embed --embed-adapt 50 --embed-adapt-share 2 --report '" + report.string() + "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--embed-adapt-share = '2' must be a number in [0, 1]"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --embed --embed-adapt 50 --embed-adapt-lr 0 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--embed-adapt-lr = '0' must be a number in (0, 1]"), std::string::npos) << r.output;
   r = run_tool("eval-msrc12 " + d + " --within --embed --fusion --fusion-a 0 --report '" + report.string() + "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--fusion-a = '0' must be a number in (0, 2]"), std::string::npos) << r.output;

@@ -92,9 +92,9 @@ class MotionEmbedding : public FeatureMap {
   /// A copy trained further on the user's authored repetitions (its labelled cycles; the same
   /// loss and augmentation), the replay data keeping the other gestures apart: anchors come from
   /// the user with probability user_share and otherwise from the replay data, partners by the
-  /// training shares (the user's own sequence for "same sequence"). The normalisation stays this one's. An
-  /// error if the user has no labelled cycle (consecutive action points at most max_interval_s
-  /// apart) or the replay data fewer than 2 gestures.
+  /// training shares (the user's own sequence for "same sequence"). The normalisation stays this
+  /// one's. An error if the user has no labelled cycle (consecutive action points at most
+  /// max_interval_s apart) or the replay data fewer than 2 gestures.
   Result<std::shared_ptr<MotionEmbedding>> adapted(const EmbeddingSequence& user,
                                                    const std::vector<EmbeddingSequence>& replay,
                                                    const EmbeddingAdaptConfig& cfg) const;

@@ -222,11 +222,15 @@ int cmd_eval_msrc12(int argc, char** argv) {
     if (a->get("--embed-adapt")) {
       EmbeddingAdaptConfig ac;
       double batches = ac.batches;
-      for (auto nf : {NumFlag{"--embed-adapt", &batches, 1, 100000}, NumFlag{"--embed-adapt-lr", &ac.lr, 1e-9, 1},
+      for (auto nf : {NumFlag{"--embed-adapt", &batches, 1, 100000}, NumFlag{"--embed-adapt-lr", &ac.lr, 0, 1},
                       NumFlag{"--embed-adapt-share", &ac.user_share, 0, 1}}) {
         auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
         if (!v) { std::cerr << "error: " << v.error().message << "\n"; return kExitUsage; }
         *nf.dst = *v;
+      }
+      if (!(ac.lr > 0.0)) {
+        std::cerr << "error: option --embed-adapt-lr = '" << *a->get("--embed-adapt-lr") << "' must be a number in (0, 1]\n";
+        return kExitUsage;
       }
       if (batches != std::floor(batches)) {
         std::cerr << "error: option --embed-adapt = '" << *a->get("--embed-adapt") << "' must be a whole number\n";

@@ -53,7 +53,6 @@ struct TrainedEmbedding {
   std::shared_ptr<MotionEmbedding> model;
   std::vector<MotionClip> clips;
   std::vector<EmbeddingSequence> data;  // points into clips
-  std::set<std::string> persons;
 };
 
 /// Trains the learned trigger representation on the given persons' body-centred sequences; logs
@@ -62,7 +61,6 @@ Status train_embedding(const std::vector<Msrc12Sequence>& seqs, const std::set<s
                        const std::set<std::string>& held_out, const Msrc12Protocol& proto, const EmbeddingConfig& cfg,
                        TrainedEmbedding& out, nlohmann::json& log) {
   std::vector<MotionClip> held_clips;
-  out.persons = persons;
   out.data = embedding_data(seqs, persons, proto, out.clips);
   const auto t0 = std::chrono::steady_clock::now();
   auto m = MotionEmbedding::train(out.data, cfg, [&](int e, int n, double loss) {
@@ -123,10 +121,15 @@ Status train_embeddings(const std::vector<Msrc12Sequence>& seqs, const std::set<
     const TrainedEmbedding& base = base_of(s.person);
     Msrc12Sequence part = msrc12_authored_part(s, proto, within);
     if (proto.centre_tau_s > 0.0) part.clip = body_centred(part.clip, proto.centre_tau_s);
+    const auto& ap = part.action_points;  // a labelled cycle: the embedding's own rule
+    bool cycle = false;
+    for (std::size_t j = 0; j + 1 < ap.size(); ++j)
+      cycle = cycle || (ap[j + 1] - ap[j] > 0.2 && ap[j + 1] - ap[j] <= cfg.max_interval_s);
+    if (!cycle) { ++skipped; continue; }
     EmbeddingAdaptConfig c = *adapt;
     c.seed = adapt->seed + n;
     auto m = base.model->adapted({&part.clip, part.action_points, part.gesture, part.person}, base.data, c);
-    if (!m) { ++skipped; continue; }
+    if (!m) return make_error(m.error().code, s.id + ": " + m.error().message);
     losses.push_back((*m)->log().epoch_loss.back());
     proto.trigger_map_by_sequence[s.id] = std::make_shared<MemoFeatureMap>(*m);
     ++done;
