@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -144,6 +145,15 @@ int cmd_eval_msrc12(int argc, char** argv) {
   }
   Msrc12Protocol proto = msrc12_defaults();
   struct NumFlag { const char* flag; double* dst; double lo, hi; };
+  // Reads each given option into its variable (kept if absent); false after printing the error.
+  const auto read_numbers = [&a](std::initializer_list<NumFlag> flags) {
+    for (const auto& nf : flags) {
+      auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
+      if (!v) { std::cerr << "error: " << v.error().message << "\n"; return false; }
+      *nf.dst = *v;
+    }
+    return true;
+  };
   double rep = static_cast<double>(proto.author_rep);
   double max_pairs = 1e9;
   double templates = static_cast<double>(proto.templates);
@@ -155,39 +165,35 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double library = static_cast<double>(proto.library_templates);
   double user_cycles = static_cast<double>(proto.progress_user_cycles);
   double act_after = static_cast<double>(proto.within_act_after);
-  for (auto nf : {NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
-                  NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--lead", &proto.template_lead_s, 0, 0.5}, NumFlag{"--rep", &rep, 1, 8},
-                  NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600}, NumFlag{"--trigger-highpass", &proto.trigger_highpass_tau_s, 0, 600},
-                  NumFlag{"--trigger-normalise", &proto.trigger_normalise_tau_s, 0, 600}, NumFlag{"--normalise-floor", &proto.trigger_normalise_floor_m, 0.001, 1}, NumFlag{"--normalise-centre", &norm_centre, 0, 1}, NumFlag{"--tail-learned", &proto.trigger.tail_from_templates, 0, 10},
-                  NumFlag{"--templates", &templates, 1, 20}, NumFlag{"--max-speedup", &speedup, 0, 10},
-                  NumFlag{"--velocity", &proto.trigger.velocity_weight, 0, 10}, NumFlag{"--tail-factor", &proto.trigger.tail_factor, 0.01, 10}, NumFlag{"--velocity-lag", &vlag, 1, 10},
-                  NumFlag{"--adapt", &adapt, 0, 10}, NumFlag{"--adapt-confidence", &proto.trigger.adapt_confidence, 1e-6, 1},
-                  NumFlag{"--adapt-eps", &proto.trigger.adapt_eps_factor, 1e-6, 1},
-                  NumFlag{"--relative", &proto.trigger.relative_ratio, 0, 0.999},
-                  NumFlag{"--relative-max", &proto.trigger.relative_max_score, 1.001, 10},
-                  NumFlag{"--relative-window", &proto.trigger.relative_window_s, 0.5, 60},
-                  NumFlag{"--relative-quantile", &proto.trigger.relative_quantile, 0.05, 0.95},
-                  NumFlag{"--relative-confirm", &proto.trigger.relative_confirm_s, 0, 2},
-                  NumFlag{"--verify", &proto.trigger.verify_max_score, 0, 10},
-                  NumFlag{"--verify-a", &proto.trigger.verify_a, 1e-6, 10},
-                  NumFlag{"--verify-gain", &proto.trigger.verify_max_gain, 1, 10},
-                  NumFlag{"--verify-confirm", &proto.trigger.verify_confirm_s, 0, 2},
-                  NumFlag{"--expect", &proto.trigger.expect_max_score, 0, 10},
-                  NumFlag{"--expect-tolerance", &proto.trigger.expect_tolerance, 1e-6, 0.5},
-                  NumFlag{"--expect-cycles", &expect_cycles, 1, 10},
-                  NumFlag{"--expect-tempo", &proto.trigger.expect_tempo_gain, 0, 1},
-                  NumFlag{"--progress-user-tempo", &proto.progress_user_tempo, 0, 1}, NumFlag{"--progress-user-cycles", &user_cycles, 1, 20},
-                  NumFlag{"--library", &library, 0, 10}, NumFlag{"--library-eps", &proto.library_eps_factor, 1e-6, 2},
-                  NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
-                  NumFlag{"--rearm-overlap", &proto.trigger.rearm_overlap, 0, 0.9},
-                  NumFlag{"--confirm-gain", &proto.trigger.confirm_min_gain, 0, 0.5},
-                  NumFlag{"--act-after", &act_after, 0, 20}, NumFlag{"--self-target", &proto.self_target, 0, 1}, NumFlag{"--self-cap", &proto.self_cap, 1, 4}, NumFlag{"--consistency", &proto.projection_consistency, 0, 1},
-                  NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
-                  NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}}) {
-    auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
-    if (!v) { std::cerr << "error: " << v.error().message << "\n"; return kExitUsage; }
-    *nf.dst = *v;
-  }
+  if (!read_numbers({NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
+                    NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--lead", &proto.template_lead_s, 0, 0.5}, NumFlag{"--rep", &rep, 1, 8},
+                    NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600}, NumFlag{"--trigger-highpass", &proto.trigger_highpass_tau_s, 0, 600},
+                    NumFlag{"--trigger-normalise", &proto.trigger_normalise_tau_s, 0, 600}, NumFlag{"--normalise-floor", &proto.trigger_normalise_floor_m, 0.001, 1}, NumFlag{"--normalise-centre", &norm_centre, 0, 1}, NumFlag{"--tail-learned", &proto.trigger.tail_from_templates, 0, 10},
+                    NumFlag{"--templates", &templates, 1, 20}, NumFlag{"--max-speedup", &speedup, 0, 10},
+                    NumFlag{"--velocity", &proto.trigger.velocity_weight, 0, 10}, NumFlag{"--tail-factor", &proto.trigger.tail_factor, 0.01, 10}, NumFlag{"--velocity-lag", &vlag, 1, 10},
+                    NumFlag{"--adapt", &adapt, 0, 10}, NumFlag{"--adapt-confidence", &proto.trigger.adapt_confidence, 1e-6, 1},
+                    NumFlag{"--adapt-eps", &proto.trigger.adapt_eps_factor, 1e-6, 1},
+                    NumFlag{"--relative", &proto.trigger.relative_ratio, 0, 0.999},
+                    NumFlag{"--relative-max", &proto.trigger.relative_max_score, 1.001, 10},
+                    NumFlag{"--relative-window", &proto.trigger.relative_window_s, 0.5, 60},
+                    NumFlag{"--relative-quantile", &proto.trigger.relative_quantile, 0.05, 0.95},
+                    NumFlag{"--relative-confirm", &proto.trigger.relative_confirm_s, 0, 2},
+                    NumFlag{"--verify", &proto.trigger.verify_max_score, 0, 10},
+                    NumFlag{"--verify-a", &proto.trigger.verify_a, 1e-6, 10},
+                    NumFlag{"--verify-gain", &proto.trigger.verify_max_gain, 1, 10},
+                    NumFlag{"--verify-confirm", &proto.trigger.verify_confirm_s, 0, 2},
+                    NumFlag{"--expect", &proto.trigger.expect_max_score, 0, 10},
+                    NumFlag{"--expect-tolerance", &proto.trigger.expect_tolerance, 1e-6, 0.5},
+                    NumFlag{"--expect-cycles", &expect_cycles, 1, 10},
+                    NumFlag{"--expect-tempo", &proto.trigger.expect_tempo_gain, 0, 1},
+                    NumFlag{"--progress-user-tempo", &proto.progress_user_tempo, 0, 1}, NumFlag{"--progress-user-cycles", &user_cycles, 1, 20},
+                    NumFlag{"--library", &library, 0, 10}, NumFlag{"--library-eps", &proto.library_eps_factor, 1e-6, 2},
+                    NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
+                    NumFlag{"--rearm-overlap", &proto.trigger.rearm_overlap, 0, 0.9},
+                    NumFlag{"--confirm-gain", &proto.trigger.confirm_min_gain, 0, 0.5},
+                    NumFlag{"--act-after", &act_after, 0, 20}, NumFlag{"--self-target", &proto.self_target, 0, 1}, NumFlag{"--self-cap", &proto.self_cap, 1, 4}, NumFlag{"--consistency", &proto.projection_consistency, 0, 1},
+                    NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
+                    NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}})) return kExitUsage;
   proto.author_rep = static_cast<std::size_t>(rep);
   proto.templates = static_cast<std::size_t>(templates);
   proto.trigger.max_speedup = static_cast<int>(speedup);
@@ -202,13 +208,9 @@ int cmd_eval_msrc12(int argc, char** argv) {
   if (a->has("--embed")) {
     EmbeddingConfig ec;
     double ep = ec.epochs, win = ec.window, hid = ec.hidden, seed = static_cast<double>(ec.seed), nb = ec.batches;
-    for (auto nf : {NumFlag{"--embed-epochs", &ep, 1, 1000}, NumFlag{"--embed-window", &win, 4, 90}, NumFlag{"--embed-hidden", &hid, 8, 1024},
-                    NumFlag{"--embed-margin", &ec.margin, 1e-6, 10}, NumFlag{"--embed-seed", &seed, 0, 1e9}, NumFlag{"--embed-batches", &nb, 1, 100000},
-                    NumFlag{"--embed-max-interval", &ec.max_interval_s, 0, 30}}) {
-      auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
-      if (!v) { std::cerr << "error: " << v.error().message << "\n"; return kExitUsage; }
-      *nf.dst = *v;
-    }
+    if (!read_numbers({NumFlag{"--embed-epochs", &ep, 1, 1000}, NumFlag{"--embed-window", &win, 4, 90}, NumFlag{"--embed-hidden", &hid, 8, 1024},
+                      NumFlag{"--embed-margin", &ec.margin, 1e-6, 10}, NumFlag{"--embed-seed", &seed, 0, 1e9}, NumFlag{"--embed-batches", &nb, 1, 100000},
+                      NumFlag{"--embed-max-interval", &ec.max_interval_s, 0, 30}})) return kExitUsage;
     if (!(ec.max_interval_s > 0.2)) {
       std::cerr << "error: option --embed-max-interval = '" << *a->get("--embed-max-interval") << "' must be a number in (0.2, 30]\n";
       return kExitUsage;
@@ -222,12 +224,8 @@ int cmd_eval_msrc12(int argc, char** argv) {
     if (a->get("--embed-adapt")) {
       EmbeddingAdaptConfig ac;
       double batches = ac.batches;
-      for (auto nf : {NumFlag{"--embed-adapt", &batches, 1, 100000}, NumFlag{"--embed-adapt-lr", &ac.lr, 0, 1},
-                      NumFlag{"--embed-adapt-share", &ac.user_share, 0, 1}}) {
-        auto v = number_flag(*a, nf.flag, *nf.dst, nf.lo, nf.hi);
-        if (!v) { std::cerr << "error: " << v.error().message << "\n"; return kExitUsage; }
-        *nf.dst = *v;
-      }
+      if (!read_numbers({NumFlag{"--embed-adapt", &batches, 1, 100000}, NumFlag{"--embed-adapt-lr", &ac.lr, 0, 1},
+                        NumFlag{"--embed-adapt-share", &ac.user_share, 0, 1}})) return kExitUsage;
       if (!(ac.lr > 0.0)) {
         std::cerr << "error: option --embed-adapt-lr = '" << *a->get("--embed-adapt-lr") << "' must be a number in (0, 1]\n";
         return kExitUsage;
