@@ -94,6 +94,13 @@ Result<std::vector<Msrc12Sequence>> load_msrc12(const std::filesystem::path& dir
 
 void match_msrc12_detections(const std::vector<double>& det, const std::vector<double>& aps, double window,
                              Msrc12PairResult& r) {
+  r.errors_s.clear();  // every field written below starts over: r may hold an earlier matching
+  r.missed_aps.clear();
+  r.missed_nearest_firing_s.clear();
+  r.false_firings.clear();
+  r.false_nearest_ap_s.clear();
+  r.interval_detected = 0;
+  r.interval_errors_s.clear();
   struct Cand { double err; std::size_t d, a; };
   std::vector<Cand> c;
   for (std::size_t i = 0; i < det.size(); ++i)
@@ -313,18 +320,11 @@ Msrc12PairResult fuse_msrc12_results(const Msrc12PairResult& base, const Msrc12P
       fired.emplace_back(t, extra.detection_scores[i]);
   }
   std::sort(fired.begin(), fired.end());
-  Msrc12PairResult r = base;
-  r.matched = r.false_detections = r.interval_detected = 0;
-  r.errors_s.clear();
-  r.interval_errors_s.clear();
-  r.missed_aps.clear();
-  r.missed_nearest_firing_s.clear();
+  Msrc12PairResult r = base;  // the pair and its progress; the matching is redone below
   r.missed_min_score.clear();
   r.missed_gate_tail.clear();
   r.missed_gate_short.clear();
   r.missed_gate_long.clear();
-  r.false_firings.clear();
-  r.false_nearest_ap_s.clear();
   r.detections.clear();
   r.detection_scores.clear();
   for (const auto& [t, sc] : fired) {
@@ -345,20 +345,24 @@ Msrc12PairResult fuse_msrc12_results(const Msrc12PairResult& base, const Msrc12P
   return r;
 }
 
-Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, const Msrc12Sequence& act_in,
-                                              const Msrc12Protocol& pr_in, double expect_anchor) {
+namespace {
+
+/// evaluate_msrc12_pair; progress = false skips the progress estimate (the fusion's second
+/// detector: the fused result keeps the first one's).
+Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Msrc12Sequence& act_in,
+                                       const Msrc12Protocol& pr_in, double expect_anchor, bool progress) {
   if (auto it = pr_in.trigger_map_by_sequence.find(author_in.id); it != pr_in.trigger_map_by_sequence.end()) {
     Msrc12Protocol own = pr_in;
     own.trigger_map = it->second;
     own.trigger_map_by_sequence.clear();
     own.trigger_map_by_person.clear();
-    return evaluate_msrc12_pair(author_in, act_in, own, expect_anchor);
+    return evaluate_pair(author_in, act_in, own, expect_anchor, progress);
   }
   if (auto it = pr_in.trigger_map_by_person.find(author_in.person); it != pr_in.trigger_map_by_person.end()) {
     Msrc12Protocol own = pr_in;
     own.trigger_map = it->second;
     own.trigger_map_by_person.clear();
-    return evaluate_msrc12_pair(author_in, act_in, own, expect_anchor);
+    return evaluate_pair(author_in, act_in, own, expect_anchor, progress);
   }
   if (pr_in.trigger_map && pr_in.trigger_fusion) {  // positions and mapped features, either fires
     Msrc12Protocol positions = pr_in, mapped = pr_in;
@@ -367,9 +371,9 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
     mapped.library_templates = 0;
     mapped.trigger.a *= pr_in.fusion_extra_a_factor;
     for (auto& [g, av] : mapped.a_per_gesture) av *= pr_in.fusion_extra_a_factor;
-    auto base = evaluate_msrc12_pair(author_in, act_in, positions, expect_anchor);
+    auto base = evaluate_pair(author_in, act_in, positions, expect_anchor, progress);
     if (!base) return base;
-    auto extra = evaluate_msrc12_pair(author_in, act_in, mapped, expect_anchor);
+    auto extra = evaluate_pair(author_in, act_in, mapped, expect_anchor, false);
     if (!extra) return extra;
     return fuse_msrc12_results(*base, *extra, pr_in.fusion_merge_s, pr_in.window_s, pr_in.fusion_require_both);
   }
@@ -469,6 +473,7 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
     r.missed_gate_long.push_back(gl);
   }
 
+  if (!progress) return r;
   // Progress: each authored cycle AP_j..AP_{j+1} (j = k .. k + max(templates - 1, 1) - 1) is a
   // Synchronize group with its own estimator; the output is the mean of their estimates.
   std::vector<ProgressEstimator> ests;
@@ -505,6 +510,13 @@ Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, c
     }
   }
   return r;
+}
+
+}  // namespace
+
+Result<Msrc12PairResult> evaluate_msrc12_pair(const Msrc12Sequence& author_in, const Msrc12Sequence& act_in,
+                                              const Msrc12Protocol& pr_in, double expect_anchor) {
+  return evaluate_pair(author_in, act_in, pr_in, expect_anchor, true);
 }
 
 namespace {

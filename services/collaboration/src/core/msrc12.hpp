@@ -208,7 +208,8 @@ struct Msrc12PairResult {
 
 /// Matches firings (time order) with action points: one to one, nearest first, within window
 /// seconds (matched, errors_s, false_detections, missed_* offsets, false_*), and the paper's
-/// counting (interval_detected, interval_errors_s). Appends to r.
+/// counting (interval_detected, interval_errors_s). Replaces those fields of r (missed_aps and
+/// missed_nearest_firing_s only; the other missed_* diagnostics are the caller's).
 void match_msrc12_detections(const std::vector<double>& detections, const std::vector<double>& action_points,
                              double window, Msrc12PairResult& r);
 
