@@ -9,6 +9,7 @@ hrc_add_core(collaboration
     src/core/result.cpp
     src/core/motion_clip.cpp
     src/core/pca_projection.cpp
+    src/core/performance_locator.cpp
     src/core/spring.cpp
     src/core/score_baseline.cpp
     src/core/trigger_detector.cpp
@@ -46,7 +47,7 @@ hrc_add_tool(hrc-collab
     src/tools/msrc12_report.cpp
   LINK hrc::collaboration_core hrc_collaboration_learned)
 
-foreach(t dtw detection acceptance rearm authoring persistence msrc12)
+foreach(t dtw detection acceptance rearm authoring persistence msrc12 teach)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
 

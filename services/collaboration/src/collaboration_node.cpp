@@ -304,12 +304,13 @@ Status CollaborationNode::dispatch(const std::string& verb, const Cmd& cmd, cons
       {"save", &CollaborationNode::op_save},       {"load", &CollaborationNode::op_load},
       {"status", &CollaborationNode::op_status},
       {"record_example", &CollaborationNode::op_record_example},
-      {"clear_examples", &CollaborationNode::op_clear_examples}};
+      {"clear_examples", &CollaborationNode::op_clear_examples},
+      {"teach_missed", &CollaborationNode::op_teach_missed}};
   const auto it = kHandlers.find(verb);
   if (it == kHandlers.end())
     return make_error(ErrorCode::InvalidArgument, "unknown action '" + verb + "' (record, stop_recording, extend, group, "
                                                   "ungroup, record_example, clear_examples, trim, assign, preview, act, "
-                                                  "stop, save, load, status)");
+                                                  "teach_missed, stop, save, load, status)");
   if (verb != "record" && verb != "load" && verb != "status" && !session_)
     return make_error(ErrorCode::NotAllowed, "no task: record or load one first");
   return (this->*(it->second))(cmd, args);
@@ -397,6 +398,21 @@ Status CollaborationNode::op_clear_examples(const Cmd& cmd, const Args& args) {
   auto ri = robot_index(args);
   if (!ri) return ri.error();
   return session_->clear_examples(session_->task().robots[*ri].robot(), cmd.step_index);
+}
+
+// Action mode: the awaited Trigger gesture was performed and missed. The group fires now; the
+// performance located in the recent frames is stored with the task as one more example.
+Status CollaborationNode::op_teach_missed(const Cmd&, const Args& args) {
+  auto ri = robot_index(args);
+  if (!ri) return ri.error();
+  auto out = session_->teach_missed(session_->task().robots[*ri].robot());
+  if (!out) return out.error();
+  handle_events(out->events);
+  HRC_LOG_INFO(log(), "teach_missed ({}): {}", session_->task().robots[*ri].robot(), out->note);
+  publish_state("teach_missed: " + out->note);
+  if (out->stored)
+    if (auto st = store_->save(session_->task()); !st) return st;
+  return {};
 }
 
 Status CollaborationNode::op_trim(const Cmd&, const Args& args) {

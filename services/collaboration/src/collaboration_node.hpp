@@ -64,6 +64,7 @@ class CollaborationNode : public service::ServiceNode {
   Status op_ungroup(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
   Status op_record_example(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
   Status op_clear_examples(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
+  Status op_teach_missed(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
   Status op_trim(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
   Status op_assign(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);
   Status op_preview(const hrc_collaboration::msg::AuthoringCommand& cmd, const Args& args);

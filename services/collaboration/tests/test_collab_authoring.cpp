@@ -16,7 +16,7 @@ namespace {
 constexpr Mode kModes[] = {Mode::HumanAuthoring, Mode::RobotAuthoring, Mode::Observation, Mode::Preview, Mode::Action};
 constexpr Op kOps[] = {Op::Record, Op::FinishRecording, Op::Extend, Op::Group, Op::Ungroup, Op::Trim, Op::SelectGroup,
                        Op::AssignRobotAction, Op::CancelRobotAuthoring, Op::Preview, Op::StopPreview, Op::Act, Op::StopAction,
-                       Op::RecordExample, Op::ClearExamples};
+                       Op::RecordExample, Op::ClearExamples, Op::TeachMissed};
 
 /// Expected workflow, written independently of the implementation's table.
 std::optional<Mode> expected(Mode m, Op op) {
@@ -38,6 +38,7 @@ std::optional<Mode> expected(Mode m, Op op) {
     case Mode::Preview:
       return op == Op::StopPreview ? std::optional<Mode>(Mode::Observation) : std::nullopt;
     case Mode::Action:
+      if (op == Op::TeachMissed) return Mode::Action;
       return op == Op::StopAction ? std::optional<Mode>(Mode::Observation) : std::nullopt;
   }
   return std::nullopt;

@@ -128,19 +128,6 @@ TEST(MultiTemplateTest, FiresOnTheBestMatchingTemplate) {
 }
 
 namespace {
-// Right hand on a semicircle of radius 0.3 m from (-0.3, 0) to (0.3, 0) over 60 frames at 90 Hz,
-// through (0, 0.3) (sign 1) or (0, -0.3) (sign -1), with `still` frames at rest before and after.
-std::vector<hc::Vec9> semicircle_frames(double sign, int still) {
-  std::vector<hc::Vec9> out;
-  for (int i = -still; i < 60 + still; ++i) {
-    const double u = std::clamp(i / 59.0, 0.0, 1.0);
-    hc::Vec9 v = hc::Vec9::Zero();
-    v(6) = -0.3 * std::cos(M_PI * u);
-    v(7) = sign * 0.3 * std::sin(M_PI * u);
-    out.push_back(v);
-  }
-  return out;
-}
 // Times of the TriggerFired events of a model of `task` acting with frames f at 90 Hz.
 std::vector<double> fired(const hc::AuthoredTask& task, const std::vector<hc::Vec9>& f) {
   auto model = hc::CollaborationModel::create(task, {});

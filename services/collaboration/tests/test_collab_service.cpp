@@ -1,7 +1,8 @@
 // The collaboration service as a real process (hrc-collaboration), driven over DDS: authoring from a
-// generated take, acting with another take (TriggerFired, SyncProgress), an invalid command, and
-// resuming after SIGKILL from the SQLite store. Frames are published at kSpeedUp x real time; the
-// service works on the frames' timestamps (take time), so the outcome does not depend on the rate.
+// generated take, acting with another take (TriggerFired, SyncProgress), an invalid command,
+// teaching a missed trigger, and resuming after SIGKILL from the SQLite store. Frames are
+// published at kSpeedUp x real time; the service works on the frames' timestamps (take time), so
+// the outcome does not depend on the rate.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -339,6 +340,48 @@ TEST_F(CollabServiceTest, RecordedExampleOfATriggerIsStoredAndActs) {
   }
   expect_ok(command("act", {}), "act");
   play_act_take_and_expect_triggers();
+}
+
+TEST_F(CollabServiceTest, TeachMissedFiresTheAwaitedTriggerAndStoresThePerformance) {
+  // Acting, the user has performed 60 % of G1 (the detector waits for the gesture's end) and says
+  // "missed": G1 fires now, the performance located in the recent frames is stored with the task
+  // as an example of G1, and the rest of the take still fires G2 and G3.
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  expect_ok(command("act", {}), "act");
+  const auto& b = takes().act;
+  const auto& g1 = label(b, "G1");
+  const std::size_t cut = b.clip.index_at(g1.start + 0.6 * (g1.end - g1.start));
+  play(b, 0, cut);
+  ASSERT_TRUE(command("status", {}));  // the frames sent so far are handled
+  {
+    std::lock_guard<std::mutex> lock(m);
+    ASSERT_FALSE(fired_at("G1")) << "G1 fired before the gesture's end";
+  }
+  expect_ok(command("teach_missed", {{"robot", "arm"}}), "teach_missed");
+  ASSERT_TRUE(wait_for([&] { return fired_at("G1").has_value(); }, 5s)) << svc->transcript();
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_NEAR(*fired_at("G1"), b.clip.frames[cut - 1].t, 0.1);
+    bool noted = false;
+    for (const auto& st : states) noted = noted || st.message.find("teach_missed: stored as example 1 of group 'G1'") != std::string::npos;
+    EXPECT_TRUE(noted) << svc->transcript();
+  }
+  {
+    auto store = hc::TaskStore::open(db);
+    ASSERT_TRUE(store) << store.error().message;
+    auto task = store->load("assembly");
+    ASSERT_TRUE(task) << task.error().message;
+    const auto& groups = task->robots[0].groups();
+    ASSERT_EQ(groups[0].name, "G1");
+    ASSERT_EQ(groups[0].examples.size(), 1u);
+    EXPECT_GE(static_cast<double>(groups[0].examples[0].size()), 0.4 * static_cast<double>(groups[0].size()));
+  }
+  play(b, cut, b.clip.size());
+  ASSERT_TRUE(wait_for([&] { return fired_at("G2").has_value() && fired_at("G3").has_value(); }, 10s)) << svc->transcript();
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_NEAR(*fired_at("G2"), label(b, "G2").end, kTriggerTolS);
+  EXPECT_NEAR(*fired_at("G3"), label(b, "G3").end, kTriggerTolS);
 }
 
 TEST_F(CollabServiceTest, ResumesAtTheSavedGroupAfterSigkill) {

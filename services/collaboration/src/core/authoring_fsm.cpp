@@ -1,6 +1,9 @@
 #include "core/authoring_fsm.hpp"
 
 #include <array>
+#include <string>
+
+#include "core/performance_locator.hpp"
 
 namespace hrc::collaboration {
 
@@ -23,6 +26,7 @@ constexpr std::array kTable{
     Transition{M::Action, Op::StopAction, M::Observation},
     Transition{M::Observation, Op::RecordExample, M::HumanAuthoring},
     Transition{M::Observation, Op::ClearExamples, M::Observation},
+    Transition{M::Action, Op::TeachMissed, M::Action},
 };
 
 }  // namespace
@@ -42,7 +46,7 @@ const char* to_string(Op op) {
   constexpr const char* names[] = {"Record", "FinishRecording", "Extend", "Group", "Ungroup", "Trim",
                                    "SelectGroup", "AssignRobotAction", "CancelRobotAuthoring",
                                    "Preview", "StopPreview", "Act", "StopAction", "RecordExample",
-                                   "ClearExamples"};
+                                   "ClearExamples", "TeachMissed"};
   return names[static_cast<int>(op)];
 }
 
@@ -242,6 +246,41 @@ Result<std::vector<Event>> AuthoringSession::push(const MotionFrame& frame) {
   auto ev = model_->push(frame);
   task_.current_group = model_->current_groups();
   return ev;
+}
+
+Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot) {
+  if (auto st = allow(Op::TeachMissed); !st) return st.error();
+  auto ri = find_robot(task_, robot);
+  if (!ri) return ri.error();
+  TeachOutcome out;
+  auto found = model_->teach_missed(robot, out.events);
+  if (!found) return found.error();
+  task_.current_group = model_->current_groups();
+  if (!*found) {
+    out.note = "no performance of the group in the last " + std::to_string(static_cast<int>(kTeachSearchSeconds)) +
+               " s long enough to learn from; nothing stored";
+    return out;
+  }
+  if ((*found)->score <= kTeachMinScore) {
+    out.note = "the performance already matches the group (score " + std::to_string((*found)->score).substr(0, 4) +
+               " <= " + std::to_string(kTeachMinScore).substr(0, 3) + "): missed for its timing, not its shape; nothing stored";
+    return out;
+  }
+  auto& ts = task_.robots[*ri];
+  const long ui = ts.user_index(model_->sequence(*ri)[(*found)->group]);
+  const auto frames = (*found)->frames;
+  const Status added = ui < 0 ? Status(make_error(ErrorCode::OutOfRange, "not a user group"))
+                              : ts.add_example(static_cast<std::size_t>(ui), frames, task_.clip.rate_hz);
+  if (!added) {
+    out.note = "the performance was not stored: " + added.error().message;
+    return out;
+  }
+  if (auto st = model_->add_example(robot, (*found)->group, frames); !st) return st.error();
+  out.stored = true;
+  out.note = "stored as example " + std::to_string(ts.groups()[static_cast<std::size_t>(ui)].examples.size()) +
+             " of group '" + ts.groups()[static_cast<std::size_t>(ui)].name + "' (" + std::to_string(frames.size()) +
+             " frames)";
+  return out;
 }
 
 Status AuthoringSession::stop_action() {

@@ -33,6 +33,7 @@ enum class Op {
   StopAction,
   RecordExample,  ///< start recording one more performance of a Trigger group (beyond the paper)
   ClearExamples,  ///< drop a Trigger group's examples
+  TeachMissed,    ///< Action: the awaited gesture was missed; fire it and learn it (beyond the paper)
 };
 
 const char* to_string(Mode m);
@@ -55,6 +56,14 @@ struct PreviewFrame {
   double t{0.0};
   Vec9 human{Vec9::Zero()};
   std::vector<std::optional<Eigen::VectorXd>> robot_q;  ///< per robot, if it moves at t
+};
+
+/// Result of AuthoringSession::teach_missed: the model's events (the group fired), whether the
+/// located performance was stored as an example of the group, and a line saying what was done.
+struct TeachOutcome {
+  std::vector<Event> events;
+  bool stored{false};
+  std::string note;
 };
 
 /// An authoring session: holds the task and enforces the mode rules. Every operation returns a
@@ -91,6 +100,12 @@ class AuthoringSession {
   Status act(const ModelConfig& cfg = {});
   /// Action mode: feeds a live frame to the collaboration model.
   Result<std::vector<Event>> push(const MotionFrame& frame);
+  /// Action mode: teaching from a miss (CollaborationModel::teach_missed). The group fires; the
+  /// located performance becomes an example of the group in the task (TaskSequence::add_example)
+  /// and in the running model. If none is found, it already matches the group (score at most
+  /// kTeachMinScore), or the group cannot take it (kMaxExamples, its duration), the task is
+  /// unchanged and the outcome's note says why.
+  Result<TeachOutcome> teach_missed(const std::string& robot);
   Status stop_action();
 
  private:

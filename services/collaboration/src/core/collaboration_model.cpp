@@ -1,8 +1,11 @@
 #include "core/collaboration_model.hpp"
 
+#include <algorithm>
+#include <deque>
 #include <optional>
 #include <string>
 
+#include "core/performance_locator.hpp"
 #include "core/stream_resampler.hpp"
 
 namespace hrc::collaboration {
@@ -26,6 +29,7 @@ namespace {
 struct CompiledGroup {
   Group group;
   std::optional<TriggerDetector> trigger;
+  JointProjection templates;  // the trigger's projection and own curves (teaching locates with them)
   std::optional<ProgressEstimator> progress;
   std::optional<RobotClip> action;
   // Expected-time acceptance (TriggerConfig::expect_*): authored seconds from the moment the
@@ -62,7 +66,13 @@ struct CollaborationModel::Impl {
   double rate_hz{kDefaultClipRateHz};
   std::vector<Runner> runners;
   StreamResampler resampler{kDefaultClipRateHz};
+  MotionClip clip;            // the task's clip (recompiling a group with a new example)
+  std::deque<Vec9> recent;    // the last recent_cap stepped frames (teaching from a miss)
+  std::size_t recent_cap{0};
+  double last_t{0.0};         // time of the last stepped frame
 
+  void compile_trigger(CompiledGroup& cg);
+  void fire(Runner& r, std::size_t idx, double t, double distance, std::vector<Event>& ev);
   void activate(Runner& r, std::size_t idx, double t, std::vector<Event>& ev, bool keep_trigger);
   void step(Runner& r, const MotionFrame& f, std::vector<Event>& ev);
   void complete(Runner& r, double t, std::vector<Event>& ev);
@@ -97,6 +107,30 @@ void CollaborationModel::Impl::activate(Runner& r, std::size_t idx, double t, st
   }
 }
 
+void CollaborationModel::Impl::compile_trigger(CompiledGroup& cg) {
+  // One template per performance: the group and its examples (beyond the paper).
+  cg.templates = project_with_examples(clip, cg.group);
+  cg.trigger.emplace(cg.templates.projection, cg.templates.curves, cfg.trigger, clip.rate_hz);
+  std::size_t longest = 0;
+  for (const auto& c : cg.templates.curves) longest = std::max(longest, c.size());
+  recent_cap = std::max(recent_cap, 4 * longest + static_cast<std::size_t>(kTeachSearchSeconds * clip.rate_hz));
+}
+
+// Trigger group idx fired at t: the robot action starts and the next group is activated (from a
+// Synchronize / Empty group watching ahead, that group is reported complete first).
+void CollaborationModel::Impl::fire(Runner& r, std::size_t idx, double t, double distance, std::vector<Event>& ev) {
+  if (idx != r.current) {
+    const auto& cur = r.groups[r.current].group;
+    ev.push_back(SyncProgress{r.robot, r.current, cur.name, cur.type, 1.0, t});
+  }
+  const auto& tg = r.groups[idx];
+  ev.push_back(TriggerFired{r.robot, idx, tg.group.name, t, distance});
+  if (tg.action)
+    ev.push_back(RobotCommand{r.robot, idx, RobotCommand::Kind::StartAction, tg.action->command,
+                              tg.action->q.empty() ? Eigen::VectorXd{} : tg.action->q.front(), t});
+  activate(r, idx + 1, t, ev, false);
+}
+
 void CollaborationModel::Impl::complete(Runner& r, double t, std::vector<Event>& ev) {
   const bool keep = r.lookahead_armed;
   activate(r, r.current + 1, t, ev, keep);
@@ -112,17 +146,8 @@ void CollaborationModel::Impl::step(Runner& r, const MotionFrame& f, std::vector
     }
     return tg.trigger->push(f.t, f.v);
   };
-  auto fire = [&](CompiledGroup& tg, std::size_t idx, const Detection& d) {
-    ev.push_back(TriggerFired{r.robot, idx, tg.group.name, f.t, d.distance});
-    if (tg.action)
-      ev.push_back(RobotCommand{r.robot, idx, RobotCommand::Kind::StartAction, tg.action->command,
-                                tg.action->q.empty() ? Eigen::VectorXd{} : tg.action->q.front(), f.t});
-  };
   if (g.trigger) {
-    if (auto d = feed(g)) {
-      fire(g, r.current, *d);
-      activate(r, r.current + 1, f.t, ev, false);
-    }
+    if (auto d = feed(g)) fire(r, r.current, f.t, d->distance, ev);
     return;
   }
   const double p = g.progress->push(f.v);
@@ -133,9 +158,7 @@ void CollaborationModel::Impl::step(Runner& r, const MotionFrame& f, std::vector
   if (r.lookahead_armed) {
     auto& next = r.groups[r.current + 1];
     if (auto d = feed(next)) {
-      ev.push_back(SyncProgress{r.robot, r.current, g.group.name, g.group.type, 1.0, f.t});
-      fire(next, r.current + 1, *d);
-      activate(r, r.current + 2, f.t, ev, false);
+      fire(r, r.current + 1, f.t, d->distance, ev);
       return;
     }
   }
@@ -156,6 +179,7 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
   impl->cfg = cfg;
   impl->rate_hz = task.clip.rate_hz;
   impl->resampler = StreamResampler(task.clip.rate_hz);
+  impl->clip = task.clip;
   for (std::size_t ri = 0; ri < task.robots.size(); ++ri) {
     const auto& ts = task.robots[ri];
     Runner r;
@@ -165,11 +189,9 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
       if (g.begin >= g.end || g.end > task.clip.size())
         return make_error(ErrorCode::OutOfRange, "group [" + std::to_string(g.begin) + ", " + std::to_string(g.end) +
                                                      ") outside clip of " + std::to_string(task.clip.size()) + " frames");
-      CompiledGroup cg{g, std::nullopt, std::nullopt, std::nullopt};
+      CompiledGroup cg{g, std::nullopt, {}, std::nullopt, std::nullopt};
       if (g.type == GroupType::Trigger) {
-        // One template per performance: the group and its examples (beyond the paper).
-        auto joint = project_with_examples(task.clip, g);
-        cg.trigger.emplace(std::move(joint.projection), std::move(joint.curves), cfg.trigger, task.clip.rate_hz);
+        impl->compile_trigger(cg);
         cg.expect_own_s = static_cast<double>(g.end - g.begin) / task.clip.rate_hz;
         const std::size_t prev_begin = r.groups.empty() ? g.begin : r.groups.back().group.begin;
         cg.expect_ahead_s = static_cast<double>(g.end - prev_begin) / task.clip.rate_hz;
@@ -195,6 +217,9 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
 
 void CollaborationModel::push(const MotionFrame& frame, std::vector<Event>& events) {
   auto run = [&](const MotionFrame& f) {
+    impl_->recent.push_back(f.v);
+    if (impl_->recent.size() > impl_->recent_cap) impl_->recent.pop_front();
+    impl_->last_t = f.t;
     for (auto& r : impl_->runners) impl_->step(r, f, events);
   };
   if (impl_->cfg.resample_stream)
@@ -207,6 +232,50 @@ std::vector<Event> CollaborationModel::push(const MotionFrame& frame) {
   std::vector<Event> ev;
   push(frame, ev);
   return ev;
+}
+
+Result<std::optional<MissedPerformance>> CollaborationModel::teach_missed(const std::string& robot,
+                                                                          std::vector<Event>& events) {
+  auto it = std::find_if(impl_->runners.begin(), impl_->runners.end(), [&](const Runner& r) { return r.robot == robot; });
+  if (it == impl_->runners.end()) return make_error(ErrorCode::NotFound, "no robot named '" + robot + "'");
+  Runner& r = *it;
+  if (r.current >= r.groups.size())
+    return make_error(ErrorCode::NotAllowed, "teach_missed: robot '" + robot + "' has completed its task");
+  const std::size_t idx = r.groups[r.current].trigger ? r.current : r.current + 1;
+  if (idx != r.current && !r.lookahead_armed) {
+    const auto& cur = r.groups[r.current].group;
+    return make_error(ErrorCode::NotAllowed, "teach_missed: robot '" + robot + "' is not waiting for a Trigger group (group " +
+                                                 std::to_string(r.current) + " '" + cur.name + "' is " + to_string(cur.type) +
+                                                 " and no Trigger group follows)");
+  }
+  const CompiledGroup& tg = r.groups[idx];
+  const std::vector<Vec9> stream(impl_->recent.begin(), impl_->recent.end());
+  const auto search = static_cast<std::size_t>(kTeachSearchSeconds * impl_->clip.rate_hz);
+  const auto loc = locate_performance(tg.templates.projection, tg.templates.curves, stream,
+                                      stream.size() > search ? stream.size() - search : 0,
+                                      impl_->cfg.trigger.min_duration_ratio, impl_->cfg.trigger.max_speedup);
+  std::optional<MissedPerformance> out;
+  if (loc)
+    out = MissedPerformance{robot, idx, std::vector<Vec9>(stream.begin() + static_cast<std::ptrdiff_t>(loc->begin),
+                                                          stream.begin() + static_cast<std::ptrdiff_t>(loc->end)),
+                            loc->cost, loc->cost / trigger_threshold(impl_->cfg.trigger, 1, tg.templates.projection.spread)};
+  impl_->fire(r, idx, impl_->last_t, loc ? loc->cost : 0.0, events);
+  return out;
+}
+
+Status CollaborationModel::add_example(const std::string& robot, std::size_t group, std::vector<Vec9> frames) {
+  for (auto& r : impl_->runners) {
+    if (r.robot != robot) continue;
+    if (group >= r.groups.size() || !r.groups[group].trigger)
+      return make_error(ErrorCode::OutOfRange, "add_example: group " + std::to_string(group) + " of robot '" + robot +
+                                                   "' is not a Trigger group");
+    if (frames.size() < 2) return make_error(ErrorCode::InvalidArgument, "add_example: fewer than 2 frames");
+    auto& cg = r.groups[group];
+    cg.group.examples.push_back(std::move(frames));
+    impl_->compile_trigger(cg);
+    return {};
+  }
+  return make_error(ErrorCode::NotFound, "no robot named '" + robot + "'");
 }
 
 std::vector<std::size_t> CollaborationModel::current_groups() const {

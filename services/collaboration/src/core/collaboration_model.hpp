@@ -53,6 +53,17 @@ struct TaskCompleted { std::string robot; double time{0}; };
 
 using Event = std::variant<GroupActivated, TriggerFired, SyncProgress, RobotCommand, TaskCompleted>;
 
+/// Teaching from a miss (CollaborationModel::teach_missed): the stretch of the recent stream
+/// located as the missed performance of a robot's Trigger group (full-sequence index), at the
+/// clip's rate, to be stored as one more example of the group (TaskSequence::add_example).
+struct MissedPerformance {
+  std::string robot;
+  std::size_t group{0};
+  std::vector<Vec9> frames;
+  double cost{0.0};   ///< DTW distance per template sample (performance_locator.hpp)
+  double score{0.0};  ///< cost / the group's threshold per sample (trigger_threshold(cfg, 1, spread))
+};
+
 /// Online collaboration model for all robots of a task.
 class CollaborationModel {
  public:
@@ -65,6 +76,18 @@ class CollaborationModel {
   /// Feeds one live frame and appends the resulting events.
   void push(const MotionFrame& frame, std::vector<Event>& events);
   std::vector<Event> push(const MotionFrame& frame);
+
+  /// Teaching from a miss (beyond the paper). The user says that the gesture of the Trigger group
+  /// the robot is waiting for (the active one, or the next one while a Synchronize / Empty group
+  /// runs) was just performed and not detected. The group fires now, with the same events as a
+  /// detection (the user's word starts the robot's action). Returns the best match of the group's
+  /// templates among the frames of the last kTeachSearchSeconds (nullopt if none is long enough),
+  /// for the caller to store as an example and then add_example(). Errors (no event): unknown
+  /// robot, task completed, no Trigger group waited for.
+  Result<std::optional<MissedPerformance>> teach_missed(const std::string& robot, std::vector<Event>& events);
+  /// Adds a performance (at the clip's rate) to full-sequence Trigger group `group` of `robot`
+  /// and recompiles its detector (one PCA over the group and its examples), as if authored.
+  Status add_example(const std::string& robot, std::size_t group, std::vector<Vec9> frames);
 
   /// Current full-sequence group index per robot (persist it to resume).
   std::vector<std::size_t> current_groups() const;

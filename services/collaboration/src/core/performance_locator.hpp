@@ -1,0 +1,50 @@
+#pragma once
+/// @file performance_locator.hpp
+/// Teaching from a miss (beyond the paper): where in the recent stream did the user perform the
+/// gesture that the detector missed?
+///
+/// When a Trigger group's detector misses a repetition, the user says so (a "missed" command,
+/// CollaborationModel::teach_missed). The stretch of the recent stream that matches the group best
+/// (subsequence DTW, SPRING, on the group's projection) becomes one more example of the group, so
+/// the user's way of performing it is recognised next time. On MSRC-12 (within, fold 1, held out,
+/// the same parameters) the misses fall from 34 to 26 (97.85 -> 98.36 %), with 34 false detections
+/// instead of 36; see services/collaboration/docs/experiments.md.
+
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "core/pca_projection.hpp"
+
+namespace hrc::collaboration {
+
+/// How far back a "missed" command looks: the performance must have ended within this many
+/// seconds before the command (the user waited for the robot, then said so).
+inline constexpr double kTeachSearchSeconds = 2.0;
+
+/// Teaching stores a located performance only if it scores above this (its cost per sample over
+/// the group's threshold per sample): one the group already matches within its threshold was missed
+/// for its timing or a gate, not its shape, and learning it adds nothing. On MSRC-12 such stretches
+/// (scores 0.1-0.9) were most of the corrections that made later detections worse.
+inline constexpr double kTeachMinScore = 1.0;
+
+/// A located performance: frames [begin, end) of the searched stream, and its DTW distance per
+/// template sample against the template it matched best.
+struct LocatedPerformance {
+  std::size_t begin{0}, end{0};
+  double cost{0.0};
+};
+
+/// Searches stream[0, size) for the stretch that best matches one of the curves (each a template
+/// projected with `projection`; SPRING on positions, distance / template length). Only stretches
+/// that end at index >= earliest_end and last at least min_ratio x their template's length count.
+/// Paths may be at most max_speedup x faster than the template (the slope constraint of
+/// TriggerConfig::max_speedup; 0: ceil(1 / min_ratio), at least 1), so that the best path ending
+/// at a frame is not a few frames squeezing the whole template. nullopt if there is none (too
+/// short a stream, earliest_end past its end, no curve).
+std::optional<LocatedPerformance> locate_performance(const PcaProjection& projection,
+                                                     const std::vector<std::vector<Vec2>>& curves,
+                                                     const std::vector<Vec9>& stream, std::size_t earliest_end,
+                                                     double min_ratio, int max_speedup = 0);
+
+}  // namespace hrc::collaboration

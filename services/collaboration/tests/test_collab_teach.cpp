@@ -1,0 +1,168 @@
+// Teaching from a miss: locating the missed performance in the recent stream (hand-computed), the
+// model firing and learning it, and the session storing it with the task.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/authoring_fsm.hpp"
+#include "core/performance_locator.hpp"
+#include "trigger_test_fixtures.hpp"
+
+namespace hc = hrc::collaboration;
+using namespace hrc::collaboration::trigger_fixtures;
+
+TEST(PerformanceLocatorTest, FindsTheBestStretchEndingInTheSearchedPart) {
+  // Template (0..3, 0); stream: three frames at (9, 9), the template exactly (frames 3..6), three
+  // at (9, 9). The exact match costs 0. A match ending at frame 8 or later must also cover frames
+  // 7 and 8, each at least |(9, 9) - (3, 0)| = sqrt(117) from every template point; the best is the
+  // exact match followed by two horizontal steps: 2 sqrt(117) / 4 per template sample, frames 3..8.
+  const std::vector<std::vector<hc::Vec2>> curves{{{0, 0}, {1, 0}, {2, 0}, {3, 0}}};
+  std::vector<hc::Vec9> stream(3, at(9, 9));
+  for (int x = 0; x < 4; ++x) stream.push_back(at(x, 0));
+  for (int k = 0; k < 3; ++k) stream.push_back(at(9, 9));
+  const auto exact = hc::locate_performance(first_two(), curves, stream, 0, 1.0);
+  ASSERT_TRUE(exact);
+  EXPECT_EQ(exact->begin, 3u);
+  EXPECT_EQ(exact->end, 7u);
+  EXPECT_NEAR(exact->cost, 0.0, 1e-12);
+  const auto late = hc::locate_performance(first_two(), curves, stream, 8, 1.0);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->begin, 3u);
+  EXPECT_EQ(late->end, 9u);
+  EXPECT_NEAR(late->cost, 2.0 * std::sqrt(117.0) / 4.0, 1e-12);
+  // At least 1.5 x 4 = 6 frames: the exact match is too short; the best 6-frame stretch adds the
+  // two frames either side at the same cost, so the cost is again 2 sqrt(117) / 4.
+  const auto longer = hc::locate_performance(first_two(), curves, stream, 0, 1.5);
+  ASSERT_TRUE(longer);
+  EXPECT_GE(longer->end - longer->begin, 6u);
+  EXPECT_NEAR(longer->cost, 2.0 * std::sqrt(117.0) / 4.0, 1e-12);
+  EXPECT_FALSE(hc::locate_performance(first_two(), curves, stream, stream.size(), 1.0));
+  EXPECT_FALSE(hc::locate_performance(first_two(), {}, stream, 0, 1.0));
+}
+
+namespace {
+// A task authored from the upper semicircle (frames 20..79 of the clip) as Trigger group "arc":
+// full sequence Empty [0, 20), "arc" [20, 80), Empty [80, 100).
+hc::AuthoredTask arc_task() {
+  hc::AuthoredTask task;
+  task.name = "teach";
+  task.clip.rate_hz = 90.0;
+  const auto up = semicircle_frames(1.0, 20);
+  for (std::size_t i = 0; i < up.size(); ++i) task.clip.frames.push_back({static_cast<double>(i) / 90.0, up[i]});
+  task.robots.emplace_back("arm");
+  EXPECT_TRUE(task.robots[0].add_group({"arc", hc::GroupType::Trigger, 20, 80}, task.clip.size()));
+  return task;
+}
+// Pushes frames at 90 Hz from time t0; returns the times of the TriggerFired events.
+std::vector<double> act(hc::CollaborationModel& m, const std::vector<hc::Vec9>& f, double t0) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    for (const auto& e : m.push(hc::MotionFrame{t0 + static_cast<double>(i) / 90.0, f[i]}))
+      if (const auto* t = std::get_if<hc::TriggerFired>(&e)) out.push_back(t->time);
+  return out;
+}
+std::size_t count_fired(const std::vector<hc::Event>& ev, std::size_t group) {
+  std::size_t n = 0;
+  for (const auto& e : ev)
+    if (const auto* t = std::get_if<hc::TriggerFired>(&e)) n += t->group == group;
+  return n;
+}
+}  // namespace
+
+TEST(TeachMissedTest, TheMissedGestureFiresAndIsRecognisedNextTime) {
+  // The user performs the lower semicircle, which the upper one never detects (as in
+  // MultiTemplateTest). "Missed": the group fires now and the lower semicircle is located in the
+  // last 2 s; learnt as an example, the next lower semicircle fires by itself near its end.
+  auto model = hc::CollaborationModel::create(arc_task(), {});
+  ASSERT_TRUE(model) << model.error().message;
+  const auto down = semicircle_frames(-1.0, 40);  // 40 still, 60 moving (frames 40..99), 40 still
+  EXPECT_TRUE(act(*model, down, 0.0).empty());
+  std::vector<hc::Event> ev;
+  auto found = model->teach_missed("arm", ev);
+  ASSERT_TRUE(found) << found.error().message;
+  EXPECT_EQ(count_fired(ev, 1), 1u);
+  EXPECT_EQ(model->current_groups()[0], 2u);  // "arc" completed, the last Empty group is active
+  ASSERT_TRUE(*found);
+  const auto& perf = **found;
+  EXPECT_EQ(perf.robot, "arm");
+  EXPECT_EQ(perf.group, 1u);
+  // The located stretch is the moving part (60 frames; still frames at its ends would lie on the
+  // template's end points), about 0.38 m per sample from the template: far above a x spread.
+  ASSERT_GE(perf.frames.size(), 55u);
+  ASSERT_LE(perf.frames.size(), 70u);
+  EXPECT_GT(perf.cost, 0.3);
+  bool has_bottom = false;
+  for (const auto& v : perf.frames) has_bottom = has_bottom || v(7) < -0.29;
+  EXPECT_TRUE(has_bottom);
+  ASSERT_TRUE(model->set_current_group("arm", 0));
+  EXPECT_TRUE(act(*model, down, 10.0).empty());  // not learnt yet: missed again
+  ASSERT_TRUE(model->add_example("arm", 1, perf.frames));
+  ASSERT_TRUE(model->set_current_group("arm", 0));
+  const auto again = act(*model, down, 20.0);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_NEAR(again[0], 20.0 + 99.0 / 90.0, 0.2);
+}
+
+TEST(TeachMissedTest, ErrorsNameTheRobotOrTheGroupAndFireNothing) {
+  auto model = hc::CollaborationModel::create(arc_task(), {});
+  ASSERT_TRUE(model) << model.error().message;
+  act(*model, semicircle_frames(-1.0, 0), 0.0);
+  std::vector<hc::Event> ev;
+  auto nobody = model->teach_missed("nobody", ev);
+  ASSERT_FALSE(nobody);
+  EXPECT_EQ(nobody.error().code, hc::ErrorCode::NotFound);
+  ASSERT_TRUE(model->set_current_group("arm", 2));  // the last Empty group: no Trigger follows
+  auto none = model->teach_missed("arm", ev);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code, hc::ErrorCode::NotAllowed);
+  EXPECT_NE(none.error().message.find("group 2"), std::string::npos) << none.error().message;
+  ASSERT_TRUE(model->set_current_group("arm", 3));
+  auto done = model->teach_missed("arm", ev);
+  ASSERT_FALSE(done);
+  EXPECT_NE(done.error().message.find("completed"), std::string::npos) << done.error().message;
+  EXPECT_TRUE(ev.empty());
+  EXPECT_EQ(model->add_example("arm", 0, semicircle_frames(-1.0, 0)).error().code, hc::ErrorCode::OutOfRange);
+}
+
+TEST(TeachMissedTest, TheSessionStoresThePerformanceWithTheTask) {
+  hc::AuthoringSession s(arc_task());
+  auto wrong_mode = s.teach_missed("arm");
+  ASSERT_FALSE(wrong_mode);
+  EXPECT_EQ(wrong_mode.error().code, hc::ErrorCode::NotAllowed);
+  ASSERT_TRUE(s.act());
+  const auto down = semicircle_frames(-1.0, 40);
+  for (std::size_t i = 0; i < down.size(); ++i) ASSERT_TRUE(s.push(hc::MotionFrame{static_cast<double>(i) / 90.0, down[i]}));
+  auto out = s.teach_missed("arm");
+  ASSERT_TRUE(out) << out.error().message;
+  EXPECT_TRUE(out->stored) << out->note;
+  EXPECT_EQ(count_fired(out->events, 1), 1u);
+  EXPECT_NE(out->note.find("example 1 of group 'arc'"), std::string::npos) << out->note;
+  ASSERT_EQ(s.task().robots[0].groups()[0].examples.size(), 1u);
+  EXPECT_EQ(s.task().current_group, std::vector<std::size_t>{2});
+  EXPECT_EQ(s.mode(), hc::Mode::Action);
+  // Nothing performed since: the next teach has no Trigger group to wait for (only Empty is left).
+  EXPECT_EQ(s.teach_missed("arm").error().code, hc::ErrorCode::NotAllowed);
+  EXPECT_EQ(s.task().robots[0].groups()[0].examples.size(), 1u);
+}
+
+TEST(TeachMissedTest, APerformanceTheGroupAlreadyMatchesFiresButIsNotStored) {
+  // The authored upper semicircle, 80 % performed: it matches the group within its threshold, and
+  // the detector waits for the end (the end gate). "Missed" fires the group; the stretch scores
+  // below 1, so it teaches nothing about the gesture's shape and the task is unchanged.
+  hc::AuthoringSession s(arc_task());
+  ASSERT_TRUE(s.act());
+  const auto up = semicircle_frames(1.0, 40);
+  for (std::size_t i = 0; i < 40 + 48; ++i) {
+    auto ev = s.push(hc::MotionFrame{static_cast<double>(i) / 90.0, up[i]});
+    ASSERT_TRUE(ev);
+    ASSERT_EQ(count_fired(*ev, 1), 0u) << "fired by itself at frame " << i;
+  }
+  auto out = s.teach_missed("arm");
+  ASSERT_TRUE(out) << out.error().message;
+  EXPECT_EQ(count_fired(out->events, 1), 1u);
+  EXPECT_FALSE(out->stored);
+  EXPECT_NE(out->note.find("already matches the group"), std::string::npos) << out->note;
+  EXPECT_TRUE(s.task().robots[0].groups()[0].examples.empty());
+}
