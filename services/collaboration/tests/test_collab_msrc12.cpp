@@ -621,3 +621,52 @@ TEST(Msrc12SelfCalibrationTest, FactorIsTheSelfScoreOverTheTargetWithinTheCap) {
   EXPECT_EQ(cal->detections, loose->detections);
   EXPECT_NE(cal->detections, off->detections);
 }
+
+namespace {
+// A within sequence at 30 Hz: `upper` repetitions of the right hand's upper semicircle (radius
+// 0.3 m, 45 frames, then 15 still), then `lower` repetitions of the lower one; an AP at the end of
+// each semicircle.
+hc::Msrc12Sequence semicircle_sequence(int upper, int lower) {
+  hc::Msrc12Sequence s{"P0_synthetic", 1, "00", {}, {}};
+  s.clip.rate_hz = 30.0;
+  int k = 0;
+  for (int rep = 0; rep < upper + lower; ++rep) {
+    const double sign = rep < upper ? 1.0 : -1.0;
+    for (int i = 0; i < 60; ++i, ++k) {
+      const double u = std::min(1.0, i / 44.0);
+      hc::Vec9 v = hc::Vec9::Zero();
+      v(6) = -0.3 * std::cos(M_PI * u);
+      v(7) = sign * 0.3 * std::sin(M_PI * u);
+      s.clip.frames.push_back({k / 30.0, v});
+      if (i == 44) s.action_points.push_back(k / 30.0);
+    }
+  }
+  return s;
+}
+}  // namespace
+
+TEST(Msrc12Test, TeachingAMissLetsTheLaterRepetitionsOfTheNewWayFire) {
+  // Authored: four upper semicircles (templates from APs 1..3). Acted: five lower ones, which the
+  // upper templates never match. Taught at the first miss (1 s after its AP), the lower
+  // semicircle becomes a repetition of the group: the first stays missed, the other four fire.
+  const auto s = semicircle_sequence(4, 5);
+  hc::Msrc12Protocol p;
+  p.templates = 3;
+  auto plain = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(plain) << plain.error().message;
+  EXPECT_EQ(plain->action_points, 5u);
+  EXPECT_EQ(plain->matched, 0u);
+  EXPECT_TRUE(plain->taught.empty());
+  p.teach_misses = true;
+  auto taught = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(taught) << taught.error().message;
+  EXPECT_EQ(taught->matched, 4u);
+  EXPECT_EQ(taught->false_detections, 0u);
+  ASSERT_EQ(taught->taught.size(), 1u);
+  EXPECT_NEAR(taught->taught[0], s.action_points[4] + p.window_s, 0.05);
+  ASSERT_EQ(taught->taught_stored.size(), 1u);
+  EXPECT_TRUE(taught->taught_stored[0]);
+  EXPECT_GT(taught->taught_scores[0], 1.0);
+  ASSERT_EQ(taught->missed_aps.size(), 1u);
+  EXPECT_DOUBLE_EQ(taught->missed_aps[0], s.action_points[4]);
+}

@@ -1,5 +1,6 @@
 #include "core/msrc12.hpp"
 #include "core/msrc12_library.hpp"
+#include "core/performance_locator.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,6 +8,8 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 namespace hrc::collaboration {
@@ -414,13 +417,20 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
       pr.trigger.a *= self_factor;
     }
   }
-  std::vector<std::vector<Vec2>> extra;  // gesture library: other persons' nearest repetitions
-  if (pr.library && pr.library_templates > 0)
-    extra = nearest_library_curves(*pr.library, author.gesture, author.person, fit.projection, curves,
-                                   pr.library_templates);
-  TriggerDetector det(fit.projection, std::move(curves), pr.trigger, clip.rate_hz);
-  for (auto& c : extra) det.add_template(std::move(c), pr.library_eps_factor);
-  if (pr.trigger.expect_max_score > 0.0) det.expect(period / static_cast<double>(ranges.size()), expect_anchor);
+  // The detector of the authored parts (and, teaching from misses, of the taught ones too).
+  JointProjection used;  // its projection and own curves
+  auto build = [&](JointProjection f, double anchor) {
+    std::vector<std::vector<Vec2>> extra;  // gesture library: other persons' nearest repetitions
+    if (pr.library && pr.library_templates > 0)
+      extra = nearest_library_curves(*pr.library, author.gesture, author.person, f.projection, f.curves,
+                                     pr.library_templates);
+    used = f;
+    auto d = std::make_unique<TriggerDetector>(f.projection, std::move(f.curves), pr.trigger, clip.rate_hz);
+    for (auto& c : extra) d->add_template(std::move(c), pr.library_eps_factor);
+    if (pr.trigger.expect_max_score > 0.0) d->expect(period / static_cast<double>(ranges.size()), anchor);
+    return d;
+  };
+  auto det = build(std::move(fit), expect_anchor);
 
   Msrc12PairResult r;
   r.author = author.id;
@@ -437,14 +447,44 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
   scores.reserve(act.clip.size());
   gates.reserve(act.clip.size());
   const auto c0 = std::chrono::steady_clock::now();
-  for (const auto& f : act_trigger.frames) {
-    if (auto d = det.push(f.t, f.v)) {
+  std::size_t next_ap = 0;  // teaching: the next acted AP the user has not judged yet
+  for (std::size_t i = 0; i < act_trigger.frames.size(); ++i) {
+    const auto& f = act_trigger.frames[i];
+    if (auto d = det->push(f.t, f.v)) {
       fired.push_back(d->time);
       r.detection_scores.push_back(d->score);
-      if (det.last_verified()) r.verified_firings.push_back(d->time);
+      if (det->last_verified()) r.verified_firings.push_back(d->time);
     }
-    scores.push_back(det.last_score());
-    gates.push_back(det.last_gate());
+    scores.push_back(det->last_score());
+    gates.push_back(det->last_gate());
+    const auto& aps = act.action_points;
+    while (pr.teach_misses && next_ap < aps.size() && f.t > aps[next_ap] + pr.window_s) {
+      const double apt = aps[next_ap++];
+      if (std::any_of(fired.begin(), fired.end(), [&](double x) { return std::abs(x - apt) <= pr.window_s; }))
+        continue;  // the robot reacted
+      std::size_t longest = 0;
+      for (const auto& c : used.curves) longest = std::max(longest, c.size());
+      const std::size_t from = i > 4 * longest ? i - 4 * longest : 0;
+      std::vector<Vec9> recent;
+      std::size_t earliest = 0;
+      for (std::size_t j = from; j <= i; ++j) {
+        recent.push_back(act_trigger.frames[j].v);
+        if (act_trigger.frames[j].t < f.t - kTeachSearchSeconds) earliest = recent.size();
+      }
+      const auto m = locate_performance(used.projection, used.curves, recent, earliest, pr.trigger.min_duration_ratio,
+                                        pr.trigger.max_speedup);
+      // Learnt only if the group does not already match it (as AuthoringSession::teach_missed); the
+      // detector is then rebuilt, re-armed. A correction that teaches nothing changes nothing.
+      const double score = m ? m->cost / trigger_threshold(pr.trigger, 1, used.projection.spread) : 0.0;
+      const bool learn = m && score > kTeachMinScore;
+      if (learn) {
+        parts.push_back(to_matrix(act_trigger, from + m->begin, from + m->end));
+        det = build(pca_project_joint(parts, pr.projection_consistency), act_trigger.frames[from + m->end - 1].t);
+      }
+      r.taught.push_back(f.t);
+      r.taught_scores.push_back(score);
+      r.taught_stored.push_back(learn);
+    }
   }
   r.update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
   match_msrc12_detections(fired, act.action_points, pr.window_s, r);

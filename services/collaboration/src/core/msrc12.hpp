@@ -116,6 +116,14 @@ struct Msrc12Protocol {
   /// Trigger projection (pca_project_joint's consistency w): 0 = PCA of the authored repetitions
   /// (default); (0, 1] weighs directions by how consistently the user repeated the gesture.
   double projection_consistency{0.0};
+  /// Teaching from a miss (beyond the paper; CollaborationModel::teach_missed): when an action
+  /// point passes by window_s without a firing within window_s of it, the user says so (at AP +
+  /// window_s). The best match of the templates ending within the last kTeachSearchSeconds
+  /// (locate_performance) becomes a further authored repetition if it scores above
+  /// kTeachMinScore: the projection is refitted on all of them and the detector re-armed; otherwise
+  /// nothing changes. The missed AP still counts as missed; the correction is not a firing
+  /// (Msrc12PairResult::taught). Off by default.
+  bool teach_misses{false};
 };
 
 /// The trigger detector's features of a (body-centred) clip: the trigger map, the high-pass and the amplitude
@@ -185,6 +193,12 @@ struct Msrc12PairResult {
   std::vector<double> interval_errors_s;
   /// Firings made by the second-chance verification (TriggerConfig::verify_max_score).
   std::vector<double> verified_firings;
+  /// Teaching from a miss (Msrc12Protocol::teach_misses): when each correction was made (s).
+  std::vector<double> taught;
+  /// Per correction: the located performance's score (cost per sample / the threshold per sample;
+  /// 0 if none was found) and whether it was learnt (score > kTeachMinScore).
+  std::vector<double> taught_scores;
+  std::vector<bool> taught_stored;
   std::vector<double> progress_errors;  ///< |est - actual| fractions, 100 per cycle
   std::vector<double> progress_signed;  ///< est - actual, same order (bias per actual progress)
   /// Reference, not a model output: |min(1, elapsed / authored cycle duration) - actual|, i.e. a

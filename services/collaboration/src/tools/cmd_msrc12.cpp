@@ -20,7 +20,7 @@ namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
   const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion"});
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -130,6 +130,9 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "    either fires (a firing within --fusion-merge S (0, 5] (0.5) s of the other's is the same one);\n"
            "    --fusion-both: both must fire within S (the positions firing is kept); --fusion-a F (0, 2] (1):\n"
            "    the learned detector's a is F x the positions detector's; --tune-fusion: F from 0.5-0.9 on train\n"
+           "  --teach-misses: the user teaches each miss: when an action point passes by the window without a\n"
+           "    firing near it, the best match of the last 2 s becomes one more authored repetition (the\n"
+           "    model's teach_missed); the miss still counts. Tuning runs without it, the final runs with it\n"
            "Protocol (cross, default): for each person and gesture with two sequences A, B: author a\n"
            "trigger from repetitions K.. K+templates-1 of A (each ending at its action point, starting F x\n"
            "the previous action-point interval earlier) and act with all of B. --within: author from the\n"
@@ -203,6 +206,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.library_templates = static_cast<std::size_t>(library);
   proto.progress_user_cycles = static_cast<std::size_t>(user_cycles);
   proto.within_act_after = static_cast<std::size_t>(act_after);
+  proto.teach_misses = a->has("--teach-misses");
   std::optional<EmbeddingConfig> embed;
   std::optional<EmbeddingAdaptConfig> embed_adapt;
   if (a->has("--embed")) {

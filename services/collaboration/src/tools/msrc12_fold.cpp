@@ -149,6 +149,10 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
                               Msrc12Protocol proto, std::size_t train_parity, double max_pairs,
                               const std::optional<EmbeddingConfig>& embed,
                               const std::optional<EmbeddingAdaptConfig>& adapt) {
+  // Teaching from a miss is the user's reaction while acting: the parameters are tuned without it,
+  // and the final train and test runs use it.
+  const bool teach = proto.teach_misses;
+  proto.teach_misses = false;
   std::map<std::pair<std::string, int>, std::vector<const Msrc12Sequence*>> by;
   std::set<std::string> persons;
   for (const auto& s : seqs) { by[{s.person, s.gesture}].push_back(&s); persons.insert(s.person); }
@@ -316,6 +320,7 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
       }
   }
   std::cerr << "fold " << (train_parity + 1) << ": " << train.size() << " train pairs, " << test.size() << " test pairs\n";
+  proto.teach_misses = teach;
   auto rtrain = run(train, proto, true);
   auto rtest = run(test, proto, true);
   nlohmann::json report{{"command", "eval-msrc12"}, {"dataset", dir.string()}, {"params", protocol_json(proto)},
@@ -337,7 +342,7 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
                           {"missed_min_score", r.missed_min_score}, {"missed_nearest_firing_s", r.missed_nearest_firing_s},
                           {"missed_end_gate_frames", r.missed_gate_tail}, {"missed_too_short_frames", r.missed_gate_short},
                           {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s},
-                          {"verified_s", r.verified_firings},
+                          {"verified_s", r.verified_firings}, {"taught_s", r.taught}, {"taught_scores", r.taught_scores}, {"taught_stored", r.taught_stored},
                           {"self_score", std::isfinite(r.self_score) ? nlohmann::json(r.self_score) : nlohmann::json(nullptr)},
                           {"self_factor", r.self_factor}});
     return per_pair;

@@ -26,7 +26,7 @@ nlohmann::json a_per_gesture_json(const Msrc12Protocol& p) {
 }  // namespace
 
 nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double window_s) {
-  std::size_t aps = 0, matched = 0, fals = 0, frames = 0, in_interval = 0;
+  std::size_t aps = 0, matched = 0, fals = 0, frames = 0, in_interval = 0, taught = 0;
   double secs = 0;
   std::vector<double> err, perr, clock, last_clock, ierr;
   std::map<std::string, std::vector<double>> per_g;
@@ -34,6 +34,7 @@ nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double wi
     aps += r.action_points;
     matched += r.matched;
     fals += r.false_detections;
+    taught += r.taught.size();
     frames += r.frames;
     secs += r.update_seconds;
     err.insert(err.end(), r.errors_s.begin(), r.errors_s.end());
@@ -51,7 +52,7 @@ nlohmann::json summarize_msrc(const std::vector<Msrc12PairResult>& rs, double wi
   return {{"pairs", rs.size()},
           {"triggers",
            {{"total", aps}, {"detected", matched}, {"detected_pct", pct(matched)}, {"window_s", window_s},
-            {"false_detections", fals}, {"false_per_100_action_points", pct(fals)},
+            {"false_detections", fals}, {"false_per_100_action_points", pct(fals)}, {"taught_misses", taught},
             {"error_ms", to_json(compute_stats(err), 1000.0)}, {"per_group_error_ms", pg},
             {"paper_counting",
              {{"definition", "detected if some firing falls in the AP's interval (midway to the neighbouring APs); "
@@ -147,7 +148,7 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
           {"self_target", p.self_target}, {"self_cap", p.self_cap}, {"projection_consistency", p.projection_consistency},
           {"trigger_features", p.trigger_map ? (p.trigger_fusion ? "positions and learned embedding, fused" : "learned embedding") : "positions"},
           {"fusion_merge_s", p.fusion_merge_s}, {"fusion_require_both", p.fusion_require_both},
-          {"fusion_extra_a_factor", p.fusion_extra_a_factor}};
+          {"fusion_extra_a_factor", p.fusion_extra_a_factor}, {"teach_misses", p.teach_misses}};
 }
 
 nlohmann::json progress_by_actual(const std::vector<Msrc12PairResult>& rs) {
