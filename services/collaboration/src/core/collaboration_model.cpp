@@ -244,9 +244,10 @@ Result<std::optional<MissedPerformance>> CollaborationModel::teach_missed(const 
   const std::size_t idx = r.groups[r.current].trigger ? r.current : r.current + 1;
   if (idx != r.current && !r.lookahead_armed) {
     const auto& cur = r.groups[r.current].group;
+    const std::string why = impl_->next_is_trigger(r) ? "; the Trigger group after it is not watched yet" : " and no Trigger group follows";
     return make_error(ErrorCode::NotAllowed, "teach_missed: robot '" + robot + "' is not waiting for a Trigger group (group " +
                                                  std::to_string(r.current) + " '" + cur.name + "' is " + to_string(cur.type) +
-                                                 " and no Trigger group follows)");
+                                                 why + ")");
   }
   const CompiledGroup& tg = r.groups[idx];
   const std::vector<Vec9> stream(impl_->recent.begin(), impl_->recent.end());
