@@ -166,3 +166,22 @@ TEST(TeachMissedTest, APerformanceTheGroupAlreadyMatchesFiresButIsNotStored) {
   EXPECT_NE(out->note.find("already matches the group"), std::string::npos) << out->note;
   EXPECT_TRUE(s.task().robots[0].groups()[0].examples.empty());
 }
+
+TEST(TeachMissedTest, AGroupWithTheMostExamplesFiresButTheTaskIsUnchanged) {
+  // "arc" already has kMaxExamples examples (copies of the authored arc): the lower semicircle is
+  // located and the group fires, but the example is refused and the note names the limit.
+  auto task = arc_task();
+  const auto up = semicircle_frames(1.0, 0);
+  for (std::size_t k = 0; k < hc::kMaxExamples; ++k) ASSERT_TRUE(task.robots[0].add_example(0, up, task.clip.rate_hz));
+  hc::AuthoringSession s(task);
+  ASSERT_TRUE(s.act());
+  const auto down = semicircle_frames(-1.0, 40);
+  for (std::size_t i = 0; i < down.size(); ++i) ASSERT_TRUE(s.push(hc::MotionFrame{static_cast<double>(i) / 90.0, down[i]}));
+  auto out = s.teach_missed("arm");
+  ASSERT_TRUE(out) << out.error().message;
+  EXPECT_EQ(count_fired(out->events, 1), 1u);
+  EXPECT_FALSE(out->stored);
+  EXPECT_NE(out->note.find("not stored"), std::string::npos) << out->note;
+  EXPECT_NE(out->note.find("10 examples"), std::string::npos) << out->note;
+  EXPECT_EQ(s.task().robots[0].groups()[0].examples.size(), hc::kMaxExamples);
+}
