@@ -234,6 +234,17 @@ struct CollabServiceTest : testing::Test {
     }
   }
 
+  /// The task as the service stored it in SQLite (nullopt, with the reason as a failure, if it cannot be read).
+  std::optional<hc::AuthoredTask> stored_task(const std::string& name) {
+    auto store = hc::TaskStore::open(db);
+    EXPECT_TRUE(store) << store.error().message;
+    if (!store) return std::nullopt;
+    auto task = store->load(name);
+    EXPECT_TRUE(task) << task.error().message;
+    if (!task) return std::nullopt;
+    return std::move(*task);
+  }
+
   /// Full-sequence index of a group, from the TaskState reports ("active_step").
   std::optional<std::uint32_t> step_of(const std::string& group) {
     for (const auto& s : states)
@@ -327,10 +338,8 @@ TEST_F(CollabServiceTest, RecordedExampleOfATriggerIsStoredAndActs) {
   EXPECT_NE(sync->message.find("mode=Observation"), std::string::npos) << sync->message;
   expect_ok(command("save", {}), "save");
   {
-    auto store = hc::TaskStore::open(db);
-    ASSERT_TRUE(store) << store.error().message;
-    auto task = store->load("assembly");
-    ASSERT_TRUE(task) << task.error().message;
+    const auto task = stored_task("assembly");
+    ASSERT_TRUE(task);
     const auto& groups = task->robots[0].groups();
     ASSERT_EQ(groups[1].name, "G2");
     ASSERT_EQ(groups[1].examples.size(), 1u);
@@ -368,10 +377,8 @@ TEST_F(CollabServiceTest, TeachMissedFiresTheAwaitedTriggerAndStoresThePerforman
     EXPECT_TRUE(noted) << svc->transcript();
   }
   {
-    auto store = hc::TaskStore::open(db);
-    ASSERT_TRUE(store) << store.error().message;
-    auto task = store->load("assembly");
-    ASSERT_TRUE(task) << task.error().message;
+    const auto task = stored_task("assembly");
+    ASSERT_TRUE(task);
     const auto& groups = task->robots[0].groups();
     ASSERT_EQ(groups[0].name, "G1");
     ASSERT_EQ(groups[0].examples.size(), 1u);
