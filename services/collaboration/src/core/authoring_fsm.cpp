@@ -268,17 +268,18 @@ Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot) {
   }
   auto& ts = task_.robots[*ri];
   const long ui = ts.user_index(model_->sequence(*ri)[(*found)->group]);
-  const auto frames = (*found)->frames;
+  auto& frames = (*found)->frames;
   const Status added = ui < 0 ? Status(make_error(ErrorCode::OutOfRange, "not a user group"))
                               : ts.add_example(static_cast<std::size_t>(ui), frames, task_.clip.rate_hz);
   if (!added) {
     out.note = "the performance was not stored: " + added.error().message;
     return out;
   }
-  if (auto st = model_->add_example(robot, (*found)->group, frames); !st) return st.error();
+  const std::size_t n = frames.size();
+  if (auto st = model_->add_example(robot, (*found)->group, std::move(frames)); !st) return st.error();
   out.stored = true;
   out.note = "stored as example " + std::to_string(ts.groups()[static_cast<std::size_t>(ui)].examples.size()) +
-             " of group '" + ts.groups()[static_cast<std::size_t>(ui)].name + "' (" + std::to_string(frames.size()) +
+             " of group '" + ts.groups()[static_cast<std::size_t>(ui)].name + "' (" + std::to_string(n) +
              " frames)";
   return out;
 }

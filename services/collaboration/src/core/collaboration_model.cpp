@@ -111,9 +111,7 @@ void CollaborationModel::Impl::compile_trigger(CompiledGroup& cg) {
   // One template per performance: the group and its examples (beyond the paper).
   cg.templates = project_with_examples(clip, cg.group);
   cg.trigger.emplace(cg.templates.projection, cg.templates.curves, cfg.trigger, clip.rate_hz);
-  std::size_t longest = 0;
-  for (const auto& c : cg.templates.curves) longest = std::max(longest, c.size());
-  recent_cap = std::max(recent_cap, 4 * longest + static_cast<std::size_t>(kTeachSearchSeconds * clip.rate_hz));
+  recent_cap = std::max(recent_cap, teach_history_frames(cg.templates.curves, clip.rate_hz));
 }
 
 // Trigger group idx fired at t: the robot action starts and the next group is activated (from a
@@ -259,7 +257,7 @@ Result<std::optional<MissedPerformance>> CollaborationModel::teach_missed(const 
   if (loc)
     out = MissedPerformance{robot, idx, std::vector<Vec9>(stream.begin() + static_cast<std::ptrdiff_t>(loc->begin),
                                                           stream.begin() + static_cast<std::ptrdiff_t>(loc->end)),
-                            loc->cost, loc->cost / trigger_threshold(impl_->cfg.trigger, 1, tg.templates.projection.spread)};
+                            loc->cost, teach_score(loc->cost, impl_->cfg.trigger, tg.templates.projection)};
   impl_->fire(r, idx, impl_->last_t, loc ? loc->cost : 0.0, events);
   return out;
 }

@@ -462,9 +462,8 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
       const double apt = aps[next_ap++];
       if (std::any_of(fired.begin(), fired.end(), [&](double x) { return std::abs(x - apt) <= pr.window_s; }))
         continue;  // the robot reacted
-      std::size_t longest = 0;
-      for (const auto& c : used.curves) longest = std::max(longest, c.size());
-      const std::size_t from = i > 4 * longest ? i - 4 * longest : 0;
+      const std::size_t history = teach_history_frames(used.curves, act_trigger.rate_hz);  // as the model keeps
+      const std::size_t from = i + 1 > history ? i + 1 - history : 0;
       std::vector<Vec9> recent;
       std::size_t earliest = 0;
       for (std::size_t j = from; j <= i; ++j) {
@@ -475,7 +474,7 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
                                         pr.trigger.max_speedup);
       // Learnt only if the group does not already match it (as AuthoringSession::teach_missed); the
       // detector is then rebuilt, re-armed. A correction that teaches nothing changes nothing.
-      const double score = m ? m->cost / trigger_threshold(pr.trigger, 1, used.projection.spread) : 0.0;
+      const double score = m ? teach_score(m->cost, pr.trigger, used.projection) : 0.0;
       const bool learn = m && score > kTeachMinScore;
       if (learn) {
         parts.push_back(to_matrix(act_trigger, from + m->begin, from + m->end));

@@ -7,6 +7,16 @@
 
 namespace hrc::collaboration {
 
+std::size_t teach_history_frames(const std::vector<std::vector<Vec2>>& curves, double rate_hz) {
+  std::size_t longest = 0;
+  for (const auto& c : curves) longest = std::max(longest, c.size());
+  return 4 * longest + static_cast<std::size_t>(kTeachSearchSeconds * rate_hz);
+}
+
+double teach_score(double cost, const TriggerConfig& cfg, const PcaProjection& projection) {
+  return cost / trigger_threshold(cfg, 1, projection.spread);
+}
+
 std::optional<LocatedPerformance> locate_performance(const PcaProjection& projection,
                                                      const std::vector<std::vector<Vec2>>& curves,
                                                      const std::vector<Vec9>& stream, std::size_t earliest_end,

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/pca_projection.hpp"
+#include "core/trigger_detector.hpp"
 
 namespace hrc::collaboration {
 
@@ -34,6 +35,14 @@ struct LocatedPerformance {
   std::size_t begin{0}, end{0};
   double cost{0.0};
 };
+
+/// Frames of recent stream teaching searches for a group with these templates: the last
+/// kTeachSearchSeconds, and before that 4 x the longest template (a performance up to 4x slower).
+std::size_t teach_history_frames(const std::vector<std::vector<Vec2>>& curves, double rate_hz);
+
+/// A located performance's score against its group: cost per sample / the group's threshold per
+/// sample (trigger_threshold(cfg, 1, spread)); learnt only above kTeachMinScore.
+double teach_score(double cost, const TriggerConfig& cfg, const PcaProjection& projection);
 
 /// Searches stream[0, size) for the stretch that best matches one of the curves (each a template
 /// projected with `projection`; SPRING on positions, distance / template length). Only stretches
