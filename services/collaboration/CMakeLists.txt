@@ -21,6 +21,7 @@ hrc_add_core(collaboration
     src/core/task_json.cpp
     src/core/task_store.cpp
     src/core/take_generator.cpp
+    src/core/tracking_dropouts.cpp
     src/core/eval_metrics.cpp
     src/core/msrc12.cpp
     src/core/msrc12_library.cpp
@@ -47,7 +48,7 @@ hrc_add_tool(hrc-collab
     src/tools/msrc12_report.cpp
   LINK hrc::collaboration_core hrc_collaboration_learned)
 
-foreach(t dtw detection acceptance rearm authoring persistence msrc12 teach)
+foreach(t dtw detection acceptance rearm authoring persistence msrc12 teach tracking)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
 

@@ -10,6 +10,9 @@ collaboration:
   robots: [robot]
   # Rate the recorded clip is resampled to, Hz, [10, 1000].
   clip_rate_hz: 90
+  # A MotionFrame point below this confidence, or with all three coordinates 0 (Kinect's "not tracked"),
+  # makes the frame untracked (README "Beyond the paper" 17), [0, 1]. 0 = only zero or non-finite points.
+  min_confidence: 0.0
   # Parameters of the core (README "Parameters and why"; the template length n of DTW is the group's length).
   model:
     a: 0.8                    # threshold coefficient: eps = a * n * spread, (0, 100]
@@ -29,3 +32,5 @@ collaboration:
     sync_complete: 0.95       # progress at which a Synchronize/Empty group completes, [0.01, 1]
     lookahead_trigger: true   # watch the next Trigger group during Synchronize/Empty groups
     resample_stream: true     # resample live frames to the clip rate
+    max_gap_s: 0.5            # tracking loss: gaps are bridged; one longer than this pauses the task's phase, [0.001, 10]
+    gap_policy: bridge        # bridge (interpolate across the gap) | hold (repeat the last tracked frame)

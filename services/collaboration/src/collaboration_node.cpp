@@ -3,7 +3,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
+
+#include <fmt/format.h>
 
 #include "hrc/comm/qos_profiles.hpp"
 #include "model_config.hpp"
@@ -109,6 +112,7 @@ service::CallbackReturn CollaborationNode::on_configure(config::Reader& cfg) {
   cfg.read("collaboration.robots", cfg_.robots);
   if (cfg_.robots.empty()) cfg.fail("collaboration.robots", "must name at least one robot");
   cfg.read("collaboration.clip_rate_hz", cfg_.clip_rate_hz, 10.0, 1000.0);
+  cfg.read("collaboration.min_confidence", cfg_.min_confidence, 0.0, 1.0);
   read_model_config(cfg, "collaboration.model", cfg_.model);
   set_tick_hz(2.0);
   return CallbackReturn::Success;
@@ -196,11 +200,16 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
   MotionFrame f;
   f.t = to_seconds(m.header.stamp);
   const hrc_perception::msg::TrackedPoint* pts[] = {&m.head, &m.left_hand, &m.right_hand};
+  bool tracked = true;
   for (int k = 0; k < 3; ++k) {
-    f.v(3 * k) = pts[k]->position.x;
-    f.v(3 * k + 1) = pts[k]->position.y;
-    f.v(3 * k + 2) = pts[k]->position.z;
+    const auto& p = pts[k]->position;
+    f.v(3 * k) = p.x;
+    f.v(3 * k + 1) = p.y;
+    f.v(3 * k + 2) = p.z;
+    // Untracked: low confidence, or all zero (Kinect's "not tracked", as in MSRC-12).
+    tracked = tracked && pts[k]->confidence >= cfg_.min_confidence && !(p.x == 0.0 && p.y == 0.0 && p.z == 0.0);
   }
+  if (!tracked) f.v.setConstant(std::numeric_limits<double>::quiet_NaN());
   count_in();  // every received frame, also while no task is loaded
   std::lock_guard<std::mutex> lock(mutex_);
   if (!session_) return;
@@ -251,6 +260,17 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
       out.joint_goal.assign(rc->q.data(), rc->q.data() + std::min<Eigen::Index>(rc->q.size(), 16));
       out.speed_scaling = 1.0;
       if (robot_pub_->publish(out)) count_out();
+    } else if (const auto* lost = std::get_if<TrackingLost>(&e)) {
+      if (phase_ == msg::TaskPhase::TASK_RUNNING) phase_ = msg::TaskPhase::TASK_PAUSED;
+      const std::string m = fmt::format("tracking lost: no tracked frame since t={:.3f}; triggers wait, progress holds",
+                                        lost->last_tracked);
+      HRC_LOG_WARN(log(), "{}", m);
+      publish_state(m);
+    } else if (const auto* back = std::get_if<TrackingRestored>(&e)) {
+      if (phase_ == msg::TaskPhase::TASK_PAUSED) phase_ = msg::TaskPhase::TASK_RUNNING;
+      const std::string m = fmt::format("tracking restored at t={:.3f} after {:.2f} s", back->time, back->gap_s);
+      HRC_LOG_INFO(log(), "{}", m);
+      publish_state(m);
     } else if (const auto* done = std::get_if<TaskCompleted>(&e)) {
       if (const auto ri = find_robot(task, done->robot))
         (void)store_->save_progress(task.name, done->robot, task.robots[*ri].full_sequence(task.clip.size()).size());

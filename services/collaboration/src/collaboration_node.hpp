@@ -31,6 +31,8 @@ struct NodeConfig {
   bool resume{true};                      ///< re-enter Action mode at the saved group if the task was acting
   std::vector<std::string> robots{"robot"};  ///< robot collaborators of a new recording (args override)
   double clip_rate_hz{kDefaultClipRateHz};   ///< rate the recording is resampled to, [10, 1000]
+  /// A tracked point below this confidence makes its frame untracked (core/tracking_gap.hpp), [0, 1].
+  double min_confidence{0.0};
   ModelConfig model;                      ///< trigger detection and progress parameters of the core
 };
 

@@ -29,6 +29,11 @@ void read_model_config(config::Reader& cfg, const std::string& prefix, ModelConf
   cfg.read(key("sync_complete"), m.sync_complete, 0.01, 1.0);
   cfg.read(key("lookahead_trigger"), m.lookahead_trigger);
   cfg.read(key("resample_stream"), m.resample_stream);
+  // Tracking loss (README "Beyond the paper" 17): gaps are bridged; longer than max_gap_s, reported.
+  cfg.read(key("max_gap_s"), m.max_gap_s, 1e-3, 10.0);
+  std::string gap = m.gap_policy == GapPolicy::Hold ? "hold" : "bridge";
+  cfg.read_choice(key("gap_policy"), gap, {"bridge", "hold"});
+  m.gap_policy = gap == "hold" ? GapPolicy::Hold : GapPolicy::Bridge;
   if (auto st = validate(m); !st) cfg.fail(prefix, st.error().message);
 }
 

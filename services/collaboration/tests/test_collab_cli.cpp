@@ -1,5 +1,6 @@
-// hrc-collab eval-msrc12 as a user runs it: the two-fold report pools the held-out halves, and
-// option errors name the option (skipped where the MSRC-12 data is absent).
+// hrc-collab as a user runs it: eval-msrc12's two-fold report pools the held-out halves, and
+// option errors name the option (skipped where the MSRC-12 data is absent); eval-generated with
+// tracking dropouts.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -8,6 +9,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <utility>
+#include <vector>
 #include <string>
 
 namespace {
@@ -130,4 +133,36 @@ TEST_F(CollabCliTest, OptionErrorsNameTheOptionAndWriteNoReport) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--embed-max-interval = '0.2' must be a number in (0.2, 30]"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(report));
+}
+
+TEST(CollabCliGeneratedTest, DropoutsAreReportedAndTheirOptionsChecked) {
+  const auto dir = std::filesystem::temp_directory_path() / ("hrc_collab_cli_gen_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto read = [](const std::filesystem::path& f) { return nlohmann::json::parse(std::ifstream(f)); };
+  const auto bridged = dir / "bridge.json", raw = dir / "raw.json";
+  auto r = run_tool("eval-generated --users 2 --dropout 0.2 --report '" + bridged.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("% of acted frames untracked"), std::string::npos) << r.output;
+  r = run_tool("eval-generated --users 2 --dropout 0.2 --gap-policy raw --report '" + raw.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto b = read(bridged), w = read(raw);
+  EXPECT_NEAR(b["dropout"]["lost_frames_pct"].get<double>(), 20.0, 5.0);
+  EXPECT_EQ(b["dropout"]["trigger_ends"].get<int>(), 144);  // 2 users x 12 pairs x 6 triggers
+  EXPECT_EQ(b["params"]["gap_policy"], "bridge");
+  EXPECT_EQ(w["params"]["gap_policy"], "raw");
+  EXPECT_EQ(b["dropout"]["lost_frames_pct"], w["dropout"]["lost_frames_pct"]);  // the same takes
+  EXPECT_GT(b["triggers"]["detected_pct"].get<double>(), w["triggers"]["detected_pct"].get<double>() + 30.0);
+
+  const auto never = dir / "never.json";
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--dropout 0.7", "option --dropout = '0.7' must be a number in [0, 0.5]"},
+           {"--dropout 0.1 --dropout-min 2 --dropout-max 1", "option --dropout-max must be at least --dropout-min"},
+           {"--gap-policy fly", "option --gap-policy = 'fly' (allowed: bridge, hold, raw)"},
+           {"--max-gap 0", "option --max-gap = '0' must be a number in [0.001, 10]"}}) {
+    r = run_tool("eval-generated --users 1 " + args + " --report '" + never.string() + "'");
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(never)) << args;
+  }
+  std::filesystem::remove_all(dir);
 }

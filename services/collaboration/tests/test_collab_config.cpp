@@ -79,3 +79,20 @@ TEST(ModelConfigTest, ExpectedTimeAcceptanceIsReadAndItsScoreValidated) {
   EXPECT_NE(wide.status.error().message.find("collaboration.model.expect_tolerance"), std::string::npos)
       << wide.status.error().message;
 }
+
+TEST(ModelConfigTest, TrackingLossKeysAreReadAndTheRawPolicyIsNotOffered) {
+  const auto r = read_yaml("collaboration:\n  model:\n    max_gap_s: 1.5\n    gap_policy: hold\n");
+  ASSERT_TRUE(r.status) << r.status.error().message;
+  EXPECT_DOUBLE_EQ(r.model.max_gap_s, 1.5);
+  EXPECT_EQ(r.model.gap_policy, hc::GapPolicy::Hold);
+  const auto def = read_yaml("collaboration:\n  model: {}\n");
+  EXPECT_DOUBLE_EQ(def.model.max_gap_s, 0.5);
+  EXPECT_EQ(def.model.gap_policy, hc::GapPolicy::Bridge);
+  // raw (untracked frames into DTW) exists for evaluation only; a cell cannot be configured with it.
+  const auto raw = read_yaml("collaboration:\n  model:\n    gap_policy: raw\n");
+  ASSERT_FALSE(raw.status);
+  EXPECT_NE(raw.status.error().message.find("collaboration.model.gap_policy"), std::string::npos) << raw.status.error().message;
+  const auto far = read_yaml("collaboration:\n  model:\n    max_gap_s: 20\n");
+  ASSERT_FALSE(far.status);
+  EXPECT_NE(far.status.error().message.find("collaboration.model.max_gap_s"), std::string::npos) << far.status.error().message;
+}

@@ -1,5 +1,5 @@
 // The collaboration service as a real process (hrc-collaboration), driven over DDS: authoring from a
-// generated take, acting with another take (TriggerFired, SyncProgress), an invalid command,
+// generated take, acting with another take (TriggerFired, SyncProgress), lost tracking, an invalid command,
 // teaching a missed trigger, and resuming after SIGKILL from the SQLite store. Frames are
 // published at kSpeedUp x real time; the service works on the frames' timestamps (take time), so
 // the outcome does not depend on the rate.
@@ -179,7 +179,9 @@ struct CollabServiceTest : testing::Test {
   }
 
   /// Publishes frames [from, to) of a take at kSpeedUp x real time; stops early when `stop` holds.
-  std::size_t play(const hc::Take& take, std::size_t from, std::size_t to, const std::function<bool()>& stop = {}) {
+  /// Frames for which `untracked(t)` holds are sent as a Kinect sends them: all positions zero.
+  std::size_t play(const hc::Take& take, std::size_t from, std::size_t to, const std::function<bool()>& stop = {},
+                   const std::function<bool(double)>& untracked = {}) {
     const auto start = std::chrono::steady_clock::now();
     const double t0 = take.clip.frames[from].t;
     for (std::size_t k = from; k < to && k < take.clip.size(); ++k) {
@@ -190,6 +192,8 @@ struct CollabServiceTest : testing::Test {
       msg.frame_seq = k;
       hrc_perception::msg::TrackedPoint* pts[] = {&msg.head, &msg.left_hand, &msg.right_hand};
       for (int p = 0; p < 3; ++p) pts[p]->position = {f.v(3 * p), f.v(3 * p + 1), f.v(3 * p + 2)};
+      if (untracked && untracked(f.t))
+        for (auto* pt : pts) pt->position = {0.0, 0.0, 0.0};
       (void)frames->publish(msg);
       if (k % 64 == 0) drain();
       if (stop) {
@@ -284,6 +288,37 @@ TEST_F(CollabServiceTest, AuthorOverDdsThenActFiresTriggersAndSynchronizes) {
   }
   EXPECT_TRUE(carry);
   EXPECT_TRUE(hand_over);
+}
+
+TEST_F(CollabServiceTest, LostTrackingPausesTheTaskAndTheNextTriggerStillFires) {
+  // The tracker loses the user for the 1.2 s before G2 starts (all-zero points); the service
+  // reports it with the task paused, then the return, and G1, G2, G3 fire as without the gap.
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  expect_ok(command("act", {}), "act");
+  const auto& b = takes().act;
+  const double g2 = label(b, "G2").start;
+  ASSERT_GT(g2 - 1.2, label(b, "G1").end);
+  play(b, 0, b.clip.size(), {}, [&](double t) { return t >= g2 - 1.2 && t < g2; });
+  ASSERT_TRUE(wait_for([&] { return fired.size() >= 3; }, 10s)) << svc->transcript();
+  std::lock_guard<std::mutex> lock(m);
+  for (const char* g : {"G1", "G2", "G3"}) {
+    const auto t = fired_at(g);
+    ASSERT_TRUE(t) << g << " did not fire";
+    EXPECT_NEAR(*t, label(b, g).end, kTriggerTolS) << g;
+  }
+  std::optional<cm::TaskState> lost, back;
+  for (const auto& st : states) {
+    if (!lost && st.message.find("tracking lost") != std::string::npos) lost = st;
+    if (!back && st.message.find("tracking restored") != std::string::npos) back = st;
+  }
+  ASSERT_TRUE(lost) << svc->transcript();
+  ASSERT_TRUE(back) << svc->transcript();
+  EXPECT_EQ(lost->phase, cm::TaskPhase::TASK_PAUSED);
+  EXPECT_EQ(back->phase, cm::TaskPhase::TASK_RUNNING);
+  EXPECT_NE(back->message.find("after 1.2"), std::string::npos) << back->message;
+  // No TriggerFired is stamped inside the gap.
+  for (const auto& f : fired) EXPECT_FALSE(seconds(f.header.stamp) > g2 - 1.2 && seconds(f.header.stamp) < g2) << f.trigger_id;
 }
 
 TEST_F(CollabServiceTest, InvalidAuthoringCommandIsAnErrorAndLeavesTheTaskUnchanged) {

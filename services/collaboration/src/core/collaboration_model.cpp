@@ -21,6 +21,8 @@ Status validate(const ModelConfig& cfg) {
   if (auto st = validate(cfg.progress); !st) return st;
   if (!(cfg.sync_complete > 0.0) || cfg.sync_complete > 1.0)
     return make_error(ErrorCode::InvalidArgument, "sync_complete must be in (0, 1]");
+  if (!(cfg.max_gap_s > 0.0) || cfg.max_gap_s > 10.0)
+    return make_error(ErrorCode::InvalidArgument, "max_gap_s must be in (0, 10]");
   return {};
 }
 
@@ -70,6 +72,9 @@ struct CollaborationModel::Impl {
   std::deque<Vec9> recent;    // the last recent_cap stepped frames (teaching from a miss)
   std::size_t recent_cap{0};
   double last_t{0.0};         // time of the last stepped frame
+  TrackingGap gaps{0.5};      // tracking loss (gap_policy Bridge)
+  std::optional<Vec9> last_tracked;  // gap_policy Hold
+
 
   void compile_trigger(CompiledGroup& cg);
   void fire(Runner& r, std::size_t idx, double t, double distance, std::vector<Event>& ev);
@@ -177,6 +182,7 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
   impl->cfg = cfg;
   impl->rate_hz = task.clip.rate_hz;
   impl->resampler = StreamResampler(task.clip.rate_hz);
+  impl->gaps = TrackingGap(cfg.max_gap_s);
   impl->clip = task.clip;
   for (std::size_t ri = 0; ri < task.robots.size(); ++ri) {
     const auto& ts = task.robots[ri];
@@ -213,7 +219,20 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
   return model;
 }
 
-void CollaborationModel::push(const MotionFrame& frame, std::vector<Event>& events) {
+void CollaborationModel::push(const MotionFrame& input, std::vector<Event>& events) {
+  MotionFrame frame = input;
+  if (impl_->cfg.gap_policy == GapPolicy::Hold) {
+    if (is_tracked(frame)) impl_->last_tracked = frame.v;
+    else if (impl_->last_tracked && std::isfinite(frame.t)) frame.v = *impl_->last_tracked;
+    else return;
+  } else if (impl_->cfg.gap_policy == GapPolicy::Bridge) {
+    switch (impl_->gaps.push(frame)) {
+      case GapStep::Track: break;
+      case GapStep::Skip: return;
+      case GapStep::Lost: events.push_back(TrackingLost{frame.t, impl_->gaps.last_tracked()}); return;
+      case GapStep::Restored: events.push_back(TrackingRestored{frame.t, impl_->gaps.gap_s()}); break;
+    }
+  }
   auto run = [&](const MotionFrame& f) {
     impl_->recent.push_back(f.v);
     if (impl_->recent.size() > impl_->recent_cap) impl_->recent.pop_front();

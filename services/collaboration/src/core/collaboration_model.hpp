@@ -17,6 +17,7 @@
 
 #include "core/authored_task.hpp"
 #include "core/progress_estimator.hpp"
+#include "core/tracking_gap.hpp"
 #include "core/trigger_detector.hpp"
 
 namespace hrc::collaboration {
@@ -28,6 +29,9 @@ struct ModelConfig {
   double sync_complete{0.95};    ///< progress at which a Synchronize/Empty group completes, (0, 1]
   bool lookahead_trigger{true};  ///< watch the next Trigger group during Synchronize/Empty groups
   bool resample_stream{true};    ///< resample live frames to the clip rate
+  /// Tracking loss (core/tracking_gap.hpp): gaps are bridged; longer than max_gap_s, reported. (0, 10] s.
+  double max_gap_s{0.5};
+  GapPolicy gap_policy{GapPolicy::Bridge};
 };
 
 Status validate(const ModelConfig& cfg);
@@ -50,8 +54,13 @@ struct RobotCommand {
 };
 /// All groups of a robot's sequence are completed.
 struct TaskCompleted { std::string robot; double time{0}; };
+/// No tracked frame for more than max_gap_s (every robot): triggers wait, progress holds.
+struct TrackingLost { double time{0}; double last_tracked{0}; };
+/// Tracking is back after a gap longer than max_gap_s (bridged like a short one).
+struct TrackingRestored { double time{0}; double gap_s{0}; };
 
-using Event = std::variant<GroupActivated, TriggerFired, SyncProgress, RobotCommand, TaskCompleted>;
+using Event = std::variant<GroupActivated, TriggerFired, SyncProgress, RobotCommand, TaskCompleted, TrackingLost,
+                           TrackingRestored>;
 
 /// Teaching from a miss (CollaborationModel::teach_missed): the stretch of the recent stream
 /// located as the missed performance of a robot's Trigger group (full-sequence index), at the
@@ -73,7 +82,8 @@ class CollaborationModel {
   CollaborationModel& operator=(CollaborationModel&&) noexcept;
   ~CollaborationModel();
 
-  /// Feeds one live frame and appends the resulting events.
+  /// Feeds one live frame and appends the resulting events. A frame with non-finite coordinates
+  /// is untracked (ModelConfig::gap_policy says what happens to it).
   void push(const MotionFrame& frame, std::vector<Event>& events);
   std::vector<Event> push(const MotionFrame& frame);
 

@@ -12,7 +12,8 @@
 namespace hrc::collaboration::cli {
 
 const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete", "--progress-smooth",
-                                                   "--velocity", "--max-speedup", "--adapt", "--adapt-confidence", "--expect", "--expect-tolerance"};
+                                                   "--velocity", "--max-speedup", "--adapt", "--adapt-confidence", "--expect", "--expect-tolerance",
+                                                   "--max-gap", "--gap-policy"};
 const std::vector<std::string> kModelSwitchFlags = {"--no-monotonic", "--spring-confirm", "--no-lookahead"};
 const char* kModelFlagsHelp =
     "  --a X               trigger threshold coefficient, eps = a*n*spread (default see README), (0, 100]\n"
@@ -29,7 +30,11 @@ const char* kModelFlagsHelp =
     "  --adapt-confidence C  adopt a fired match only if its score d / eps <= C, (0, 1]\n"
     "  --expect S          expected-time acceptance: also accept a match with score in [1, S) that ends within\n"
     "                      D x its authored delay of when the authored clip says it should (0 = off), 0 or (1, 10]\n"
-    "  --expect-tolerance D  half-width of that window as a fraction of the authored delay, (0, 0.5]\n";
+    "  --expect-tolerance D  half-width of that window as a fraction of the authored delay, (0, 0.5]\n"
+    "  --max-gap S         tracking loss: untracked gaps are bridged (interpolated when tracking returns);\n"
+    "                      one longer than S seconds is reported (default 0.5), (0, 10]\n"
+    "  --gap-policy P      bridge (default) | hold (repeat the last tracked frame) | raw (pass untracked\n"
+    "                      frames to DTW unchanged: the model before tracking-loss handling)\n";
 
 bool Args::has(const std::string& s) const { return std::find(switches.begin(), switches.end(), s) != switches.end(); }
 
@@ -104,6 +109,15 @@ Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
   auto et = number_flag(a, "--expect-tolerance", cfg.trigger.expect_tolerance, 1e-6, 0.5);
   if (!et) return et.error();
   cfg.trigger.expect_tolerance = *et;
+  auto mg = number_flag(a, "--max-gap", cfg.max_gap_s, 1e-3, 10.0);
+  if (!mg) return mg.error();
+  cfg.max_gap_s = *mg;
+  if (auto gp = a.get("--gap-policy")) {
+    if (*gp == "bridge") cfg.gap_policy = GapPolicy::Bridge;
+    else if (*gp == "hold") cfg.gap_policy = GapPolicy::Hold;
+    else if (*gp == "raw") cfg.gap_policy = GapPolicy::Raw;
+    else return make_error(ErrorCode::InvalidArgument, "option --gap-policy = '" + *gp + "' (allowed: bridge, hold, raw)");
+  }
   if (auto th = a.get("--threshold")) {
     if (*th == "rel") cfg.trigger.threshold = ThresholdMode::RelativeToSpread;
     else if (*th == "abs") cfg.trigger.threshold = ThresholdMode::Absolute;
@@ -127,7 +141,8 @@ nlohmann::json to_json(const ModelConfig& c) {
           {"expect_max_score", c.trigger.expect_max_score}, {"expect_tolerance", c.trigger.expect_tolerance},
           {"sync_complete", c.sync_complete},
           {"monotonic_progress", c.progress.monotonic}, {"progress_smoothing", c.progress.smoothing},
-          {"lookahead_trigger", c.lookahead_trigger}};
+          {"lookahead_trigger", c.lookahead_trigger}, {"max_gap_s", c.max_gap_s},
+          {"gap_policy", c.gap_policy == GapPolicy::Bridge ? "bridge" : c.gap_policy == GapPolicy::Hold ? "hold" : "raw"}};
 }
 
 namespace {

@@ -3,9 +3,11 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "core/eval_metrics.hpp"
 #include "core/take_generator.hpp"
+#include "core/tracking_dropouts.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/commands.hpp"
 #include "tools/defaults.hpp"
@@ -35,10 +37,34 @@ nlohmann::json samples(const std::vector<PairEval>& pairs) {
   return {{"trigger_signed_error_ms", err}, {"progress_error_pct_every_4th", perr}};
 }
 
+/// Tracking loss injected into the acted takes (--dropout): its settings and what it did.
+struct Dropouts {
+  DropoutConfig cfg;
+  std::size_t frames{0}, lost{0};
+  std::size_t trigger_ends{0}, trigger_ends_lost{0};  // labelled trigger ends, those on a lost frame
+};
+
+/// Marks bursts of the acted take as untracked (seeded per user and take) and counts them.
+Result<Take> with_dropouts(const Take& act, std::size_t user, std::size_t take, Dropouts& d) {
+  Take out = act;
+  DropoutConfig c = d.cfg;
+  c.seed = d.cfg.seed * 1000003 + user * 101 + take;
+  auto lost = inject_dropouts(out.clip, c);
+  if (!lost) return lost.error();
+  d.frames += out.clip.size();
+  d.lost += *lost;
+  for (const auto& g : out.labels.groups)
+    if (g.type == GroupType::Trigger) {
+      ++d.trigger_ends;
+      d.trigger_ends_lost += !is_tracked(out.clip.frames[out.clip.index_at(g.end)]);
+    }
+  return out;
+}
+
 /// All ordered pairs (i != j) of the takes of each user; with examples > 0, every trigger group
 /// also gets that many examples from the user's other takes (neither i nor j, in take order).
 Result<std::vector<PairEval>> evaluate_users(const std::vector<std::vector<Take>>& users, const ModelConfig& cfg,
-                                             std::size_t examples = 0) {
+                                             std::size_t examples = 0, Dropouts* dropouts = nullptr) {
   std::vector<PairEval> out;
   for (std::size_t u = 0; u < users.size(); ++u) {
     for (std::size_t i = 0; i < users[u].size(); ++i)
@@ -47,7 +73,13 @@ Result<std::vector<PairEval>> evaluate_users(const std::vector<std::vector<Take>
         std::vector<const Take*> ex;
         for (std::size_t k = 0; k < users[u].size() && ex.size() < examples; ++k)
           if (k != i && k != j) ex.push_back(&users[u][k]);
-        auto r = evaluate_pair(users[u][i], users[u][j], cfg, ex);
+        std::optional<Take> lossy;
+        if (dropouts && dropouts->cfg.fraction > 0.0) {
+          auto t = with_dropouts(users[u][j], u, j, *dropouts);
+          if (!t) return t.error();
+          lossy = std::move(*t);
+        }
+        auto r = evaluate_pair(users[u][i], lossy ? *lossy : users[u][j], cfg, ex);
         if (!r) return r.error();
         out.push_back(std::move(*r));
       }
@@ -150,14 +182,18 @@ int cmd_generate(int argc, char** argv) {
 }
 
 int cmd_eval_generated(int argc, char** argv) {
-  const std::vector<std::string> vf = with({"--users", "--seed", "--takes", "--examples", "--report", "--png"}, kModelValueFlags);
+  const std::vector<std::string> vf = with({"--users", "--seed", "--takes", "--examples", "--report", "--png",
+                                            "--dropout", "--dropout-min", "--dropout-max"}, kModelValueFlags);
   const std::vector<std::string> sf = with({"--json", "--help", "--tune"}, kModelSwitchFlags);
   auto a = parse_args(argc, argv, 2, vf, sf);
   if (!a) return usage_error(a.error().message);
   if (a->has("--help")) {
     std::cout << "usage: hrc-collab eval-generated [--users N=12] [--seed S=1] [--takes K=4] [--examples E=0] [--tune]\n"
+                 "                                 [--dropout F [--dropout-min S=0.1] [--dropout-max S=1]]\n"
                  "                                 [--json] [--report out.json] [--png out.png] [model options]\n"
                  "Generates takes and evaluates every ordered (author, act) pair of each user.\n"
+                 "--dropout F: the tracker loses the user for about F of each acted take (bursts of\n"
+                 "  untracked frames, --dropout-min..--dropout-max s long), [0, 0.5]; see --max-gap, --gap-policy.\n"
                  "--examples E: each trigger group also gets E examples, the same gesture in the user's other\n"
                  "  takes (neither the author nor the acted one), so E <= K - 2.\n"
                  "--tune: grid-search a and confirm on 6 users of seed S+1000 (train), report on seed S.\n"
@@ -172,6 +208,16 @@ int cmd_eval_generated(int argc, char** argv) {
   if (!examples) return usage_error(examples.error().message);
   if (*examples != std::floor(*examples)) return usage_error("option --examples must be a whole number");
   const auto n_examples = static_cast<std::size_t>(*examples);
+  Dropouts drop;
+  for (auto [flag, field, def, lo] : {std::tuple{"--dropout", &drop.cfg.fraction, 0.0, 0.0},
+                                      std::tuple{"--dropout-min", &drop.cfg.min_s, 0.1, 1e-3},
+                                      std::tuple{"--dropout-max", &drop.cfg.max_s, 1.0, 1e-3}}) {
+    auto v = number_flag(*a, flag, def, lo, std::string(flag) == "--dropout" ? 0.5 : 10.0);
+    if (!v) return usage_error(v.error().message);
+    *field = *v;
+  }
+  if (drop.cfg.max_s < drop.cfg.min_s) return usage_error("option --dropout-max must be at least --dropout-min");
+  drop.cfg.seed = g->seed;
   nlohmann::json tuning = nlohmann::json::array();
   if (a->has("--tune")) {
     GeneratorConfig tg = *g;
@@ -199,10 +245,14 @@ int cmd_eval_generated(int argc, char** argv) {
   }
   auto users = generate_takes(*g);
   if (!users) return usage_error(users.error().message);
-  auto pairs = evaluate_users(*users, *cfg, n_examples);
+  auto pairs = evaluate_users(*users, *cfg, n_examples, &drop);
   if (!pairs) return usage_error(pairs.error().message);
   nlohmann::json report = summarize(*pairs);
   report["command"] = "eval-generated";
+  if (drop.cfg.fraction > 0.0)
+    report["dropout"] = {{"fraction", drop.cfg.fraction}, {"min_s", drop.cfg.min_s}, {"max_s", drop.cfg.max_s},
+                         {"lost_frames_pct", 100.0 * static_cast<double>(drop.lost) / static_cast<double>(std::max<std::size_t>(drop.frames, 1))},
+                         {"trigger_ends", drop.trigger_ends}, {"trigger_ends_untracked", drop.trigger_ends_lost}};
   report["users"] = g->users;
   report["seed"] = g->seed;
   report["examples"] = n_examples;
@@ -211,7 +261,11 @@ int cmd_eval_generated(int argc, char** argv) {
   report["samples"] = samples(*pairs);
   std::ostringstream text;
   text << "eval-generated users=" << g->users << " seed=" << g->seed << " a=" << cfg->trigger.a
-       << " confirm_s=" << cfg->trigger.confirm_s << "\n" << describe(report);
+       << " confirm_s=" << cfg->trigger.confirm_s << "\n";
+  if (report.contains("dropout"))
+    text << "dropouts: " << report["dropout"]["lost_frames_pct"].get<double>() << " % of acted frames untracked, "
+         << drop.trigger_ends_lost << " of " << drop.trigger_ends << " trigger ends untracked\n";
+  text << describe(report);
   return finish_report(*a, report, text.str());
 }
 
