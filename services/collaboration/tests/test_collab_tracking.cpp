@@ -222,3 +222,38 @@ TEST(TrackingLossTest, MaxGapOutsideItsRangeIsRefused) {
     EXPECT_EQ(st.error().message, "max_gap_s must be in (0, 10]");
   }
 }
+
+TEST(DropoutTest, FillingUntrackedFramesInterpolatesOrHoldsAsTheLiveModel) {
+  // Scalar x in coordinate 0 (the others 0): t = 0..6 s, frames 0, 2, 3 and 6 untracked.
+  const auto clip_with = [](std::initializer_list<double> xs) {
+    hc::MotionClip c;
+    c.rate_hz = 1.0;
+    double t = 0.0;
+    for (double x : xs) {
+      hc::MotionFrame f{t, hc::Vec9::Zero()};
+      if (std::isnan(x)) f.v.setConstant(kNaN);
+      else f.v(0) = x;
+      c.frames.push_back(f);
+      t += 1.0;
+    }
+    return c;
+  };
+  const auto xs = [](const hc::MotionClip& c) {
+    std::vector<double> out;
+    for (const auto& f : c.frames) out.push_back(f.v(0));
+    return out;
+  };
+  auto bridged = clip_with({kNaN, 1.0, kNaN, kNaN, 4.0, 10.0, kNaN});
+  EXPECT_EQ(hc::fill_untracked(bridged, hc::GapPolicy::Bridge), 4u);
+  // Between 1 (t = 1) and 4 (t = 4): 2 and 3; before the first tracked frame, and after the last: the nearest.
+  EXPECT_EQ(xs(bridged), (std::vector<double>{1.0, 1.0, 2.0, 3.0, 4.0, 10.0, 10.0}));
+  for (const auto& f : bridged.frames) EXPECT_TRUE(hc::is_tracked(f));
+  auto held = clip_with({kNaN, 1.0, kNaN, kNaN, 4.0, 10.0, kNaN});
+  EXPECT_EQ(hc::fill_untracked(held, hc::GapPolicy::Hold), 4u);
+  EXPECT_EQ(xs(held), (std::vector<double>{1.0, 1.0, 1.0, 1.0, 4.0, 10.0, 10.0}));
+  auto raw = clip_with({kNaN, 1.0});
+  EXPECT_EQ(hc::fill_untracked(raw, hc::GapPolicy::Raw), 0u);
+  EXPECT_FALSE(hc::is_tracked(raw.frames[0]));
+  auto none = clip_with({kNaN, kNaN});
+  EXPECT_EQ(hc::fill_untracked(none, hc::GapPolicy::Bridge), 0u);
+}

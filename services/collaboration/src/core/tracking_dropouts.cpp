@@ -1,5 +1,6 @@
 #include "core/tracking_dropouts.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -33,6 +34,26 @@ Result<std::size_t> inject_dropouts(MotionClip& clip, const DropoutConfig& cfg) 
     for (; i + 1 < clip.size() && clip.frames[i].t < end_t; ++i, ++lost) clip.frames[i].v.setConstant(nan);
   }
   return lost;
+}
+
+std::size_t fill_untracked(MotionClip& clip, GapPolicy policy) {
+  auto& fr = clip.frames;
+  const auto first = std::find_if(fr.begin(), fr.end(), [](const MotionFrame& f) { return is_tracked(f); });
+  if (policy == GapPolicy::Raw || first == fr.end()) return 0;
+  std::size_t filled = 0;
+  std::size_t prev = static_cast<std::size_t>(first - fr.begin());  // last tracked frame so far
+  for (std::size_t i = 0; i < prev; ++i, ++filled) fr[i].v = fr[prev].v;
+  for (std::size_t i = prev + 1; i < fr.size();) {
+    if (is_tracked(fr[i])) { prev = i++; continue; }
+    std::size_t next = i;
+    while (next < fr.size() && !is_tracked(fr[next])) ++next;
+    for (; i < next; ++i, ++filled) {
+      if (policy == GapPolicy::Hold || next == fr.size()) { fr[i].v = fr[prev].v; continue; }
+      const double w = (fr[i].t - fr[prev].t) / (fr[next].t - fr[prev].t);
+      fr[i].v = (1.0 - w) * fr[prev].v + w * fr[next].v;
+    }
+  }
+  return filled;
 }
 
 }  // namespace hrc::collaboration

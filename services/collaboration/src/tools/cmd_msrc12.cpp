@@ -1,4 +1,5 @@
 /// hrc-collab eval-msrc12: trigger detection and progress on real Kinect data (MSRC-12).
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "core/msrc12.hpp"
+#include "core/tracking_dropouts.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/commands.hpp"
 #include "tools/defaults.hpp"
@@ -19,7 +21,7 @@
 namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
@@ -144,7 +146,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "a, confirm, min duration, max speed-up (and with --per-gesture-a one a per gesture, 0.3-1.2) and the progress\n"
            "smoothing and user tempo on train only; figures are reported for both splits.\n"
            "--two-fold runs both folds one after the other (each tuned on its own train half) and reports, as\n"
-           "\"test\", the two held-out halves pooled: every person held out once; \"folds\" keeps each fold's report.\n";
+           "\"test\", the two held-out halves pooled: every person held out once; \"folds\" keeps each fold's report.\n"
+           "--dropout F [--dropout-min S=0.1] [--dropout-max S=1] [--gap-policy bridge|hold]: the tracker loses the\n"
+           "user for about F of every sequence ([0, 0.5], bursts of S s), and the lost frames are replaced as the\n"
+           "live model does (bridge: interpolated across the gap, the default; hold: the last tracked pose).\n";
     return a->has("--help") ? kExitOk : kExitUsage;
   }
   Msrc12Protocol proto = msrc12_defaults();
@@ -329,15 +334,41 @@ int cmd_eval_msrc12(int argc, char** argv) {
     std::cerr << "error: " << (dir / "sequences.csv").string() << " not found (expected the msrc12-head-hands layout)\n";
     return kExitUsage;
   }
+  DropoutConfig dropout;
+  if (!read_numbers({NumFlag{"--dropout", &dropout.fraction, 0, 0.5}, NumFlag{"--dropout-min", &dropout.min_s, 1e-3, 10},
+                     NumFlag{"--dropout-max", &dropout.max_s, 1e-3, 10}})) return kExitUsage;
+  if (dropout.max_s < dropout.min_s) { std::cerr << "error: option --dropout-max must be at least --dropout-min\n"; return kExitUsage; }
+  GapPolicy gap_policy = GapPolicy::Bridge;
+  if (auto gp = a->get("--gap-policy")) {
+    if (*gp != "bridge" && *gp != "hold") { std::cerr << "error: option --gap-policy = '" << *gp << "' (allowed: bridge, hold)\n"; return kExitUsage; }
+    gap_policy = *gp == "hold" ? GapPolicy::Hold : GapPolicy::Bridge;
+  }
   auto seqs = load_msrc12(dir, [](std::size_t i, std::size_t n) {
     if (i % 25 == 0 || i + 1 == n) std::cerr << "\rloading " << (i + 1) << "/" << n << std::flush;
   });
   std::cerr << "\n";
   if (!seqs) { std::cerr << "error: " << seqs.error().message << "\n"; return kExitUsage; }
+  nlohmann::json dropout_report;
+  if (dropout.fraction > 0.0) {  // tracking loss in every sequence, replaced as the live model does
+    std::size_t lost = 0, frames = 0;
+    for (std::size_t i = 0; i < seqs->size(); ++i) {
+      auto& clip = (*seqs)[i].clip;
+      DropoutConfig c = dropout;
+      c.seed = 1 + i;
+      lost += inject_dropouts(clip, c).value();
+      fill_untracked(clip, gap_policy);
+      frames += clip.size();
+    }
+    dropout_report = {{"fraction", dropout.fraction}, {"min_s", dropout.min_s}, {"max_s", dropout.max_s},
+                      {"gap_policy", gap_policy == GapPolicy::Hold ? "hold" : "bridge"},
+                      {"lost_frames_pct", 100.0 * static_cast<double>(lost) / static_cast<double>(std::max<std::size_t>(frames, 1))}};
+    std::cerr << "dropouts: " << dropout_report["lost_frames_pct"].get<double>() << " % of frames untracked\n";
+  }
   std::vector<FoldRun> folds;
   for (std::size_t parity : two_fold ? std::vector<std::size_t>{0, 1} : std::vector<std::size_t>{a->has("--swap-split") ? 1u : 0u}) {
     auto f = evaluate_fold(*a, dir, *seqs, proto, parity, max_pairs, embed, embed_adapt);
     if (!f) { std::cerr << "error: " << f.error().message << "\n"; return kExitUsage; }
+    if (!dropout_report.is_null()) f->report["dropout"] = dropout_report;
     folds.push_back(std::move(*f));
   }
   const auto fold_text = [](const FoldRun& f) {
@@ -359,6 +390,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                                   "is scored on the other; \"test\" pools both held-out halves, so every person is held out once"},
                         {"test", summarize_msrc(pooled, window_s)}, {"test_diagnostics", diagnostics(pooled, window_s)},
                         {"test_progress_by_actual_pct", progress_by_actual(pooled)}, {"folds", nlohmann::json::array()}};
+  if (!dropout_report.is_null()) report["dropout"] = dropout_report;
   std::vector<double> es;
   for (const auto& r : pooled) for (double e : r.errors_s) es.push_back(1000.0 * e);
   report["samples"] = {{"trigger_abs_error_ms_test", es}};
