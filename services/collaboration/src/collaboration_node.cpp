@@ -212,6 +212,7 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
   if (!tracked) f.v.setConstant(std::numeric_limits<double>::quiet_NaN());
   count_in();  // every received frame, also while no task is loaded
   std::lock_guard<std::mutex> lock(mutex_);
+  last_frame_wall_ = std::chrono::steady_clock::now();
   if (!session_) return;
   if (session_->mode() == Mode::HumanAuthoring) {
     if (auto st = session_->record(f); !st) {
@@ -221,7 +222,28 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
   } else if (session_->mode() == Mode::Action) {
     auto ev = session_->push(f);
     if (ev) handle_events(*ev);
+    // Frames resumed after a silence that the watchdog reported, with no gap in the frames' own
+    // clock (else the model reported TrackingRestored above).
+    if (tracking_lost_ && tracked && ev)
+      set_tracking_lost(false, "tracking restored: motion frames resumed");
   }
+}
+
+void CollaborationNode::on_tick() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!session_ || session_->mode() != Mode::Action || tracking_lost_) return;
+  const double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_frame_wall_).count();
+  if (silent_s > std::max(1.0, cfg_.model.max_gap_s))
+    set_tracking_lost(true, fmt::format("tracking lost: no motion frames for {:.1f} s; triggers wait, progress holds", silent_s));
+}
+
+void CollaborationNode::set_tracking_lost(bool lost, const std::string& message) {
+  if (lost == tracking_lost_) return;
+  tracking_lost_ = lost;
+  if (lost && phase_ == msg::TaskPhase::TASK_RUNNING) phase_ = msg::TaskPhase::TASK_PAUSED;
+  if (!lost && phase_ == msg::TaskPhase::TASK_PAUSED) phase_ = msg::TaskPhase::TASK_RUNNING;
+  set_degraded(lost, message);  // logs the warning / the recovery
+  publish_state(message);
 }
 
 void CollaborationNode::handle_events(const std::vector<Event>& events) {
@@ -261,16 +283,10 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
       out.speed_scaling = 1.0;
       if (robot_pub_->publish(out)) count_out();
     } else if (const auto* lost = std::get_if<TrackingLost>(&e)) {
-      if (phase_ == msg::TaskPhase::TASK_RUNNING) phase_ = msg::TaskPhase::TASK_PAUSED;
-      const std::string m = fmt::format("tracking lost: no tracked frame since t={:.3f}; triggers wait, progress holds",
-                                        lost->last_tracked);
-      HRC_LOG_WARN(log(), "{}", m);
-      publish_state(m);
+      set_tracking_lost(true, fmt::format("tracking lost: no tracked frame since t={:.3f}; triggers wait, progress holds",
+                                          lost->last_tracked));
     } else if (const auto* back = std::get_if<TrackingRestored>(&e)) {
-      if (phase_ == msg::TaskPhase::TASK_PAUSED) phase_ = msg::TaskPhase::TASK_RUNNING;
-      const std::string m = fmt::format("tracking restored at t={:.3f} after {:.2f} s", back->time, back->gap_s);
-      HRC_LOG_INFO(log(), "{}", m);
-      publish_state(m);
+      set_tracking_lost(false, fmt::format("tracking restored at t={:.3f} after {:.2f} s", back->time, back->gap_s));
     } else if (const auto* done = std::get_if<TaskCompleted>(&e)) {
       if (const auto ri = find_robot(task, done->robot))
         (void)store_->save_progress(task.name, done->robot, task.robots[*ri].full_sequence(task.clip.size()).size());
@@ -496,6 +512,9 @@ Status CollaborationNode::start_action(AuthoredTask task) {
   if (auto st = store_->set_meta(kMetaMode, "action"); !st) return st;
   session_.emplace(std::move(s));
   phase_ = msg::TaskPhase::TASK_RUNNING;
+  tracking_lost_ = false;
+  set_degraded(false);
+  last_frame_wall_ = std::chrono::steady_clock::now();  // the watchdog counts from here
   return {};
 }
 
@@ -513,6 +532,8 @@ Status CollaborationNode::op_stop(const Cmd&, const Args&) {
     case Mode::Action:
       if (auto st = session_->stop_action(); !st) return st;
       phase_ = msg::TaskPhase::TASK_ABORTED;
+      tracking_lost_ = false;
+      set_degraded(false);
       return store_->set_meta(kMetaMode, "authoring");
     case Mode::Preview: return session_->stop_preview();
     case Mode::RobotAuthoring: return session_->cancel_robot_authoring();

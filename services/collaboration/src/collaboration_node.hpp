@@ -6,6 +6,7 @@
 ///   perception/motion_frame  -> record (HumanAuthoring) or push (Action)
 ///   collaboration/authoring  -> authoring operations (record, group, trim, assign, act, save, ...)
 ///   collaboration/trigger, collaboration/sync_progress, collaboration/task_state, robot/command <- events
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -47,6 +48,8 @@ class CollaborationNode : public service::ServiceNode {
   CallbackReturn on_configure(config::Reader& cfg) override;
   CallbackReturn on_activate() override;
   void on_shutdown() override;
+  /// Tracker watchdog: in Action mode, no MotionFrame for max(1 s, model.max_gap_s) is tracking lost.
+  void on_tick() override;
 
  private:
   using Args = std::map<std::string, std::string>;
@@ -82,6 +85,9 @@ class CollaborationNode : public service::ServiceNode {
   Result<std::size_t> robot_index(const Args& args) const;
   void publish_state(const std::string& message);
   void publish_fault(const std::string& detail);
+  /// Tracking lost / back ("Beyond the paper" 17): task phase paused / running, service degraded /
+  /// recovered, TaskState message, log. No-op if already in that state.
+  void set_tracking_lost(bool lost, const std::string& message);
   std::int32_t robot_id(const std::string& robot) const;
 
   NodeConfig cfg_;
@@ -99,6 +105,8 @@ class CollaborationNode : public service::ServiceNode {
   std::optional<comm::Subscriber<hrc_collaboration::msg::AuthoringCommand>> command_sub_;
   hrc_collaboration::msg::TaskPhase phase_{hrc_collaboration::msg::TaskPhase::TASK_IDLE};
   std::string last_result_;
+  bool tracking_lost_{false};
+  std::chrono::steady_clock::time_point last_frame_wall_{};  // arrival of the last MotionFrame (or act)
 };
 
 }  // namespace hrc::collaboration

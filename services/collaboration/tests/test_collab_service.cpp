@@ -291,15 +291,24 @@ TEST_F(CollabServiceTest, AuthorOverDdsThenActFiresTriggersAndSynchronizes) {
 }
 
 TEST_F(CollabServiceTest, LostTrackingPausesTheTaskAndTheNextTriggerStillFires) {
-  // The tracker loses the user for the 1.2 s before G2 starts (all-zero points); the service
+  // No frame arrives after act: the watchdog reports it (task paused), and the first frame ends it.
+  // Then the tracker loses the user for the 1.2 s before G2 starts (all-zero points); the service
   // reports it with the task paused, then the return, and G1, G2, G3 fire as without the gap.
   ASSERT_NO_FATAL_FAILURE(start_service());
   ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
   expect_ok(command("act", {}), "act");
+  const auto has_state = [&](const char* text, cm::TaskPhase phase) {
+    for (const auto& st : states)
+      if (st.message.find(text) != std::string::npos && st.phase == phase) return true;
+    return false;
+  };
+  ASSERT_TRUE(wait_for([&] { return has_state("no motion frames for", cm::TaskPhase::TASK_PAUSED); }, 5s)) << svc->transcript();
   const auto& b = takes().act;
+  play(b, 0, 3);
+  ASSERT_TRUE(wait_for([&] { return has_state("motion frames resumed", cm::TaskPhase::TASK_RUNNING); }, 5s)) << svc->transcript();
   const double g2 = label(b, "G2").start;
   ASSERT_GT(g2 - 1.2, label(b, "G1").end);
-  play(b, 0, b.clip.size(), {}, [&](double t) { return t >= g2 - 1.2 && t < g2; });
+  play(b, 3, b.clip.size(), {}, [&](double t) { return t >= g2 - 1.2 && t < g2; });
   ASSERT_TRUE(wait_for([&] { return fired.size() >= 3; }, 10s)) << svc->transcript();
   std::lock_guard<std::mutex> lock(m);
   for (const char* g : {"G1", "G2", "G3"}) {
@@ -309,8 +318,8 @@ TEST_F(CollabServiceTest, LostTrackingPausesTheTaskAndTheNextTriggerStillFires) 
   }
   std::optional<cm::TaskState> lost, back;
   for (const auto& st : states) {
-    if (!lost && st.message.find("tracking lost") != std::string::npos) lost = st;
-    if (!back && st.message.find("tracking restored") != std::string::npos) back = st;
+    if (!lost && st.message.find("tracking lost: no tracked frame") != std::string::npos) lost = st;
+    if (!back && st.message.find("tracking restored at t=") != std::string::npos) back = st;
   }
   ASSERT_TRUE(lost) << svc->transcript();
   ASSERT_TRUE(back) << svc->transcript();
