@@ -285,6 +285,11 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
     } else if (const auto* lost = std::get_if<TrackingLost>(&e)) {
       set_tracking_lost(true, fmt::format("tracking lost: no tracked frame since t={:.3f}; triggers wait, progress holds",
                                           lost->last_tracked));
+    } else if (const auto* rs = std::get_if<StreamRestarted>(&e)) {
+      const std::string m = fmt::format("tracker clock went back from t={:.3f} to t={:.3f}: stream restarted, triggers re-armed",
+                                        rs->previous, rs->time);
+      HRC_LOG_WARN(log(), "{}", m);
+      publish_state(m);
     } else if (const auto* back = std::get_if<TrackingRestored>(&e)) {
       set_tracking_lost(false, fmt::format("tracking restored at t={:.3f} after {:.2f} s", back->time, back->gap_s));
     } else if (const auto* done = std::get_if<TaskCompleted>(&e)) {

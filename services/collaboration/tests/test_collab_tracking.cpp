@@ -257,3 +257,31 @@ TEST(DropoutTest, FillingUntrackedFramesInterpolatesOrHoldsAsTheLiveModel) {
   auto none = clip_with({kNaN, kNaN});
   EXPECT_EQ(hc::fill_untracked(none, hc::GapPolicy::Bridge), 0u);
 }
+
+TEST(TrackingLossTest, ATrackerWhoseClockStartsAgainIsANewStream) {
+  // Half a gesture on the old clock (t = 100 s ...), then the tracker restarts at t = 0 and the user
+  // performs the whole gesture. Before, every frame older than the last one was dropped, for good.
+  auto model = hc::CollaborationModel::create(semicircle_task(), {});
+  ASSERT_TRUE(model) << model.error().message;
+  const auto gesture = semicircle_frames(1.0, 40);
+  std::vector<hc::Event> ev;
+  for (std::size_t i = 0; i < 70; ++i) model->push({100.0 + static_cast<double>(i) / 90.0, gesture[i]}, ev);
+  EXPECT_TRUE(fired(ev).empty());
+  ev.clear();
+  model->push({0.3, gesture[69]}, ev);  // 0.3 s back would be dropped; 100 s back restarts
+  ASSERT_FALSE(ev.empty());
+  const auto* r = std::get_if<hc::StreamRestarted>(&ev.front());
+  ASSERT_NE(r, nullptr);
+  EXPECT_DOUBLE_EQ(r->time, 0.3);
+  EXPECT_DOUBLE_EQ(r->previous, 100.0 + 69.0 / 90.0);
+  ev.clear();
+  for (std::size_t i = 0; i < gesture.size(); ++i) model->push({1.0 + static_cast<double>(i) / 90.0, gesture[i]}, ev);
+  const auto f = fired(ev);
+  ASSERT_EQ(f.size(), 1u);
+  EXPECT_NEAR(f[0], 1.0 + 99.0 / 90.0, 0.2);
+  for (const auto& e : ev) EXPECT_FALSE(std::holds_alternative<hc::StreamRestarted>(e));  // once
+  // A small step back (out-of-order delivery) is dropped, not a restart.
+  ev.clear();
+  model->push({1.0 + 139.0 / 90.0 - 0.2, gesture[0]}, ev);
+  EXPECT_TRUE(ev.empty());
+}

@@ -1,6 +1,7 @@
 #include "core/collaboration_model.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
 #include <optional>
 #include <string>
@@ -74,6 +75,9 @@ struct CollaborationModel::Impl {
   double last_t{0.0};         // time of the last stepped frame
   TrackingGap gaps{0.5};      // tracking loss (gap_policy Bridge)
   std::optional<Vec9> last_tracked;  // gap_policy Hold
+  std::optional<double> latest_t;    // latest finite frame time received
+
+  void restart_stream();
 
 
   void compile_trigger(CompiledGroup& cg);
@@ -137,6 +141,24 @@ void CollaborationModel::Impl::fire(Runner& r, std::size_t idx, double t, double
 void CollaborationModel::Impl::complete(Runner& r, double t, std::vector<Event>& ev) {
   const bool keep = r.lookahead_armed;
   activate(r, r.current + 1, t, ev, keep);
+}
+
+// The tracker's clock went back (a restarted tracker): a new stream. Matches and confirmation
+// waits on the old clock cannot continue on the new one, so the armed detectors start afresh, as at
+// activation; progress keeps its alignment (it does not use time).
+void CollaborationModel::Impl::restart_stream() {
+  resampler.reset();
+  gaps = TrackingGap(cfg.max_gap_s);
+  last_tracked.reset();
+  recent.clear();
+  for (auto& r : runners) {
+    if (r.current >= r.groups.size()) continue;
+    auto& g = r.groups[r.current];
+    CompiledGroup* armed = g.trigger ? &g : r.lookahead_armed ? &r.groups[r.current + 1] : nullptr;
+    if (!armed) continue;
+    armed->trigger->reset();
+    armed->expect_pending = cfg.trigger.expect_max_score > 0.0;
+  }
 }
 
 void CollaborationModel::Impl::step(Runner& r, const MotionFrame& f, std::vector<Event>& ev) {
@@ -221,6 +243,15 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
 
 void CollaborationModel::push(const MotionFrame& input, std::vector<Event>& events) {
   MotionFrame frame = input;
+  if (std::isfinite(frame.t)) {
+    if (impl_->latest_t && frame.t < *impl_->latest_t - impl_->cfg.max_gap_s) {
+      events.push_back(StreamRestarted{frame.t, *impl_->latest_t});
+      impl_->restart_stream();
+      impl_->latest_t = frame.t;
+    } else {
+      impl_->latest_t = impl_->latest_t ? std::max(*impl_->latest_t, frame.t) : frame.t;
+    }
+  }
   if (impl_->cfg.gap_policy == GapPolicy::Hold) {
     if (is_tracked(frame)) impl_->last_tracked = frame.v;
     else if (impl_->last_tracked && std::isfinite(frame.t)) frame.v = *impl_->last_tracked;
