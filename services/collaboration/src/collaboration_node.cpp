@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -187,10 +188,13 @@ Status CollaborationNode::resume_at_start() {
     return {};
   }
   const auto groups = task->current_group;
+  const auto progress = task->current_progress;
   if (auto st = start_action(std::move(*task)); !st) return st;
   std::string where;
-  for (std::size_t r = 0; r < groups.size(); ++r)
+  for (std::size_t r = 0; r < groups.size(); ++r) {
     where += (r ? ", " : "") + session_->task().robots[r].robot() + " at group " + std::to_string(groups[r]);
+    if (r < progress.size() && progress[r] > 0.0) where += fmt::format(" (progress {:.2f})", progress[r]);
+  }
   last_result_ = "resumed task '" + name + "': " + where;
   HRC_LOG_INFO(log(), "{}", last_result_);
   return {};
@@ -262,6 +266,13 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
       out.detail = bounded("robot=" + tf->robot + " distance=" + std::to_string(tf->distance), 256);
       if (trigger_pub_->publish(out)) count_out();
     } else if (const auto* sp = std::get_if<SyncProgress>(&e)) {
+      // Resume inside the group after a restart: the progress, every kProgressSaveStep.
+      auto& saved = saved_progress_.try_emplace(sp->robot, std::numeric_limits<std::size_t>::max(), 0.0).first->second;
+      if (saved.first != sp->group || sp->progress >= saved.second + kProgressSaveStep) {
+        if (auto st = store_->save_group_progress(task.name, sp->robot, sp->group, sp->progress); !st)
+          report_error(st.error().message);
+        saved = {sp->group, sp->progress};
+      }
       const auto ri = find_robot(task, sp->robot);
       msg::SyncProgress out;
       out.robot_id = robot_id(sp->robot);
@@ -518,6 +529,7 @@ Status CollaborationNode::start_action(AuthoredTask task) {
   session_.emplace(std::move(s));
   phase_ = msg::TaskPhase::TASK_RUNNING;
   tracking_lost_ = false;
+  saved_progress_.clear();
   set_degraded(false);
   last_frame_wall_ = std::chrono::steady_clock::now();  // the watchdog counts from here
   return {};
@@ -528,6 +540,7 @@ Status CollaborationNode::op_act(const Cmd&, const Args&) {
     return make_error(ErrorCode::NotAllowed, std::string("operation Act is not allowed in ") + to_string(session_->mode()) + " mode");
   AuthoredTask task = session_->task();
   task.current_group.clear();  // a fresh run starts at the first group
+  task.current_progress.clear();
   if (auto st = store_->save(task); !st) return st;
   return start_action(std::move(task));
 }

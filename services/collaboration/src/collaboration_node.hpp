@@ -106,6 +106,9 @@ class CollaborationNode : public service::ServiceNode {
   hrc_collaboration::msg::TaskPhase phase_{hrc_collaboration::msg::TaskPhase::TASK_IDLE};
   std::string last_result_;
   bool tracking_lost_{false};
+  /// Per robot: the group and progress last written to the store (SyncProgress, throttled).
+  std::map<std::string, std::pair<std::size_t, double>> saved_progress_;
+  static constexpr double kProgressSaveStep = 0.05;
   std::chrono::steady_clock::time_point last_frame_wall_{};  // arrival of the last MotionFrame (or act)
 };
 

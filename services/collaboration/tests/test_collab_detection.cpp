@@ -481,3 +481,30 @@ TEST(ConfirmGainTest, SmallImprovementsOnAHeldPoseDoNotPostponeTheFiring) {
       {&hc::TriggerConfig::confirm_min_gain, -0.01, "trigger.confirm_min_gain must be in [0, 0.5]"},
   });
 }
+
+TEST(ProgressResumeTest, ResumingAtAProgressAlignsFromThereAndNeverReportsLess) {
+  // Group: x = 0, 1, ..., 9 (samples 1..10). A live frame at x = 6 (sample 7):
+  // resumed at 0.5 (alignment from sample 5): d_5 = 2, d_6 = 1, d_7 = 1, d_8 = 2 (normalised by the
+  // samples since, 1 / sqrt(i - 5): 2, 1, 0.71, 1.15), so progress 0.7. Fresh: d_i / sqrt(i) is
+  // smallest at i = 1 (6 / 1), so progress 0.1.
+  std::vector<hc::Vec2> line;
+  for (int i = 0; i < 10; ++i) line.emplace_back(i, 0.0);
+  hc::ProgressEstimator fresh(first_two(), line, {}), resumed(first_two(), line, {});
+  resumed.reset(1.0, 0.5);
+  EXPECT_DOUBLE_EQ(resumed.progress(), 0.5);
+  EXPECT_DOUBLE_EQ(fresh.push(at(6, 0)), 0.1);
+  EXPECT_DOUBLE_EQ(resumed.push(at(6, 0)), 0.7);
+  // A pose behind the resume point cannot pull it back: at x = 1 the best resumed cell is sample 5.
+  hc::ProgressEstimator behind(first_two(), line, {});
+  behind.reset(1.0, 0.5);
+  EXPECT_DOUBLE_EQ(behind.push(at(1, 0)), 0.5);
+  hc::ProgressConfig free;
+  free.monotonic = false;
+  hc::ProgressEstimator unclamped(first_two(), line, free);
+  unclamped.reset(1.0, 0.5);
+  EXPECT_DOUBLE_EQ(unclamped.push(at(1, 0)), 0.5);  // the alignment itself starts at sample 5
+  // Out-of-range starts are clamped, not trusted.
+  hc::ProgressEstimator odd(first_two(), line, {});
+  odd.reset(1.0, 7.0);
+  EXPECT_DOUBLE_EQ(odd.progress(), 1.0);
+}

@@ -191,6 +191,46 @@ TEST(TaskStoreTest, ResumeAfterRestartFromSavedProgress) {
   EXPECT_EQ(model.current_groups(), before);
 }
 
+TEST(TaskStoreTest, ProgressInsideASynchronizeGroupSurvivesARestart) {
+  // The model is in a Synchronize / Empty group at 14 s; its progress there is stored (as the
+  // service does, throttled), and a model created from the reloaded task resumes at it.
+  TempDb db;
+  auto task = make_task();
+  task.current_group.clear();
+  std::size_t group = 0;
+  double progress = 0.0;
+  {
+    auto store = hc::TaskStore::open(db.path).value();
+    auto model = hc::CollaborationModel::create(task, {}).value();
+    for (const auto& f : task.clip.frames) {
+      if (f.t > 14.0) break;
+      for (const auto& e : model.push(f))
+        if (auto* p = std::get_if<hc::SyncProgress>(&e); p && p->robot == "arm") { group = p->group; progress = p->progress; }
+    }
+    ASSERT_EQ(model.current_groups()[0], group);
+    ASSERT_GT(progress, 0.1);
+    ASSERT_LT(progress, 0.95);
+    EXPECT_DOUBLE_EQ(model.current_progress()[0], progress);
+    task.current_group = model.current_groups();
+    task.current_progress = model.current_progress();
+    ASSERT_TRUE(store.save(task));
+    // A fraction outside [0, 1] is refused and the stored one is kept.
+    const auto bad = store.save_group_progress(task.name, "arm", group, 1.5);
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().message.find("must be in [0, 1]"), std::string::npos) << bad.error().message;
+  }
+  auto store = hc::TaskStore::open(db.path).value();
+  auto loaded = store.load(task.name).value();
+  ASSERT_EQ(loaded.current_progress.size(), task.robots.size());
+  EXPECT_DOUBLE_EQ(loaded.current_progress[0], progress);
+  auto model = hc::CollaborationModel::create(loaded, {}).value();
+  EXPECT_EQ(model.current_groups()[0], group);
+  EXPECT_DOUBLE_EQ(model.current_progress()[0], progress);
+  // Progress recorded in another group than the current one is not applied.
+  ASSERT_TRUE(store.save_progress(task.name, "arm", group + 1));
+  EXPECT_DOUBLE_EQ(store.load(task.name).value().current_progress[0], 0.0);
+}
+
 TEST(TaskStoreTest, MetaValuesSurviveReopenAndReplace) {
   TempDb db;
   {

@@ -476,4 +476,60 @@ TEST_F(CollabServiceTest, ResumesAtTheSavedGroupAfterSigkill) {
   EXPECT_FALSE(fired_at("G2"));
 }
 
+TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
+  // SIGKILL when S1 (carry) is past half way. After the restart S1 resumes at its stored progress
+  // (the service stores it every 0.05), so the robot's set-points do not go back to the start.
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  expect_ok(command("act", {}), "act");
+  const auto& b = takes().act;
+  const auto s1_progress = [&] {
+    float p = -1.0f;
+    if (const auto s1 = step_of("S1"))
+      for (const auto& sp : progress)
+        if (sp.step_index == *s1) p = std::max(p, sp.progress);
+    return p;
+  };
+  const std::size_t stopped = play(b, 0, b.clip.size(), [&] { return s1_progress() >= 0.5f; });
+  ASSERT_LT(stopped, b.clip.size()) << "S1 never reached 0.5\n" << svc->transcript();
+  ASSERT_TRUE(command("status", {}));  // every frame sent so far is handled by now
+  float before = 0.0f;
+  std::uint32_t s1 = 0;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    before = s1_progress();
+    s1 = *step_of("S1");
+  }
+  svc->kill(SIGKILL);
+  ASSERT_TRUE(svc->wait(5s));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    states.clear();
+    progress.clear();
+  }
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  std::optional<cm::TaskState> resumed;
+  ASSERT_TRUE(wait_for([&] {
+    for (const auto& st : states)
+      if (st.message.find("resumed task 'assembly'") != std::string::npos) resumed = st;
+    return resumed.has_value();
+  }, 5s)) << svc->transcript();
+  EXPECT_EQ(resumed->step_index, s1);
+  EXPECT_NE(resumed->message.find("(progress 0."), std::string::npos) << resumed->message;
+
+  play(b, stopped, b.clip.size());
+  ASSERT_TRUE(wait_for([&] {
+    for (const auto& sp : progress)
+      if (sp.step_index == s1 && sp.progress >= 0.9f) return true;
+    return false;
+  }, 10s)) << svc->transcript();
+  std::lock_guard<std::mutex> lock(m);
+  std::vector<float> after;
+  for (const auto& sp : progress)
+    if (sp.step_index == s1) after.push_back(sp.progress);
+  ASSERT_FALSE(after.empty());
+  EXPECT_GE(after.front(), before - 0.05f - 1e-4f) << "S1 restarted from " << after.front() << ", it was at " << before;
+  for (std::size_t k = 1; k < after.size(); ++k) EXPECT_GE(after[k], after[k - 1]) << k;
+}
+
 }  // namespace

@@ -20,6 +20,9 @@ struct AuthoredTask {
   /// Slope constraint authored with the task (TriggerConfig::max_speedup: 0 = off, else [1, 10]);
   /// when set it overrides the model configuration's value. JSON: "trigger": {"max_speedup": R}.
   std::optional<int> max_speedup;
+  /// per robot: progress within its current Synchronize / Empty group, [0, 1]; may be empty (0).
+  /// Kept by the TaskStore (group_progress), not in the task JSON.
+  std::vector<double> current_progress;
 };
 
 /// Finds the robot's sequence by name.

@@ -165,6 +165,7 @@ Status AuthoringSession::trim(std::size_t begin, std::size_t end) {
   task_.clip = std::move(*clip);
   for (auto& ts : task_.robots) ts.on_trim(begin, end);
   task_.current_group.clear();
+  task_.current_progress.clear();
   return {};
 }
 
@@ -245,6 +246,7 @@ Result<std::vector<Event>> AuthoringSession::push(const MotionFrame& frame) {
   if (mode_ != Mode::Action) return make_error(ErrorCode::NotAllowed, "push is only allowed in Action mode");
   auto ev = model_->push(frame);
   task_.current_group = model_->current_groups();
+  task_.current_progress = model_->current_progress();
   return ev;
 }
 
@@ -256,6 +258,7 @@ Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot) {
   auto found = model_->teach_missed(robot, out.events);
   if (!found) return found.error();
   task_.current_group = model_->current_groups();
+  task_.current_progress = model_->current_progress();
   if (!*found) {
     out.note = "no performance of the group in the last " + std::to_string(static_cast<int>(kTeachSearchSeconds)) +
                " s long enough to learn from; nothing stored";

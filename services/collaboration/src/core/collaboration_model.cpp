@@ -236,7 +236,8 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
   CollaborationModel model(std::move(impl));
   for (std::size_t ri = 0; ri < task.robots.size(); ++ri) {
     const std::size_t start = ri < task.current_group.size() ? task.current_group[ri] : 0;
-    if (auto st = model.set_current_group(task.robots[ri].robot(), start); !st) return st.error();
+    const double progress = ri < task.current_progress.size() ? task.current_progress[ri] : 0.0;
+    if (auto st = model.set_current_group(task.robots[ri].robot(), start, progress); !st) return st.error();
   }
   return model;
 }
@@ -333,7 +334,16 @@ std::vector<std::size_t> CollaborationModel::current_groups() const {
   return out;
 }
 
-Status CollaborationModel::set_current_group(const std::string& robot, std::size_t group) {
+std::vector<double> CollaborationModel::current_progress() const {
+  std::vector<double> out;
+  for (const auto& r : impl_->runners)
+    out.push_back(r.current < r.groups.size() && r.groups[r.current].progress ? r.groups[r.current].progress->progress() : 0.0);
+  return out;
+}
+
+Status CollaborationModel::set_current_group(const std::string& robot, std::size_t group, double progress) {
+  if (!(progress >= 0.0 && progress <= 1.0))
+    return make_error(ErrorCode::OutOfRange, "progress " + std::to_string(progress) + " of robot '" + robot + "' outside [0, 1]");
   for (auto& r : impl_->runners) {
     if (r.robot != robot) continue;
     if (group > r.groups.size())
@@ -342,6 +352,7 @@ Status CollaborationModel::set_current_group(const std::string& robot, std::size
     std::vector<Event> ignored;
     r.done_reported = false;
     impl_->activate(r, group, 0.0, ignored, false);
+    if (group < r.groups.size() && r.groups[group].progress) r.groups[group].progress->reset(1.0, progress);
     return {};
   }
   return make_error(ErrorCode::NotFound, "no robot named '" + robot + "'");

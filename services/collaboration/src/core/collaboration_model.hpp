@@ -105,8 +105,11 @@ class CollaborationModel {
 
   /// Current full-sequence group index per robot (persist it to resume).
   std::vector<std::size_t> current_groups() const;
-  /// Jumps a robot to a group (resume after restart); resets detectors.
-  Status set_current_group(const std::string& robot, std::size_t group);
+  /// Per robot: progress of its current Synchronize / Empty group (0 for a Trigger group or done).
+  std::vector<double> current_progress() const;
+  /// Jumps a robot to a group (resume after restart); resets detectors. progress: where a
+  /// Synchronize / Empty group resumes, [0, 1] (ProgressEstimator::reset); ignored for a Trigger.
+  Status set_current_group(const std::string& robot, std::size_t group, double progress = 0.0);
   /// Full sequence of a robot (user groups + Empty fillers).
   const std::vector<Group>& sequence(std::size_t robot) const;
   std::size_t robot_count() const;

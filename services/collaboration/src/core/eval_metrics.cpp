@@ -98,7 +98,7 @@ Result<PairEval> evaluate_pair(const Take& author, const Take& act, const ModelC
   if (!seq) return make_error(seq.error().code, author.name + ": " + seq.error().message);
   for (const Take* ex : examples)
     if (auto st = add_examples(*seq, *ex, rate); !st) return st.error();
-  AuthoredTask task{author.name, std::move(*clip), {std::move(*seq)}, {}, std::nullopt};
+  AuthoredTask task{author.name, std::move(*clip), {std::move(*seq)}, {}, std::nullopt, {}};
   auto model = CollaborationModel::create(task, cfg);
   if (!model) return model.error();
   const auto& full = model->sequence(0);

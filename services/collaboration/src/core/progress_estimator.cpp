@@ -24,13 +24,16 @@ ProgressEstimator::ProgressEstimator(PcaProjection projection, std::vector<Vec2>
   reset();
 }
 
-void ProgressEstimator::reset(double tempo) {
+void ProgressEstimator::reset(double tempo, double start) {
   if (!(tempo > 0.0) || !std::isfinite(tempo)) tempo = 1.0;
-  prev_.assign(curve_.size() + 1, kInf);
-  cur_.assign(curve_.size() + 1, kInf);
-  prev_[0] = 0.0;  // D[0][0] = 0: the first live frame aligns with the group start
-  progress_ = 0.0;
-  track_p_ = 0.0;
+  start = std::isfinite(start) ? std::clamp(start, 0.0, 1.0) : 0.0;
+  const std::size_t n = curve_.size();
+  start_ = std::min(n, static_cast<std::size_t>(std::lround(start * static_cast<double>(n))));
+  prev_.assign(n + 1, kInf);
+  cur_.assign(n + 1, kInf);
+  prev_[start_] = 0.0;  // D[0][0] = 0: the first live frame aligns with the group start (or the resumed sample)
+  progress_ = n == 0 ? 0.0 : static_cast<double>(start_) / static_cast<double>(n);
+  track_p_ = progress_;
   track_v_ = curve_.empty() ? 0.0 : tempo / static_cast<double>(curve_.size());
 }
 
@@ -41,9 +44,9 @@ double ProgressEstimator::push(const Vec9& v) {
   cur_[0] = kInf;
   double best = kInf;
   std::size_t arg = 1;
-  for (std::size_t i = 1; i <= n; ++i) {
+  for (std::size_t i = std::max<std::size_t>(1, start_); i <= n; ++i) {
     cur_[i] = (curve_[i - 1] - f).norm() + std::min({prev_[i], prev_[i - 1], cur_[i - 1]});
-    const double score = cur_[i] * norm_[i];
+    const double score = cur_[i] * norm_[std::max<std::size_t>(1, i - start_)];
     if (score < best) { best = score; arg = i; }
   }
   std::swap(prev_, cur_);

@@ -33,8 +33,10 @@ class ProgressEstimator {
   ProgressEstimator(PcaProjection projection, std::vector<Vec2> curve, ProgressConfig cfg);
   /// Restarts the group. tempo: the alpha-beta tracker (smoothing > 0) starts predicting at
   /// tempo x the authored rate (e.g. the authored / the user's last duration of this group); a
-  /// non-positive or non-finite tempo means 1.
-  void reset(double tempo = 1.0);
+  /// non-positive or non-finite tempo means 1. start: resume the group at this progress, [0, 1]
+  /// (after a service restart): the alignment begins at sample round(start x n) instead of the
+  /// group start, with d_i normalised by the samples matched since, and the output never lower.
+  void reset(double tempo = 1.0, double start = 0.0);
   /// Feeds one frame; returns progress in (0, 1].
   double push(const Vec9& v);
   double progress() const { return progress_; }
@@ -44,6 +46,7 @@ class ProgressEstimator {
   std::vector<Vec2> curve_;
   ProgressConfig cfg_;
   std::vector<double> prev_, cur_, norm_;
+  std::size_t start_{0};  // template samples already matched when the alignment began
   double progress_{0.0};
   double track_p_{0.0}, track_v_{0.0};  // alpha-beta state: progress and progress per frame
 };

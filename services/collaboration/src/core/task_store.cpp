@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
+
 #include "core/task_json.hpp"
 
 namespace hrc::collaboration {
@@ -19,6 +21,7 @@ class Stmt {
   sqlite3_stmt* get() const { return s_; }
   void bind(int i, const std::string& v) { sqlite3_bind_text(s_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT); }
   void bind(int i, sqlite3_int64 v) { sqlite3_bind_int64(s_, i, v); }
+  void bind(int i, double v) { sqlite3_bind_double(s_, i, v); }
   int step() { return sqlite3_step(s_); }
 
  private:
@@ -35,6 +38,8 @@ constexpr const char* kSchemaSql =
     " updated TEXT DEFAULT CURRENT_TIMESTAMP);"
     "CREATE TABLE IF NOT EXISTS progress(task TEXT NOT NULL, robot TEXT NOT NULL,"
      " group_index INTEGER NOT NULL, PRIMARY KEY(task, robot));"
+    "CREATE TABLE IF NOT EXISTS group_progress(task TEXT NOT NULL, robot TEXT NOT NULL,"
+    " group_index INTEGER NOT NULL, fraction REAL NOT NULL, PRIMARY KEY(task, robot));"
     "CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);";
 
 }  // namespace
@@ -69,8 +74,11 @@ Status TaskStore::save(const AuthoredTask& task) {
   st.bind(1, task.name);
   st.bind(2, task_to_json(task));
   if (st.step() != SQLITE_DONE) return db_error(impl_->db, "save '" + task.name + "'");
-  for (std::size_t i = 0; i < task.current_group.size() && i < task.robots.size(); ++i)
+  for (std::size_t i = 0; i < task.current_group.size() && i < task.robots.size(); ++i) {
     if (auto s = save_progress(task.name, task.robots[i].robot(), task.current_group[i]); !s) return s;
+    const double p = i < task.current_progress.size() ? task.current_progress[i] : 0.0;
+    if (auto s = save_group_progress(task.name, task.robots[i].robot(), task.current_group[i], p); !s) return s;
+  }
   return {};
 }
 
@@ -83,8 +91,16 @@ Result<AuthoredTask> TaskStore::load(const std::string& name) const {
   auto task = task_from_json(txt ? txt : "");
   if (!task) return task.error();
   task->current_group.resize(task->robots.size(), 0);
-  for (std::size_t i = 0; i < task->robots.size(); ++i)
+  task->current_progress.assign(task->robots.size(), 0.0);
+  for (std::size_t i = 0; i < task->robots.size(); ++i) {
     if (auto g = load_progress(name, task->robots[i].robot())) task->current_group[i] = *g;
+    Stmt gp(impl_->db, "SELECT group_index, fraction FROM group_progress WHERE task = ? AND robot = ?");
+    if (!gp.ok()) return db_error(impl_->db, "prepare load group_progress");
+    gp.bind(1, name);
+    gp.bind(2, task->robots[i].robot());
+    if (gp.step() == SQLITE_ROW && static_cast<std::size_t>(sqlite3_column_int64(gp.get(), 0)) == task->current_group[i])
+      task->current_progress[i] = std::clamp(sqlite3_column_double(gp.get(), 1), 0.0, 1.0);
+  }
   return task;
 }
 
@@ -97,7 +113,8 @@ Result<std::vector<std::string>> TaskStore::list() const {
 }
 
 Status TaskStore::remove(const std::string& name) {
-  for (const char* sql : {"DELETE FROM tasks WHERE name = ?", "DELETE FROM progress WHERE task = ?"}) {
+  for (const char* sql : {"DELETE FROM tasks WHERE name = ?", "DELETE FROM progress WHERE task = ?",
+                          "DELETE FROM group_progress WHERE task = ?"}) {
     Stmt st(impl_->db, sql);
     if (!st.ok()) return db_error(impl_->db, "prepare remove");
     st.bind(1, name);
@@ -113,6 +130,21 @@ Status TaskStore::save_progress(const std::string& task, const std::string& robo
   st.bind(2, robot);
   st.bind(3, static_cast<sqlite3_int64>(group));
   if (st.step() != SQLITE_DONE) return db_error(impl_->db, "save_progress");
+  return {};
+}
+
+Status TaskStore::save_group_progress(const std::string& task, const std::string& robot, std::size_t group,
+                                      double fraction) {
+  if (!(fraction >= 0.0 && fraction <= 1.0))
+    return make_error(ErrorCode::InvalidArgument, "task store: group progress of '" + task + "'/'" + robot + "' is " +
+                                                      std::to_string(fraction) + ", must be in [0, 1]");
+  Stmt st(impl_->db, "INSERT OR REPLACE INTO group_progress(task, robot, group_index, fraction) VALUES(?, ?, ?, ?)");
+  if (!st.ok()) return db_error(impl_->db, "prepare save_group_progress");
+  st.bind(1, task);
+  st.bind(2, robot);
+  st.bind(3, static_cast<sqlite3_int64>(group));
+  st.bind(4, fraction);
+  if (st.step() != SQLITE_DONE) return db_error(impl_->db, "save_group_progress");
   return {};
 }
 

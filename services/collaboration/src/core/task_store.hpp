@@ -13,7 +13,8 @@
 namespace hrc::collaboration {
 
 /// A small SQLite-backed store. One file, tables `tasks(name, json, updated)`,
-/// `progress(task, robot, group_index)` and `meta(key, value)`. Not thread-safe; use one per thread.
+/// `progress(task, robot, group_index)`, `group_progress(task, robot, group_index, fraction)` and
+/// `meta(key, value)`. Not thread-safe; use one per thread.
 class TaskStore {
  public:
   /// Opens (creates) the database file; ":memory:" works too.
@@ -24,7 +25,8 @@ class TaskStore {
 
   /// Inserts or replaces the task (its JSON, including current_group).
   Status save(const AuthoredTask& task);
-  /// Loads a task by name; its current_group is taken from the progress table when present.
+  /// Loads a task by name; its current_group is taken from the progress table when present, and
+  /// current_progress from group_progress where it was recorded in that same group (else 0).
   Result<AuthoredTask> load(const std::string& name) const;
   /// Names of all stored tasks, sorted.
   Result<std::vector<std::string>> list() const;
@@ -33,6 +35,9 @@ class TaskStore {
   Status save_progress(const std::string& task, const std::string& robot, std::size_t group);
   /// Current group of a robot, NotFound if none recorded.
   Result<std::size_t> load_progress(const std::string& task, const std::string& robot) const;
+  /// Records how far a robot's Synchronize / Empty group has come, fraction in [0, 1] (throttled
+  /// by the service), so that a restart resumes inside the group instead of at its start.
+  Status save_group_progress(const std::string& task, const std::string& robot, std::size_t group, double fraction);
   /// Stores a small named value (e.g. which task a service was acting), replacing the previous one.
   Status set_meta(const std::string& key, const std::string& value);
   /// Value stored under key, NotFound if none.
