@@ -19,6 +19,7 @@ collaboration:
     threshold: relative       # relative (eps = a*n*spread) | absolute (eps = a*n, the paper's)
     confirm: local_min        # local_min | spring
     confirm_s: 0.05           # seconds without improvement before a trigger fires, [0, 2]
+    confirm_score_ref: 0      # a candidate with score s < R waits only confirm_s x s / R; 0 = off, else (0, 1]
     min_duration_ratio: 0.4   # reject matches shorter than this x group duration, [0, 1]
     max_duration_ratio: 3.0   # reject matches longer than this x group duration, [1, 100]
     max_speedup: 0            # slope constraint: a match at most R x faster than the group; 0 = off, else [1, 10]

@@ -13,6 +13,8 @@ void read_model_config(config::Reader& cfg, const std::string& prefix, ModelConf
   t.threshold = threshold == "absolute" ? ThresholdMode::Absolute : ThresholdMode::RelativeToSpread;
   t.confirm = confirm == "spring" ? ConfirmMode::Spring : ConfirmMode::LocalMin;
   cfg.read(key("confirm_s"), t.confirm_s, 0.0, 2.0);
+  // A confident candidate waits confirm_s x score / R (README "Beyond the paper" 18): 0 = off, else (0, 1].
+  cfg.read(key("confirm_score_ref"), t.confirm_score_ref, 0.0, 1.0);
   cfg.read(key("min_duration_ratio"), t.min_duration_ratio, 0.0, 1.0);
   cfg.read(key("max_duration_ratio"), t.max_duration_ratio, 1.0, 100.0);
   // Slope constraint (README "Beyond the paper" 9): 0 = off, else a match may be at most R x

@@ -96,3 +96,13 @@ TEST(ModelConfigTest, TrackingLossKeysAreReadAndTheRawPolicyIsNotOffered) {
   ASSERT_FALSE(far.status);
   EXPECT_NE(far.status.error().message.find("collaboration.model.max_gap_s"), std::string::npos) << far.status.error().message;
 }
+
+TEST(ModelConfigTest, ConfirmScoreReferenceIsReadAndRangeChecked) {
+  const auto r = read_yaml("collaboration:\n  model:\n    confirm_score_ref: 0.8\n");
+  ASSERT_TRUE(r.status) << r.status.error().message;
+  EXPECT_DOUBLE_EQ(r.model.trigger.confirm_score_ref, 0.8);
+  EXPECT_DOUBLE_EQ(read_yaml("collaboration:\n  model: {}\n").model.trigger.confirm_score_ref, 0.0);  // off
+  const auto bad = read_yaml("collaboration:\n  model:\n    confirm_score_ref: 1.5\n");
+  ASSERT_FALSE(bad.status);
+  EXPECT_NE(bad.status.error().message.find("collaboration.model.confirm_score_ref"), std::string::npos) << bad.status.error().message;
+}

@@ -482,6 +482,34 @@ TEST(ConfirmGainTest, SmallImprovementsOnAHeldPoseDoNotPostponeTheFiring) {
   });
 }
 
+TEST(ConfirmScoreTest, AConfidentCandidateWaitsLess) {
+  // Template (0,0) (1,0) (2,0), eps = 1.5. Stream at 10 Hz: far, (0,0), (1,0), (2,y), far...: the
+  // match ends at 0.3 s with d = y (at 0.2 s, d = 1). Confirmation 0.4 s. Off: fires at 0.7 s.
+  // Reference R = 0.5: y = 0.3 (score 0.2) waits 0.4 x 0.2 / 0.5 = 0.16 s, the first frame after is
+  // 0.5 s; y = 0.9 (score 0.6 >= R) waits the full 0.4 s.
+  const std::vector<hc::Vec2> tpl{{0, 0}, {1, 0}, {2, 0}};
+  hc::TriggerConfig c = exact_config();
+  c.confirm_s = 0.4;
+  for (auto [ref, y, time] : std::vector<std::tuple<double, double, double>>{
+           {0.0, 0.3, 0.7}, {0.5, 0.3, 0.5}, {0.5, 0.9, 0.7}}) {
+    c.confirm_score_ref = ref;
+    ASSERT_TRUE(hc::validate(c));
+    hc::TriggerDetector det(first_two(), tpl, c, 10.0);
+    std::vector<hc::Vec9> s{at(10, 10), at(0, 0), at(1, 0), at(2, y)};
+    s.resize(12, at(10, 10));
+    std::vector<hc::Detection> fired;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (auto d = det.push(0.1 * static_cast<double>(i), s[i])) fired.push_back(*d);
+    ASSERT_EQ(fired.size(), 1u) << ref << " " << y;
+    EXPECT_NEAR(fired[0].time, time, 1e-9) << ref << " " << y;
+    EXPECT_NEAR(fired[0].match_end, 0.3, 1e-9);
+  }
+  expect_validation_errors(exact_config(), {
+      {&hc::TriggerConfig::confirm_score_ref, 1.5, "trigger.confirm_score_ref must be 0 (off) or in (0, 1]"},
+      {&hc::TriggerConfig::confirm_score_ref, -0.1, "trigger.confirm_score_ref must be 0 (off) or in (0, 1]"},
+  });
+}
+
 TEST(ProgressResumeTest, ResumingAtAProgressAlignsFromThereAndNeverReportsLess) {
   // Group: x = 0, 1, ..., 9 (samples 1..10). A live frame at x = 6 (sample 7):
   // resumed at 0.5 (alignment from sample 5): d_5 = 2, d_6 = 1, d_7 = 1, d_8 = 2 (normalised by the

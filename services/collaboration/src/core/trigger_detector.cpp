@@ -13,6 +13,8 @@ Status validate(const TriggerConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "trigger.confirm_s must be in [0, 2]");
   if (!(cfg.confirm_min_gain >= 0.0 && cfg.confirm_min_gain <= 0.5))
     return make_error(ErrorCode::InvalidArgument, "trigger.confirm_min_gain must be in [0, 0.5]");
+  if (!(cfg.confirm_score_ref >= 0.0 && cfg.confirm_score_ref <= 1.0))
+    return make_error(ErrorCode::InvalidArgument, "trigger.confirm_score_ref must be 0 (off) or in (0, 1]");
   if (cfg.min_duration_ratio < 0.0 || cfg.min_duration_ratio > 1.0)
     return make_error(ErrorCode::InvalidArgument, "trigger.min_duration_ratio must be in [0, 1]");
   if (cfg.tail_fraction < 0.0 || cfg.tail_fraction > 1.0)
@@ -416,7 +418,9 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     if (!cand_) return verify_near_miss(t);
   }
   if (!cand_) return std::nullopt;
-  const double wait = cand_score_ >= 1.0 ? std::max(cfg_.confirm_s, cfg_.relative_confirm_s) : cfg_.confirm_s;
+  double wait = cand_score_ >= 1.0 ? std::max(cfg_.confirm_s, cfg_.relative_confirm_s) : cfg_.confirm_s;
+  if (cfg_.confirm_score_ref > 0.0 && cand_score_ < cfg_.confirm_score_ref)
+    wait *= cand_score_ / cfg_.confirm_score_ref;
   bool confirmed = (t - cand_->match_end) >= wait - 1e-9;
   if (cfg_.confirm == ConfirmMode::Spring) {
     confirmed = true;  // no live path of any template can still beat the candidate's score

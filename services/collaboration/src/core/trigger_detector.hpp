@@ -41,6 +41,10 @@ struct TriggerConfig {
   /// (1 - confirm_min_gain) x the candidate's, so noise on a held final pose does not keep
   /// postponing the firing. 0 = any improvement (the paper's local minimum). [0, 0.5]
   double confirm_min_gain{0.0};
+  /// LocalMin: a confident candidate waits less. With R > 0 the wait is confirm_s x min(1, score / R):
+  /// a match at a fraction of its threshold needs no long proof that it is the minimum. 0 = off
+  /// (the full wait for every candidate), else (0, 1].
+  double confirm_score_ref{0.0};
   double min_duration_ratio{0.4};  ///< reject matches shorter than this x group duration, [0, 1]
   double max_duration_ratio{3.0};  ///< reject matches longer than this x group duration, >= 1
   /// Slope constraint on the SPRING path: no stretch of the match may be more than this many times

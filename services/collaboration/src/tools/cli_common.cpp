@@ -13,13 +13,14 @@ namespace hrc::collaboration::cli {
 
 const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete", "--progress-smooth",
                                                    "--velocity", "--max-speedup", "--adapt", "--adapt-confidence", "--expect", "--expect-tolerance",
-                                                   "--max-gap", "--gap-policy"};
+                                                   "--max-gap", "--gap-policy", "--confirm-score"};
 const std::vector<std::string> kModelSwitchFlags = {"--no-monotonic", "--spring-confirm", "--no-lookahead"};
 const char* kModelFlagsHelp =
     "  --a X               trigger threshold coefficient, eps = a*n*spread (default see README), (0, 100]\n"
     "  --threshold M       rel (eps = a*n*spread, default) | abs (paper: eps = a*n, a in m/frame)\n"
     "  --confirm S         seconds without improvement before a trigger fires, [0, 2]\n"
     "  --spring-confirm    use SPRING's report rule instead of the local-minimum rule\n"
+    "  --confirm-score R   a candidate with score s < R waits only confirm x s / R (0 = off), [0, 1]\n"
     "  --sync-complete P   progress at which a synchronize group completes, (0, 1]\n"
     "  --no-monotonic      allow the progress estimate to go backwards\n"
     "  --progress-smooth T alpha-beta smoothing of progress, time constant T x group length (0 = off), [0, 2]\n"
@@ -109,6 +110,9 @@ Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
   auto et = number_flag(a, "--expect-tolerance", cfg.trigger.expect_tolerance, 1e-6, 0.5);
   if (!et) return et.error();
   cfg.trigger.expect_tolerance = *et;
+  auto cs = number_flag(a, "--confirm-score", cfg.trigger.confirm_score_ref, 0.0, 1.0);
+  if (!cs) return cs.error();
+  cfg.trigger.confirm_score_ref = *cs;
   auto mg = number_flag(a, "--max-gap", cfg.max_gap_s, 1e-3, 10.0);
   if (!mg) return mg.error();
   cfg.max_gap_s = *mg;
@@ -133,7 +137,7 @@ nlohmann::json to_json(const ModelConfig& c) {
   return {{"a", c.trigger.a},
           {"threshold", c.trigger.threshold == ThresholdMode::Absolute ? "abs" : "rel"},
           {"confirm", c.trigger.confirm == ConfirmMode::LocalMin ? "local_min" : "spring"},
-          {"confirm_s", c.trigger.confirm_s},
+          {"confirm_s", c.trigger.confirm_s}, {"confirm_score_ref", c.trigger.confirm_score_ref},
           {"min_duration_ratio", c.trigger.min_duration_ratio},
           {"max_duration_ratio", c.trigger.max_duration_ratio},
           {"max_speedup", c.trigger.max_speedup}, {"velocity_weight", c.trigger.velocity_weight},

@@ -21,8 +21,8 @@
 namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--confirm-score", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-confirm-score", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -76,6 +76,8 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --confirm-gain G: a lower score restarts the confirmation wait only if below (1 - G) x the\n"
            "    candidate's, [0, 0.5] (default 0: any improvement)\n"
            "  --tune-confirm-gain: with --tune, also choose it on train after per-gesture a: off or 0.02 / 0.05 / 0.1\n"
+           "  [--confirm-score R] [--tune-confirm-score]: a candidate with score s < R waits only confirm x s / R\n"
+           "  (0 = off, [0, 1]); --tune-confirm-score chooses off or 0.3 / 0.5 / 0.8 / 1 on train after the gain\n"
            "  --rearm-overlap Q: after a firing, a later match may start up to Q x the fired match's length\n"
            "    before its end (0 = off: only after the firing), [0, 0.9]\n"
            "  --tune-rearm: with --tune, also choose it on train right after per-gesture a: off or 0.25 / 0.4 / 0.55\n"
@@ -200,6 +202,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                     NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                     NumFlag{"--rearm-overlap", &proto.trigger.rearm_overlap, 0, 0.9},
                     NumFlag{"--confirm-gain", &proto.trigger.confirm_min_gain, 0, 0.5},
+                    NumFlag{"--confirm-score", &proto.trigger.confirm_score_ref, 0, 1},
                     NumFlag{"--act-after", &act_after, 0, 20}, NumFlag{"--self-target", &proto.self_target, 0, 1}, NumFlag{"--self-cap", &proto.self_cap, 1, 4}, NumFlag{"--consistency", &proto.projection_consistency, 0, 1},
                     NumFlag{"--progress-exp", &proto.progress.sqrt_exponent, 0, 1},
                     NumFlag{"--progress-smooth", &proto.progress.smoothing, 0, 2}})) return kExitUsage;

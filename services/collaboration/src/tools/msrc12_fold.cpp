@@ -275,6 +275,9 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
     if (a.has("--tune-confirm-gain"))  // the confirmation's minimum gain at the chosen setting (0: off)
       tune_grid({{"confirm_min_gain", proto.trigger.confirm_min_gain}},
                 {{"confirm_min_gain", {0.02, 0.05, 0.1}, [](auto& p, const auto& v) { p.trigger.confirm_min_gain = v; }}});
+    if (a.has("--tune-confirm-score"))  // a shorter wait for confident candidates (0: off)
+      tune_grid({{"confirm_score_ref", proto.trigger.confirm_score_ref}},
+                {{"confirm_score_ref", {0.3, 0.5, 0.8, 1.0}, [](auto& p, const auto& v) { p.trigger.confirm_score_ref = v; }}});
     if (a.has("--tune-rearm"))  // re-arming with overlap at the chosen setting (0: off)
       tune_grid({{"rearm_overlap", proto.trigger.rearm_overlap}},
                 {{"rearm_overlap", {0.25, 0.4, 0.55}, [](auto& p, const auto& v) { p.trigger.rearm_overlap = v; }}});
