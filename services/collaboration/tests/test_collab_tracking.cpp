@@ -8,6 +8,7 @@
 #include "core/collaboration_model.hpp"
 #include "core/eval_metrics.hpp"
 #include "core/take_generator.hpp"
+#include "core/take_io.hpp"
 #include "core/tracking_dropouts.hpp"
 #include "core/tracking_gap.hpp"
 #include "trigger_test_fixtures.hpp"
@@ -284,4 +285,40 @@ TEST(TrackingLossTest, ATrackerWhoseClockStartsAgainIsANewStream) {
   ev.clear();
   model->push({1.0 + 139.0 / 90.0 - 0.2, gesture[0]}, ev);
   EXPECT_TRUE(ev.empty());
+}
+
+TEST(TakeFormatTest, AnUntrackedFrameIsItsTimeAndNineEmptyCellsAndSurvivesResampling) {
+  const std::string csv = std::string(hc::kTakeCsvHeader) + "\n"
+                          "0.0,1,1,1,2,2,2,3,3,3\n"
+                          "0.1,,,,,,,,,\n"
+                          "0.2, , , , , , , , , \n"
+                          "0.3,1,1,1,2,2,2,3,3,3\n"
+                          "0.4,1,1,1,2,2,2,3,3,3\n";
+  auto clip = hc::parse_take_csv(csv, "lost.csv");
+  ASSERT_TRUE(clip) << clip.error().message;
+  ASSERT_EQ(clip->size(), 5u);
+  EXPECT_TRUE(hc::is_tracked(clip->frames[0]));
+  EXPECT_FALSE(hc::is_tracked(clip->frames[1]));
+  EXPECT_FALSE(hc::is_tracked(clip->frames[2]));
+  EXPECT_DOUBLE_EQ(clip->frames[2].t, 0.2);
+  // Written back the same way, and read again to the same frames.
+  const std::string out = hc::format_take_csv(*clip);
+  EXPECT_NE(out.find("\n0.10000,,,,,,,,,\n"), std::string::npos) << out;
+  auto again = hc::parse_take_csv(out, "again.csv");
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_FALSE(hc::is_tracked(again->frames[1]));
+  EXPECT_TRUE(hc::is_tracked(again->frames[3]));
+  // Resampled (the mocap replay does this), frames next to a lost one are lost, the others kept.
+  auto r = hc::resample(*clip, 20.0);
+  ASSERT_TRUE(r) << r.error().message;
+  ASSERT_EQ(r->size(), 9u);
+  EXPECT_TRUE(hc::is_tracked(r->frames[0]));
+  EXPECT_FALSE(hc::is_tracked(r->frames[3]));
+  EXPECT_TRUE(hc::is_tracked(r->frames[7]));
+  // Some cells empty but not all: an error naming the line and the field.
+  const auto bad = hc::parse_take_csv(std::string(hc::kTakeCsvHeader) + "\n0.0,1,1,1,2,2,2,3,3,3\n0.1,1,,1,2,2,2,3,3,3\n", "bad.csv");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("bad.csv:3"), std::string::npos) << bad.error().message;
+  EXPECT_NE(bad.error().message.find("head_y"), std::string::npos) << bad.error().message;
+  EXPECT_NE(bad.error().message.find("all nine coordinates empty"), std::string::npos) << bad.error().message;
 }

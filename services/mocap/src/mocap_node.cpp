@@ -7,11 +7,14 @@
 namespace hrc::mocap {
 namespace {
 
+// An untracked frame of the take (nine empty cells) is sent as a tracker sends a lost point:
+// position 0 and confidence 0.
 void set_point(hrc_perception::msg::TrackedPoint& p, const collaboration::Vec9& v, int i) {
-  p.position.x = v[3 * i];
-  p.position.y = v[3 * i + 1];
-  p.position.z = v[3 * i + 2];
-  p.confidence = 1.0f;
+  const bool tracked = v.allFinite();
+  p.position.x = tracked ? v[3 * i] : 0.0;
+  p.position.y = tracked ? v[3 * i + 1] : 0.0;
+  p.position.z = tracked ? v[3 * i + 2] : 0.0;
+  p.confidence = tracked ? 1.0f : 0.0f;
 }
 
 }  // namespace

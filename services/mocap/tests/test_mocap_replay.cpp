@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "core/replay.hpp"
 
 namespace {
@@ -38,6 +40,19 @@ TEST(MocapReplay, LoopsEvenlySpaced) {
   EXPECT_EQ(d[3].pose[0], 0.0);
   EXPECT_EQ(d[6].seq, 6u);
   EXPECT_FALSE(r.finished());
+}
+
+TEST(MocapReplay, AnUntrackedFrameOfTheTakeIsReplayedUntracked) {
+  // A take row with nine empty cells is untracked (non-finite pose); the node sends it with
+  // confidence 0 and position 0, so the collaboration service sees the tracker lose the user.
+  auto c = clip_of(4, 0.1);
+  c.frames[2].v.setConstant(std::numeric_limits<double>::quiet_NaN());
+  Replay r(c, false);
+  const auto d = r.due(1.0);
+  ASSERT_EQ(d.size(), 4u);
+  EXPECT_TRUE(d[1].pose.allFinite());
+  EXPECT_FALSE(d[2].pose.allFinite());
+  EXPECT_TRUE(d[3].pose.allFinite());
 }
 
 TEST(MocapReplay, RejectsTooShortClip) {

@@ -1,5 +1,7 @@
 #include "core/eval_metrics.hpp"
 
+#include "core/tracking_dropouts.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -69,7 +71,9 @@ struct GroupTimeline {
 // Gives every Trigger group of seq one example from `take`: the frames of its labelled trigger
 // group of the same name, resampled to `rate`.
 Status add_examples(TaskSequence& seq, const Take& take, double rate) {
-  auto clip = resample(take.clip, rate);
+  MotionClip seen = take.clip;
+  fill_untracked(seen, GapPolicy::Bridge);  // as the service records: lost frames bridged
+  auto clip = resample(seen, rate);
   if (!clip) return clip.error();
   for (std::size_t gi = 0; gi < seq.groups().size(); ++gi) {
     const Group& g = seq.groups()[gi];
@@ -92,7 +96,9 @@ Status add_examples(TaskSequence& seq, const Take& take, double rate) {
 Result<PairEval> evaluate_pair(const Take& author, const Take& act, const ModelConfig& cfg,
                                const std::vector<const Take*>& examples) {
   const double rate = std::round(author.clip.rate_hz);
-  auto clip = resample(author.clip, rate);
+  MotionClip seen = author.clip;
+  fill_untracked(seen, GapPolicy::Bridge);  // as the service records: lost frames bridged
+  auto clip = resample(seen, rate);
   if (!clip) return clip.error();
   auto seq = sequence_from_labels(*clip, author.labels, "robot");
   if (!seq) return make_error(seq.error().code, author.name + ": " + seq.error().message);

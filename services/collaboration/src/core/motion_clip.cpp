@@ -44,7 +44,12 @@ Result<MotionClip> resample(const MotionClip& clip, double rate_hz) {
   if (!(rate_hz > 0.0) || rate_hz > 10000.0)
     return make_error(ErrorCode::InvalidArgument, "rate_hz must be in (0, 10000]");
   if (clip.empty()) return make_error(ErrorCode::EmptyClip, "cannot resample an empty clip");
-  if (auto st = validate(clip); !st) return st.error();
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {  // as validate(), but untracked frames pass
+    const double t = clip.frames[i].t;
+    if (!std::isfinite(t)) return make_error(ErrorCode::InvalidArgument, "frame " + std::to_string(i) + ": time is not finite");
+    if (i > 0 && !(t > clip.frames[i - 1].t))
+      return make_error(ErrorCode::InvalidArgument, "frame " + std::to_string(i) + ": timestamps must be strictly increasing");
+  }
   MotionClip out;
   out.rate_hz = rate_hz;
   const double t0 = clip.frames.front().t;

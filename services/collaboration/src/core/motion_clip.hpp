@@ -44,6 +44,8 @@ Status validate(const MotionClip& clip);
 Vec9 sample_at(const MotionClip& clip, double t);
 
 /// Resamples a clip recorded at any (possibly irregular) rate to a uniform rate_hz.
+/// Untracked frames (non-finite coordinates, core/tracking_gap.hpp) are kept: an output frame next to
+/// one is untracked too. Times must be finite and increasing.
 Result<MotionClip> resample(const MotionClip& clip, double rate_hz);
 
 /// Keeps frames [begin, end) (indices); timestamps are kept.

@@ -1,8 +1,10 @@
 #include "core/take_io.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -54,6 +56,10 @@ Result<MotionClip> parse_take_csv(const std::string& text, const std::string& so
     if (trim_ws(line).empty()) continue;
     MotionFrame f;
     std::size_t pos = 0;
+    // A frame the tracker lost: its time and nine empty cells (format_take_csv writes them so).
+    std::string rest = line.substr(std::min(line.find(','), line.size()));
+    std::erase_if(rest, [](unsigned char c) { return std::isspace(c); });
+    const bool lost_row = rest == ",,,,,,,,,";
     for (int k = 0; k < 10; ++k) {
       const std::size_t comma = line.find(',', pos);
       if (k < 9 && comma == std::string::npos)
@@ -63,9 +69,12 @@ Result<MotionClip> parse_take_csv(const std::string& text, const std::string& so
       const std::string cell = trim_ws(std::string_view(line).substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
       double x = 0.0;
       auto [p, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), x);
-      if (ec != std::errc() || p != cell.data() + cell.size() || !std::isfinite(x))
-        return parse_error(source, lineno, "field '" + std::string(kFields[k]) + "': '" + cell + "' is not a finite number");
-      if (k > 0 && std::abs(x) > 100.0)
+      const bool untracked = k > 0 && lost_row;
+      if (untracked) x = std::numeric_limits<double>::quiet_NaN();
+      else if (ec != std::errc() || p != cell.data() + cell.size() || !std::isfinite(x))
+        return parse_error(source, lineno, "field '" + std::string(kFields[k]) + "': '" + cell +
+                                               "' is not a finite number (an untracked frame has all nine coordinates empty)");
+      if (k > 0 && !untracked && std::abs(x) > 100.0)
         return parse_error(source, lineno, "field '" + std::string(kFields[k]) + "' = " + cell + " outside [-100, 100] m");
       if (k == 0) f.t = x; else f.v(k - 1) = x;
       pos = comma + 1;
@@ -85,6 +94,10 @@ std::string format_take_csv(const MotionClip& clip) {
   for (const auto& f : clip.frames) {
     std::snprintf(buf, sizeof buf, "%.5f", f.t);
     out += buf;
+    if (!f.v.allFinite()) {  // untracked
+      out += ",,,,,,,,,\n";
+      continue;
+    }
     for (int k = 0; k < 9; ++k) {
       std::snprintf(buf, sizeof buf, ",%.5f", f.v(k));
       out += buf;

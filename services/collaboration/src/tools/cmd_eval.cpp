@@ -155,22 +155,29 @@ int cmd_eval(int argc, char** argv) {
 }
 
 int cmd_generate(int argc, char** argv) {
-  auto a = parse_args(argc, argv, 2, {"--out", "--users", "--seed", "--takes"}, {"--help"});
+  auto a = parse_args(argc, argv, 2, {"--out", "--users", "--seed", "--takes", "--dropout"}, {"--help"});
   if (!a) return usage_error(a.error().message);
   if (a->has("--help")) {
-    std::cout << "usage: hrc-collab generate --out DIR [--users N=12] [--seed S=1] [--takes K=4]\n"
+    std::cout << "usage: hrc-collab generate --out DIR [--users N=12] [--seed S=1] [--takes K=4] [--dropout F=0]\n"
                  "Writes DIR/uNN_tK.csv and .json: six trigger gestures G1-G6 and synchronize S1, S2\n"
-                 "(GhostAR Session 1 protocol) with speed changes, pauses, amplitude changes, noise.\n";
+                 "(GhostAR Session 1 protocol) with speed changes, pauses, amplitude changes, noise.\n"
+                 "--dropout F: the tracker loses the user for about F of each take ([0, 0.5], 0.1-1 s bursts);\n"
+                 "  an untracked frame is a row with its time and nine empty cells.\n";
     return kExitOk;
   }
   if (!a->get("--out")) return usage_error("missing --out DIR");
   auto g = generator_from(*a);
   if (!g) return usage_error(g.error().message);
+  auto dropout = number_flag(*a, "--dropout", 0.0, 0.0, 0.5);
+  if (!dropout) return usage_error(dropout.error().message);
   auto users = generate_takes(*g);
   if (!users) return usage_error(users.error().message);
   std::size_t n = 0;
-  for (const auto& u : *users)
-    for (const auto& t : u) {
+  for (std::size_t u = 0; u < users->size(); ++u)
+    for (std::size_t k = 0; k < (*users)[u].size(); ++k) {
+      auto& t = (*users)[u][k];
+      if (auto lost = inject_dropouts(t.clip, {*dropout, 0.1, 1.0, g->seed * 1000003 + u * 101 + k}); !lost)
+        return usage_error(lost.error().message);
       if (auto st = write_take(t, *a->get("--out")); !st) {
         std::cerr << "error: " << st.error().message << "\n";
         return kExitFail;
