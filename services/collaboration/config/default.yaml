@@ -13,6 +13,8 @@ collaboration:
   # A MotionFrame point below this confidence, or with all three coordinates 0 (Kinect's "not tracked"),
   # makes the frame untracked (README "Beyond the paper" 17), [0, 1]. 0 = only zero or non-finite points.
   min_confidence: 0.0
+  # Use only MotionFrames whose header.source is this (e.g. "mocap"), if several trackers publish; "" = any.
+  source: ""
   # Parameters of the core (README "Parameters and why"; the template length n of DTW is the group's length).
   model:
     a: 0.8                    # threshold coefficient: eps = a * n * spread, (0, 100]

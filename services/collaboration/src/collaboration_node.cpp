@@ -114,6 +114,7 @@ service::CallbackReturn CollaborationNode::on_configure(config::Reader& cfg) {
   if (cfg_.robots.empty()) cfg.fail("collaboration.robots", "must name at least one robot");
   cfg.read("collaboration.clip_rate_hz", cfg_.clip_rate_hz, 10.0, 1000.0);
   cfg.read("collaboration.min_confidence", cfg_.min_confidence, 0.0, 1.0);
+  cfg.read("collaboration.source", cfg_.source);
   read_model_config(cfg, "collaboration.model", cfg_.model);
   set_tick_hz(2.0);
   return CallbackReturn::Success;
@@ -201,6 +202,10 @@ Status CollaborationNode::resume_at_start() {
 }
 
 void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
+  if (!cfg_.source.empty() && m.header.source != cfg_.source) {  // another tracker's frames
+    count_dropped();
+    return;
+  }
   MotionFrame f;
   f.t = to_seconds(m.header.stamp);
   const hrc_perception::msg::TrackedPoint* pts[] = {&m.head, &m.left_hand, &m.right_hand};

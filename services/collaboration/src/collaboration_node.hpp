@@ -34,6 +34,8 @@ struct NodeConfig {
   double clip_rate_hz{kDefaultClipRateHz};   ///< rate the recording is resampled to, [10, 1000]
   /// A tracked point below this confidence makes its frame untracked (core/tracking_gap.hpp), [0, 1].
   double min_confidence{0.0};
+  /// Only MotionFrames whose header.source is this are used (one tracker per cell); "" = any.
+  std::string source;
   ModelConfig model;                      ///< trigger detection and progress parameters of the core
 };
 

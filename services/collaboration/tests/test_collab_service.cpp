@@ -95,6 +95,7 @@ struct CollabServiceTest : testing::Test {
   std::vector<hrc_robot::msg::RobotCommand> robot_cmds;
   std::vector<hrc_system::msg::ServiceEvent> faults;
   std::uint64_t next_id{1};
+  std::string frame_source;  // header.source of the published MotionFrames
 
   template <class T>
   auto collect(std::vector<T>& into) {
@@ -123,10 +124,15 @@ struct CollabServiceTest : testing::Test {
     for (const char* suffix : {"", "-journal", "-wal", "-shm"}) std::filesystem::remove(db.string() + suffix);
   }
 
-  void start_service() {
+  void start_service(const std::vector<std::string>& extra_sets = {}) {
+    std::vector<std::string> args{HRC_COLLAB_SERVICE, "--config", HRC_SOURCE_DIR "/services/collaboration/config/default.yaml",
+                                  "--set", "collaboration.database=" + db.string()};
+    for (const auto& s : extra_sets) {
+      args.push_back("--set");
+      args.push_back(s);
+    }
     svc = std::make_unique<ChildProcess>(
-        std::vector<std::string>{HRC_COLLAB_SERVICE, "--config", HRC_SOURCE_DIR "/services/collaboration/config/default.yaml",
-                                 "--set", "collaboration.database=" + db.string()},
+        args,
         std::vector<std::string>{"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
     // Commands are reliable but volatile: repeat a no-op until it is answered, then the service is
     // matched (frames and commands readers are created together).
@@ -189,6 +195,7 @@ struct CollabServiceTest : testing::Test {
       std::this_thread::sleep_until(start + std::chrono::duration<double>((f.t - t0) / kSpeedUp));
       hrc_perception::msg::MotionFrame msg;
       msg.header.stamp = to_time(f.t);
+      msg.header.source = frame_source;
       msg.frame_seq = k;
       hrc_perception::msg::TrackedPoint* pts[] = {&msg.head, &msg.left_hand, &msg.right_hand};
       for (int p = 0; p < 3; ++p) pts[p]->position = {f.v(3 * p), f.v(3 * p + 1), f.v(3 * p + 2)};
@@ -328,6 +335,25 @@ TEST_F(CollabServiceTest, LostTrackingPausesTheTaskAndTheNextTriggerStillFires) 
   EXPECT_NE(back->message.find("after 1.2"), std::string::npos) << back->message;
   // No TriggerFired is stamped inside the gap.
   for (const auto& f : fired) EXPECT_FALSE(seconds(f.header.stamp) > g2 - 1.2 && seconds(f.header.stamp) < g2) << f.trigger_id;
+}
+
+TEST_F(CollabServiceTest, OnlyTheConfiguredTrackersFramesAreUsed) {
+  // collaboration.source=mocap: the act take sent by another publisher fires nothing; sent by
+  // mocap, it fires G1, G2 and G3.
+  ASSERT_NO_FATAL_FAILURE(start_service({"collaboration.source=mocap"}));
+  frame_source = "mocap";
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  expect_ok(command("act", {}), "act");
+  const auto& b = takes().act;
+  frame_source = "vision";
+  play(b, 0, b.clip.size());
+  ASSERT_TRUE(command("status", {}));  // every frame sent so far is handled by now
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_TRUE(fired.empty()) << fired.size() << " firings from another tracker's frames";
+  }
+  frame_source = "mocap";
+  ASSERT_NO_FATAL_FAILURE(play_act_take_and_expect_triggers());
 }
 
 TEST_F(CollabServiceTest, InvalidAuthoringCommandIsAnErrorAndLeavesTheTaskUnchanged) {

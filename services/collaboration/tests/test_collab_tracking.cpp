@@ -268,13 +268,25 @@ TEST(TrackingLossTest, ATrackerWhoseClockStartsAgainIsANewStream) {
   std::vector<hc::Event> ev;
   for (std::size_t i = 0; i < 70; ++i) model->push({100.0 + static_cast<double>(i) / 90.0, gesture[i]}, ev);
   EXPECT_TRUE(fired(ev).empty());
+  // Frames of another clock interleaved with this one are dropped: no restart.
+  for (int k = 0; k < 5; ++k) {
+    ev.clear();
+    model->push({0.1 + 0.01 * k, gesture[69]}, ev);
+    EXPECT_TRUE(ev.empty()) << k;
+    model->push({100.0 + (70.0 + k) / 90.0, gesture[69]}, ev);
+    EXPECT_TRUE(fired(ev).empty());
+  }
   ev.clear();
-  model->push({0.3, gesture[69]}, ev);  // 0.3 s back would be dropped; 100 s back restarts
+  // Three frames in a row on the new clock: a restart (the third starts the new stream).
+  model->push({0.1, gesture[69]}, ev);
+  model->push({0.2, gesture[69]}, ev);
+  EXPECT_TRUE(ev.empty());
+  model->push({0.3, gesture[69]}, ev);
   ASSERT_FALSE(ev.empty());
   const auto* r = std::get_if<hc::StreamRestarted>(&ev.front());
   ASSERT_NE(r, nullptr);
   EXPECT_DOUBLE_EQ(r->time, 0.3);
-  EXPECT_DOUBLE_EQ(r->previous, 100.0 + 69.0 / 90.0);
+  EXPECT_DOUBLE_EQ(r->previous, 100.0 + 74.0 / 90.0);
   ev.clear();
   for (std::size_t i = 0; i < gesture.size(); ++i) model->push({1.0 + static_cast<double>(i) / 90.0, gesture[i]}, ev);
   const auto f = fired(ev);

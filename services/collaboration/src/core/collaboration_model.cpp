@@ -29,6 +29,8 @@ Status validate(const ModelConfig& cfg) {
 
 namespace {
 
+constexpr int kRestartFrames = 3;  // frames in a row on a clock that went back before a restart
+
 struct CompiledGroup {
   Group group;
   std::optional<TriggerDetector> trigger;
@@ -76,6 +78,7 @@ struct CollaborationModel::Impl {
   TrackingGap gaps{0.5};      // tracking loss (gap_policy Bridge)
   std::optional<Vec9> last_tracked;  // gap_policy Hold
   std::optional<double> latest_t;    // latest finite frame time received
+  int frames_back{0};                // consecutive frames on a clock that went back
 
   void restart_stream();
 
@@ -245,13 +248,17 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
 void CollaborationModel::push(const MotionFrame& input, std::vector<Event>& events) {
   MotionFrame frame = input;
   if (std::isfinite(frame.t)) {
+    // A clock that went back: a restart only after kRestartFrames frames in a row on the new clock,
+    // so a second publisher with another clock interleaving its frames is dropped, not followed.
     if (impl_->latest_t && frame.t < *impl_->latest_t - impl_->cfg.max_gap_s) {
+      if (++impl_->frames_back < kRestartFrames) return;
       events.push_back(StreamRestarted{frame.t, *impl_->latest_t});
       impl_->restart_stream();
       impl_->latest_t = frame.t;
     } else {
       impl_->latest_t = impl_->latest_t ? std::max(*impl_->latest_t, frame.t) : frame.t;
     }
+    impl_->frames_back = 0;
   }
   if (impl_->cfg.gap_policy == GapPolicy::Hold) {
     if (is_tracked(frame)) impl_->last_tracked = frame.v;

@@ -59,8 +59,9 @@ struct TrackingLost { double time{0}; double last_tracked{0}; };
 /// Tracking is back after a gap longer than max_gap_s (bridged like a short one).
 struct TrackingRestored { double time{0}; double gap_s{0}; };
 
-/// The frames' clock went back by more than max_gap_s (the tracker restarted): the stream starts
-/// again at `time`, and the armed trigger detectors start afresh. Smaller steps back are dropped.
+/// The frames' clock went back by more than max_gap_s, for three frames in a row (the tracker
+/// restarted): the stream starts again at `time`, and the armed trigger detectors start afresh.
+/// Smaller steps back, and frames of a second clock interleaved with the first, are dropped.
 struct StreamRestarted { double time{0}; double previous{0}; };
 
 using Event = std::variant<GroupActivated, TriggerFired, SyncProgress, RobotCommand, TaskCompleted, TrackingLost,
