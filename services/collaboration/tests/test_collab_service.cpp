@@ -232,10 +232,11 @@ struct CollabServiceTest : testing::Test {
     expect_ok(command("save", {}), "save");
   }
 
-  /// In Action mode: plays the act take; G1, G2 and G3 must fire near their labelled ends.
-  void play_act_take_and_expect_triggers() {
+  /// In Action mode: plays the act take from frame `from` (frames where `untracked(t)` holds sent
+  /// untracked); G1, G2 and G3 must fire near their labelled ends.
+  void play_act_take_and_expect_triggers(std::size_t from = 0, const std::function<bool(double)>& untracked = {}) {
     const auto& b = takes().act;
-    play(b, 0, b.clip.size());
+    play(b, from, b.clip.size(), {}, untracked);
     ASSERT_TRUE(wait_for([&] { return fired.size() >= 3; }, 10s)) << svc->transcript();
     std::lock_guard<std::mutex> lock(m);
     for (const char* g : {"G1", "G2", "G3"}) {
@@ -243,6 +244,25 @@ struct CollabServiceTest : testing::Test {
       ASSERT_TRUE(t) << g << " did not fire";
       EXPECT_NEAR(*t, label(b, g).end, kTriggerTolS) << g;
     }
+  }
+
+  /// SIGKILLs the service, forgets what it published, starts it again on the same database and
+  /// waits for its "resumed task 'assembly'" TaskState (into `resumed`).
+  void kill_and_restart(std::optional<cm::TaskState>& resumed) {
+    svc->kill(SIGKILL);
+    ASSERT_TRUE(svc->wait(5s));
+    {
+      std::lock_guard<std::mutex> lock(m);
+      states.clear();
+      fired.clear();
+      progress.clear();
+    }
+    ASSERT_NO_FATAL_FAILURE(start_service());
+    ASSERT_TRUE(wait_for([&] {
+      for (const auto& s : states)
+        if (s.message.find("resumed task 'assembly'") != std::string::npos) resumed = s;
+      return resumed.has_value();
+    }, 5s)) << svc->transcript();
   }
 
   /// The task as the service stored it in SQLite (nullopt, with the reason as a failure, if it cannot be read).
@@ -315,14 +335,8 @@ TEST_F(CollabServiceTest, LostTrackingPausesTheTaskAndTheNextTriggerStillFires) 
   ASSERT_TRUE(wait_for([&] { return has_state("motion frames resumed", cm::TaskPhase::TASK_RUNNING); }, 5s)) << svc->transcript();
   const double g2 = label(b, "G2").start;
   ASSERT_GT(g2 - 1.2, label(b, "G1").end);
-  play(b, 3, b.clip.size(), {}, [&](double t) { return t >= g2 - 1.2 && t < g2; });
-  ASSERT_TRUE(wait_for([&] { return fired.size() >= 3; }, 10s)) << svc->transcript();
+  ASSERT_NO_FATAL_FAILURE(play_act_take_and_expect_triggers(3, [&](double t) { return t >= g2 - 1.2 && t < g2; }));
   std::lock_guard<std::mutex> lock(m);
-  for (const char* g : {"G1", "G2", "G3"}) {
-    const auto t = fired_at(g);
-    ASSERT_TRUE(t) << g << " did not fire";
-    EXPECT_NEAR(*t, label(b, g).end, kTriggerTolS) << g;
-  }
   std::optional<cm::TaskState> lost, back;
   for (const auto& st : states) {
     if (!lost && st.message.find("tracking lost: no tracked frame") != std::string::npos) lost = st;
@@ -474,20 +488,8 @@ TEST_F(CollabServiceTest, ResumesAtTheSavedGroupAfterSigkill) {
   EXPECT_EQ(last->phase, cm::TaskPhase::TASK_RUNNING);
   ASSERT_TRUE(wait_for([&] { return step_of("G2") && *step_of("G2") < expected; }, 1s));
 
-  svc->kill(SIGKILL);
-  ASSERT_TRUE(svc->wait(5s));
-  {
-    std::lock_guard<std::mutex> lock(m);
-    states.clear();
-    fired.clear();
-  }
-  ASSERT_NO_FATAL_FAILURE(start_service());
   std::optional<cm::TaskState> resumed;
-  ASSERT_TRUE(wait_for([&] {
-    for (const auto& s : states)
-      if (s.message.find("resumed task 'assembly'") != std::string::npos) resumed = s;
-    return resumed.has_value();
-  }, 5s)) << svc->transcript();
+  ASSERT_NO_FATAL_FAILURE(kill_and_restart(resumed));
   EXPECT_EQ(resumed->task_id, "assembly");
   EXPECT_EQ(resumed->step_index, expected);
   EXPECT_EQ(resumed->phase, cm::TaskPhase::TASK_RUNNING);
@@ -526,20 +528,8 @@ TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
     before = s1_progress();
     s1 = *step_of("S1");
   }
-  svc->kill(SIGKILL);
-  ASSERT_TRUE(svc->wait(5s));
-  {
-    std::lock_guard<std::mutex> lock(m);
-    states.clear();
-    progress.clear();
-  }
-  ASSERT_NO_FATAL_FAILURE(start_service());
   std::optional<cm::TaskState> resumed;
-  ASSERT_TRUE(wait_for([&] {
-    for (const auto& st : states)
-      if (st.message.find("resumed task 'assembly'") != std::string::npos) resumed = st;
-    return resumed.has_value();
-  }, 5s)) << svc->transcript();
+  ASSERT_NO_FATAL_FAILURE(kill_and_restart(resumed));
   EXPECT_EQ(resumed->step_index, s1);
   EXPECT_NE(resumed->message.find("(progress 0."), std::string::npos) << resumed->message;
 

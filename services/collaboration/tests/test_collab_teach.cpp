@@ -43,18 +43,7 @@ TEST(PerformanceLocatorTest, FindsTheBestStretchEndingInTheSearchedPart) {
 }
 
 namespace {
-// A task authored from the upper semicircle (frames 20..79 of the clip) as Trigger group "arc":
-// full sequence Empty [0, 20), "arc" [20, 80), Empty [80, 100).
-hc::AuthoredTask arc_task() {
-  hc::AuthoredTask task;
-  task.name = "teach";
-  task.clip.rate_hz = 90.0;
-  const auto up = semicircle_frames(1.0, 20);
-  for (std::size_t i = 0; i < up.size(); ++i) task.clip.frames.push_back({static_cast<double>(i) / 90.0, up[i]});
-  task.robots.emplace_back("arm");
-  EXPECT_TRUE(task.robots[0].add_group({"arc", hc::GroupType::Trigger, 20, 80}, task.clip.size()));
-  return task;
-}
+hc::AuthoredTask arc_task() { return semicircle_arc_task("teach"); }
 // Pushes frames at 90 Hz from time t0; returns the times of the TriggerFired events.
 std::vector<double> act(hc::CollaborationModel& m, const std::vector<hc::Vec9>& f, double t0) {
   std::vector<double> out;

@@ -92,16 +92,7 @@ TEST(DropoutTest, InjectsBurstsOfTheRequestedShareAndKeepsTheEnds) {
 namespace {
 
 // A trigger group: the upper semicircle of the right hand (frames 20..79 of the clip).
-hc::AuthoredTask semicircle_task() {
-  hc::AuthoredTask task;
-  task.name = "tracking";
-  task.clip.rate_hz = 90.0;
-  const auto up = semicircle_frames(1.0, 20);
-  for (std::size_t i = 0; i < up.size(); ++i) task.clip.frames.push_back({static_cast<double>(i) / 90.0, up[i]});
-  task.robots.emplace_back("arm");
-  EXPECT_TRUE(task.robots[0].add_group({"arc", hc::GroupType::Trigger, 20, 80}, task.clip.size()));
-  return task;
-}
+hc::AuthoredTask semicircle_task() { return hrc::collaboration::trigger_fixtures::semicircle_arc_task("tracking"); }
 
 std::vector<hc::Event> act(const std::vector<hc::Vec9>& frames, hc::GapPolicy policy) {
   hc::ModelConfig cfg;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/authored_task.hpp"
 #include "core/eval_metrics.hpp"
 #include "core/take_generator.hpp"
 
@@ -102,6 +103,18 @@ inline std::vector<hc::Vec9> semicircle_frames(double sign, int still) {
     out.push_back(v);
   }
   return out;
+}
+// A one-robot ("arm") task authored from the upper semicircle (frames 20..79 of the clip) as Trigger
+// group "arc": full sequence Empty [0, 20), "arc" [20, 80), Empty [80, 100).
+inline hc::AuthoredTask semicircle_arc_task(const std::string& name) {
+  hc::AuthoredTask task;
+  task.name = name;
+  task.clip.rate_hz = 90.0;
+  const auto up = semicircle_frames(1.0, 20);
+  for (std::size_t i = 0; i < up.size(); ++i) task.clip.frames.push_back({static_cast<double>(i) / 90.0, up[i]});
+  task.robots.emplace_back("arm");
+  EXPECT_TRUE(task.robots[0].add_group({"arc", hc::GroupType::Trigger, 20, 80}, task.clip.size()));
+  return task;
 }
 inline hc::TriggerConfig drift_config() {
   hc::TriggerConfig c = exact_config();
