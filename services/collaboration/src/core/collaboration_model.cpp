@@ -81,7 +81,7 @@ struct CollaborationModel::Impl {
   int frames_back{0};                // consecutive frames on a clock that went back
 
   void restart_stream();
-
+  bool admit(MotionFrame& frame, std::vector<Event>& ev);
 
   void compile_trigger(CompiledGroup& cg);
   void fire(Runner& r, std::size_t idx, double t, double distance, std::vector<Event>& ev);
@@ -162,6 +162,40 @@ void CollaborationModel::Impl::restart_stream() {
     armed->trigger->reset();
     armed->expect_pending = cfg.trigger.expect_max_score > 0.0;
   }
+}
+
+// Before a frame is stepped: the tracker's clock (a restart) and tracking loss (gap_policy).
+// False if the frame is not stepped; with Hold, an untracked frame becomes the last tracked one.
+bool CollaborationModel::Impl::admit(MotionFrame& frame, std::vector<Event>& ev) {
+  if (std::isfinite(frame.t)) {
+    // A clock that went back: a restart only after kRestartFrames frames in a row on the new clock,
+    // so a second publisher with another clock interleaving its frames is dropped, not followed.
+    if (latest_t && frame.t < *latest_t - cfg.max_gap_s) {
+      if (++frames_back < kRestartFrames) return false;
+      ev.push_back(StreamRestarted{frame.t, *latest_t});
+      restart_stream();
+      latest_t = frame.t;
+    } else {
+      latest_t = latest_t ? std::max(*latest_t, frame.t) : frame.t;
+    }
+    frames_back = 0;
+  }
+  switch (cfg.gap_policy) {
+    case GapPolicy::Raw: return true;
+    case GapPolicy::Hold:
+      if (is_tracked(frame)) last_tracked = frame.v;
+      else if (last_tracked && std::isfinite(frame.t)) frame.v = *last_tracked;
+      else return false;
+      return true;
+    case GapPolicy::Bridge: break;
+  }
+  switch (gaps.push(frame)) {
+    case GapStep::Track: return true;
+    case GapStep::Skip: return false;
+    case GapStep::Lost: ev.push_back(TrackingLost{frame.t, gaps.last_tracked()}); return false;
+    case GapStep::Restored: ev.push_back(TrackingRestored{frame.t, gaps.gap_s()}); return true;
+  }
+  return false;
 }
 
 void CollaborationModel::Impl::step(Runner& r, const MotionFrame& f, std::vector<Event>& ev) {
@@ -247,31 +281,7 @@ Result<CollaborationModel> CollaborationModel::create(const AuthoredTask& task, 
 
 void CollaborationModel::push(const MotionFrame& input, std::vector<Event>& events) {
   MotionFrame frame = input;
-  if (std::isfinite(frame.t)) {
-    // A clock that went back: a restart only after kRestartFrames frames in a row on the new clock,
-    // so a second publisher with another clock interleaving its frames is dropped, not followed.
-    if (impl_->latest_t && frame.t < *impl_->latest_t - impl_->cfg.max_gap_s) {
-      if (++impl_->frames_back < kRestartFrames) return;
-      events.push_back(StreamRestarted{frame.t, *impl_->latest_t});
-      impl_->restart_stream();
-      impl_->latest_t = frame.t;
-    } else {
-      impl_->latest_t = impl_->latest_t ? std::max(*impl_->latest_t, frame.t) : frame.t;
-    }
-    impl_->frames_back = 0;
-  }
-  if (impl_->cfg.gap_policy == GapPolicy::Hold) {
-    if (is_tracked(frame)) impl_->last_tracked = frame.v;
-    else if (impl_->last_tracked && std::isfinite(frame.t)) frame.v = *impl_->last_tracked;
-    else return;
-  } else if (impl_->cfg.gap_policy == GapPolicy::Bridge) {
-    switch (impl_->gaps.push(frame)) {
-      case GapStep::Track: break;
-      case GapStep::Skip: return;
-      case GapStep::Lost: events.push_back(TrackingLost{frame.t, impl_->gaps.last_tracked()}); return;
-      case GapStep::Restored: events.push_back(TrackingRestored{frame.t, impl_->gaps.gap_s()}); break;
-    }
-  }
+  if (!impl_->admit(frame, events)) return;
   auto run = [&](const MotionFrame& f) {
     impl_->recent.push_back(f.v);
     if (impl_->recent.size() > impl_->recent_cap) impl_->recent.pop_front();
