@@ -37,3 +37,4 @@ collaboration:
     resample_stream: true     # resample live frames to the clip rate
     max_gap_s: 0.5            # tracking loss: gaps are bridged; one longer than this pauses the task's phase, [0.001, 10]
     gap_policy: bridge        # bridge (interpolate across the gap) | hold (repeat the last tracked frame)
+    max_bridge_s: 5.0         # bridge: a longer gap is not interpolated (the stream continues after it), [max_gap_s, 60]

@@ -257,7 +257,10 @@ void CollaborationNode::set_tracking_lost(bool lost, const std::string& message)
 
 void CollaborationNode::handle_events(const std::vector<Event>& events) {
   const auto& task = session_->task();
-  for (const auto& e : events) {
+  const auto skip = superseded_reports(events);
+  for (std::size_t k = 0; k < events.size(); ++k) {
+    if (skip[k]) continue;
+    const auto& e = events[k];
     if (const auto* a = std::get_if<GroupActivated>(&e)) {
       if (auto st = store_->save_progress(task.name, a->robot, a->group); !st) report_error(st.error().message);
       HRC_LOG_INFO(log(), "{}: group {} '{}' ({}) active at t={:.3f}", a->robot, a->group, a->name, to_string(a->type), a->time);

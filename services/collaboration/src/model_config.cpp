@@ -33,6 +33,7 @@ void read_model_config(config::Reader& cfg, const std::string& prefix, ModelConf
   cfg.read(key("resample_stream"), m.resample_stream);
   // Tracking loss (README "Beyond the paper" 17): gaps are bridged; longer than max_gap_s, reported.
   cfg.read(key("max_gap_s"), m.max_gap_s, 1e-3, 10.0);
+  cfg.read(key("max_bridge_s"), m.max_bridge_s, 1e-3, 60.0);
   std::string gap = m.gap_policy == GapPolicy::Hold ? "hold" : "bridge";
   cfg.read_choice(key("gap_policy"), gap, {"bridge", "hold"});
   m.gap_policy = gap == "hold" ? GapPolicy::Hold : GapPolicy::Bridge;

@@ -2,6 +2,7 @@
 // with untracked frames, against the model that passed them to DTW unchanged (GapPolicy::Raw).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -203,6 +204,48 @@ TEST(TrackingLossTest, BridgingKeepsDetectionAndProgressWhereRawFramesBreakThem)
   EXPECT_LT(bridge.progress_pct, hold.progress_pct);
   EXPECT_LT(raw.detected_pct, 60.0);
   EXPECT_GT(raw.progress_pct, 20.0);
+}
+
+TEST(TrackingLossTest, AGapLongerThanTheBridgeLimitIsNotMadeUp) {
+  // The user is lost in an Empty group for 1 s, then for 20 s. The 1 s gap is interpolated when
+  // tracking returns (about 90 frames stepped at once: as many progress events); the 20 s one is
+  // not (1800 made-up frames otherwise): the stream continues at the frame after it.
+  auto model = hc::CollaborationModel::create(semicircle_task(), {});
+  ASSERT_TRUE(model) << model.error().message;
+  const hc::Vec9 still = semicircle_frames(1.0, 0).front();
+  std::vector<hc::Event> ev;
+  const auto progress_events = [&] {
+    return std::count_if(ev.begin(), ev.end(), [](const hc::Event& e) { return std::holds_alternative<hc::SyncProgress>(e); });
+  };
+  model->push({0.0, still}, ev);
+  model->push({0.1, hc::Vec9::Constant(kNaN)}, ev);
+  ev.clear();
+  model->push({1.1, still}, ev);  // 1.1 s after the last tracked frame
+  EXPECT_GE(progress_events(), 95);
+  model->push({1.2, hc::Vec9::Constant(kNaN)}, ev);
+  ev.clear();
+  model->push({21.2, still}, ev);  // 20.1 s
+  ASSERT_FALSE(ev.empty());
+  EXPECT_TRUE(std::holds_alternative<hc::TrackingRestored>(ev.front()));
+  EXPECT_LE(progress_events(), 1);
+  hc::ModelConfig cfg;
+  cfg.max_bridge_s = 0.2;  // below max_gap_s
+  EXPECT_EQ(hc::validate(cfg).error().message, "max_bridge_s must be in [max_gap_s, 60]");
+}
+
+TEST(TrackingLossTest, OfABatchOnlyTheLatestProgressAndSetpointOfEachGroupArePublished) {
+  using K = hc::RobotCommand::Kind;
+  const std::vector<hc::Event> ev{
+      hc::SyncProgress{"arm", 0, "S1", hc::GroupType::Synchronize, 0.1, 1.0},
+      hc::RobotCommand{"arm", 0, K::Setpoint, "carry", {}, 1.0},
+      hc::SyncProgress{"cam", 0, "S1", hc::GroupType::Synchronize, 0.2, 1.0},
+      hc::SyncProgress{"arm", 0, "S1", hc::GroupType::Synchronize, 0.3, 1.1},
+      hc::RobotCommand{"arm", 0, K::Setpoint, "carry", {}, 1.1},
+      hc::TriggerFired{"arm", 1, "G1", 1.1, 0.5},
+      hc::RobotCommand{"arm", 1, K::StartAction, "hand_over", {}, 1.1},
+      hc::SyncProgress{"arm", 2, "S2", hc::GroupType::Synchronize, 0.0, 1.1},
+  };
+  EXPECT_EQ(hc::superseded_reports(ev), (std::vector<bool>{true, true, false, false, false, false, false, false}));
 }
 
 TEST(TrackingLossTest, MaxGapOutsideItsRangeIsRefused) {

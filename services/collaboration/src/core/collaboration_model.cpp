@@ -4,7 +4,9 @@
 #include <cmath>
 #include <deque>
 #include <optional>
+#include <set>
 #include <string>
+#include <tuple>
 
 #include "core/performance_locator.hpp"
 #include "core/stream_resampler.hpp"
@@ -24,7 +26,20 @@ Status validate(const ModelConfig& cfg) {
     return make_error(ErrorCode::InvalidArgument, "sync_complete must be in (0, 1]");
   if (!(cfg.max_gap_s > 0.0) || cfg.max_gap_s > 10.0)
     return make_error(ErrorCode::InvalidArgument, "max_gap_s must be in (0, 10]");
+  if (!(cfg.max_bridge_s >= cfg.max_gap_s) || cfg.max_bridge_s > 60.0)
+    return make_error(ErrorCode::InvalidArgument, "max_bridge_s must be in [max_gap_s, 60]");
   return {};
+}
+
+std::vector<bool> superseded_reports(const std::vector<Event>& events) {
+  std::vector<bool> skip(events.size(), false);
+  std::set<std::tuple<std::string, std::size_t, int>> seen;  // (robot, group, 0 progress / 1 set-point)
+  for (std::size_t k = events.size(); k-- > 0;) {
+    if (const auto* sp = std::get_if<SyncProgress>(&events[k])) skip[k] = !seen.emplace(sp->robot, sp->group, 0).second;
+    if (const auto* rc = std::get_if<RobotCommand>(&events[k]); rc && rc->kind == RobotCommand::Kind::Setpoint)
+      skip[k] = !seen.emplace(rc->robot, rc->group, 1).second;
+  }
+  return skip;
 }
 
 namespace {
@@ -193,7 +208,10 @@ bool CollaborationModel::Impl::admit(MotionFrame& frame, std::vector<Event>& ev)
     case GapStep::Track: return true;
     case GapStep::Skip: return false;
     case GapStep::Lost: ev.push_back(TrackingLost{frame.t, gaps.last_tracked()}); return false;
-    case GapStep::Restored: ev.push_back(TrackingRestored{frame.t, gaps.gap_s()}); return true;
+    case GapStep::Restored:
+      ev.push_back(TrackingRestored{frame.t, gaps.gap_s()});
+      if (gaps.gap_s() > cfg.max_bridge_s) resampler.reset();  // too long to make up: continue from here
+      return true;
   }
   return false;
 }

@@ -32,6 +32,10 @@ struct ModelConfig {
   /// Tracking loss (core/tracking_gap.hpp): gaps are bridged; longer than max_gap_s, reported. (0, 10] s.
   double max_gap_s{0.5};
   GapPolicy gap_policy{GapPolicy::Bridge};
+  /// Bridge: a gap longer than this is not interpolated (the stream continues at the frame after
+  /// it), so a user who left for minutes, or a clock that jumped forward, does not make thousands of
+  /// made-up frames at once. [max_gap_s, 60] s.
+  double max_bridge_s{5.0};
 };
 
 Status validate(const ModelConfig& cfg);
@@ -66,6 +70,11 @@ struct StreamRestarted { double time{0}; double previous{0}; };
 
 using Event = std::variant<GroupActivated, TriggerFired, SyncProgress, RobotCommand, TaskCompleted, TrackingLost,
                            TrackingRestored, StreamRestarted>;
+
+/// Marks the events a publisher may drop: of the SyncProgress reports and Setpoint commands of one
+/// robot's group in a batch, all but the latest. One frame can step many (a tracking gap is bridged
+/// when tracking returns), and a robot needs only the newest set-point.
+std::vector<bool> superseded_reports(const std::vector<Event>& events);
 
 /// Teaching from a miss (CollaborationModel::teach_missed): the stretch of the recent stream
 /// located as the missed performance of a robot's Trigger group (full-sequence index), at the

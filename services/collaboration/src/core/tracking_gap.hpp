@@ -7,7 +7,8 @@
 ///
 /// A gap is the time since the last tracked frame. The model skips untracked frames, and when
 /// tracking returns its resampler interpolates between the tracked frames on both sides, so the
-/// detectors see a stream with the right timing. While no frame is tracked nothing is stepped:
+/// detectors see a stream with the right timing (up to ModelConfig::max_bridge_s, 5 s; after a longer
+/// gap the stream continues at the frame after it). While no frame is tracked nothing is stepped:
 /// triggers cannot fire and progress holds (the robot holds). A gap longer than `max_gap_s` is
 /// reported when it passes the limit and again when tracking returns. Restarting trigger matching
 /// after a long gap was measured and dropped: a gesture the gap cut in two was then missed

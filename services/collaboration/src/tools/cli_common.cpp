@@ -13,7 +13,7 @@ namespace hrc::collaboration::cli {
 
 const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete", "--progress-smooth",
                                                    "--velocity", "--max-speedup", "--adapt", "--adapt-confidence", "--expect", "--expect-tolerance",
-                                                   "--max-gap", "--gap-policy", "--confirm-score"};
+                                                   "--max-gap", "--max-bridge", "--gap-policy", "--confirm-score"};
 const std::vector<std::string> kModelSwitchFlags = {"--no-monotonic", "--spring-confirm", "--no-lookahead"};
 const char* kModelFlagsHelp =
     "  --a X               trigger threshold coefficient, eps = a*n*spread (default see README), (0, 100]\n"
@@ -34,6 +34,7 @@ const char* kModelFlagsHelp =
     "  --expect-tolerance D  half-width of that window as a fraction of the authored delay, (0, 0.5]\n"
     "  --max-gap S         tracking loss: untracked gaps are bridged (interpolated when tracking returns);\n"
     "                      one longer than S seconds is reported (default 0.5), (0, 10]\n"
+    "  --max-bridge S      a gap longer than S seconds is not interpolated (default 5), [max-gap, 60]\n"
     "  --gap-policy P      bridge (default) | hold (repeat the last tracked frame) | raw (pass untracked\n"
     "                      frames to DTW unchanged: the model before tracking-loss handling)\n";
 
@@ -116,6 +117,10 @@ Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
   auto mg = number_flag(a, "--max-gap", cfg.max_gap_s, 1e-3, 10.0);
   if (!mg) return mg.error();
   cfg.max_gap_s = *mg;
+  auto mb = number_flag(a, "--max-bridge", cfg.max_bridge_s, 1e-3, 60.0);
+  if (!mb) return mb.error();
+  cfg.max_bridge_s = *mb;
+  if (cfg.max_bridge_s < cfg.max_gap_s) return make_error(ErrorCode::InvalidArgument, "option --max-bridge must be at least --max-gap");
   if (auto gp = a.get("--gap-policy")) {
     if (*gp == "bridge") cfg.gap_policy = GapPolicy::Bridge;
     else if (*gp == "hold") cfg.gap_policy = GapPolicy::Hold;
@@ -145,7 +150,7 @@ nlohmann::json to_json(const ModelConfig& c) {
           {"expect_max_score", c.trigger.expect_max_score}, {"expect_tolerance", c.trigger.expect_tolerance},
           {"sync_complete", c.sync_complete},
           {"monotonic_progress", c.progress.monotonic}, {"progress_smoothing", c.progress.smoothing},
-          {"lookahead_trigger", c.lookahead_trigger}, {"max_gap_s", c.max_gap_s},
+          {"lookahead_trigger", c.lookahead_trigger}, {"max_gap_s", c.max_gap_s}, {"max_bridge_s", c.max_bridge_s},
           {"gap_policy", c.gap_policy == GapPolicy::Bridge ? "bridge" : c.gap_policy == GapPolicy::Hold ? "hold" : "raw"}};
 }
 
