@@ -158,7 +158,8 @@ TEST(CollabCliGeneratedTest, DropoutsAreReportedAndTheirOptionsChecked) {
            {"--dropout 0.7", "option --dropout = '0.7' must be a number in [0, 0.5]"},
            {"--dropout 0.1 --dropout-min 2 --dropout-max 1", "option --dropout-max must be at least --dropout-min"},
            {"--gap-policy fly", "option --gap-policy = 'fly' (allowed: bridge, hold, raw)"},
-           {"--max-gap 0", "option --max-gap = '0' must be a number in [0.001, 10]"}}) {
+           {"--max-gap 0", "option --max-gap = '0' must be a number in [0.001, 10]"},
+           {"--max-gap 2 --max-bridge 1", "option --max-bridge must be at least --max-gap"}}) {
     r = run_tool("eval-generated --users 1 " + args + " --report '" + never.string() + "'");
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
