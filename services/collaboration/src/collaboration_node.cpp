@@ -218,6 +218,7 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
     // Untracked: low confidence, or all zero (Kinect's "not tracked", as in MSRC-12).
     tracked = tracked && pts[k]->confidence >= cfg_.min_confidence && !(p.x == 0.0 && p.y == 0.0 && p.z == 0.0);
   }
+  tracked = tracked && f.v.allFinite();
   if (!tracked) f.v.setConstant(std::numeric_limits<double>::quiet_NaN());
   count_in();  // every received frame, also while no task is loaded
   std::lock_guard<std::mutex> lock(mutex_);
