@@ -245,8 +245,7 @@ Status AuthoringSession::act(const ModelConfig& cfg) {
 Result<std::vector<Event>> AuthoringSession::push(const MotionFrame& frame) {
   if (mode_ != Mode::Action) return make_error(ErrorCode::NotAllowed, "push is only allowed in Action mode");
   auto ev = model_->push(frame);
-  task_.current_group = model_->current_groups();
-  task_.current_progress = model_->current_progress();
+  model_->current_position(task_.current_group, task_.current_progress);
   return ev;
 }
 
@@ -257,8 +256,7 @@ Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot) {
   TeachOutcome out;
   auto found = model_->teach_missed(robot, out.events);
   if (!found) return found.error();
-  task_.current_group = model_->current_groups();
-  task_.current_progress = model_->current_progress();
+  model_->current_position(task_.current_group, task_.current_progress);
   if (!*found) {
     out.note = "no performance of the group in the last " + std::to_string(static_cast<int>(kTeachSearchSeconds)) +
                " s long enough to learn from; nothing stored";

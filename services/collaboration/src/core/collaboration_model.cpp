@@ -4,9 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <optional>
-#include <set>
 #include <string>
-#include <tuple>
 
 #include "core/performance_locator.hpp"
 #include "core/stream_resampler.hpp"
@@ -32,12 +30,20 @@ Status validate(const ModelConfig& cfg) {
 }
 
 std::vector<bool> superseded_reports(const std::vector<Event>& events) {
+  // Batches are a handful of events: a linear scan over the later kept reports, no copies.
+  struct Key { const std::string* robot; std::size_t group; bool setpoint; };
   std::vector<bool> skip(events.size(), false);
-  std::set<std::tuple<std::string, std::size_t, int>> seen;  // (robot, group, 0 progress / 1 set-point)
+  std::vector<Key> later;
   for (std::size_t k = events.size(); k-- > 0;) {
-    if (const auto* sp = std::get_if<SyncProgress>(&events[k])) skip[k] = !seen.emplace(sp->robot, sp->group, 0).second;
+    std::optional<Key> key;
+    if (const auto* sp = std::get_if<SyncProgress>(&events[k])) key = Key{&sp->robot, sp->group, false};
     if (const auto* rc = std::get_if<RobotCommand>(&events[k]); rc && rc->kind == RobotCommand::Kind::Setpoint)
-      skip[k] = !seen.emplace(rc->robot, rc->group, 1).second;
+      key = Key{&rc->robot, rc->group, true};
+    if (!key) continue;
+    skip[k] = std::any_of(later.begin(), later.end(), [&](const Key& o) {
+      return o.group == key->group && o.setpoint == key->setpoint && *o.robot == *key->robot;
+    });
+    if (!skip[k]) later.push_back(*key);
   }
   return skip;
 }
@@ -106,6 +112,13 @@ struct CollaborationModel::Impl {
   bool next_is_trigger(const Runner& r) const {
     return r.current + 1 < r.groups.size() && r.groups[r.current + 1].trigger.has_value();
   }
+  /// The Trigger group the robot waits for: the active one, or the next one watched ahead.
+  static std::optional<std::size_t> awaited_trigger(const Runner& r) {
+    if (r.current >= r.groups.size()) return std::nullopt;
+    if (r.groups[r.current].trigger) return r.current;
+    if (r.lookahead_armed) return r.current + 1;
+    return std::nullopt;
+  }
 };
 
 void CollaborationModel::Impl::activate(Runner& r, std::size_t idx, double t, std::vector<Event>& ev,
@@ -169,14 +182,11 @@ void CollaborationModel::Impl::restart_stream() {
   gaps = TrackingGap(cfg.max_gap_s);
   last_tracked.reset();
   recent.clear();
-  for (auto& r : runners) {
-    if (r.current >= r.groups.size()) continue;
-    auto& g = r.groups[r.current];
-    CompiledGroup* armed = g.trigger ? &g : r.lookahead_armed ? &r.groups[r.current + 1] : nullptr;
-    if (!armed) continue;
-    armed->trigger->reset();
-    armed->expect_pending = cfg.trigger.expect_max_score > 0.0;
-  }
+  for (auto& r : runners)
+    if (const auto idx = awaited_trigger(r)) {
+      r.groups[*idx].trigger->reset();
+      r.groups[*idx].expect_pending = cfg.trigger.expect_max_score > 0.0;
+    }
 }
 
 // Before a frame is stepped: the tracker's clock (a restart) and tracking loss (gap_policy).
@@ -325,14 +335,15 @@ Result<std::optional<MissedPerformance>> CollaborationModel::teach_missed(const 
   Runner& r = *it;
   if (r.current >= r.groups.size())
     return make_error(ErrorCode::NotAllowed, "teach_missed: robot '" + robot + "' has completed its task");
-  const std::size_t idx = r.groups[r.current].trigger ? r.current : r.current + 1;
-  if (idx != r.current && !r.lookahead_armed) {
+  const auto awaited = Impl::awaited_trigger(r);
+  if (!awaited) {
     const auto& cur = r.groups[r.current].group;
     const std::string why = impl_->next_is_trigger(r) ? "; the Trigger group after it is not watched yet" : " and no Trigger group follows";
     return make_error(ErrorCode::NotAllowed, "teach_missed: robot '" + robot + "' is not waiting for a Trigger group (group " +
                                                  std::to_string(r.current) + " '" + cur.name + "' is " + to_string(cur.type) +
                                                  why + ")");
   }
+  const std::size_t idx = *awaited;
   const CompiledGroup& tg = r.groups[idx];
   const std::vector<Vec9> stream(impl_->recent.begin(), impl_->recent.end());
   const auto search = static_cast<std::size_t>(kTeachSearchSeconds * impl_->clip.rate_hz);
@@ -363,17 +374,29 @@ Status CollaborationModel::add_example(const std::string& robot, std::size_t gro
   return make_error(ErrorCode::NotFound, "no robot named '" + robot + "'");
 }
 
+void CollaborationModel::current_position(std::vector<std::size_t>& groups, std::vector<double>& progress) const {
+  const auto& rs = impl_->runners;
+  groups.resize(rs.size());
+  progress.resize(rs.size());
+  for (std::size_t i = 0; i < rs.size(); ++i) {
+    const Runner& r = rs[i];
+    groups[i] = r.current;
+    progress[i] = r.current < r.groups.size() && r.groups[r.current].progress ? r.groups[r.current].progress->progress() : 0.0;
+  }
+}
+
 std::vector<std::size_t> CollaborationModel::current_groups() const {
-  std::vector<std::size_t> out;
-  for (const auto& r : impl_->runners) out.push_back(r.current);
-  return out;
+  std::vector<std::size_t> groups;
+  std::vector<double> progress;
+  current_position(groups, progress);
+  return groups;
 }
 
 std::vector<double> CollaborationModel::current_progress() const {
-  std::vector<double> out;
-  for (const auto& r : impl_->runners)
-    out.push_back(r.current < r.groups.size() && r.groups[r.current].progress ? r.groups[r.current].progress->progress() : 0.0);
-  return out;
+  std::vector<std::size_t> groups;
+  std::vector<double> progress;
+  current_position(groups, progress);
+  return progress;
 }
 
 Status CollaborationModel::set_current_group(const std::string& robot, std::size_t group, double progress) {

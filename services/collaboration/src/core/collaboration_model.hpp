@@ -113,9 +113,10 @@ class CollaborationModel {
   /// and recompiles its detector (one PCA over the group and its examples), as if authored.
   Status add_example(const std::string& robot, std::size_t group, std::vector<Vec9> frames);
 
-  /// Current full-sequence group index per robot (persist it to resume).
+  /// Per robot, where it is (persist it to resume): its full-sequence group index, and the progress
+  /// of that group if it is a Synchronize / Empty one (else 0). Fills the vectors in place.
+  void current_position(std::vector<std::size_t>& groups, std::vector<double>& progress) const;
   std::vector<std::size_t> current_groups() const;
-  /// Per robot: progress of its current Synchronize / Empty group (0 for a Trigger group or done).
   std::vector<double> current_progress() const;
   /// Jumps a robot to a group (resume after restart); resets detectors. progress: where a
   /// Synchronize / Empty group resumes, [0, 1] (ProgressEstimator::reset); ignored for a Trigger.

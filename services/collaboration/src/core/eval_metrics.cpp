@@ -68,12 +68,16 @@ struct GroupTimeline {
   }
 };
 
+// A recorded take at `rate`, its lost frames bridged as the service records them.
+Result<MotionClip> resample_recorded(MotionClip clip, double rate) {
+  fill_untracked(clip, GapPolicy::Bridge);
+  return resample(clip, rate);
+}
+
 // Gives every Trigger group of seq one example from `take`: the frames of its labelled trigger
 // group of the same name, resampled to `rate`.
 Status add_examples(TaskSequence& seq, const Take& take, double rate) {
-  MotionClip seen = take.clip;
-  fill_untracked(seen, GapPolicy::Bridge);  // as the service records: lost frames bridged
-  auto clip = resample(seen, rate);
+  auto clip = resample_recorded(take.clip, rate);
   if (!clip) return clip.error();
   for (std::size_t gi = 0; gi < seq.groups().size(); ++gi) {
     const Group& g = seq.groups()[gi];
@@ -96,9 +100,7 @@ Status add_examples(TaskSequence& seq, const Take& take, double rate) {
 Result<PairEval> evaluate_pair(const Take& author, const Take& act, const ModelConfig& cfg,
                                const std::vector<const Take*>& examples) {
   const double rate = std::round(author.clip.rate_hz);
-  MotionClip seen = author.clip;
-  fill_untracked(seen, GapPolicy::Bridge);  // as the service records: lost frames bridged
-  auto clip = resample(seen, rate);
+  auto clip = resample_recorded(author.clip, rate);
   if (!clip) return clip.error();
   auto seq = sequence_from_labels(*clip, author.labels, "robot");
   if (!seq) return make_error(seq.error().code, author.name + ": " + seq.error().message);

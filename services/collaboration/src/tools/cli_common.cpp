@@ -78,6 +78,34 @@ Result<double> number_flag(const Args& a, const std::string& flag, double def, d
   return x;
 }
 
+Result<DropoutConfig> dropout_from(const Args& a) {
+  DropoutConfig d;
+  d.seed = 0;
+  auto f = number_flag(a, "--dropout", d.fraction, 0.0, 0.5);
+  if (!f) return f.error();
+  auto lo = number_flag(a, "--dropout-min", d.min_s, 1e-3, 10.0);
+  if (!lo) return lo.error();
+  auto hi = number_flag(a, "--dropout-max", d.max_s, 1e-3, 10.0);
+  if (!hi) return hi.error();
+  if (*hi < *lo) return make_error(ErrorCode::InvalidArgument, "option --dropout-max must be at least --dropout-min");
+  d.fraction = *f;
+  d.min_s = *lo;
+  d.max_s = *hi;
+  return d;
+}
+
+std::uint64_t dropout_seed(std::uint64_t seed, std::size_t user, std::size_t take) { return seed * 1000003 + user * 101 + take; }
+
+Result<GapPolicy> gap_policy_from(const Args& a, GapPolicy def, bool allow_raw) {
+  const auto gp = a.get("--gap-policy");
+  if (!gp) return def;
+  if (*gp == "bridge") return GapPolicy::Bridge;
+  if (*gp == "hold") return GapPolicy::Hold;
+  if (*gp == "raw" && allow_raw) return GapPolicy::Raw;
+  return make_error(ErrorCode::InvalidArgument, "option --gap-policy = '" + *gp + "' (allowed: bridge, hold" +
+                                                    (allow_raw ? ", raw)" : ")"));
+}
+
 Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
   auto av = number_flag(a, "--a", cfg.trigger.a, 1e-6, 100.0);
   if (!av) return av.error();
@@ -121,12 +149,9 @@ Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
   if (!mb) return mb.error();
   cfg.max_bridge_s = *mb;
   if (cfg.max_bridge_s < cfg.max_gap_s) return make_error(ErrorCode::InvalidArgument, "option --max-bridge must be at least --max-gap");
-  if (auto gp = a.get("--gap-policy")) {
-    if (*gp == "bridge") cfg.gap_policy = GapPolicy::Bridge;
-    else if (*gp == "hold") cfg.gap_policy = GapPolicy::Hold;
-    else if (*gp == "raw") cfg.gap_policy = GapPolicy::Raw;
-    else return make_error(ErrorCode::InvalidArgument, "option --gap-policy = '" + *gp + "' (allowed: bridge, hold, raw)");
-  }
+  auto gp = gap_policy_from(a, cfg.gap_policy, true);
+  if (!gp) return gp.error();
+  cfg.gap_policy = *gp;
   if (auto th = a.get("--threshold")) {
     if (*th == "rel") cfg.trigger.threshold = ThresholdMode::RelativeToSpread;
     else if (*th == "abs") cfg.trigger.threshold = ThresholdMode::Absolute;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/collaboration_model.hpp"
+#include "core/tracking_dropouts.hpp"
 
 namespace hrc::collaboration::cli {
 
@@ -32,6 +33,14 @@ Result<Args> parse_args(int argc, char** argv, int first, const std::vector<std:
 
 /// Reads a number flag with a range check; error names the flag and the range.
 Result<double> number_flag(const Args& a, const std::string& flag, double def, double lo, double hi);
+
+/// Tracking loss for evaluation: --dropout F [--dropout-min S] [--dropout-max S] (seed 0; the
+/// caller seeds each clip, e.g. with dropout_seed).
+Result<DropoutConfig> dropout_from(const Args& a);
+/// The dropouts of take `take` of user `user`: the same take loses the same frames in every command.
+std::uint64_t dropout_seed(std::uint64_t seed, std::size_t user, std::size_t take);
+/// --gap-policy bridge | hold (| raw if allow_raw).
+Result<GapPolicy> gap_policy_from(const Args& a, GapPolicy def, bool allow_raw);
 
 /// Model parameters from flags (--a, --confirm, --threshold, --sync-complete, --no-monotonic, --spring-confirm).
 Result<ModelConfig> model_config_from(const Args& a, ModelConfig def);

@@ -3,7 +3,6 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
-#include <tuple>
 
 #include "core/eval_metrics.hpp"
 #include "core/take_generator.hpp"
@@ -48,7 +47,7 @@ struct Dropouts {
 Result<Take> with_dropouts(const Take& act, std::size_t user, std::size_t take, Dropouts& d) {
   Take out = act;
   DropoutConfig c = d.cfg;
-  c.seed = d.cfg.seed * 1000003 + user * 101 + take;
+  c.seed = dropout_seed(d.cfg.seed, user, take);
   auto lost = inject_dropouts(out.clip, c);
   if (!lost) return lost.error();
   d.frames += out.clip.size();
@@ -168,7 +167,7 @@ int cmd_generate(int argc, char** argv) {
   if (!a->get("--out")) return usage_error("missing --out DIR");
   auto g = generator_from(*a);
   if (!g) return usage_error(g.error().message);
-  auto dropout = number_flag(*a, "--dropout", 0.0, 0.0, 0.5);
+  auto dropout = dropout_from(*a);  // bursts of 0.1-1 s
   if (!dropout) return usage_error(dropout.error().message);
   auto users = generate_takes(*g);
   if (!users) return usage_error(users.error().message);
@@ -176,7 +175,9 @@ int cmd_generate(int argc, char** argv) {
   for (std::size_t u = 0; u < users->size(); ++u)
     for (std::size_t k = 0; k < (*users)[u].size(); ++k) {
       auto& t = (*users)[u][k];
-      if (auto lost = inject_dropouts(t.clip, {*dropout, 0.1, 1.0, g->seed * 1000003 + u * 101 + k}); !lost)
+      DropoutConfig d = *dropout;
+      d.seed = dropout_seed(g->seed, u, k);
+      if (auto lost = inject_dropouts(t.clip, d); !lost)
         return usage_error(lost.error().message);
       if (auto st = write_take(t, *a->get("--out")); !st) {
         std::cerr << "error: " << st.error().message << "\n";
@@ -216,14 +217,9 @@ int cmd_eval_generated(int argc, char** argv) {
   if (*examples != std::floor(*examples)) return usage_error("option --examples must be a whole number");
   const auto n_examples = static_cast<std::size_t>(*examples);
   Dropouts drop;
-  for (auto [flag, field, def, lo] : {std::tuple{"--dropout", &drop.cfg.fraction, 0.0, 0.0},
-                                      std::tuple{"--dropout-min", &drop.cfg.min_s, 0.1, 1e-3},
-                                      std::tuple{"--dropout-max", &drop.cfg.max_s, 1.0, 1e-3}}) {
-    auto v = number_flag(*a, flag, def, lo, std::string(flag) == "--dropout" ? 0.5 : 10.0);
-    if (!v) return usage_error(v.error().message);
-    *field = *v;
-  }
-  if (drop.cfg.max_s < drop.cfg.min_s) return usage_error("option --dropout-max must be at least --dropout-min");
+  auto dc = dropout_from(*a);
+  if (!dc) return usage_error(dc.error().message);
+  drop.cfg = *dc;
   drop.cfg.seed = g->seed;
   nlohmann::json tuning = nlohmann::json::array();
   if (a->has("--tune")) {

@@ -337,33 +337,28 @@ int cmd_eval_msrc12(int argc, char** argv) {
     std::cerr << "error: " << (dir / "sequences.csv").string() << " not found (expected the msrc12-head-hands layout)\n";
     return kExitUsage;
   }
-  DropoutConfig dropout;
-  if (!read_numbers({NumFlag{"--dropout", &dropout.fraction, 0, 0.5}, NumFlag{"--dropout-min", &dropout.min_s, 1e-3, 10},
-                     NumFlag{"--dropout-max", &dropout.max_s, 1e-3, 10}})) return kExitUsage;
-  if (dropout.max_s < dropout.min_s) { std::cerr << "error: option --dropout-max must be at least --dropout-min\n"; return kExitUsage; }
-  GapPolicy gap_policy = GapPolicy::Bridge;
-  if (auto gp = a->get("--gap-policy")) {
-    if (*gp != "bridge" && *gp != "hold") { std::cerr << "error: option --gap-policy = '" << *gp << "' (allowed: bridge, hold)\n"; return kExitUsage; }
-    gap_policy = *gp == "hold" ? GapPolicy::Hold : GapPolicy::Bridge;
-  }
+  auto dropout = dropout_from(*a);
+  if (!dropout) { std::cerr << "error: " << dropout.error().message << "\n"; return kExitUsage; }
+  auto gap_policy = gap_policy_from(*a, GapPolicy::Bridge, false);  // no live model offline: no raw
+  if (!gap_policy) { std::cerr << "error: " << gap_policy.error().message << "\n"; return kExitUsage; }
   auto seqs = load_msrc12(dir, [](std::size_t i, std::size_t n) {
     if (i % 25 == 0 || i + 1 == n) std::cerr << "\rloading " << (i + 1) << "/" << n << std::flush;
   });
   std::cerr << "\n";
   if (!seqs) { std::cerr << "error: " << seqs.error().message << "\n"; return kExitUsage; }
   nlohmann::json dropout_report;
-  if (dropout.fraction > 0.0) {  // tracking loss in every sequence, replaced as the live model does
+  if (dropout->fraction > 0.0) {  // tracking loss in every sequence, replaced as the live model does
     std::size_t lost = 0, frames = 0;
     for (std::size_t i = 0; i < seqs->size(); ++i) {
       auto& clip = (*seqs)[i].clip;
-      DropoutConfig c = dropout;
+      DropoutConfig c = *dropout;
       c.seed = 1 + i;
       lost += inject_dropouts(clip, c).value();
-      fill_untracked(clip, gap_policy);
+      fill_untracked(clip, *gap_policy);
       frames += clip.size();
     }
-    dropout_report = {{"fraction", dropout.fraction}, {"min_s", dropout.min_s}, {"max_s", dropout.max_s},
-                      {"gap_policy", gap_policy == GapPolicy::Hold ? "hold" : "bridge"},
+    dropout_report = {{"fraction", dropout->fraction}, {"min_s", dropout->min_s}, {"max_s", dropout->max_s},
+                      {"gap_policy", *gap_policy == GapPolicy::Hold ? "hold" : "bridge"},
                       {"lost_frames_pct", 100.0 * static_cast<double>(lost) / static_cast<double>(std::max<std::size_t>(frames, 1))}};
     std::cerr << "dropouts: " << dropout_report["lost_frames_pct"].get<double>() << " % of frames untracked\n";
   }
