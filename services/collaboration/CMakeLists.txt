@@ -1,8 +1,10 @@
 # services/collaboration: GhostAR collaboration model (DTW trigger detection + progress estimation).
-# The core is pure C++ (Eigen, nlohmann_json, SQLite) and never includes DDS; the node lives elsewhere.
+# The core is pure C++ (Eigen, nlohmann_json, SQLite, libpqxx) and never includes DDS; the node lives elsewhere.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx libpq)
 
 hrc_add_core(collaboration
   SOURCES
@@ -20,6 +22,9 @@ hrc_add_core(collaboration
     src/core/take_io.cpp
     src/core/task_json.cpp
     src/core/task_store.cpp
+    src/core/store/location.cpp
+    src/core/store/sqlite_connection.cpp
+    src/core/store/postgres_connection.cpp
     src/core/take_generator.cpp
     src/core/tracking_dropouts.cpp
     src/core/eval_metrics.cpp
@@ -27,7 +32,7 @@ hrc_add_core(collaboration
     src/core/msrc12_library.cpp
     src/core/msrc12_candidates.cpp
   LINK Eigen3::Eigen)
-target_link_libraries(hrc_collaboration_core PUBLIC nlohmann_json::nlohmann_json PRIVATE SQLite::SQLite3)
+target_link_libraries(hrc_collaboration_core PUBLIC nlohmann_json::nlohmann_json PRIVATE SQLite::SQLite3 PkgConfig::PQXX)
 
 # The learned motion representation (src/learned/): libtorch is confined to motion_embedding.cpp,
 # and only the evaluation tool links it; the core sees core/feature_map.hpp.
@@ -48,7 +53,7 @@ hrc_add_tool(hrc-collab
     src/tools/msrc12_report.cpp
   LINK hrc::collaboration_core hrc_collaboration_learned)
 
-foreach(t dtw detection acceptance rearm authoring persistence msrc12 teach tracking)
+foreach(t dtw detection acceptance rearm authoring persistence store msrc12 teach tracking)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
 

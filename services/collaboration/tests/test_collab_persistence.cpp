@@ -1,4 +1,5 @@
-// JSON and SQLite persistence of authored tasks (round trip, resume) and take file parsing errors.
+// JSON persistence of authored tasks (round trip, errors) and take file parsing errors; the
+// database store is tested in test_collab_store.cpp.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,40 +9,13 @@
 
 #include "core/collaboration_model.hpp"
 #include "core/task_json.hpp"
-#include "core/task_store.hpp"
 #include "core/take_generator.hpp"
 #include "core/take_io.hpp"
+#include "authored_task_fixture.hpp"
 
 namespace hc = hrc::collaboration;
 namespace fs = std::filesystem;
-
-namespace {
-
-hc::AuthoredTask make_task() {
-  hc::GeneratorConfig g;
-  g.users = 1;
-  g.takes_per_user = 2;
-  auto take = hc::generate_takes(g).value()[0][0];
-  hc::AuthoredTask t;
-  t.name = "assembly";
-  t.clip = take.clip;
-  t.robots.push_back(hc::sequence_from_labels(t.clip, take.labels, "arm").value());
-  t.robots.push_back(hc::sequence_from_labels(t.clip, take.labels, "cam").value());
-  hc::RobotClip rc;
-  rc.command = "pick_red";
-  rc.t = {0.0, 0.5, 1.0};
-  rc.q = {Eigen::VectorXd::Zero(3), Eigen::VectorXd::Ones(3), Eigen::VectorXd::Constant(3, 2.0)};
-  EXPECT_TRUE(t.robots[0].assign_action(0, rc, t.clip.rate_hz));
-  t.current_group = {3, 0};
-  return t;
-}
-
-struct TempDb {
-  fs::path path = fs::temp_directory_path() / ("test_collab_" + std::to_string(std::random_device{}()) + ".db");
-  ~TempDb() { fs::remove(path); }
-};
-
-}  // namespace
+using hc::testing::make_task;
 
 TEST(TaskJsonTest, RoundTripKeepsEverything) {
   const auto t = make_task();
@@ -141,112 +115,6 @@ TEST(TaskJsonTest, TriggerExamplesRoundTripAndBadOnesNameTheField) {
   while (t.robots[0].groups()[sync].type != hc::GroupType::Synchronize) ++sync;
   bad([&](auto& g) { g[sync]["examples"] = g[0]["examples"]; }, ".examples[0]", "only trigger groups");
   EXPECT_EQ(t.robots[0].add_example(sync, ex, t.clip.rate_hz).error().code, hc::ErrorCode::InvalidArgument);
-}
-
-TEST(TaskStoreTest, SaveLoadListRemove) {
-  TempDb db;
-  {
-    auto store = hc::TaskStore::open(db.path);
-    ASSERT_TRUE(store) << store.error().message;
-    ASSERT_TRUE(store->save(make_task()));
-    EXPECT_EQ(store->load("missing").error().code, hc::ErrorCode::NotFound);
-  }
-  auto store = hc::TaskStore::open(db.path);  // reopen: data is on disk
-  ASSERT_TRUE(store);
-  auto names = store->list();
-  ASSERT_TRUE(names);
-  EXPECT_EQ(*names, std::vector<std::string>{"assembly"});
-  auto t = store->load("assembly");
-  ASSERT_TRUE(t);
-  EXPECT_EQ(t->current_group, (std::vector<std::size_t>{3, 0}));
-  ASSERT_TRUE(store->remove("assembly"));
-  EXPECT_TRUE(store->list()->empty());
-}
-
-TEST(TaskStoreTest, ResumeAfterRestartFromSavedProgress) {
-  TempDb db;
-  auto task = make_task();
-  task.current_group.clear();
-  std::vector<std::size_t> before;
-  {
-    auto store = hc::TaskStore::open(db.path).value();
-    ASSERT_TRUE(store.save(task));
-    auto model = hc::CollaborationModel::create(task, {}).value();
-    // Act with the authored clip itself up to 14 s, persisting each activation like a node would.
-    for (const auto& f : task.clip.frames) {
-      if (f.t > 14.0) break;
-      for (const auto& e : model.push(f)) {
-        if (auto* a = std::get_if<hc::GroupActivated>(&e)) {
-          ASSERT_TRUE(store.save_progress(task.name, a->robot, a->group));
-        }
-      }
-    }
-    before = model.current_groups();
-    ASSERT_GT(before[0], 2u);
-  }
-  auto store = hc::TaskStore::open(db.path).value();  // "restart"
-  auto loaded = store.load(task.name).value();
-  EXPECT_EQ(loaded.current_group, before);
-  auto model = hc::CollaborationModel::create(loaded, {}).value();
-  EXPECT_EQ(model.current_groups(), before);
-}
-
-TEST(TaskStoreTest, ProgressInsideASynchronizeGroupSurvivesARestart) {
-  // The model is in a Synchronize / Empty group at 14 s; its progress there is stored (as the
-  // service does, throttled), and a model created from the reloaded task resumes at it.
-  TempDb db;
-  auto task = make_task();
-  task.current_group.clear();
-  std::size_t group = 0;
-  double progress = 0.0;
-  {
-    auto store = hc::TaskStore::open(db.path).value();
-    auto model = hc::CollaborationModel::create(task, {}).value();
-    for (const auto& f : task.clip.frames) {
-      if (f.t > 14.0) break;
-      for (const auto& e : model.push(f))
-        if (auto* p = std::get_if<hc::SyncProgress>(&e); p && p->robot == "arm") { group = p->group; progress = p->progress; }
-    }
-    ASSERT_EQ(model.current_groups()[0], group);
-    ASSERT_GT(progress, 0.1);
-    ASSERT_LT(progress, 0.95);
-    EXPECT_DOUBLE_EQ(model.current_progress()[0], progress);
-    task.current_group = model.current_groups();
-    task.current_progress = model.current_progress();
-    ASSERT_TRUE(store.save(task));
-    // A fraction outside [0, 1] is refused and the stored one is kept.
-    const auto bad = store.save_group_progress(task.name, "arm", group, 1.5);
-    ASSERT_FALSE(bad);
-    EXPECT_NE(bad.error().message.find("must be in [0, 1]"), std::string::npos) << bad.error().message;
-  }
-  auto store = hc::TaskStore::open(db.path).value();
-  auto loaded = store.load(task.name).value();
-  ASSERT_EQ(loaded.current_progress.size(), task.robots.size());
-  EXPECT_DOUBLE_EQ(loaded.current_progress[0], progress);
-  auto model = hc::CollaborationModel::create(loaded, {}).value();
-  EXPECT_EQ(model.current_groups()[0], group);
-  EXPECT_DOUBLE_EQ(model.current_progress()[0], progress);
-  // Progress recorded in another group than the current one is not applied.
-  ASSERT_TRUE(store.save_progress(task.name, "arm", group + 1));
-  EXPECT_DOUBLE_EQ(store.load(task.name).value().current_progress[0], 0.0);
-}
-
-TEST(TaskStoreTest, MetaValuesSurviveReopenAndReplace) {
-  TempDb db;
-  {
-    auto store = hc::TaskStore::open(db.path).value();
-    EXPECT_EQ(store.meta("active_task").error().code, hc::ErrorCode::NotFound);
-    ASSERT_TRUE(store.set_meta("active_task", "first"));
-    ASSERT_TRUE(store.set_meta("active_task", "assembly"));
-  }
-  auto store = hc::TaskStore::open(db.path).value();
-  EXPECT_EQ(store.meta("active_task").value(), "assembly");
-}
-
-TEST(TaskStoreTest, OpenFailsClearly) {
-  auto r = hc::TaskStore::open("/nonexistent-dir/x/y.db");
-  ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code, hc::ErrorCode::Io);
 }
 
 TEST(TakeIoTest, CsvErrorsNameLineAndField) {

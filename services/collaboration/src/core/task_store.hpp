@@ -1,9 +1,8 @@
 #pragma once
 /// @file task_store.hpp
-/// SQLite store of authored tasks by name, plus the acting progress (current group per robot)
-/// so a service can resume after a restart.
+/// Store of authored tasks by name, plus the acting progress (current group per robot) so a
+/// service can resume after a restart. SQLite (a file) by default, PostgreSQL for a URI.
 
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,18 +11,27 @@
 
 namespace hrc::collaboration {
 
-/// A small SQLite-backed store. One file, tables `tasks(name, json, updated)`,
-/// `progress(task, robot, group_index)`, `group_progress(task, robot, group_index, fraction)` and
-/// `meta(key, value)`. Not thread-safe; use one per thread.
+namespace store {
+class SqlConnection;
+}
+
+/// A small SQL store. Tables `tasks(name, json, updated)`, `progress(task, robot, group_index)`,
+/// `group_progress(task, robot, group_index, fraction)` and `meta(key, value)`, created when
+/// missing. Not thread-safe; use one per thread. Several processes may share one database.
 class TaskStore {
  public:
-  /// Opens (creates) the database file; ":memory:" works too.
-  static Result<TaskStore> open(const std::filesystem::path& file);
+  /// Opens the store at `location`: a PostgreSQL URI (`postgresql://[user[:password]@][host][:port]/db`
+  /// or `postgresql:///db?host=/socket/dir`, the database must exist) or else an SQLite file,
+  /// created when missing (":memory:" works too).
+  static Result<TaskStore> open(const std::string& location);
   TaskStore(TaskStore&&) noexcept;
   TaskStore& operator=(TaskStore&&) noexcept;
   ~TaskStore();
 
-  /// Inserts or replaces the task (its JSON, including current_group).
+  /// Where the store is, as it may be logged (a URI's password is replaced by ***).
+  const std::string& location() const;
+
+  /// Inserts or replaces the task (its JSON) and its robots' progress, in one transaction.
   Status save(const AuthoredTask& task);
   /// Loads a task by name; its current_group is taken from the progress table when present, and
   /// current_progress from group_progress where it was recorded in that same group (else 0).
@@ -44,9 +52,10 @@ class TaskStore {
   Result<std::string> meta(const std::string& key) const;
 
  private:
-  struct Impl;
-  explicit TaskStore(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
+  explicit TaskStore(std::unique_ptr<store::SqlConnection> db);
+  Status put_progress(const std::string& task, const std::string& robot, std::size_t group);
+  Status put_group_progress(const std::string& task, const std::string& robot, std::size_t group, double fraction);
+  std::unique_ptr<store::SqlConnection> db_;
 };
 
 }  // namespace hrc::collaboration

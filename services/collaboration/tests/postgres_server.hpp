@@ -1,0 +1,129 @@
+#pragma once
+// A private PostgreSQL server for tests: initdb in a fresh directory, listening only on a Unix
+// socket in that directory (no TCP at all), trust authentication, one database "hrc". As root the
+// server runs as the `postgres` user (initdb refuses root). Removed with the object.
+#include <fcntl.h>
+#include <pwd.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace hrc::collaboration::testing {
+
+class PostgresServer {
+ public:
+  /// Starts the server; nullptr with the reason in `why` when it cannot (no PostgreSQL installed, ...).
+  static std::unique_ptr<PostgresServer> start(std::string& why) {
+    const std::string bin = bin_dir();
+    if (bin.empty()) {
+      why = "no /usr/lib/postgresql/*/bin/initdb: install the postgresql package (tools/install-deps)";
+      return nullptr;
+    }
+    char tmpl[] = "/tmp/hrc-pg-XXXXXX";
+    if (!mkdtemp(tmpl)) {
+      why = "mkdtemp failed";
+      return nullptr;
+    }
+    std::unique_ptr<PostgresServer> s(new PostgresServer(bin, tmpl));
+    if (geteuid() == 0) {
+      const passwd* pw = getpwnam("postgres");
+      if (!pw || chown(tmpl, pw->pw_uid, pw->pw_gid) != 0) {
+        why = "running as root needs the postgres user (postgresql package) to own " + s->dir_;
+        return nullptr;
+      }
+    }
+    if (!s->run({bin + "/initdb", "-D", s->dir_ + "/data", "-A", "trust", "-U", "postgres", "-E", "UTF8", "--no-sync"}, why) ||
+        !s->start_server(why) ||
+        !s->create_database("hrc", why))
+      return nullptr;
+    return s;
+  }
+
+  ~PostgresServer() {
+    std::string ignored;
+    if (running_) run({bin_ + "/pg_ctl", "-D", dir_ + "/data", "-m", "immediate", "-w", "stop"}, ignored);
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+
+  /// The store location of database `db` on this server.
+  std::string uri(const std::string& db = "hrc") const {
+    return "postgresql:///" + db + "?host=" + dir_ + "&user=postgres";
+  }
+  const std::string& socket_dir() const { return dir_; }
+
+  /// Stops at once (as a crash would: connections break) and starts again on the same data.
+  bool restart(std::string& why) {
+    if (!stop(why)) return false;
+    return start_server(why);
+  }
+  bool stop(std::string& why) {
+    running_ = false;
+    return run({bin_ + "/pg_ctl", "-D", dir_ + "/data", "-m", "immediate", "-w", "stop"}, why);
+  }
+  /// Starts the (stopped) server again on its data.
+  bool start_server(std::string& why) {
+    // listen_addresses '' : no TCP socket at all; the Unix socket lives in dir_.
+    if (!run({bin_ + "/pg_ctl", "-D", dir_ + "/data", "-w", "-t", "30", "-l", dir_ + "/server.log", "-o",
+              "-c listen_addresses='' -k " + dir_ + " -c fsync=off", "start"},
+             why))
+      return false;
+    running_ = true;
+    return true;
+  }
+  /// Creates one more database on the server.
+  bool create_database(const std::string& name, std::string& why) const {
+    return run({bin_ + "/createdb", "-h", dir_, "-U", "postgres", name}, why);
+  }
+
+ private:
+  PostgresServer(std::string bin, std::string dir) : bin_(std::move(bin)), dir_(std::move(dir)) {}
+
+  static std::string bin_dir() {
+    std::string best;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator("/usr/lib/postgresql", ec))
+      if (std::filesystem::exists(e.path() / "bin" / "initdb") && e.path().string() > best) best = e.path().string();
+    return best.empty() ? best : best + "/bin";
+  }
+
+  /// Runs a PostgreSQL program (as postgres when root); false with its output in `why` on failure.
+  bool run(std::vector<std::string> argv, std::string& why) const {
+    if (geteuid() == 0) argv.insert(argv.begin(), {"runuser", "-u", "postgres", "--"});
+    const std::string log = dir_ + "/command.log";
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+      }
+      std::vector<char*> args;
+      for (auto& a : argv) args.push_back(a.data());
+      args.push_back(nullptr);
+      execvp(args[0], args.data());
+      _exit(127);
+    }
+    int status = 0;
+    if (pid < 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      std::ifstream in(log);
+      std::stringstream out;
+      out << in.rdbuf();
+      why = argv[argv.size() > 4 && geteuid() == 0 ? 4 : 0] + " failed: " + out.str();
+      return false;
+    }
+    return true;
+  }
+
+  std::string bin_;
+  std::string dir_;
+  bool running_{false};
+};
+
+}  // namespace hrc::collaboration::testing

@@ -1,0 +1,261 @@
+// The task store on both of its databases: SQLite (a file, the default) and PostgreSQL (a private
+// server on a Unix socket, started by the test): save / load / resume / meta, several connections
+// and processes on one database, clear errors, and a PostgreSQL server that restarts under it.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <random>
+#include <thread>
+
+#include "authored_task_fixture.hpp"
+#include "core/collaboration_model.hpp"
+#include "core/store/sql_connection.hpp"
+#include "core/task_store.hpp"
+#include "postgres_server.hpp"
+
+namespace hc = hrc::collaboration;
+namespace fs = std::filesystem;
+using hc::testing::make_task;
+using hc::testing::PostgresServer;
+
+namespace {
+
+enum class Db { Sqlite, Postgres };
+
+/// One private PostgreSQL server for the whole program; each test gets a fresh database on it.
+PostgresServer* shared_server(std::string& why) {
+  static std::string reason;
+  static std::unique_ptr<PostgresServer> server = PostgresServer::start(reason);
+  why = reason;
+  return server.get();
+}
+
+class TaskStoreTest : public ::testing::TestWithParam<Db> {
+ protected:
+  void SetUp() override {
+    static std::atomic<int> n{0};
+    const std::string id = std::to_string(::getpid()) + "_" + std::to_string(n++);
+    if (GetParam() == Db::Sqlite) {
+      file_ = fs::temp_directory_path() / ("test_collab_store_" + id + ".db");
+      location_ = file_.string();
+      return;
+    }
+    std::string why;
+    PostgresServer* pg = shared_server(why);
+    ASSERT_NE(pg, nullptr) << why;
+    ASSERT_TRUE(pg->create_database("t" + id, why)) << why;
+    location_ = pg->uri("t" + id);
+  }
+  void TearDown() override {
+    if (!file_.empty()) fs::remove(file_);
+  }
+  hc::TaskStore open() {
+    auto s = hc::TaskStore::open(location_);
+    EXPECT_TRUE(s) << s.error().message;
+    return std::move(s).value();
+  }
+
+  std::string location_;
+  fs::path file_;
+};
+
+std::string db_name(const ::testing::TestParamInfo<Db>& i) { return i.param == Db::Sqlite ? "Sqlite" : "Postgres"; }
+
+}  // namespace
+
+INSTANTIATE_TEST_SUITE_P(Databases, TaskStoreTest, ::testing::Values(Db::Sqlite, Db::Postgres), db_name);
+
+TEST_P(TaskStoreTest, SaveLoadListRemove) {
+  {
+    auto store = open();
+    ASSERT_TRUE(store.save(make_task()));
+    EXPECT_EQ(store.load("missing").error().code, hc::ErrorCode::NotFound);
+  }
+  auto store = open();  // reopen: the data is in the database
+  EXPECT_EQ(store.list().value(), std::vector<std::string>{"assembly"});
+  auto t = store.load("assembly");
+  ASSERT_TRUE(t) << t.error().message;
+  EXPECT_EQ(t->current_group, (std::vector<std::size_t>{3, 0}));
+  EXPECT_EQ(t->robots[0].groups().size(), make_task().robots[0].groups().size());
+  ASSERT_TRUE(store.save(make_task()));  // saving again replaces, never duplicates
+  EXPECT_EQ(store.list().value().size(), 1u);
+  ASSERT_TRUE(store.remove("assembly"));
+  EXPECT_TRUE(store.list()->empty());
+  EXPECT_EQ(store.load_progress("assembly", "arm").error().code, hc::ErrorCode::NotFound);
+}
+
+TEST_P(TaskStoreTest, ResumeAfterRestartFromSavedProgress) {
+  auto task = make_task();
+  task.current_group.clear();
+  std::vector<std::size_t> before;
+  {
+    auto store = open();
+    ASSERT_TRUE(store.save(task));
+    auto model = hc::CollaborationModel::create(task, {}).value();
+    // Act with the authored clip itself up to 14 s, persisting each activation like a node would.
+    for (const auto& f : task.clip.frames) {
+      if (f.t > 14.0) break;
+      for (const auto& e : model.push(f)) {
+        if (auto* a = std::get_if<hc::GroupActivated>(&e)) {
+          ASSERT_TRUE(store.save_progress(task.name, a->robot, a->group));
+        }
+      }
+    }
+    before = model.current_groups();
+    ASSERT_GT(before[0], 2u);
+  }
+  auto store = open();  // "restart"
+  auto loaded = store.load(task.name).value();
+  EXPECT_EQ(loaded.current_group, before);
+  auto model = hc::CollaborationModel::create(loaded, {}).value();
+  EXPECT_EQ(model.current_groups(), before);
+}
+
+TEST_P(TaskStoreTest, ProgressInsideASynchronizeGroupSurvivesARestart) {
+  // The model is in a Synchronize / Empty group at 14 s; its progress there is stored (as the
+  // service does, throttled), and a model created from the reloaded task resumes at it.
+  auto task = make_task();
+  task.current_group.clear();
+  std::size_t group = 0;
+  double progress = 0.0;
+  {
+    auto store = open();
+    auto model = hc::CollaborationModel::create(task, {}).value();
+    for (const auto& f : task.clip.frames) {
+      if (f.t > 14.0) break;
+      for (const auto& e : model.push(f))
+        if (auto* p = std::get_if<hc::SyncProgress>(&e); p && p->robot == "arm") {
+          group = p->group;
+          progress = p->progress;
+        }
+    }
+    ASSERT_EQ(model.current_groups()[0], group);
+    ASSERT_GT(progress, 0.1);
+    ASSERT_LT(progress, 0.95);
+    EXPECT_DOUBLE_EQ(model.current_progress()[0], progress);
+    task.current_group = model.current_groups();
+    task.current_progress = model.current_progress();
+    ASSERT_TRUE(store.save(task));
+    // A fraction outside [0, 1] is refused and the stored one is kept.
+    const auto bad = store.save_group_progress(task.name, "arm", group, 1.5);
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().message.find("must be in [0, 1]"), std::string::npos) << bad.error().message;
+    auto bad_task = task;
+    bad_task.current_progress[0] = -0.1;
+    EXPECT_EQ(store.save(bad_task).error().code, hc::ErrorCode::InvalidArgument);
+  }
+  auto store = open();
+  auto loaded = store.load(task.name).value();
+  ASSERT_EQ(loaded.current_progress.size(), task.robots.size());
+  EXPECT_EQ(loaded.current_progress[0], progress);  // exactly: stored in its shortest exact form
+  auto model = hc::CollaborationModel::create(loaded, {}).value();
+  EXPECT_EQ(model.current_groups()[0], group);
+  EXPECT_DOUBLE_EQ(model.current_progress()[0], progress);
+  // Progress recorded in another group than the current one is not applied.
+  ASSERT_TRUE(store.save_progress(task.name, "arm", group + 1));
+  EXPECT_DOUBLE_EQ(store.load(task.name).value().current_progress[0], 0.0);
+}
+
+TEST_P(TaskStoreTest, MetaValuesSurviveReopenAndReplace) {
+  {
+    auto store = open();
+    EXPECT_EQ(store.meta("active_task").error().code, hc::ErrorCode::NotFound);
+    ASSERT_TRUE(store.set_meta("active_task", "first"));
+    ASSERT_TRUE(store.set_meta("active_task", "assembly"));
+    ASSERT_TRUE(store.set_meta("quote", "it's \"quoted\" ? and ; DROP TABLE tasks"));  // bound, never spliced
+  }
+  auto store = open();
+  EXPECT_EQ(store.meta("active_task").value(), "assembly");
+  EXPECT_EQ(store.meta("quote").value(), "it's \"quoted\" ? and ; DROP TABLE tasks");
+}
+
+TEST_P(TaskStoreTest, ServicesOpeningOneFreshDatabaseAtOnceAllSucceedAndSeeEachOther) {
+  // Four services start together on one empty database (a cell's shared store): every one creates
+  // the schema if needed, saves its task, and each sees the others'.
+  constexpr int kServices = 4;
+  std::vector<std::string> errors(kServices);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kServices; ++i)
+    threads.emplace_back([&, i] {
+      auto store = hc::TaskStore::open(location_);
+      if (!store) {
+        errors[i] = store.error().message;
+        return;
+      }
+      auto task = make_task();
+      task.name = "task" + std::to_string(i);
+      if (auto s = store->save(task); !s) errors[i] = s.error().message;
+    });
+  for (auto& t : threads) t.join();
+  for (const auto& e : errors) EXPECT_EQ(e, "");
+  auto a = open();
+  auto b = open();
+  EXPECT_EQ(a.list().value(), (std::vector<std::string>{"task0", "task1", "task2", "task3"}));
+  ASSERT_TRUE(a.save_progress("task2", "arm", 5));
+  EXPECT_EQ(b.load("task2").value().current_group[0], 5u);
+}
+
+TEST(TaskStoreErrors, AnSqliteFileThatCannotBeCreatedIsAnIoError) {
+  auto r = hc::TaskStore::open("/nonexistent-dir/x/y.db");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, hc::ErrorCode::Io);
+  EXPECT_NE(r.error().message.find("/nonexistent-dir/x/y.db"), std::string::npos) << r.error().message;
+}
+
+TEST(TaskStoreErrors, AnUnreachableServerNamesTheLocationButNotThePassword) {
+  auto r = hc::TaskStore::open("postgresql://hrc:s3cret@/hrc?host=/nonexistent-socket-dir");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, hc::ErrorCode::Io);
+  const auto& m = r.error().message;
+  EXPECT_NE(m.find("postgresql://hrc:***@/hrc?host=/nonexistent-socket-dir"), std::string::npos) << m;
+  EXPECT_NE(m.find("cannot connect"), std::string::npos) << m;
+  EXPECT_EQ(m.find("s3cret"), std::string::npos) << m;
+}
+
+TEST(TaskStoreErrors, AMissingDatabaseIsNamed) {
+  std::string why;
+  PostgresServer* pg = shared_server(why);
+  ASSERT_NE(pg, nullptr) << why;
+  auto r = hc::TaskStore::open(pg->uri("no_such_db"));
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("\"no_such_db\" does not exist"), std::string::npos) << r.error().message;
+}
+
+TEST(TaskStoreErrors, PasswordsAreRedacted) {
+  using hc::store::redact_password;
+  EXPECT_EQ(redact_password("postgresql://u:pw@db.local:5432/hrc"), "postgresql://u:***@db.local:5432/hrc");
+  EXPECT_EQ(redact_password("postgres://u@h/hrc?password=pw&sslmode=require"), "postgres://u@h/hrc?password=***&sslmode=require");
+  EXPECT_EQ(redact_password("postgresql:///hrc?host=/run/postgresql"), "postgresql:///hrc?host=/run/postgresql");
+  EXPECT_EQ(redact_password("/var/lib/hrc/collaboration.db"), "/var/lib/hrc/collaboration.db");
+  EXPECT_TRUE(hc::store::is_postgres_uri("postgres://h/db"));
+  EXPECT_FALSE(hc::store::is_postgres_uri("postgresql.db"));
+}
+
+TEST(TaskStorePostgres, KeepsWorkingAcrossAServerRestart) {
+  // Its own server: this test stops and restarts it. A stop breaks the connection; the store
+  // reports the outage clearly, then reconnects by itself once the server is back.
+  std::string why;
+  auto pg = PostgresServer::start(why);
+  ASSERT_NE(pg, nullptr) << why;
+  auto store = hc::TaskStore::open(pg->uri()).value();
+  ASSERT_TRUE(store.save(make_task()));
+
+  ASSERT_TRUE(pg->restart(why)) << why;
+  ASSERT_TRUE(store.save_progress("assembly", "arm", 4)) << "a single statement after a restart";
+  auto task = make_task();
+  task.current_group = {5, 1};
+  ASSERT_TRUE(pg->restart(why)) << why;
+  const auto saved = store.save(task);
+  ASSERT_TRUE(saved) << "a transaction after a restart: " << saved.error().message;
+  EXPECT_EQ(store.load("assembly").value().current_group, (std::vector<std::size_t>{5, 1}));
+
+  ASSERT_TRUE(pg->stop(why)) << why;
+  const auto down = store.save_progress("assembly", "arm", 6);
+  ASSERT_FALSE(down);
+  EXPECT_EQ(down.error().code, hc::ErrorCode::Io);
+  EXPECT_NE(down.error().message.find(pg->uri()), std::string::npos) << down.error().message;
+  ASSERT_TRUE(pg->start_server(why)) << why;
+  ASSERT_TRUE(store.save_progress("assembly", "arm", 6));
+  EXPECT_EQ(store.load("assembly").value().current_group, (std::vector<std::size_t>{6, 1}));
+}
