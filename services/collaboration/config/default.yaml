@@ -1,6 +1,8 @@
 # hrc-collaboration defaults (every key is optional; values outside the stated range are rejected at start).
 collaboration:
-  # SQLite task store. "" = $XDG_STATE_HOME/hrc/collaboration.db if XDG_STATE_HOME is set, else ~/.local/state/hrc/collaboration.db
+  # Task store: an SQLite file, "" = $XDG_STATE_HOME/hrc/collaboration.db if XDG_STATE_HOME is set, else
+  # ~/.local/state/hrc/collaboration.db; or a PostgreSQL URI shared by several services, e.g.
+  # postgresql:///hrc?host=/run/postgresql (Unix socket) or postgresql://hrc:PASSWORD@db-host:5432/hrc
   database: ""
   # Task to load at start. "" = the task that was active when the service last stopped (if any).
   task: ""

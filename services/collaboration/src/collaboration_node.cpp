@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "core/store/sql_connection.hpp"
 #include "hrc/comm/qos_profiles.hpp"
 #include "model_config.hpp"
 
@@ -107,7 +108,7 @@ CollaborationNode::CollaborationNode() : ServiceNode("collaboration") {
 service::CallbackReturn CollaborationNode::on_configure(config::Reader& cfg) {
   std::string db;
   cfg.read("collaboration.database", db);
-  cfg_.database = db.empty() ? default_database_path() : std::filesystem::path(db);
+  cfg_.database = db.empty() ? default_database_path().string() : db;
   cfg.read("collaboration.task", cfg_.task);
   cfg.read("collaboration.resume", cfg_.resume);
   cfg.read("collaboration.robots", cfg_.robots);
@@ -121,15 +122,17 @@ service::CallbackReturn CollaborationNode::on_configure(config::Reader& cfg) {
 }
 
 service::CallbackReturn CollaborationNode::on_activate() {
-  std::error_code ec;
-  if (cfg_.database.has_parent_path()) std::filesystem::create_directories(cfg_.database.parent_path(), ec);
+  if (const std::filesystem::path file(cfg_.database); !store::is_postgres_uri(cfg_.database) && file.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(file.parent_path(), ec);
+  }
   auto store = TaskStore::open(cfg_.database);
   if (!store) {
-    report_error(store.error().message);
+    report_error(store.error().message + " (collaboration.database)");
     return CallbackReturn::Failure;
   }
   store_.emplace(std::move(*store));
-  HRC_LOG_INFO(log(), "task database {}", cfg_.database.string());
+  HRC_LOG_INFO(log(), "task database {}", store_->location());
   auto& p = participant();
   auto trig = p.create_publisher<msg::TriggerFired>("collaboration/trigger", qos::event());
   auto prog = p.create_publisher<msg::SyncProgress>("collaboration/sync_progress", qos::state_latched());
@@ -241,6 +244,7 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
 
 void CollaborationNode::on_tick() {
   std::lock_guard<std::mutex> lock(mutex_);
+  retry_store();
   if (!session_ || session_->mode() != Mode::Action || tracking_lost_) return;
   const double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_frame_wall_).count();
   if (silent_s > std::max(1.0, cfg_.model.max_gap_s))
@@ -252,8 +256,38 @@ void CollaborationNode::set_tracking_lost(bool lost, const std::string& message)
   tracking_lost_ = lost;
   if (lost && phase_ == msg::TaskPhase::TASK_RUNNING) phase_ = msg::TaskPhase::TASK_PAUSED;
   if (!lost && phase_ == msg::TaskPhase::TASK_PAUSED) phase_ = msg::TaskPhase::TASK_RUNNING;
-  set_degraded(lost, message);  // logs the warning / the recovery
+  refresh_degraded(message);  // logs the warning / the recovery
   publish_state(message);
+}
+
+void CollaborationNode::refresh_degraded(const std::string& why) { set_degraded(tracking_lost_ || store_failing_, why); }
+
+void CollaborationNode::note_store_write(const Status& written) {
+  if (written || store_failing_) return;
+  store_failing_ = true;
+  report_error(written.error().message);
+  const std::string m = "task store unreachable, acting goes on; the position is rewritten when it is back";
+  refresh_degraded(m);
+  publish_state(m);
+}
+
+void CollaborationNode::retry_store() {
+  if (!store_failing_ || !session_) return;
+  const auto& task = session_->task();
+  if (session_->mode() == Mode::Action) {
+    for (std::size_t r = 0; r < task.robots.size() && r < task.current_group.size(); ++r) {
+      const double p = r < task.current_progress.size() ? task.current_progress[r] : 0.0;
+      if (!store_->save_progress(task.name, task.robots[r].robot(), task.current_group[r]) ||
+          !store_->save_group_progress(task.name, task.robots[r].robot(), task.current_group[r], p))
+        return;  // still failing: already reported
+    }
+  } else if (!store_->set_meta(kMetaMode, "authoring")) {
+    return;
+  }
+  store_failing_ = false;
+  const std::string m = "task store reachable again: current position stored";
+  refresh_degraded(m);
+  publish_state(m);
 }
 
 void CollaborationNode::handle_events(const std::vector<Event>& events) {
@@ -263,7 +297,7 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
     if (skip[k]) continue;
     const auto& e = events[k];
     if (const auto* a = std::get_if<GroupActivated>(&e)) {
-      if (auto st = store_->save_progress(task.name, a->robot, a->group); !st) report_error(st.error().message);
+      note_store_write(store_->save_progress(task.name, a->robot, a->group));
       HRC_LOG_INFO(log(), "{}: group {} '{}' ({}) active at t={:.3f}", a->robot, a->group, a->name, to_string(a->type), a->time);
       publish_state("group " + std::to_string(a->group) + " '" + a->name + "' active (" + a->robot + ")");
     } else if (const auto* tf = std::get_if<TriggerFired>(&e)) {
@@ -278,8 +312,7 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
       // Resume inside the group after a restart: the progress, every kProgressSaveStep.
       auto& saved = saved_progress_.try_emplace(sp->robot, std::numeric_limits<std::size_t>::max(), 0.0).first->second;
       if (saved.first != sp->group || sp->progress >= saved.second + kProgressSaveStep) {
-        if (auto st = store_->save_group_progress(task.name, sp->robot, sp->group, sp->progress); !st)
-          report_error(st.error().message);
+        note_store_write(store_->save_group_progress(task.name, sp->robot, sp->group, sp->progress));
         saved = {sp->group, sp->progress};
       }
       const auto ri = find_robot(task, sp->robot);
@@ -314,7 +347,7 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
       set_tracking_lost(false, fmt::format("tracking restored at t={:.3f} after {:.2f} s", back->time, back->gap_s));
     } else if (const auto* done = std::get_if<TaskCompleted>(&e)) {
       if (const auto ri = find_robot(task, done->robot))
-        (void)store_->save_progress(task.name, done->robot, task.robots[*ri].full_sequence(task.clip.size()).size());
+        note_store_write(store_->save_progress(task.name, done->robot, task.robots[*ri].full_sequence(task.clip.size()).size()));
       const auto& cg = task.current_group;
       bool all = true;
       for (std::size_t r = 0; r < cg.size(); ++r)
@@ -539,7 +572,7 @@ Status CollaborationNode::start_action(AuthoredTask task) {
   phase_ = msg::TaskPhase::TASK_RUNNING;
   tracking_lost_ = false;
   saved_progress_.clear();
-  set_degraded(false);
+  refresh_degraded("acting");
   last_frame_wall_ = std::chrono::steady_clock::now();  // the watchdog counts from here
   return {};
 }
@@ -560,7 +593,7 @@ Status CollaborationNode::op_stop(const Cmd&, const Args&) {
       if (auto st = session_->stop_action(); !st) return st;
       phase_ = msg::TaskPhase::TASK_ABORTED;
       tracking_lost_ = false;
-      set_degraded(false);
+      refresh_degraded("stopped");
       return store_->set_meta(kMetaMode, "authoring");
     case Mode::Preview: return session_->stop_preview();
     case Mode::RobotAuthoring: return session_->cancel_robot_authoring();

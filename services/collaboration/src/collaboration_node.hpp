@@ -27,7 +27,7 @@ namespace hrc::collaboration {
 
 /// Settings of the service (config/default.yaml, key `collaboration`).
 struct NodeConfig {
-  std::filesystem::path database;         ///< SQLite file; empty = default_database_path()
+  std::string database;  ///< SQLite file or PostgreSQL URI (postgresql://...); empty = default_database_path()
   std::string task;                       ///< task to load at start; empty = the one active at the last stop
   bool resume{true};                      ///< re-enter Action mode at the saved group if the task was acting
   std::vector<std::string> robots{"robot"};  ///< robot collaborators of a new recording (args override)
@@ -90,6 +90,13 @@ class CollaborationNode : public service::ServiceNode {
   /// Tracking lost / back ("Beyond the paper" 17): task phase paused / running, service degraded /
   /// recovered, TaskState message, log. No-op if already in that state.
   void set_tracking_lost(bool lost, const std::string& message);
+  /// A write to the task store while acting. On failure the robot does not wait for a database:
+  /// acting goes on, the service is Degraded (TaskState says so) and every tick rewrites the
+  /// current position until the store takes it (`retry_store`), so no group change is lost.
+  void note_store_write(const Status& written);
+  void retry_store();
+  /// Degraded while tracking is lost or the store fails; `why` is logged with the change.
+  void refresh_degraded(const std::string& why);
   std::int32_t robot_id(const std::string& robot) const;
 
   NodeConfig cfg_;
@@ -108,6 +115,7 @@ class CollaborationNode : public service::ServiceNode {
   hrc_collaboration::msg::TaskPhase phase_{hrc_collaboration::msg::TaskPhase::TASK_IDLE};
   std::string last_result_;
   bool tracking_lost_{false};
+  bool store_failing_{false};
   /// Per robot: the group and progress last written to the store (SyncProgress, throttled).
   std::map<std::string, std::pair<std::size_t, double>> saved_progress_;
   static constexpr double kProgressSaveStep = 0.05;

@@ -1,6 +1,6 @@
 // The collaboration service as a real process (hrc-collaboration), driven over DDS: authoring from a
 // generated take, acting with another take (TriggerFired, SyncProgress), lost tracking, an invalid command,
-// teaching a missed trigger, and resuming after SIGKILL from the SQLite store. Frames are
+// teaching a missed trigger, and resuming after SIGKILL from the SQLite store and from PostgreSQL. Frames are
 // published at kSpeedUp x real time; the service works on the frames' timestamps (take time), so
 // the outcome does not depend on the rate.
 #include <gtest/gtest.h>
@@ -24,6 +24,7 @@
 #include "hrc_idl/perception.hpp"
 #include "hrc_idl/robot.hpp"
 #include "hrc_idl/system.hpp"
+#include "postgres_server.hpp"
 
 namespace {
 
@@ -78,6 +79,7 @@ struct CollabServiceTest : testing::Test {
   std::filesystem::path db = std::filesystem::path(::testing::TempDir()) /
                              ("collab_service_" + std::to_string(getpid()) + "_" +
                               testing::UnitTest::GetInstance()->current_test_info()->name() + ".db");
+  std::string database = db.string();  // collaboration.database: this SQLite file, or a PostgreSQL URI
   std::shared_ptr<hrc::comm::Participant> part;
   std::optional<hrc::comm::Publisher<hrc_perception::msg::MotionFrame>> frames;
   std::optional<hrc::comm::Publisher<cm::AuthoringCommand>> commands;
@@ -126,7 +128,7 @@ struct CollabServiceTest : testing::Test {
 
   void start_service(const std::vector<std::string>& extra_sets = {}) {
     std::vector<std::string> args{HRC_COLLAB_SERVICE, "--config", HRC_SOURCE_DIR "/services/collaboration/config/default.yaml",
-                                  "--set", "collaboration.database=" + db.string()};
+                                  "--set", "collaboration.database=" + database};
     for (const auto& s : extra_sets) {
       args.push_back("--set");
       args.push_back(s);
@@ -265,9 +267,9 @@ struct CollabServiceTest : testing::Test {
     }, 5s)) << svc->transcript();
   }
 
-  /// The task as the service stored it in SQLite (nullopt, with the reason as a failure, if it cannot be read).
+  /// The task as the service stored it (nullopt, with the reason as a failure, if it cannot be read).
   std::optional<hc::AuthoredTask> stored_task(const std::string& name) {
-    auto store = hc::TaskStore::open(db);
+    auto store = hc::TaskStore::open(database);
     EXPECT_TRUE(store) << store.error().message;
     if (!store) return std::nullopt;
     auto task = store->load(name);
@@ -546,6 +548,61 @@ TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
   ASSERT_FALSE(after.empty());
   EXPECT_GE(after.front(), before - 0.05f - 1e-4f) << "S1 restarted from " << after.front() << ", it was at " << before;
   for (std::size_t k = 1; k < after.size(); ++k) EXPECT_GE(after[k], after[k - 1]) << k;
+}
+
+TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabaseServer) {
+  // collaboration.database is a PostgreSQL URI (a private server on a Unix socket). The service
+  // resumes from it after SIGKILL like from SQLite. When the database server restarts, the service
+  // reconnects without a word; when it is down for a while, acting goes on, the service says so
+  // (TaskState, Degraded), and once the server is back it stores the position it reached.
+  std::string why;
+  auto pg = hc::testing::PostgresServer::start(why);
+  ASSERT_NE(pg, nullptr) << why;
+  database = pg->uri();
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  expect_ok(command("act", {}), "act");
+  const auto& b = takes().act;
+  std::size_t at = play(b, 0, b.clip.size(), [&] { return fired_at("G2").has_value(); });
+  ASSERT_LT(at, b.clip.size()) << "G2 never fired\n" << svc->transcript();
+  auto last = command("status", {});
+  ASSERT_TRUE(last);
+  const auto expected = last->step_index;
+
+  std::optional<cm::TaskState> resumed;
+  ASSERT_NO_FATAL_FAILURE(kill_and_restart(resumed));
+  EXPECT_EQ(resumed->step_index, expected);
+  EXPECT_NE(resumed->message.find("arm at group " + std::to_string(expected)), std::string::npos) << resumed->message;
+
+  const auto has_state = [&](const char* text) {
+    for (const auto& st : states)
+      if (st.message.find(text) != std::string::npos) return true;
+    return false;
+  };
+  ASSERT_TRUE(pg->restart(why)) << why;
+  at = play(b, at, b.clip.size(), [&] { return fired_at("G3").has_value(); });
+  ASSERT_LT(at, b.clip.size()) << "G3 never fired\n" << svc->transcript();
+  ASSERT_TRUE(command("status", {}));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_FALSE(has_state("task store unreachable")) << "a restart of the server is not an outage";
+  }
+
+  ASSERT_TRUE(pg->stop(why)) << why;
+  play(b, at, b.clip.size());
+  ASSERT_TRUE(wait_for([&] { return step_of("S1").has_value() && has_state("task store unreachable"); }, 10s)) << svc->transcript();
+  ASSERT_TRUE(pg->start_server(why)) << why;
+  ASSERT_TRUE(wait_for([&] { return has_state("task store reachable again"); }, 5s)) << svc->transcript();
+  std::uint32_t s1 = 0;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    s1 = *step_of("S1");
+  }
+  auto store = hc::TaskStore::open(database);
+  ASSERT_TRUE(store) << store.error().message;
+  auto stored = store->load_progress("assembly", "arm");
+  ASSERT_TRUE(stored) << stored.error().message;
+  EXPECT_GE(*stored, s1) << "the group activated while the database was down is stored";
 }
 
 }  // namespace
