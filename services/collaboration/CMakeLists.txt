@@ -51,6 +51,7 @@ hrc_add_tool(hrc-collab
     src/tools/cmd_msrc12.cpp
     src/tools/msrc12_fold.cpp
     src/tools/msrc12_report.cpp
+    src/tools/cmd_tasks.cpp
   LINK hrc::collaboration_core hrc_collaboration_learned)
 
 foreach(t dtw detection acceptance rearm authoring persistence store msrc12 teach tracking)

@@ -93,12 +93,6 @@ Result<RobotClip> parse_robot_clip(const std::map<std::string, std::string>& arg
 
 }  // namespace
 
-std::filesystem::path default_database_path() {
-  // XDG base directories: never the working directory (a service may be started from a source tree).
-  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x) return std::filesystem::path(x) / "hrc" / "collaboration.db";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".local/state/hrc/collaboration.db";
-  return std::filesystem::temp_directory_path() / "hrc" / "collaboration.db";
-}
 
 CollaborationNode::CollaborationNode() : ServiceNode("collaboration") {
   cfg_.model.trigger.a = 0.8;  // generated-take defaults (README "Parameters and why")
@@ -108,7 +102,7 @@ CollaborationNode::CollaborationNode() : ServiceNode("collaboration") {
 service::CallbackReturn CollaborationNode::on_configure(config::Reader& cfg) {
   std::string db;
   cfg.read("collaboration.database", db);
-  cfg_.database = db.empty() ? default_database_path().string() : db;
+  cfg_.database = db.empty() ? default_task_store_location() : db;
   cfg.read("collaboration.task", cfg_.task);
   cfg.read("collaboration.resume", cfg_.resume);
   cfg.read("collaboration.robots", cfg_.robots);

@@ -27,7 +27,7 @@ namespace hrc::collaboration {
 
 /// Settings of the service (config/default.yaml, key `collaboration`).
 struct NodeConfig {
-  std::string database;  ///< SQLite file or PostgreSQL URI (postgresql://...); empty = default_database_path()
+  std::string database;  ///< SQLite file or PostgreSQL URI (postgresql://...); empty = default_task_store_location()
   std::string task;                       ///< task to load at start; empty = the one active at the last stop
   bool resume{true};                      ///< re-enter Action mode at the saved group if the task was acting
   std::vector<std::string> robots{"robot"};  ///< robot collaborators of a new recording (args override)
@@ -38,9 +38,6 @@ struct NodeConfig {
   std::string source;
   ModelConfig model;                      ///< trigger detection and progress parameters of the core
 };
-
-/// `$XDG_STATE_HOME/hrc/collaboration.db` if XDG_STATE_HOME is set, else `./hrc-collaboration.db`.
-std::filesystem::path default_database_path();
 
 /// The ServiceNode "collaboration".
 class CollaborationNode : public service::ServiceNode {

@@ -1,6 +1,6 @@
 // hrc-collab as a user runs it: eval-msrc12's two-fold report pools the held-out halves, and
 // option errors name the option (skipped where the MSRC-12 data is absent); eval-generated with
-// tracking dropouts.
+// tracking dropouts; `tasks` on an SQLite store and copied to PostgreSQL.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -12,6 +12,11 @@
 #include <utility>
 #include <vector>
 #include <string>
+
+#include "authored_task_fixture.hpp"
+#include "core/task_json.hpp"
+#include "core/task_store.hpp"
+#include "postgres_server.hpp"
 
 namespace {
 
@@ -166,4 +171,136 @@ TEST(CollabCliGeneratedTest, DropoutsAreReportedAndTheirOptionsChecked) {
     EXPECT_FALSE(std::filesystem::exists(never)) << args;
   }
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+
+/// A temporary directory with an SQLite store location and a task JSON file of make_task().
+struct TasksDir {
+  std::filesystem::path dir = std::filesystem::temp_directory_path() / ("hrc_collab_tasks_" + std::to_string(::getpid()));
+  std::string db = (dir / "state" / "tasks.db").string();  // its directory is created by the tool
+  std::filesystem::path task_file = dir / "assembly.json";
+  TasksDir() {
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    std::ofstream(task_file) << hrc::collaboration::task_to_json(hrc::collaboration::testing::make_task());
+  }
+  ~TasksDir() { std::filesystem::remove_all(dir); }
+  Run tasks(const std::string& args) const { return run_tool("tasks " + args + " --database '" + db + "'"); }
+};
+
+}  // namespace
+
+TEST(CollabCliTasksTest, ImportListShowExportRemove) {
+  TasksDir d;
+  auto r = d.tasks("list");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("no tasks in " + d.db), std::string::npos) << r.output;
+  r = d.tasks("import '" + d.task_file.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = d.tasks("import '" + d.task_file.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("task 'assembly' already exists in " + d.db + " (--replace replaces it)"), std::string::npos) << r.output;
+  EXPECT_EQ(d.tasks("import '" + d.task_file.string() + "' --replace").code, 0);
+
+  const auto task = hrc::collaboration::testing::make_task();
+  const auto groups = [&](std::size_t i) { return std::to_string(task.robots[i].full_sequence(task.clip.size()).size()); };
+  r = d.tasks("list");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("1 task in "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("assembly: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("2 robots, current group arm 3/" + groups(0) + ", cam 0/" + groups(1)), std::string::npos) << r.output;
+  r = d.tasks("show assembly");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("robot 'arm' (" + groups(0) + " groups, current 3)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("robot action 'pick_red' of 1.00 s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("> " + std::string(" 3")), std::string::npos) << "the current group is marked\n" << r.output;
+
+  const auto out = d.dir / "out" / "exported.json";
+  r = d.tasks("export assembly --out '" + out.string() + "'");
+  EXPECT_NE(r.code, 0) << "the directory of --out does not exist";
+  std::filesystem::create_directories(out.parent_path());
+  r = d.tasks("export assembly --out '" + out.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(out);
+  const auto exported = nlohmann::json::parse(in);
+  EXPECT_EQ(exported, nlohmann::json::parse(hrc::collaboration::task_to_json(task)));
+
+  r = d.tasks("remove assembly");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = d.tasks("remove assembly");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("no task named 'assembly' in " + d.db), std::string::npos) << r.output;
+  r = d.tasks("show assembly");
+  EXPECT_EQ(r.code, 2);
+}
+
+TEST(CollabCliTasksTest, ABadTaskFileIsRefusedNamingTheFileAndTheFieldAndChangesNothing) {
+  TasksDir d;
+  ASSERT_EQ(d.tasks("import '" + d.task_file.string() + "'").code, 0);
+  auto j = nlohmann::json::parse(std::ifstream(d.task_file));
+  j["robots"][0]["groups"][0]["examples"] = 5;
+  const auto bad = d.dir / "bad.json";
+  std::ofstream(bad) << j.dump();
+  auto r = d.tasks("import '" + bad.string() + "' --replace");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find(bad.string() + ": "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(".examples"), std::string::npos) << r.output;
+  r = d.tasks("import '" + (d.dir / "missing.json").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("cannot read " + (d.dir / "missing.json").string()), std::string::npos) << r.output;
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"frob", "unknown action 'frob'"},
+           {"show", "tasks show needs one NAME"},
+           {"copy", "tasks copy needs --to LOC"},
+           {"list extra", "tasks list takes no name"}}) {
+    r = d.tasks(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
+  }
+  // The stored task is the one imported first.
+  auto store = hrc::collaboration::TaskStore::open(d.db).value();
+  EXPECT_EQ(store.load("assembly").value().robots[0].groups()[0].examples.size(), 0u);
+}
+
+TEST(CollabCliTasksTest, CopyMovesTasksProgressAndStateFromSqliteToPostgres) {
+  namespace hc = hrc::collaboration;
+  TasksDir d;
+  std::string why;
+  auto pg = hc::testing::PostgresServer::start(why);
+  ASSERT_NE(pg, nullptr) << why;
+  ASSERT_EQ(d.tasks("import '" + d.task_file.string() + "'").code, 0);
+  auto src = hc::TaskStore::open(d.db).value();
+  ASSERT_TRUE(src.save_group_progress("assembly", "arm", 3, 0.625));
+  ASSERT_TRUE(src.set_meta("active_task", "assembly"));
+  ASSERT_TRUE(src.set_meta("active_mode", "action"));
+
+  auto r = d.tasks("copy --to '" + pg->uri() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("copied 1 task from " + d.db + " to " + pg->uri()), std::string::npos) << r.output;
+  auto dst = hc::TaskStore::open(pg->uri()).value();
+  const auto copied = dst.load("assembly").value();
+  EXPECT_EQ(copied.current_group, (std::vector<std::size_t>{3, 0}));
+  EXPECT_EQ(copied.current_progress[0], 0.625);
+  EXPECT_EQ(dst.meta("active_task").value(), "assembly");
+  EXPECT_EQ(dst.meta("active_mode").value(), "action");
+
+  // Again: refused, nothing changes there; with --replace it goes through.
+  ASSERT_TRUE(dst.save_progress("assembly", "arm", 4));
+  r = d.tasks("copy --to '" + pg->uri() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("task 'assembly' already exists in " + pg->uri()), std::string::npos) << r.output;
+  EXPECT_EQ(dst.load_progress("assembly", "arm").value(), 4u);
+  r = d.tasks("copy assembly --replace --to '" + pg->uri() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(dst.load_progress("assembly", "arm").value(), 3u);
+  r = d.tasks("copy nothere --to '" + pg->uri() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("no task named 'nothere'"), std::string::npos) << r.output;
+
+  // A store that cannot be reached: exit 1, the location without its password.
+  r = run_tool("tasks list --database 'postgresql://hrc:s3cret@/hrc?host=/nonexistent-socket-dir'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("postgresql://hrc:***@/hrc"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("s3cret"), std::string::npos) << r.output;
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdlib>
+#include <filesystem>
 
 #include "core/store/sql_connection.hpp"
 #include "core/task_json.hpp"
@@ -38,6 +40,12 @@ Status valid_fraction(const std::string& task, const std::string& robot, double 
 }
 
 }  // namespace
+
+std::string default_task_store_location() {
+  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x) return (std::filesystem::path(x) / "hrc" / "collaboration.db").string();
+  if (const char* h = std::getenv("HOME"); h && *h) return (std::filesystem::path(h) / ".local/state/hrc/collaboration.db").string();
+  return (std::filesystem::temp_directory_path() / "hrc" / "collaboration.db").string();
+}
 
 TaskStore::TaskStore(std::unique_ptr<store::SqlConnection> db) : db_(std::move(db)) {}
 TaskStore::TaskStore(TaskStore&&) noexcept = default;
@@ -163,6 +171,14 @@ Result<std::size_t> TaskStore::load_progress(const std::string& task, const std:
 Status TaskStore::set_meta(const std::string& key, const std::string& value) {
   return db_->execute("INSERT INTO meta(key, value) VALUES(?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value",
                       {key, value});
+}
+
+Result<std::vector<std::pair<std::string, std::string>>> TaskStore::meta_entries() const {
+  auto rows = db_->query("SELECT key, value FROM meta ORDER BY key");
+  if (!rows) return rows.error();
+  std::vector<std::pair<std::string, std::string>> out;
+  for (auto& r : *rows) out.emplace_back(std::move(r[0]), std::move(r[1]));
+  return out;
 }
 
 Result<std::string> TaskStore::meta(const std::string& key) const {

@@ -4,6 +4,7 @@
 /// service can resume after a restart. SQLite (a file) by default, PostgreSQL for a URI.
 
 #include <memory>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,11 @@ namespace hrc::collaboration {
 namespace store {
 class SqlConnection;
 }
+
+/// Where the service and `hrc-collab tasks` keep tasks when nothing is configured (XDG base
+/// directories, never the working directory): `$XDG_STATE_HOME/hrc/collaboration.db`, else
+/// `~/.local/state/hrc/collaboration.db`, else `<tmp>/hrc/collaboration.db`.
+std::string default_task_store_location();
 
 /// A small SQL store. Tables `tasks(name, json, updated)`, `progress(task, robot, group_index)`,
 /// `group_progress(task, robot, group_index, fraction)` and `meta(key, value)`, created when
@@ -36,6 +42,8 @@ class TaskStore {
   /// Loads a task by name; its current_group is taken from the progress table when present, and
   /// current_progress from group_progress where it was recorded in that same group (else 0).
   Result<AuthoredTask> load(const std::string& name) const;
+  /// All `meta` entries (key, value), sorted by key (to copy a store).
+  Result<std::vector<std::pair<std::string, std::string>>> meta_entries() const;
   /// Names of all stored tasks, sorted.
   Result<std::vector<std::string>> list() const;
   Status remove(const std::string& name);

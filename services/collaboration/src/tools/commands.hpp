@@ -8,5 +8,6 @@ int cmd_eval(int argc, char** argv);
 int cmd_eval_msrc12(int argc, char** argv);
 int cmd_generate(int argc, char** argv);
 int cmd_eval_generated(int argc, char** argv);
+int cmd_tasks(int argc, char** argv);
 
 }  // namespace hrc::collaboration::cli

@@ -1,4 +1,4 @@
-/// hrc-collab: evaluation tool of the GhostAR collaboration model (no DDS).
+/// hrc-collab: evaluation tool of the GhostAR collaboration model and its task store (no DDS).
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -15,6 +15,7 @@ constexpr const char* kUsage =
     "  eval-msrc12     same metrics on the MSRC-12 head+hands data set (real Kinect)\n"
     "  generate        write generated GhostAR-protocol takes (CSV + labels JSON)\n"
     "  eval-generated  generate takes, then evaluate all author/act pairs per user\n"
+    "  tasks           list, show, export, import, copy or remove the stored authored tasks\n"
     "Run 'hrc-collab <command> --help' for the options of a command.\n";
 
 }  // namespace
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   if (cmd == "eval-msrc12") return cmd_eval_msrc12(argc, argv);
   if (cmd == "generate") return cmd_generate(argc, argv);
   if (cmd == "eval-generated") return cmd_eval_generated(argc, argv);
+  if (cmd == "tasks") return cmd_tasks(argc, argv);
   std::cerr << "error: unknown command '" << cmd << "'\n" << kUsage;
   return kExitUsage;
 }

@@ -1,0 +1,238 @@
+/// hrc-collab tasks: the authored tasks in a task store (SQLite file or PostgreSQL URI), as a
+/// user maintains them: list, show, export, import, copy between stores, remove.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "core/store/sql_connection.hpp"
+#include "core/task_json.hpp"
+#include "core/task_store.hpp"
+#include "tools/cli_common.hpp"
+#include "tools/commands.hpp"
+
+namespace hrc::collaboration::cli {
+
+namespace {
+
+constexpr const char* kTasksUsage =
+    "usage: hrc-collab tasks <action> [--database LOC] ...\n"
+    "The authored tasks of the collaboration service, in its task store.\n"
+    "actions:\n"
+    "  list                     name, robots, groups and the current group of each robot\n"
+    "  show NAME                the groups of each robot (type, time span, examples, robot action)\n"
+    "  export NAME [--out F]    the task as JSON (standard output without --out)\n"
+    "  import FILE [--replace]  store the task in FILE (a task JSON, e.g. from export); a task of\n"
+    "                           that name is kept unless --replace\n"
+    "  copy --to LOC [NAME...]  copy tasks (all without NAME), their progress and the service's\n"
+    "                           state (which task was active) to another store, e.g. from SQLite\n"
+    "                           to PostgreSQL; existing tasks there are kept unless --replace\n"
+    "  remove NAME              delete the task and its progress\n"
+    "options:\n"
+    "  --database LOC  the store: an SQLite file or a PostgreSQL URI (postgresql://...); default\n"
+    "                  the service's own, $XDG_STATE_HOME/hrc/collaboration.db or\n"
+    "                  ~/.local/state/hrc/collaboration.db\n"
+    "exit codes: 0 done, 1 the store failed, 2 bad input (nothing was changed)\n";
+
+int fail(const std::string& msg, int code) {
+  std::cerr << "error: " << msg << "\n";
+  return code;
+}
+
+int store_error(const Error& e) { return fail(e.message, e.code == ErrorCode::Io ? kExitFail : kExitUsage); }
+
+/// Opens a store; an SQLite file's directory is created first (as the service does).
+Result<TaskStore> open_store(const std::string& location) {
+  if (!store::is_postgres_uri(location)) {
+    const std::filesystem::path file(location);
+    std::error_code ec;
+    if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);
+  }
+  return TaskStore::open(location);
+}
+
+std::string current_groups(const AuthoredTask& t) {
+  std::string out;
+  for (std::size_t r = 0; r < t.robots.size(); ++r) {
+    if (r) out += ", ";
+    out += t.robots[r].robot() + " " + std::to_string(r < t.current_group.size() ? t.current_group[r] : 0) + "/" +
+           std::to_string(t.robots[r].full_sequence(t.clip.size()).size());
+  }
+  return out;
+}
+
+int list(TaskStore& store) {
+  auto names = store.list();
+  if (!names) return store_error(names.error());
+  if (names->empty()) {
+    std::cout << "no tasks in " << store.location() << "\n";
+    return kExitOk;
+  }
+  std::cout << names->size() << " task" << (names->size() == 1 ? "" : "s") << " in " << store.location() << "\n";
+  for (const auto& n : *names) {
+    auto t = store.load(n);
+    if (!t) {
+      std::cout << "  " << n << ": cannot be read: " << t.error().message << "\n";
+      continue;
+    }
+    std::cout << "  " << n << ": " << std::fixed << std::setprecision(1) << t->clip.duration() << " s clip, "
+              << t->robots.size() << " robot" << (t->robots.size() == 1 ? "" : "s") << ", current group "
+              << current_groups(*t) << "\n";
+  }
+  return kExitOk;
+}
+
+int show(TaskStore& store, const std::string& name) {
+  auto t = store.load(name);
+  if (!t) return store_error(t.error());
+  std::cout << "task '" << t->name << "': clip of " << t->clip.size() << " frames at " << t->clip.rate_hz << " Hz ("
+            << std::fixed << std::setprecision(2) << t->clip.duration() << " s)\n";
+  const double hz = t->clip.rate_hz;
+  for (std::size_t r = 0; r < t->robots.size(); ++r) {
+    const auto& seq = t->robots[r];
+    const auto full = seq.full_sequence(t->clip.size());
+    const std::size_t cur = r < t->current_group.size() ? t->current_group[r] : 0;
+    std::cout << "robot '" << seq.robot() << "' (" << full.size() << " groups, current " << cur;
+    if (cur < full.size() && r < t->current_progress.size() && t->current_progress[r] > 0.0)
+      std::cout << " at progress " << std::setprecision(2) << t->current_progress[r];
+    std::cout << ")\n";
+    for (std::size_t k = 0; k < full.size(); ++k) {
+      const auto& g = full[k];
+      std::cout << "  " << (k == cur ? "> " : "  ") << std::setw(2) << k << " " << std::left << std::setw(12)
+                << to_string(g.type) << std::setw(14) << (g.name.empty() ? "-" : g.name) << std::right
+                << std::setprecision(2) << g.begin / hz << "-" << g.end / hz << " s";
+      if (!g.examples.empty()) std::cout << ", " << g.examples.size() << " more example(s)";
+      const long u = seq.user_index(g);
+      if (const auto act = u < 0 ? seq.actions().end() : seq.actions().find(static_cast<std::size_t>(u));
+          act != seq.actions().end())
+        std::cout << ", robot action " << (act->second.command.empty() ? "(unnamed)" : "'" + act->second.command + "'")
+                  << " of " << act->second.duration() << " s";
+      std::cout << "\n";
+    }
+  }
+  return kExitOk;
+}
+
+int export_task(TaskStore& store, const std::string& name, const std::optional<std::string>& out) {
+  auto t = store.load(name);
+  if (!t) return store_error(t.error());
+  const std::string json = task_to_json(*t);
+  if (!out) {
+    std::cout << json << "\n";
+    return kExitOk;
+  }
+  const std::string tmp = *out + ".part";  // never a half-written file under the real name
+  {
+    std::ofstream f(tmp);
+    f << json << "\n";
+    if (!f) return fail("cannot write " + tmp, kExitFail);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, *out, ec);
+  if (ec) return fail("cannot write " + *out + ": " + ec.message(), kExitFail);
+  std::cerr << "exported task '" << name << "' to " << *out << "\n";
+  return kExitOk;
+}
+
+int import_task(TaskStore& store, const std::string& file, bool replace) {
+  std::ifstream in(file);
+  if (!in) return fail("cannot read " + file, kExitUsage);
+  std::stringstream text;
+  text << in.rdbuf();
+  auto t = task_from_json(text.str());
+  if (!t) return fail(file + ": " + t.error().message, kExitUsage);
+  if (t->name.empty()) return fail(file + ": field 'name' is empty; a stored task needs a name", kExitUsage);
+  if (!replace) {
+    auto existing = store.load(t->name);
+    if (existing) return fail("task '" + t->name + "' already exists in " + store.location() + " (--replace replaces it)", kExitUsage);
+    if (existing.error().code != ErrorCode::NotFound) return store_error(existing.error());
+  }
+  if (auto s = store.save(*t); !s) return store_error(s.error());
+  std::cout << "imported task '" << t->name << "' into " << store.location() << "\n";
+  return kExitOk;
+}
+
+int copy(TaskStore& from, const std::string& to_location, std::vector<std::string> names, bool replace) {
+  if (names.empty()) {
+    auto all = from.list();
+    if (!all) return store_error(all.error());
+    names = *all;
+  }
+  // Read and check everything first: a refused copy changes nothing.
+  std::vector<AuthoredTask> tasks;
+  for (const auto& n : names) {
+    auto t = from.load(n);
+    if (!t) return store_error(t.error());
+    tasks.push_back(std::move(*t));
+  }
+  auto meta = from.meta_entries();
+  if (!meta) return store_error(meta.error());
+  auto to = open_store(to_location);
+  if (!to) return store_error(to.error());
+  if (to->location() == from.location()) return fail("--to names the store being copied", kExitUsage);
+  if (!replace)
+    for (const auto& t : tasks) {
+      auto existing = to->load(t.name);
+      if (existing) return fail("task '" + t.name + "' already exists in " + to->location() + " (--replace replaces it)", kExitUsage);
+      if (existing.error().code != ErrorCode::NotFound) return store_error(existing.error());
+    }
+  std::size_t done = 0;
+  for (const auto& t : tasks) {
+    if (auto s = to->save(t); !s) {
+      std::cerr << "copied " << done << " of " << tasks.size() << " tasks before the failure\n";
+      return store_error(s.error());
+    }
+    std::cout << "copied task '" << t.name << "' (current group " << current_groups(t) << ")\n";
+    ++done;
+  }
+  for (const auto& [k, v] : *meta)
+    if (auto s = to->set_meta(k, v); !s) return store_error(s.error());
+  std::cout << "copied " << done << " task" << (done == 1 ? "" : "s") << " from " << from.location() << " to "
+            << to->location() << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+int cmd_tasks(int argc, char** argv) {
+  auto a = parse_args(argc, argv, 2, {"--database", "--out", "--to"}, {"--help", "--replace"});
+  if (!a) return fail(a.error().message, kExitUsage);
+  if (a->has("--help") || a->positional.empty()) {
+    (a->has("--help") ? std::cout : std::cerr) << kTasksUsage;
+    return a->has("--help") ? kExitOk : kExitUsage;
+  }
+  const std::string action = a->positional[0];
+  const std::vector<std::string> rest(a->positional.begin() + 1, a->positional.end());
+  const auto one = [&](const char* what) -> std::optional<std::string> {
+    if (rest.size() == 1) return rest[0];
+    std::cerr << "error: tasks " << action << " needs one " << what << " (see --help)\n";
+    return std::nullopt;
+  };
+  static const std::vector<std::string> kActions{"list", "show", "export", "import", "copy", "remove"};
+  if (std::find(kActions.begin(), kActions.end(), action) == kActions.end())
+    return fail("unknown action '" + action + "' (list, show, export, import, copy, remove)", kExitUsage);
+  if (action == "copy" && !a->get("--to")) return fail("tasks copy needs --to LOC", kExitUsage);
+  if (action == "list" && !rest.empty()) return fail("tasks list takes no name", kExitUsage);
+
+  const std::string location = a->get("--database").value_or(default_task_store_location());
+  auto store = open_store(location);
+  if (!store) return store_error(store.error());
+  if (action == "list") return list(*store);
+  if (action == "copy") return copy(*store, *a->get("--to"), rest, a->has("--replace"));
+  const auto arg = one(action == "import" ? "FILE" : "NAME");
+  if (!arg) return kExitUsage;
+  if (action == "show") return show(*store, *arg);
+  if (action == "export") return export_task(*store, *arg, a->get("--out"));
+  if (action == "import") return import_task(*store, *arg, a->has("--replace"));
+  auto names = store->list();  // remove: say so when there is no such task (a task that no longer
+  if (!names) return store_error(names.error());  // parses can still be removed)
+  if (std::find(names->begin(), names->end(), *arg) == names->end())
+    return fail("no task named '" + *arg + "' in " + store->location(), kExitUsage);
+  if (auto s = store->remove(*arg); !s) return store_error(s.error());
+  std::cout << "removed task '" << *arg << "' from " << store->location() << "\n";
+  return kExitOk;
+}
+
+}  // namespace hrc::collaboration::cli
