@@ -1,5 +1,6 @@
 #include "collaboration_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -126,6 +127,12 @@ service::CallbackReturn CollaborationNode::on_activate() {
     return CallbackReturn::Failure;
   }
   store_.emplace(std::move(*store));
+  auto writer = store::PositionWriter::open(cfg_.database);
+  if (!writer) {
+    report_error(writer.error().message + " (collaboration.database)");
+    return CallbackReturn::Failure;
+  }
+  writer_ = std::move(*writer);
   HRC_LOG_INFO(log(), "task database {}", store_->location());
   auto& p = participant();
   auto trig = p.create_publisher<msg::TriggerFired>("collaboration/trigger", qos::event());
@@ -165,6 +172,7 @@ void CollaborationNode::on_shutdown() {
   std::lock_guard<std::mutex> lock(mutex_);
   frame_sub_.reset();
   command_sub_.reset();
+  writer_.reset();  // the last position is written if the store answers within 2 s
 }
 
 Status CollaborationNode::resume_at_start() {
@@ -238,7 +246,7 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
 
 void CollaborationNode::on_tick() {
   std::lock_guard<std::mutex> lock(mutex_);
-  retry_store();
+  watch_writer();
   if (!session_ || session_->mode() != Mode::Action || tracking_lost_) return;
   const double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_frame_wall_).count();
   if (silent_s > std::max(1.0, cfg_.model.max_gap_s))
@@ -256,30 +264,21 @@ void CollaborationNode::set_tracking_lost(bool lost, const std::string& message)
 
 void CollaborationNode::refresh_degraded(const std::string& why) { set_degraded(tracking_lost_ || store_failing_, why); }
 
-void CollaborationNode::note_store_write(const Status& written) {
-  if (written || store_failing_) return;
-  store_failing_ = true;
-  report_error(written.error().message);
-  const std::string m = "task store unreachable, acting goes on; the position is rewritten when it is back";
-  refresh_degraded(m);
-  publish_state(m);
+void CollaborationNode::post_position() {
+  const auto& task = session_->task();
+  std::vector<RobotPosition> robots;
+  for (std::size_t r = 0; r < task.robots.size() && r < task.current_group.size(); ++r)
+    robots.push_back({task.robots[r].robot(), task.current_group[r],
+                      r < task.current_progress.size() ? std::clamp(task.current_progress[r], 0.0, 1.0) : 0.0});
+  writer_->post(task.name, std::move(robots));
 }
 
-void CollaborationNode::retry_store() {
-  if (!store_failing_ || !session_) return;
-  const auto& task = session_->task();
-  if (session_->mode() == Mode::Action) {
-    for (std::size_t r = 0; r < task.robots.size() && r < task.current_group.size(); ++r) {
-      const double p = r < task.current_progress.size() ? task.current_progress[r] : 0.0;
-      if (!store_->save_progress(task.name, task.robots[r].robot(), task.current_group[r]) ||
-          !store_->save_group_progress(task.name, task.robots[r].robot(), task.current_group[r], p))
-        return;  // still failing: already reported
-    }
-  } else if (!store_->set_meta(kMetaMode, "authoring")) {
-    return;
-  }
-  store_failing_ = false;
-  const std::string m = "task store reachable again: current position stored";
+void CollaborationNode::watch_writer() {
+  if (!writer_ || writer_->failing() == store_failing_) return;
+  store_failing_ = !store_failing_;
+  if (store_failing_) report_error(writer_->last_error());
+  const std::string m = store_failing_ ? "task store unreachable, acting goes on; the position is stored when it is back"
+                                       : "task store reachable again: current position stored";
   refresh_degraded(m);
   publish_state(m);
 }
@@ -287,11 +286,12 @@ void CollaborationNode::retry_store() {
 void CollaborationNode::handle_events(const std::vector<Event>& events) {
   const auto& task = session_->task();
   const auto skip = superseded_reports(events);
+  bool moved = false;  // a group change or a progress step: the position goes to the store
   for (std::size_t k = 0; k < events.size(); ++k) {
     if (skip[k]) continue;
     const auto& e = events[k];
     if (const auto* a = std::get_if<GroupActivated>(&e)) {
-      note_store_write(store_->save_progress(task.name, a->robot, a->group));
+      moved = true;
       HRC_LOG_INFO(log(), "{}: group {} '{}' ({}) active at t={:.3f}", a->robot, a->group, a->name, to_string(a->type), a->time);
       publish_state("group " + std::to_string(a->group) + " '" + a->name + "' active (" + a->robot + ")");
     } else if (const auto* tf = std::get_if<TriggerFired>(&e)) {
@@ -306,7 +306,7 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
       // Resume inside the group after a restart: the progress, every kProgressSaveStep.
       auto& saved = saved_progress_.try_emplace(sp->robot, std::numeric_limits<std::size_t>::max(), 0.0).first->second;
       if (saved.first != sp->group || sp->progress >= saved.second + kProgressSaveStep) {
-        note_store_write(store_->save_group_progress(task.name, sp->robot, sp->group, sp->progress));
+        moved = true;
         saved = {sp->group, sp->progress};
       }
       const auto ri = find_robot(task, sp->robot);
@@ -340,8 +340,7 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
     } else if (const auto* back = std::get_if<TrackingRestored>(&e)) {
       set_tracking_lost(false, fmt::format("tracking restored at t={:.3f} after {:.2f} s", back->time, back->gap_s));
     } else if (const auto* done = std::get_if<TaskCompleted>(&e)) {
-      if (const auto ri = find_robot(task, done->robot))
-        note_store_write(store_->save_progress(task.name, done->robot, task.robots[*ri].full_sequence(task.clip.size()).size()));
+      moved = true;  // the robot's group is now past its last one
       const auto& cg = task.current_group;
       bool all = true;
       for (std::size_t r = 0; r < cg.size(); ++r)
@@ -350,6 +349,7 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
       publish_state("robot " + done->robot + " completed the task");
     }
   }
+  if (moved) post_position();
 }
 
 std::int32_t CollaborationNode::robot_id(const std::string& robot) const {
@@ -556,6 +556,10 @@ Status CollaborationNode::op_preview(const Cmd&, const Args& args) {
 Status CollaborationNode::start_action(AuthoredTask task) {
   AuthoringSession s(std::move(task));
   if (auto st = s.act(cfg_.model); !st) return st;
+  // A position of an earlier run still waiting or being written must not land after this one.
+  writer_->discard();
+  if (!writer_->flush(std::chrono::seconds(2)))
+    return make_error(ErrorCode::Io, "task store: an earlier write does not complete: " + writer_->last_error());
   for (std::size_t r = 0; r < s.task().robots.size(); ++r) {
     const std::size_t g = r < s.task().current_group.size() ? s.task().current_group[r] : 0;
     if (auto st = store_->save_progress(s.task().name, s.task().robots[r].robot(), g); !st) return st;

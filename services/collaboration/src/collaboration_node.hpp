@@ -9,12 +9,14 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/authoring_fsm.hpp"
+#include "core/store/position_writer.hpp"
 #include "core/task_store.hpp"
 #include "hrc/comm/participant.hpp"
 #include "hrc/service/service_node.hpp"
@@ -87,18 +89,20 @@ class CollaborationNode : public service::ServiceNode {
   /// Tracking lost / back ("Beyond the paper" 17): task phase paused / running, service degraded /
   /// recovered, TaskState message, log. No-op if already in that state.
   void set_tracking_lost(bool lost, const std::string& message);
-  /// A write to the task store while acting. On failure the robot does not wait for a database:
-  /// acting goes on, the service is Degraded (TaskState says so) and every tick rewrites the
-  /// current position until the store takes it (`retry_store`), so no group change is lost.
-  void note_store_write(const Status& written);
-  void retry_store();
+  /// The acting position (each robot's group and progress) goes to the store from the writer's
+  /// thread: a slow or unreachable database never holds up frames, triggers or robot commands.
+  void post_position();
+  /// On each tick: the writer failing (or recovering) makes the service Degraded (or not) and is
+  /// said in TaskState; the writer keeps the latest position and retries until the store takes it.
+  void watch_writer();
   /// Degraded while tracking is lost or the store fails; `why` is logged with the change.
   void refresh_degraded(const std::string& why);
   std::int32_t robot_id(const std::string& robot) const;
 
   NodeConfig cfg_;
   std::mutex mutex_;  // guards everything below: frames and commands arrive on vendor threads
-  std::optional<TaskStore> store_;
+  std::optional<TaskStore> store_;                   // authoring commands (their errors go to the caller)
+  std::unique_ptr<store::PositionWriter> writer_;    // the acting position, from a thread of its own
   std::optional<AuthoringSession> session_;
   std::uint64_t command_seq_{0};
   std::uint64_t rejected_frames_{0};

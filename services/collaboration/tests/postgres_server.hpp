@@ -3,6 +3,7 @@
 // socket in that directory (no TCP at all), trust authentication, one database "hrc". As root the
 // server runs as the `postgres` user (initdb refuses root). Removed with the object.
 #include <fcntl.h>
+#include <signal.h>
 #include <pwd.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -47,7 +48,10 @@ class PostgresServer {
 
   ~PostgresServer() {
     std::string ignored;
-    if (running_) run({bin_ + "/pg_ctl", "-D", dir_ + "/data", "-m", "immediate", "-w", "stop"}, ignored);
+    if (running_) {
+      signal_all(SIGCONT, ignored);  // a test that failed while the server was frozen
+      run({bin_ + "/pg_ctl", "-D", dir_ + "/data", "-m", "immediate", "-w", "stop"}, ignored);
+    }
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);
   }
@@ -77,6 +81,10 @@ class PostgresServer {
     running_ = true;
     return true;
   }
+  /// SIGSTOPs (SIGCONTs) the server and every process of it: connections stay open but nothing
+  /// answers, as with a server that hangs or a network that drops packets.
+  bool freeze(std::string& why) const { return signal_all(SIGSTOP, why); }
+  bool thaw(std::string& why) const { return signal_all(SIGCONT, why); }
   /// Creates one more database on the server.
   bool create_database(const std::string& name, std::string& why) const {
     return run({bin_ + "/createdb", "-h", dir_, "-U", "postgres", name}, why);
@@ -91,6 +99,30 @@ class PostgresServer {
     for (const auto& e : std::filesystem::directory_iterator("/usr/lib/postgresql", ec))
       if (std::filesystem::exists(e.path() / "bin" / "initdb") && e.path().string() > best) best = e.path().string();
     return best.empty() ? best : best + "/bin";
+  }
+
+  bool signal_all(int sig, std::string& why) const {
+    std::ifstream pidfile(dir_ + "/data/postmaster.pid");
+    pid_t postmaster = 0;
+    if (!(pidfile >> postmaster) || postmaster <= 0) {
+      why = "no postmaster.pid in " + dir_ + "/data";
+      return false;
+    }
+    std::vector<pid_t> pids{postmaster};
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+      std::ifstream stat(e.path() / "stat");
+      std::string line;
+      if (!std::getline(stat, line)) continue;
+      const auto close = line.rfind(')');  // "pid (comm) state ppid ..."
+      if (close == std::string::npos) continue;
+      std::istringstream rest(line.substr(close + 2));
+      char state = 0;
+      pid_t ppid = 0;
+      if (rest >> state >> ppid && ppid == postmaster) pids.push_back(static_cast<pid_t>(std::stol(e.path().filename().string())));
+    }
+    for (pid_t p : pids) ::kill(p, sig);
+    return true;
   }
 
   /// Runs a PostgreSQL program (as postgres when root); false with its output in `why` on failure.

@@ -278,6 +278,17 @@ struct CollabServiceTest : testing::Test {
     return std::move(*task);
   }
 
+  /// Waits until the store holds the arm at `group` with at least `min_progress` there (the
+  /// service writes its position from a thread of its own: a reply to status does not mean it
+  /// is stored yet).
+  bool arm_stored_at(std::size_t group, double min_progress = 0.0) {
+    return hrc::comm::wait_until([&] {
+      auto store = hc::TaskStore::open(database);
+      auto t = store ? store->load("assembly") : hc::Result<hc::AuthoredTask>(store.error());
+      return t && t->current_group[0] == group && t->current_progress[0] >= min_progress;
+    }, 5s);
+  }
+
   /// Full-sequence index of a group, from the TaskState reports ("active_step").
   std::optional<std::uint32_t> step_of(const std::string& group) {
     for (const auto& s : states)
@@ -489,6 +500,7 @@ TEST_F(CollabServiceTest, ResumesAtTheSavedGroupAfterSigkill) {
   const auto expected = last->step_index;
   EXPECT_EQ(last->phase, cm::TaskPhase::TASK_RUNNING);
   ASSERT_TRUE(wait_for([&] { return step_of("G2") && *step_of("G2") < expected; }, 1s));
+  ASSERT_TRUE(arm_stored_at(expected));
 
   std::optional<cm::TaskState> resumed;
   ASSERT_NO_FATAL_FAILURE(kill_and_restart(resumed));
@@ -530,6 +542,7 @@ TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
     before = s1_progress();
     s1 = *step_of("S1");
   }
+  ASSERT_TRUE(arm_stored_at(s1, before - 0.05 - 1e-4));
   std::optional<cm::TaskState> resumed;
   ASSERT_NO_FATAL_FAILURE(kill_and_restart(resumed));
   EXPECT_EQ(resumed->step_index, s1);
@@ -552,9 +565,9 @@ TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
 
 TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabaseServer) {
   // collaboration.database is a PostgreSQL URI (a private server on a Unix socket). The service
-  // resumes from it after SIGKILL like from SQLite. When the database server restarts, the service
-  // reconnects without a word; when it is down for a while, acting goes on, the service says so
-  // (TaskState, Degraded), and once the server is back it stores the position it reached.
+  // resumes from it after SIGKILL like from SQLite. A server restart goes unnoticed. A server that
+  // hangs does not hold up frames, progress or robot commands; a server that is down is reported
+  // (TaskState, Degraded), and the position reached meanwhile is stored once it is back.
   std::string why;
   auto pg = hc::testing::PostgresServer::start(why);
   ASSERT_NE(pg, nullptr) << why;
@@ -568,6 +581,7 @@ TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabas
   auto last = command("status", {});
   ASSERT_TRUE(last);
   const auto expected = last->step_index;
+  ASSERT_TRUE(arm_stored_at(expected));
 
   std::optional<cm::TaskState> resumed;
   ASSERT_NO_FATAL_FAILURE(kill_and_restart(resumed));
@@ -588,21 +602,36 @@ TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabas
     EXPECT_FALSE(has_state("task store unreachable")) << "a restart of the server is not an outage";
   }
 
-  ASSERT_TRUE(pg->stop(why)) << why;
-  play(b, at, b.clip.size());
-  ASSERT_TRUE(wait_for([&] { return step_of("S1").has_value() && has_state("task store unreachable"); }, 10s)) << svc->transcript();
-  ASSERT_TRUE(pg->start_server(why)) << why;
-  ASSERT_TRUE(wait_for([&] { return has_state("task store reachable again"); }, 5s)) << svc->transcript();
+  // Frozen: S1 is activated and followed to half way while nothing answers from the database.
+  const auto s1_progress = [&] {
+    float p = -1.0f;
+    if (const auto s1 = step_of("S1"))
+      for (const auto& sp : progress)
+        if (sp.step_index == *s1) p = std::max(p, sp.progress);
+    return p;
+  };
+  ASSERT_TRUE(pg->freeze(why)) << why;
+  at = play(b, at, b.clip.size(), [&] { return s1_progress() >= 0.5f; });
+  const bool followed = at < b.clip.size();
+  ASSERT_TRUE(pg->thaw(why)) << why;
+  ASSERT_TRUE(followed) << "S1 was not followed while the database hung\n" << svc->transcript();
   std::uint32_t s1 = 0;
   {
     std::lock_guard<std::mutex> lock(m);
     s1 = *step_of("S1");
   }
-  auto store = hc::TaskStore::open(database);
-  ASSERT_TRUE(store) << store.error().message;
-  auto stored = store->load_progress("assembly", "arm");
-  ASSERT_TRUE(stored) << stored.error().message;
-  EXPECT_GE(*stored, s1) << "the group activated while the database was down is stored";
+  ASSERT_TRUE(arm_stored_at(s1, 0.3)) << "the position once the database answers again";
+
+  // Down: S1 ends and the next group starts while the server is stopped.
+  ASSERT_TRUE(pg->stop(why)) << why;
+  play(b, at, b.clip.size());
+  ASSERT_TRUE(wait_for([&] { return has_state("task store unreachable"); }, 10s)) << svc->transcript();
+  last = command("status", {});
+  ASSERT_TRUE(last);
+  ASSERT_GT(last->step_index, s1) << "the take goes on past S1";
+  ASSERT_TRUE(pg->start_server(why)) << why;
+  ASSERT_TRUE(wait_for([&] { return has_state("task store reachable again"); }, 5s)) << svc->transcript();
+  EXPECT_TRUE(arm_stored_at(last->step_index)) << "the group activated while the database was down is stored";
 }
 
 }  // namespace

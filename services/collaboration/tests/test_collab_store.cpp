@@ -1,21 +1,25 @@
 // The task store on both of its databases: SQLite (a file, the default) and PostgreSQL (a private
 // server on a Unix socket, started by the test): save / load / resume / meta, several connections
-// and processes on one database, clear errors, and a PostgreSQL server that restarts under it.
+// on one database, clear errors, a PostgreSQL server that restarts under it; the position writer
+// (its own thread) with a server that is down or frozen.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <future>
 #include <filesystem>
 #include <random>
 #include <thread>
 
 #include "authored_task_fixture.hpp"
 #include "core/collaboration_model.hpp"
+#include "core/store/position_writer.hpp"
 #include "core/store/sql_connection.hpp"
 #include "core/task_store.hpp"
 #include "postgres_server.hpp"
 
 namespace hc = hrc::collaboration;
 namespace fs = std::filesystem;
+using namespace std::chrono_literals;
 using hc::testing::make_task;
 using hc::testing::PostgresServer;
 
@@ -258,4 +262,62 @@ TEST(TaskStorePostgres, KeepsWorkingAcrossAServerRestart) {
   ASSERT_TRUE(pg->start_server(why)) << why;
   ASSERT_TRUE(store.save_progress("assembly", "arm", 6));
   EXPECT_EQ(store.load("assembly").value().current_group, (std::vector<std::size_t>{6, 1}));
+}
+
+TEST_P(TaskStoreTest, ThePositionWriterStoresTheLatestPosition) {
+  {
+    auto store = open();
+    ASSERT_TRUE(store.save(make_task()));
+  }
+  auto writer = hc::store::PositionWriter::open(location_).value();
+  for (std::size_t g = 4; g <= 8; ++g) writer->post("assembly", {{"arm", g, 0.1 * static_cast<double>(g - 4)}, {"cam", 1, 0.0}});
+  ASSERT_TRUE(writer->flush(5s));
+  EXPECT_FALSE(writer->failing());
+  auto task = open().load("assembly").value();
+  EXPECT_EQ(task.current_group, (std::vector<std::size_t>{8, 1}));
+  EXPECT_DOUBLE_EQ(task.current_progress[0], 0.4);
+  writer->post("assembly", {{"arm", 9, 0.25}});
+  writer.reset();  // what is waiting is written before the writer goes
+  EXPECT_EQ(open().load("assembly").value().current_group[0], 9u);
+  // discard drops what is waiting
+  writer = hc::store::PositionWriter::open(location_).value();
+  writer->discard();
+  EXPECT_TRUE(writer->flush(1s));
+}
+
+TEST(TaskStorePostgres, AFrozenServerNeverHoldsUpThePositionWriter) {
+  std::string why;
+  auto pg = PostgresServer::start(why);
+  ASSERT_NE(pg, nullptr) << why;
+  ASSERT_TRUE(hc::TaskStore::open(pg->uri()).value().save(make_task()));
+  auto writer = hc::store::PositionWriter::open(pg->uri()).value();
+  writer->post("assembly", {{"arm", 4, 0.0}});
+  ASSERT_TRUE(writer->flush(5s));
+
+  ASSERT_TRUE(pg->freeze(why)) << why;
+  // Posting while the server hangs returns at once (the write waits in the writer's thread).
+  auto posts = std::async(std::launch::async, [&] {
+    for (std::size_t g = 5; g <= 9; ++g) writer->post("assembly", {{"arm", g, 0.5}});
+  });
+  const bool returned = posts.wait_for(5s) == std::future_status::ready;
+  EXPECT_TRUE(returned) << "post blocked on a frozen database";
+  EXPECT_FALSE(writer->flush(300ms)) << "nothing can be written while the server is frozen";
+  ASSERT_TRUE(pg->thaw(why)) << why;
+  if (!returned) posts.wait();
+  ASSERT_TRUE(writer->flush(20s)) << writer->last_error();
+  auto task = hc::TaskStore::open(pg->uri()).value().load("assembly").value();
+  EXPECT_EQ(task.current_group[0], 9u) << "the latest position is the one stored";
+  EXPECT_DOUBLE_EQ(task.current_progress[0], 0.5);
+
+  // Down: the writer says so, keeps the position and stores it when the server is back.
+  ASSERT_TRUE(pg->stop(why)) << why;
+  writer->post("assembly", {{"arm", 10, 0.0}});
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!writer->failing() && std::chrono::steady_clock::now() < deadline) std::this_thread::yield();
+  ASSERT_TRUE(writer->failing());
+  EXPECT_NE(writer->last_error().find(pg->uri()), std::string::npos) << writer->last_error();
+  ASSERT_TRUE(pg->start_server(why)) << why;
+  ASSERT_TRUE(writer->flush(10s)) << writer->last_error();
+  EXPECT_FALSE(writer->failing());
+  EXPECT_EQ(hc::TaskStore::open(pg->uri()).value().load_progress("assembly", "arm").value(), 10u);
 }

@@ -161,6 +161,18 @@ Status TaskStore::save_group_progress(const std::string& task, const std::string
   return put_group_progress(task, robot, group, fraction);
 }
 
+Status TaskStore::save_position(const std::string& task, const std::vector<RobotPosition>& robots) {
+  for (const auto& r : robots)
+    if (auto s = valid_fraction(task, r.robot, r.progress); !s) return s;
+  return db_->transaction([&]() -> Status {
+    for (const auto& r : robots) {
+      if (auto s = put_progress(task, r.robot, r.group); !s) return s;
+      if (auto s = put_group_progress(task, r.robot, r.group, r.progress); !s) return s;
+    }
+    return {};
+  });
+}
+
 Result<std::size_t> TaskStore::load_progress(const std::string& task, const std::string& robot) const {
   auto rows = db_->query("SELECT group_index FROM progress WHERE task = ? AND robot = ?", {task, robot});
   if (!rows) return rows.error();

@@ -16,6 +16,14 @@ namespace store {
 class SqlConnection;
 }
 
+/// Where one robot is in its task: the group (index into full_sequence()) and, inside a
+/// Synchronize / Empty group, the progress there.
+struct RobotPosition {
+  std::string robot;
+  std::size_t group{0};
+  double progress{0.0};
+};
+
 /// Where the service and `hrc-collab tasks` keep tasks when nothing is configured (XDG base
 /// directories, never the working directory): `$XDG_STATE_HOME/hrc/collaboration.db`, else
 /// `~/.local/state/hrc/collaboration.db`, else `<tmp>/hrc/collaboration.db`.
@@ -54,6 +62,9 @@ class TaskStore {
   /// Records how far a robot's Synchronize / Empty group has come, fraction in [0, 1] (throttled
   /// by the service), so that a restart resumes inside the group instead of at its start.
   Status save_group_progress(const std::string& task, const std::string& robot, std::size_t group, double fraction);
+  /// Records the position of several robots of one task at once (one transaction): each robot's
+  /// group (as save_progress) and its progress there (as save_group_progress).
+  Status save_position(const std::string& task, const std::vector<RobotPosition>& robots);
   /// Stores a small named value (e.g. which task a service was acting), replacing the previous one.
   Status set_meta(const std::string& key, const std::string& value);
   /// Value stored under key, NotFound if none.
