@@ -66,6 +66,16 @@ if(HRC_BUILD_TESTS)
   add_dependencies(test_collab_cli hrc-collab)
 endif()
 
+# The store shared by two simulated machines (network namespaces; needs root and iproute2).
+if(TARGET hrc_test_support)
+  hrc_add_test(test_collab_store_multihost SOURCES tests/test_collab_store_multihost.cpp
+    LINK hrc::collaboration_core hrc_test_support LABELS multihost TIMEOUT 120)
+  if(HRC_BUILD_TESTS)
+    target_compile_definitions(test_collab_store_multihost PRIVATE HRC_COLLAB_TOOL="$<TARGET_FILE:hrc-collab>")
+    add_dependencies(test_collab_store_multihost hrc-collab)
+  endif()
+endif()
+
 # Service configuration of the core's parameters (src/model_config.cpp), testable without DDS.
 add_library(hrc_collaboration_config STATIC src/model_config.cpp)
 target_include_directories(hrc_collaboration_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

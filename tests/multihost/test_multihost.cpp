@@ -6,17 +6,16 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <cstdlib>
+#include <memory>
 #include <string>
 
 #include "child_process.hpp"
+#include "netns_pair.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 using hrc::testing::ChildProcess;
-
-int sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); }
 
 struct Pair {
   std::string pub, sub;
@@ -25,29 +24,14 @@ struct Pair {
 class MultiHost : public ::testing::TestWithParam<Pair> {
  protected:
   void SetUp() override {
-    if (geteuid() != 0 || sh("ip netns list") != 0) GTEST_SKIP() << "needs root and iproute2 (ip netns)";
-    const int id = static_cast<int>(getpid() % 200) + 20;
-    const std::string suffix = std::to_string(getpid());
-    a_ = "hrc_h1_" + suffix;
-    b_ = "hrc_h2_" + suffix;
-    ip_a_ = "10.77." + std::to_string(id) + ".1";
-    ip_b_ = "10.77." + std::to_string(id) + ".2";
-    const std::string va = "hv1_" + suffix, vb = "hv2_" + suffix;
-    const std::string script =
-        "set -e; ip netns add " + a_ + "; ip netns add " + b_ + ";" +
-        "ip link add " + va + " type veth peer name " + vb + ";" +
-        "ip link set " + va + " netns " + a_ + "; ip link set " + vb + " netns " + b_ + ";" +
-        "ip -n " + a_ + " addr add " + ip_a_ + "/24 dev " + va + "; ip -n " + b_ + " addr add " + ip_b_ + "/24 dev " + vb + ";" +
-        "ip -n " + a_ + " link set lo up; ip -n " + b_ + " link set lo up;" +
-        "ip -n " + a_ + " link set " + va + " up; ip -n " + b_ + " link set " + vb + " up";
-    ASSERT_EQ(sh("bash -c '" + script + "'"), 0) << "could not create the test namespaces";
-    created_ = true;
-  }
-  void TearDown() override {
-    if (created_) {
-      sh("ip netns del " + a_);
-      sh("ip netns del " + b_);
-    }
+    std::string why;
+    hosts_ = hrc::testing::NetnsPair::create(why);
+    if (!hosts_ && why.rfind("needs root", 0) == 0) GTEST_SKIP() << why;
+    ASSERT_NE(hosts_, nullptr) << why;
+    a_ = hosts_->a();
+    b_ = hosts_->b();
+    ip_a_ = hosts_->ip_a();
+    ip_b_ = hosts_->ip_b();
   }
   std::vector<std::string> host(const std::string& ns, const std::string& role) const {
     return {"/usr/sbin/ip", "netns", "exec", ns, HRC_INTEROP_PEER, role};
@@ -56,8 +40,8 @@ class MultiHost : public ::testing::TestWithParam<Pair> {
     return {"HRC_DDS=" + vendor, "HRC_DDS_PROFILE=multihost", "HRC_DDS_SELF_IP=" + self, "HRC_DDS_PEERS=" + peer,
             "HRC_DOMAIN_ID=7"};
   }
+  std::unique_ptr<hrc::testing::NetnsPair> hosts_;
   std::string a_, b_, ip_a_, ip_b_;
-  bool created_{false};
 };
 
 TEST_P(MultiHost, LateJoinerOnAnotherHostGetsHistoryAndKeyedState) {

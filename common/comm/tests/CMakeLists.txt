@@ -1,7 +1,7 @@
 # Tests of hrc::comm: unit tests, the conformance suite once per vendor, and the cross-process interop
 # matrix and kill detection for every vendor pair. All DDS traffic stays on loopback (localhost profiles),
 # each test on its own domain id.
-add_library(hrc_test_support STATIC support/child_process.cpp support/domain_lease.cpp)
+add_library(hrc_test_support STATIC support/child_process.cpp support/domain_lease.cpp support/netns_pair.cpp)
 target_include_directories(hrc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(hrc_test_support PRIVATE hrc_warnings)
 

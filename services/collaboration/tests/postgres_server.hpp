@@ -1,7 +1,8 @@
 #pragma once
 // A private PostgreSQL server for tests: initdb in a fresh directory, listening only on a Unix
 // socket in that directory (no TCP at all), trust authentication, one database "hrc". As root the
-// server runs as the `postgres` user (initdb refuses root). Removed with the object.
+// server runs as the `postgres` user (initdb refuses root). Removed with the object. For several
+// machines: it can also listen on an address inside a test network namespace, with a password.
 #include <fcntl.h>
 #include <signal.h>
 #include <pwd.h>
@@ -19,8 +20,14 @@ namespace hrc::collaboration::testing {
 
 class PostgresServer {
  public:
+  struct Options {
+    std::string netns;      ///< run the server in this network namespace ("" = the test's own)
+    std::string listen_ip;  ///< also listen on TCP at this address, port 5432 ("" = Unix socket only)
+    std::string password;   ///< the postgres user's password, required over TCP (scram-sha-256)
+  };
+
   /// Starts the server; nullptr with the reason in `why` when it cannot (no PostgreSQL installed, ...).
-  static std::unique_ptr<PostgresServer> start(std::string& why) {
+  static std::unique_ptr<PostgresServer> start(std::string& why, const Options& options = {}) {
     const std::string bin = bin_dir();
     if (bin.empty()) {
       why = "no /usr/lib/postgresql/*/bin/initdb: install the postgresql package (tools/install-deps)";
@@ -32,6 +39,7 @@ class PostgresServer {
       return nullptr;
     }
     std::unique_ptr<PostgresServer> s(new PostgresServer(bin, tmpl));
+    s->options_ = options;
     if (geteuid() == 0) {
       const passwd* pw = getpwnam("postgres");
       if (!pw || chown(tmpl, pw->pw_uid, pw->pw_gid) != 0) {
@@ -39,8 +47,17 @@ class PostgresServer {
         return nullptr;
       }
     }
-    if (!s->run({bin + "/initdb", "-D", s->dir_ + "/data", "-A", "trust", "-U", "postgres", "-E", "UTF8", "--no-sync"}, why) ||
-        !s->start_server(why) ||
+    std::vector<std::string> initdb{bin + "/initdb", "-D", s->dir_ + "/data", "-U", "postgres", "-E", "UTF8", "--no-sync"};
+    if (options.password.empty()) {
+      initdb.insert(initdb.end(), {"-A", "trust"});
+    } else {
+      std::ofstream(s->dir_ + "/pwfile") << options.password << "\n";
+      initdb.insert(initdb.end(), {"--pwfile=" + s->dir_ + "/pwfile", "--auth-local=trust", "--auth-host=scram-sha-256"});
+    }
+    if (!s->run(initdb, why)) return nullptr;
+    if (!options.listen_ip.empty())  // clients on the other "machine": any address of the server's subnet
+      std::ofstream(s->dir_ + "/data/pg_hba.conf", std::ios::app) << "host all all samenet scram-sha-256\n";
+    if (!s->start_server(why) ||
         !s->create_database("hrc", why))
       return nullptr;
     return s;
@@ -56,6 +73,10 @@ class PostgresServer {
     std::filesystem::remove_all(dir_, ec);
   }
 
+  /// The location of database `db` over TCP, with the password (Options::listen_ip).
+  std::string tcp_uri(const std::string& db = "hrc") const {
+    return "postgresql://postgres:" + options_.password + "@" + options_.listen_ip + ":5432/" + db;
+  }
   /// The store location of database `db` on this server.
   std::string uri(const std::string& db = "hrc") const {
     return "postgresql:///" + db + "?host=" + dir_ + "&user=postgres";
@@ -74,9 +95,10 @@ class PostgresServer {
   /// Starts the (stopped) server again on its data.
   bool start_server(std::string& why) {
     // listen_addresses '' : no TCP socket at all; the Unix socket lives in dir_.
+    const std::string listen = options_.listen_ip.empty() ? "''" : options_.listen_ip;
     if (!run({bin_ + "/pg_ctl", "-D", dir_ + "/data", "-w", "-t", "30", "-l", dir_ + "/server.log", "-o",
-              "-c listen_addresses='' -k " + dir_ + " -c fsync=off", "start"},
-             why))
+              "-c listen_addresses=" + listen + " -k " + dir_ + " -c fsync=off", "start"},
+             why, options_.netns))
       return false;
     running_ = true;
     return true;
@@ -126,8 +148,9 @@ class PostgresServer {
   }
 
   /// Runs a PostgreSQL program (as postgres when root); false with its output in `why` on failure.
-  bool run(std::vector<std::string> argv, std::string& why) const {
+  bool run(std::vector<std::string> argv, std::string& why, const std::string& netns = {}) const {
     if (geteuid() == 0) argv.insert(argv.begin(), {"runuser", "-u", "postgres", "--"});
+    if (!netns.empty()) argv.insert(argv.begin(), {"ip", "netns", "exec", netns});
     const std::string log = dir_ + "/command.log";
     const pid_t pid = fork();
     if (pid == 0) {
@@ -147,7 +170,7 @@ class PostgresServer {
       std::ifstream in(log);
       std::stringstream out;
       out << in.rdbuf();
-      why = argv[argv.size() > 4 && geteuid() == 0 ? 4 : 0] + " failed: " + out.str();
+      why = argv[0] + " ... " + argv.back() + " failed: " + out.str();
       return false;
     }
     return true;
@@ -155,6 +178,7 @@ class PostgresServer {
 
   std::string bin_;
   std::string dir_;
+  Options options_;
   bool running_{false};
 };
 

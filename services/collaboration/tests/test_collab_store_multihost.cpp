@@ -1,0 +1,86 @@
+// The task store shared by two machines, simulated: two network namespaces joined by a veth pair
+// (NetnsPair; nothing reaches the host's interfaces). PostgreSQL runs on host a and listens on its
+// address with a password (scram-sha-256); `hrc-collab tasks` on host b stores a task there over
+// TCP, and host a reads it. A wrong password and a network partition are clear errors, the latter
+// within seconds; after the partition it works again.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+#include "authored_task_fixture.hpp"
+#include "core/task_json.hpp"
+#include "core/task_store.hpp"
+#include "netns_pair.hpp"
+#include "postgres_server.hpp"
+
+namespace {
+
+namespace hc = hrc::collaboration;
+
+struct Run {
+  int code;
+  std::string output;
+  double seconds;
+};
+
+/// hrc-collab on host `ns`.
+Run on_host(const std::string& ns, const std::string& args) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string cmd = "ip netns exec " + ns + " '" + HRC_COLLAB_TOOL + "' " + args + " 2>&1";
+  Run r{-1, {}, 0.0};
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, p)) r.output += buf;
+    const int st = pclose(p);
+    r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace
+
+TEST(StoreMultiHost, ATaskStoredFromOneHostIsReadOnTheOther) {
+  std::string why;
+  auto hosts = hrc::testing::NetnsPair::create(why);
+  if (!hosts && why.rfind("needs root", 0) == 0) GTEST_SKIP() << why;
+  ASSERT_NE(hosts, nullptr) << why;
+  auto pg = hc::testing::PostgresServer::start(why, {hosts->a(), hosts->ip_a(), "cell-pw-1"});
+  ASSERT_NE(pg, nullptr) << why;
+  const std::string task_file = pg->socket_dir() + "/assembly.json";
+  std::ofstream(task_file) << hc::task_to_json(hc::testing::make_task());
+
+  auto r = on_host(hosts->b(), "tasks import '" + task_file + "' --database '" + pg->tcp_uri() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("postgres:***@" + hosts->ip_a() + ":5432/hrc"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("cell-pw-1"), std::string::npos) << r.output;
+  auto local = hc::TaskStore::open(pg->uri());  // host a, over the Unix socket
+  ASSERT_TRUE(local) << local.error().message;
+  EXPECT_EQ(local->load("assembly").value().current_group, (std::vector<std::size_t>{3, 0}));
+  ASSERT_TRUE(local->save_progress("assembly", "arm", 6));
+  r = on_host(hosts->b(), "tasks list --database '" + pg->tcp_uri() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("current group arm 6/"), std::string::npos) << r.output;
+
+  std::string wrong = pg->tcp_uri();
+  wrong.replace(wrong.find("cell-pw-1"), 9, "bad-pw-22");
+  r = on_host(hosts->b(), "tasks list --database '" + wrong + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("password authentication failed"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("bad-pw-22"), std::string::npos) << r.output;
+
+  ASSERT_TRUE(hosts->set_link(false));
+  r = on_host(hosts->b(), "tasks list --database '" + pg->tcp_uri() + "'");
+  ASSERT_TRUE(hosts->set_link(true));
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot connect"), std::string::npos) << r.output;
+  // No answer to ARP makes it "No route to host" after about 3 s; a path that drops packets
+  // silently would end at connect_timeout (5 s).
+  EXPECT_LT(r.seconds, 30.0) << "the wait is bounded";
+  std::printf("partitioned store: error after %.1f s\n", r.seconds);
+  r = on_host(hosts->b(), "tasks list --database '" + pg->tcp_uri() + "'");
+  EXPECT_EQ(r.code, 0) << r.output;
+}
