@@ -4,6 +4,10 @@ collaboration:
   # ~/.local/state/hrc/collaboration.db; or a PostgreSQL URI shared by several services, e.g.
   # postgresql:///hrc?host=/run/postgresql (Unix socket) or postgresql://hrc:PASSWORD@db-host:5432/hrc
   database: ""
+  # This service's own part of a shared store: where it is acting and what it was doing, so that
+  # several services (stations, cells) can share one database and even act the same task.
+  # "" = "<namespace>/<service name>", e.g. "hrc/collaboration".
+  instance: ""
   # Task to load at start. "" = the task that was active when the service last stopped (if any).
   task: ""
   # If that task was in Action mode, re-enter Action mode at the saved group of each robot.

@@ -111,6 +111,7 @@ service::CallbackReturn CollaborationNode::on_configure(config::Reader& cfg) {
   cfg.read("collaboration.clip_rate_hz", cfg_.clip_rate_hz, 10.0, 1000.0);
   cfg.read("collaboration.min_confidence", cfg_.min_confidence, 0.0, 1.0);
   cfg.read("collaboration.source", cfg_.source);
+  cfg.read("collaboration.instance", cfg_.instance);
   read_model_config(cfg, "collaboration.model", cfg_.model);
   set_tick_hz(2.0);
   return CallbackReturn::Success;
@@ -121,19 +122,21 @@ service::CallbackReturn CollaborationNode::on_activate() {
     std::error_code ec;
     std::filesystem::create_directories(file.parent_path(), ec);
   }
-  auto store = TaskStore::open(cfg_.database);
+  // Acting positions and state are this service's own in a store that others may share.
+  const std::string scope = cfg_.instance.empty() ? participant().config().ns + "/" + name() : cfg_.instance;
+  auto store = TaskStore::open(cfg_.database, scope);
   if (!store) {
     report_error(store.error().message + " (collaboration.database)");
     return CallbackReturn::Failure;
   }
   store_.emplace(std::move(*store));
-  auto writer = store::PositionWriter::open(cfg_.database);
+  auto writer = store::PositionWriter::open(cfg_.database, scope);
   if (!writer) {
     report_error(writer.error().message + " (collaboration.database)");
     return CallbackReturn::Failure;
   }
   writer_ = std::move(*writer);
-  HRC_LOG_INFO(log(), "task database {}", store_->location());
+  HRC_LOG_INFO(log(), "task database {} (acting state as '{}')", store_->location(), scope);
   auto& p = participant();
   auto trig = p.create_publisher<msg::TriggerFired>("collaboration/trigger", qos::event());
   auto prog = p.create_publisher<msg::SyncProgress>("collaboration/sync_progress", qos::state_latched());

@@ -38,6 +38,8 @@ struct NodeConfig {
   double min_confidence{0.0};
   /// Only MotionFrames whose header.source is this are used (one tracker per cell); "" = any.
   std::string source;
+  /// Scope of the acting position and state in the store; "" = "<namespace>/<service name>".
+  std::string instance;
   ModelConfig model;                      ///< trigger detection and progress parameters of the core
 };
 

@@ -270,7 +270,7 @@ TEST(CollabCliTasksTest, CopyMovesTasksProgressAndStateFromSqliteToPostgres) {
   auto pg = hc::testing::PostgresServer::start(why);
   ASSERT_NE(pg, nullptr) << why;
   ASSERT_EQ(d.tasks("import '" + d.task_file.string() + "'").code, 0);
-  auto src = hc::TaskStore::open(d.db).value();
+  auto src = hc::TaskStore::open(d.db, "hrc/collaboration").value();  // the service's scope, the tool's default
   ASSERT_TRUE(src.save_group_progress("assembly", "arm", 3, 0.625));
   ASSERT_TRUE(src.set_meta("active_task", "assembly"));
   ASSERT_TRUE(src.set_meta("active_mode", "action"));
@@ -278,7 +278,7 @@ TEST(CollabCliTasksTest, CopyMovesTasksProgressAndStateFromSqliteToPostgres) {
   auto r = d.tasks("copy --to '" + pg->uri() + "'");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("copied 1 task from " + d.db + " to " + pg->uri()), std::string::npos) << r.output;
-  auto dst = hc::TaskStore::open(pg->uri()).value();
+  auto dst = hc::TaskStore::open(pg->uri(), "hrc/collaboration").value();
   const auto copied = dst.load("assembly").value();
   EXPECT_EQ(copied.current_group, (std::vector<std::size_t>{3, 0}));
   EXPECT_EQ(copied.current_progress[0], 0.625);

@@ -37,6 +37,7 @@ using hrc::testing::ChildProcess;
 constexpr double kSpeedUp = 6.0;        // frames are published 6x faster than recorded
 constexpr double kTriggerTolS = 0.5;    // |firing time - labelled end| in take time
 constexpr double kCutAfterS1 = 0.6;     // the takes are cut this long after the end of S1
+constexpr const char* kScope = "hrc/collaboration";  // the service's part of the store (namespace/name)
 
 /// Two generated takes of one user, cut after S1 (G1, G2, G3 triggers, S1 synchronize).
 struct Takes {
@@ -269,7 +270,7 @@ struct CollabServiceTest : testing::Test {
 
   /// The task as the service stored it (nullopt, with the reason as a failure, if it cannot be read).
   std::optional<hc::AuthoredTask> stored_task(const std::string& name) {
-    auto store = hc::TaskStore::open(database);
+    auto store = hc::TaskStore::open(database, kScope);
     EXPECT_TRUE(store) << store.error().message;
     if (!store) return std::nullopt;
     auto task = store->load(name);
@@ -283,10 +284,25 @@ struct CollabServiceTest : testing::Test {
   /// is stored yet).
   bool arm_stored_at(std::size_t group, double min_progress = 0.0) {
     return hrc::comm::wait_until([&] {
-      auto store = hc::TaskStore::open(database);
+      auto store = hc::TaskStore::open(database, kScope);
       auto t = store ? store->load("assembly") : hc::Result<hc::AuthoredTask>(store.error());
       return t && t->current_group[0] == group && t->current_progress[0] >= min_progress;
     }, 5s);
+  }
+
+  /// Whether a TaskState so far says `text` (in that phase, if given). Call with `m` held.
+  bool has_state(const char* text, std::optional<cm::TaskPhase> phase = std::nullopt) const {
+    for (const auto& st : states)
+      if (st.message.find(text) != std::string::npos && (!phase || st.phase == *phase)) return true;
+    return false;
+  }
+  /// The highest progress reported in S1 so far (-1 before S1). Call with `m` held.
+  float s1_progress() {
+    float p = -1.0f;
+    if (const auto s1 = step_of("S1"))
+      for (const auto& sp : progress)
+        if (sp.step_index == *s1) p = std::max(p, sp.progress);
+    return p;
   }
 
   /// Full-sequence index of a group, from the TaskState reports ("active_step").
@@ -337,11 +353,6 @@ TEST_F(CollabServiceTest, LostTrackingPausesTheTaskAndTheNextTriggerStillFires) 
   ASSERT_NO_FATAL_FAILURE(start_service());
   ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
   expect_ok(command("act", {}), "act");
-  const auto has_state = [&](const char* text, cm::TaskPhase phase) {
-    for (const auto& st : states)
-      if (st.message.find(text) != std::string::npos && st.phase == phase) return true;
-    return false;
-  };
   ASSERT_TRUE(wait_for([&] { return has_state("no motion frames for", cm::TaskPhase::TASK_PAUSED); }, 5s)) << svc->transcript();
   const auto& b = takes().act;
   play(b, 0, 3);
@@ -525,13 +536,6 @@ TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
   ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
   expect_ok(command("act", {}), "act");
   const auto& b = takes().act;
-  const auto s1_progress = [&] {
-    float p = -1.0f;
-    if (const auto s1 = step_of("S1"))
-      for (const auto& sp : progress)
-        if (sp.step_index == *s1) p = std::max(p, sp.progress);
-    return p;
-  };
   const std::size_t stopped = play(b, 0, b.clip.size(), [&] { return s1_progress() >= 0.5f; });
   ASSERT_LT(stopped, b.clip.size()) << "S1 never reached 0.5\n" << svc->transcript();
   ASSERT_TRUE(command("status", {}));  // every frame sent so far is handled by now
@@ -588,11 +592,6 @@ TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabas
   EXPECT_EQ(resumed->step_index, expected);
   EXPECT_NE(resumed->message.find("arm at group " + std::to_string(expected)), std::string::npos) << resumed->message;
 
-  const auto has_state = [&](const char* text) {
-    for (const auto& st : states)
-      if (st.message.find(text) != std::string::npos) return true;
-    return false;
-  };
   ASSERT_TRUE(pg->restart(why)) << why;
   at = play(b, at, b.clip.size(), [&] { return fired_at("G3").has_value(); });
   ASSERT_LT(at, b.clip.size()) << "G3 never fired\n" << svc->transcript();
@@ -603,13 +602,6 @@ TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabas
   }
 
   // Frozen: S1 is activated and followed to half way while nothing answers from the database.
-  const auto s1_progress = [&] {
-    float p = -1.0f;
-    if (const auto s1 = step_of("S1"))
-      for (const auto& sp : progress)
-        if (sp.step_index == *s1) p = std::max(p, sp.progress);
-    return p;
-  };
   ASSERT_TRUE(pg->freeze(why)) << why;
   at = play(b, at, b.clip.size(), [&] { return s1_progress() >= 0.5f; });
   const bool followed = at < b.clip.size();

@@ -14,6 +14,7 @@
 #include "core/collaboration_model.hpp"
 #include "core/store/position_writer.hpp"
 #include "core/store/sql_connection.hpp"
+#include "core/task_json.hpp"
 #include "core/task_store.hpp"
 #include "postgres_server.hpp"
 
@@ -198,6 +199,68 @@ TEST_P(TaskStoreTest, ServicesOpeningOneFreshDatabaseAtOnceAllSucceedAndSeeEachO
   EXPECT_EQ(a.list().value(), (std::vector<std::string>{"task0", "task1", "task2", "task3"}));
   ASSERT_TRUE(a.save_progress("task2", "arm", 5));
   EXPECT_EQ(b.load("task2").value().current_group[0], 5u);
+}
+
+TEST_P(TaskStoreTest, ServicesSharingOneStoreKeepTheirOwnPositionAndState) {
+  // Two stations act the same task from one database: each has its own position and state.
+  auto a = hc::TaskStore::open(location_, "cellA").value();
+  auto b = hc::TaskStore::open(location_, "cellB").value();
+  ASSERT_TRUE(a.save(make_task()));  // acting at {3, 0} in cellA
+  EXPECT_EQ(b.list().value(), std::vector<std::string>{"assembly"}) << "tasks are shared";
+  EXPECT_EQ(b.load("assembly").value().current_group, (std::vector<std::size_t>{0, 0})) << "cellB has not acted";
+  ASSERT_TRUE(b.save_position("assembly", {{"arm", 7, 0.5}}));
+  ASSERT_TRUE(a.set_meta("active_task", "assembly"));
+  ASSERT_TRUE(b.set_meta("active_task", "other"));
+  EXPECT_EQ(a.load("assembly").value().current_group, (std::vector<std::size_t>{3, 0}));
+  EXPECT_EQ(b.load("assembly").value().current_group[0], 7u);
+  EXPECT_EQ(a.meta("active_task").value(), "assembly");
+  EXPECT_EQ(b.meta("active_task").value(), "other");
+  EXPECT_EQ(a.meta_entries().value().size(), 1u);
+  // Removing the task removes it for everyone, with every scope's position.
+  ASSERT_TRUE(b.remove("assembly"));
+  EXPECT_EQ(a.load("assembly").error().code, hc::ErrorCode::NotFound);
+  EXPECT_EQ(a.load_progress("assembly", "arm").error().code, hc::ErrorCode::NotFound);
+}
+
+TEST_P(TaskStoreTest, AStoreOfTheFirstLayoutIsMigratedIntoTheOpeningScope) {
+  // The layout before scopes: progress, group_progress and meta, one service per database.
+  {
+    auto c = (hc::store::is_postgres_uri(location_) ? hc::store::open_postgres(location_)
+                                                    : hc::store::open_sqlite(location_)).value();
+    for (const char* sql :
+         {"CREATE TABLE tasks(name TEXT PRIMARY KEY, json TEXT NOT NULL, updated TEXT DEFAULT CURRENT_TIMESTAMP)",
+          "CREATE TABLE progress(task TEXT NOT NULL, robot TEXT NOT NULL, group_index BIGINT NOT NULL, PRIMARY KEY(task, robot))",
+          "CREATE TABLE group_progress(task TEXT NOT NULL, robot TEXT NOT NULL, group_index BIGINT NOT NULL,"
+          " fraction DOUBLE PRECISION NOT NULL, PRIMARY KEY(task, robot))",
+          "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL)",
+          "INSERT INTO progress VALUES('assembly', 'arm', 5)",
+          "INSERT INTO group_progress VALUES('assembly', 'arm', 5, 0.25)",
+          "INSERT INTO meta VALUES('active_task', 'assembly')"})
+      ASSERT_TRUE(c->execute(sql)) << sql;
+    ASSERT_TRUE(c->execute("INSERT INTO tasks(name, json) VALUES(?, ?)",
+                           {std::string("assembly"), hc::task_to_json(make_task())}));
+  }
+  for (int reopen = 0; reopen < 2; ++reopen) {  // migrated once, then as stored
+    auto store = hc::TaskStore::open(location_, "hrc/collaboration");
+    ASSERT_TRUE(store) << store.error().message;
+    const auto t = store->load("assembly").value();
+    EXPECT_EQ(t.current_group[0], 5u) << reopen;
+    EXPECT_EQ(t.current_progress[0], 0.25) << reopen;
+    EXPECT_EQ(store->meta("active_task").value(), "assembly") << reopen;
+  }
+  EXPECT_EQ(hc::TaskStore::open(location_, "other").value().meta("active_task").error().code, hc::ErrorCode::NotFound);
+  auto c = (hc::store::is_postgres_uri(location_) ? hc::store::open_postgres(location_)
+                                                  : hc::store::open_sqlite(location_)).value();
+  for (const char* old : {"progress", "group_progress", "meta"})
+    EXPECT_TRUE(c->query(c->table_exists_sql(), {std::string(old)}).value().empty()) << old << " is dropped";
+  // An older service, still running on the first layout, writes it again: the next open migrates
+  // once more, and what is already in the new tables wins.
+  ASSERT_TRUE(c->execute("CREATE TABLE progress(task TEXT NOT NULL, robot TEXT NOT NULL, group_index BIGINT NOT NULL,"
+                         " PRIMARY KEY(task, robot))"));
+  ASSERT_TRUE(c->execute("INSERT INTO progress VALUES('assembly', 'arm', 2), ('assembly', 'cam', 4)"));
+  auto store = hc::TaskStore::open(location_, "hrc/collaboration");
+  ASSERT_TRUE(store) << store.error().message;
+  EXPECT_EQ(store->load("assembly").value().current_group, (std::vector<std::size_t>{5, 4}));
 }
 
 TEST(TaskStoreErrors, AnSqliteFileThatCannotBeCreatedIsAnIoError) {

@@ -57,7 +57,7 @@ TEST(StoreMultiHost, ATaskStoredFromOneHostIsReadOnTheOther) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("postgres:***@" + hosts->ip_a() + ":5432/hrc"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("cell-pw-1"), std::string::npos) << r.output;
-  auto local = hc::TaskStore::open(pg->uri());  // host a, over the Unix socket
+  auto local = hc::TaskStore::open(pg->uri(), "hrc/collaboration");  // host a, over the Unix socket, the tool's scope
   ASSERT_TRUE(local) << local.error().message;
   EXPECT_EQ(local->load("assembly").value().current_group, (std::vector<std::size_t>{3, 0}));
   ASSERT_TRUE(local->save_progress("assembly", "arm", 6));

@@ -16,11 +16,27 @@ namespace {
 constexpr const char* kSchema[] = {
     "CREATE TABLE IF NOT EXISTS tasks(name TEXT PRIMARY KEY, json TEXT NOT NULL,"
     " updated TEXT DEFAULT CURRENT_TIMESTAMP)",
-    "CREATE TABLE IF NOT EXISTS progress(task TEXT NOT NULL, robot TEXT NOT NULL,"
-    " group_index BIGINT NOT NULL, PRIMARY KEY(task, robot))",
-    "CREATE TABLE IF NOT EXISTS group_progress(task TEXT NOT NULL, robot TEXT NOT NULL,"
-    " group_index BIGINT NOT NULL, fraction DOUBLE PRECISION NOT NULL, PRIMARY KEY(task, robot))",
-    "CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT NOT NULL)",
+    "CREATE TABLE IF NOT EXISTS acting_group(scope TEXT NOT NULL, task TEXT NOT NULL, robot TEXT NOT NULL,"
+    " group_index BIGINT NOT NULL, PRIMARY KEY(scope, task, robot))",
+    "CREATE TABLE IF NOT EXISTS acting_progress(scope TEXT NOT NULL, task TEXT NOT NULL, robot TEXT NOT NULL,"
+    " group_index BIGINT NOT NULL, fraction DOUBLE PRECISION NOT NULL, PRIMARY KEY(scope, task, robot))",
+    "CREATE TABLE IF NOT EXISTS service_state(scope TEXT NOT NULL, key TEXT NOT NULL, value TEXT NOT NULL,"
+    " PRIMARY KEY(scope, key))",
+};
+
+/// The first layout (one service per database, no scope): its rows move into the opening scope.
+/// Rows already there win (an older service that still writes the first layout must not keep a
+/// newer one from starting; "WHERE true" lets SQLite parse ON CONFLICT after a SELECT).
+struct Migration {
+  const char* old_table;
+  const char* copy;
+};
+constexpr Migration kMigrations[] = {
+    {"progress", "INSERT INTO acting_group(scope, task, robot, group_index)"
+                 " SELECT ?, task, robot, group_index FROM progress WHERE true ON CONFLICT DO NOTHING"},
+    {"group_progress", "INSERT INTO acting_progress(scope, task, robot, group_index, fraction)"
+                       " SELECT ?, task, robot, group_index, fraction FROM group_progress WHERE true ON CONFLICT DO NOTHING"},
+    {"meta", "INSERT INTO service_state(scope, key, value) SELECT ?, key, value FROM meta WHERE true ON CONFLICT DO NOTHING"},
 };
 
 template <class T>
@@ -47,12 +63,13 @@ std::string default_task_store_location() {
   return (std::filesystem::temp_directory_path() / "hrc" / "collaboration.db").string();
 }
 
-TaskStore::TaskStore(std::unique_ptr<store::SqlConnection> db) : db_(std::move(db)) {}
+TaskStore::TaskStore(std::unique_ptr<store::SqlConnection> db, std::string scope)
+    : db_(std::move(db)), scope_(std::move(scope)) {}
 TaskStore::TaskStore(TaskStore&&) noexcept = default;
 TaskStore& TaskStore::operator=(TaskStore&&) noexcept = default;
 TaskStore::~TaskStore() = default;
 
-Result<TaskStore> TaskStore::open(const std::string& location) {
+Result<TaskStore> TaskStore::open(const std::string& location, const std::string& scope) {
   auto db = store::is_postgres_uri(location) ? store::open_postgres(location) : store::open_sqlite(location);
   if (!db) return db.error();
   auto& c = **db;
@@ -62,10 +79,17 @@ Result<TaskStore> TaskStore::open(const std::string& location) {
       if (auto s = c.execute(c.schema_lock_sql()); !s) return s;
     for (const char* sql : kSchema)
       if (auto s = c.execute(sql); !s) return s;
+    for (const auto& m : kMigrations) {
+      auto exists = c.query(c.table_exists_sql(), {std::string(m.old_table)});
+      if (!exists) return exists.error();
+      if (exists->empty()) continue;
+      if (auto s = c.execute(m.copy, {scope}); !s) return s;
+      if (auto s = c.execute(std::string("DROP TABLE ") + m.old_table); !s) return s;
+    }
     return {};
   });
   if (!schema) return make_error(ErrorCode::Io, schema.error().message + " (creating the tables)");
-  return TaskStore(std::move(*db));
+  return TaskStore(std::move(*db), scope);
 }
 
 const std::string& TaskStore::location() const { return db_->location(); }
@@ -98,7 +122,7 @@ Result<AuthoredTask> TaskStore::load(const std::string& name) const {
   if (rows->empty()) return make_error(ErrorCode::NotFound, "task store: no task named '" + name + "'");
   auto task = task_from_json(rows->front()[0]);
   if (!task) return task.error();
-  task->current_group.resize(task->robots.size(), 0);
+  task->current_group.assign(task->robots.size(), 0);  // the position is the scope's, not the JSON's
   task->current_progress.assign(task->robots.size(), 0.0);
   for (std::size_t i = 0; i < task->robots.size(); ++i) {
     const std::string& robot = task->robots[i].robot();
@@ -107,11 +131,12 @@ Result<AuthoredTask> TaskStore::load(const std::string& name) const {
     } else if (g.error().code != ErrorCode::NotFound) {
       return g.error();
     }
-    auto gp = db_->query("SELECT group_index, fraction FROM group_progress WHERE task = ? AND robot = ?", {name, robot});
+    auto gp = db_->query("SELECT group_index, fraction FROM acting_progress WHERE scope = ? AND task = ? AND robot = ?",
+                         {scope_, name, robot});
     if (!gp) return gp.error();
     if (gp->empty()) continue;
-    auto group = number<std::size_t>(gp->front()[0], *db_, "group_progress.group_index");
-    auto f = number<double>(gp->front()[1], *db_, "group_progress.fraction");
+    auto group = number<std::size_t>(gp->front()[0], *db_, "acting_progress.group_index");
+    auto f = number<double>(gp->front()[1], *db_, "acting_progress.fraction");
     if (!group) return group.error();
     if (!f) return f.error();
     if (*group == task->current_group[i]) task->current_progress[i] = std::clamp(*f, 0.0, 1.0);
@@ -130,25 +155,25 @@ Result<std::vector<std::string>> TaskStore::list() const {
 
 Status TaskStore::remove(const std::string& name) {
   return db_->transaction([&]() -> Status {
-    for (const char* sql : {"DELETE FROM tasks WHERE name = ?", "DELETE FROM progress WHERE task = ?",
-                            "DELETE FROM group_progress WHERE task = ?"})
+    for (const char* sql : {"DELETE FROM tasks WHERE name = ?", "DELETE FROM acting_group WHERE task = ?",
+                            "DELETE FROM acting_progress WHERE task = ?"})
       if (auto s = db_->execute(sql, {name}); !s) return s;
     return {};
   });
 }
 
 Status TaskStore::put_progress(const std::string& task, const std::string& robot, std::size_t group) {
-  return db_->execute("INSERT INTO progress(task, robot, group_index) VALUES(?, ?, ?) ON CONFLICT(task, robot)"
-                      " DO UPDATE SET group_index = excluded.group_index",
-                      {task, robot, static_cast<std::int64_t>(group)});
+  return db_->execute("INSERT INTO acting_group(scope, task, robot, group_index) VALUES(?, ?, ?, ?)"
+                      " ON CONFLICT(scope, task, robot) DO UPDATE SET group_index = excluded.group_index",
+                      {scope_, task, robot, static_cast<std::int64_t>(group)});
 }
 
 Status TaskStore::put_group_progress(const std::string& task, const std::string& robot, std::size_t group,
                                      double fraction) {
-  return db_->execute("INSERT INTO group_progress(task, robot, group_index, fraction) VALUES(?, ?, ?, ?)"
-                      " ON CONFLICT(task, robot) DO UPDATE SET group_index = excluded.group_index,"
+  return db_->execute("INSERT INTO acting_progress(scope, task, robot, group_index, fraction) VALUES(?, ?, ?, ?, ?)"
+                      " ON CONFLICT(scope, task, robot) DO UPDATE SET group_index = excluded.group_index,"
                       " fraction = excluded.fraction",
-                      {task, robot, static_cast<std::int64_t>(group), fraction});
+                      {scope_, task, robot, static_cast<std::int64_t>(group), fraction});
 }
 
 Status TaskStore::save_progress(const std::string& task, const std::string& robot, std::size_t group) {
@@ -174,19 +199,21 @@ Status TaskStore::save_position(const std::string& task, const std::vector<Robot
 }
 
 Result<std::size_t> TaskStore::load_progress(const std::string& task, const std::string& robot) const {
-  auto rows = db_->query("SELECT group_index FROM progress WHERE task = ? AND robot = ?", {task, robot});
+  auto rows = db_->query("SELECT group_index FROM acting_group WHERE scope = ? AND task = ? AND robot = ?",
+                         {scope_, task, robot});
   if (!rows) return rows.error();
   if (rows->empty()) return make_error(ErrorCode::NotFound, "task store: no progress for '" + task + "'/'" + robot + "'");
-  return number<std::size_t>(rows->front()[0], *db_, "progress.group_index");
+  return number<std::size_t>(rows->front()[0], *db_, "acting_group.group_index");
 }
 
 Status TaskStore::set_meta(const std::string& key, const std::string& value) {
-  return db_->execute("INSERT INTO meta(key, value) VALUES(?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value",
-                      {key, value});
+  return db_->execute("INSERT INTO service_state(scope, key, value) VALUES(?, ?, ?)"
+                      " ON CONFLICT(scope, key) DO UPDATE SET value = excluded.value",
+                      {scope_, key, value});
 }
 
 Result<std::vector<std::pair<std::string, std::string>>> TaskStore::meta_entries() const {
-  auto rows = db_->query("SELECT key, value FROM meta ORDER BY key");
+  auto rows = db_->query("SELECT key, value FROM service_state WHERE scope = ? ORDER BY key", {scope_});
   if (!rows) return rows.error();
   std::vector<std::pair<std::string, std::string>> out;
   for (auto& r : *rows) out.emplace_back(std::move(r[0]), std::move(r[1]));
@@ -194,7 +221,7 @@ Result<std::vector<std::pair<std::string, std::string>>> TaskStore::meta_entries
 }
 
 Result<std::string> TaskStore::meta(const std::string& key) const {
-  auto rows = db_->query("SELECT value FROM meta WHERE key = ?", {key});
+  auto rows = db_->query("SELECT value FROM service_state WHERE scope = ? AND key = ?", {scope_, key});
   if (!rows) return rows.error();
   if (rows->empty()) return make_error(ErrorCode::NotFound, "task store: no value for '" + key + "'");
   return std::move(rows->front()[0]);

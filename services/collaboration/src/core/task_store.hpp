@@ -29,31 +29,39 @@ struct RobotPosition {
 /// `~/.local/state/hrc/collaboration.db`, else `<tmp>/hrc/collaboration.db`.
 std::string default_task_store_location();
 
-/// A small SQL store. Tables `tasks(name, json, updated)`, `progress(task, robot, group_index)`,
-/// `group_progress(task, robot, group_index, fraction)` and `meta(key, value)`, created when
-/// missing. Not thread-safe; use one per thread. Several processes may share one database.
+/// A small SQL store. Tables (created when missing): `tasks(name, json, updated)`, shared by
+/// everyone using the database; and, per scope (one acting service, e.g. "hrc/collaboration"),
+/// `acting_group(scope, task, robot, group_index)`, `acting_progress(scope, task, robot,
+/// group_index, fraction)` and `service_state(scope, key, value)`. So several services (stations,
+/// cells) can share one database, even act the same task, without taking each other's place.
+/// Not thread-safe; use one per thread.
 class TaskStore {
  public:
   /// Opens the store at `location`: a PostgreSQL URI (`postgresql://[user[:password]@][host][:port]/db`
   /// or `postgresql:///db?host=/socket/dir`, the database must exist) or else an SQLite file,
-  /// created when missing (":memory:" works too).
-  static Result<TaskStore> open(const std::string& location);
+  /// created when missing (":memory:" works too). Acting positions and state are read and written
+  /// in `scope`. A store of the first layout (tables progress, group_progress, meta without a
+  /// scope) is migrated into `scope` on first open.
+  static Result<TaskStore> open(const std::string& location, const std::string& scope = "");
   TaskStore(TaskStore&&) noexcept;
   TaskStore& operator=(TaskStore&&) noexcept;
   ~TaskStore();
 
   /// Where the store is, as it may be logged (a URI's password is replaced by ***).
   const std::string& location() const;
+  /// The scope of the acting positions and state.
+  const std::string& scope() const { return scope_; }
 
   /// Inserts or replaces the task (its JSON) and its robots' progress, in one transaction.
   Status save(const AuthoredTask& task);
-  /// Loads a task by name; its current_group is taken from the progress table when present, and
-  /// current_progress from group_progress where it was recorded in that same group (else 0).
+  /// Loads a task by name; its current_group is this scope's (acting_group, 0 where none), and
+  /// current_progress is acting_progress where it was recorded in that same group (else 0).
   Result<AuthoredTask> load(const std::string& name) const;
-  /// All `meta` entries (key, value), sorted by key (to copy a store).
+  /// All state entries (key, value) of this scope, sorted by key (to copy a store).
   Result<std::vector<std::pair<std::string, std::string>>> meta_entries() const;
   /// Names of all stored tasks, sorted.
   Result<std::vector<std::string>> list() const;
+  /// Deletes the task and its acting positions in every scope.
   Status remove(const std::string& name);
   /// Records the current group of one robot (called on each GroupActivated event).
   Status save_progress(const std::string& task, const std::string& robot, std::size_t group);
@@ -65,16 +73,18 @@ class TaskStore {
   /// Records the position of several robots of one task at once (one transaction): each robot's
   /// group (as save_progress) and its progress there (as save_group_progress).
   Status save_position(const std::string& task, const std::vector<RobotPosition>& robots);
-  /// Stores a small named value (e.g. which task a service was acting), replacing the previous one.
+  /// Stores a small named value of this scope (e.g. which task the service was acting), replacing
+  /// the previous one.
   Status set_meta(const std::string& key, const std::string& value);
   /// Value stored under key, NotFound if none.
   Result<std::string> meta(const std::string& key) const;
 
  private:
-  explicit TaskStore(std::unique_ptr<store::SqlConnection> db);
+  TaskStore(std::unique_ptr<store::SqlConnection> db, std::string scope);
   Status put_progress(const std::string& task, const std::string& robot, std::size_t group);
   Status put_group_progress(const std::string& task, const std::string& robot, std::size_t group, double fraction);
   std::unique_ptr<store::SqlConnection> db_;
+  std::string scope_;
 };
 
 }  // namespace hrc::collaboration

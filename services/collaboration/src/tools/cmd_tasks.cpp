@@ -34,7 +34,13 @@ constexpr const char* kTasksUsage =
     "  --database LOC  the store: an SQLite file or a PostgreSQL URI (postgresql://...); default\n"
     "                  the service's own, $XDG_STATE_HOME/hrc/collaboration.db or\n"
     "                  ~/.local/state/hrc/collaboration.db\n"
+    "  --instance S    whose acting position and state are shown and copied, in a store several\n"
+    "                  services share (the service's collaboration.instance); default\n"
+    "                  hrc/collaboration (namespace hrc, service collaboration)\n"
     "exit codes: 0 done, 1 the store failed, 2 bad input (nothing was changed)\n";
+
+/// The service's scope in the default namespace ("<namespace>/<service name>").
+constexpr const char* kDefaultInstance = "hrc/collaboration";
 
 int fail(const std::string& msg, int code) {
   std::cerr << "error: " << msg << "\n";
@@ -44,13 +50,13 @@ int fail(const std::string& msg, int code) {
 int store_error(const Error& e) { return fail(e.message, e.code == ErrorCode::Io ? kExitFail : kExitUsage); }
 
 /// Opens a store; an SQLite file's directory is created first (as the service does).
-Result<TaskStore> open_store(const std::string& location) {
+Result<TaskStore> open_store(const std::string& location, const std::string& scope) {
   if (!store::is_postgres_uri(location)) {
     const std::filesystem::path file(location);
     std::error_code ec;
     if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);
   }
-  return TaskStore::open(location);
+  return TaskStore::open(location, scope);
 }
 
 std::string current_groups(const AuthoredTask& t) {
@@ -169,7 +175,7 @@ int copy(TaskStore& from, const std::string& to_location, std::vector<std::strin
   }
   auto meta = from.meta_entries();
   if (!meta) return store_error(meta.error());
-  auto to = open_store(to_location);
+  auto to = open_store(to_location, from.scope());
   if (!to) return store_error(to.error());
   if (to->location() == from.location()) return fail("--to names the store being copied", kExitUsage);
   if (!replace)
@@ -197,7 +203,7 @@ int copy(TaskStore& from, const std::string& to_location, std::vector<std::strin
 }  // namespace
 
 int cmd_tasks(int argc, char** argv) {
-  auto a = parse_args(argc, argv, 2, {"--database", "--out", "--to"}, {"--help", "--replace"});
+  auto a = parse_args(argc, argv, 2, {"--database", "--out", "--to", "--instance"}, {"--help", "--replace"});
   if (!a) return fail(a.error().message, kExitUsage);
   if (a->has("--help") || a->positional.empty()) {
     (a->has("--help") ? std::cout : std::cerr) << kTasksUsage;
@@ -217,7 +223,7 @@ int cmd_tasks(int argc, char** argv) {
   if (action == "list" && !rest.empty()) return fail("tasks list takes no name", kExitUsage);
 
   const std::string location = a->get("--database").value_or(default_task_store_location());
-  auto store = open_store(location);
+  auto store = open_store(location, a->get("--instance").value_or(kDefaultInstance));
   if (!store) return store_error(store.error());
   if (action == "list") return list(*store);
   if (action == "copy") return copy(*store, *a->get("--to"), rest, a->has("--replace"));

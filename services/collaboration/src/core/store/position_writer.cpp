@@ -60,9 +60,9 @@ struct PositionWriter::State {
 
 PositionWriter::PositionWriter(std::shared_ptr<State> state) : state_(std::move(state)) {}
 
-Result<std::unique_ptr<PositionWriter>> PositionWriter::open(const std::string& location,
+Result<std::unique_ptr<PositionWriter>> PositionWriter::open(const std::string& location, const std::string& scope,
                                                              std::chrono::milliseconds retry) {
-  auto store = TaskStore::open(location);
+  auto store = TaskStore::open(location, scope);
   if (!store) return store.error();
   auto state = std::make_shared<State>(std::move(*store), retry);
   std::thread([state] { state->run(); }).detach();  // owns a reference: may outlive the writer

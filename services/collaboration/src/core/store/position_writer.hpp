@@ -16,9 +16,9 @@ namespace hrc::collaboration::store {
 
 class PositionWriter {
  public:
-  /// Opens a connection of its own to `location` (a TaskStore is used by one thread only) and
-  /// starts the writing thread; a failed write is tried again every `retry`.
-  static Result<std::unique_ptr<PositionWriter>> open(const std::string& location,
+  /// Opens a connection of its own to `location`, positions in `scope` (a TaskStore is used by
+  /// one thread only) and starts the writing thread; a failed write is tried again every `retry`.
+  static Result<std::unique_ptr<PositionWriter>> open(const std::string& location, const std::string& scope = "",
                                                       std::chrono::milliseconds retry = std::chrono::milliseconds(500));
   /// Writes what is still waiting if the store answers within 2 s, then stops (the thread is left
   /// to finish on its own when the database does not answer).

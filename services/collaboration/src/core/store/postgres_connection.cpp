@@ -82,6 +82,9 @@ class PostgresConnection final : public SqlConnection {
   }
 
   std::string_view schema_lock_sql() const override { return "SELECT pg_advisory_xact_lock(7283001)"; }
+  std::string_view table_exists_sql() const override {
+    return "SELECT 1 FROM information_schema.tables WHERE table_schema = current_schema() AND table_name = ?";
+  }
   const std::string& location() const override { return location_; }
 
  private:

@@ -33,6 +33,8 @@ class SqlConnection {
   virtual Status transaction(const std::function<Status()>& body) = 0;
   /// A statement that serialises schema creation between processes ("" when not needed).
   virtual std::string_view schema_lock_sql() const = 0;
+  /// A query with one parameter, a table name, that returns a row if that table exists.
+  virtual std::string_view table_exists_sql() const = 0;
   /// The location as it may be logged (no password).
   virtual const std::string& location() const = 0;
 };

@@ -48,6 +48,9 @@ class SqliteConnection final : public SqlConnection {
   }
 
   std::string_view schema_lock_sql() const override { return {}; }
+  std::string_view table_exists_sql() const override {
+    return "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?";
+  }
   const std::string& location() const override { return location_; }
 
  private:
