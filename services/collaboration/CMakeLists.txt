@@ -25,7 +25,7 @@ hrc_add_core(collaboration
     src/core/store/location.cpp
     src/core/store/sqlite_connection.cpp
     src/core/store/postgres_connection.cpp
-    src/core/store/position_writer.cpp
+    src/core/store/store_writer.cpp
     src/core/take_generator.cpp
     src/core/tracking_dropouts.cpp
     src/core/eval_metrics.cpp

@@ -130,7 +130,7 @@ service::CallbackReturn CollaborationNode::on_activate() {
     return CallbackReturn::Failure;
   }
   store_.emplace(std::move(*store));
-  auto writer = store::PositionWriter::open(cfg_.database, scope);
+  auto writer = store::StoreWriter::open(cfg_.database, scope);
   if (!writer) {
     report_error(writer.error().message + " (collaboration.database)");
     return CallbackReturn::Failure;
@@ -273,7 +273,13 @@ void CollaborationNode::post_position() {
   for (std::size_t r = 0; r < task.robots.size() && r < task.current_group.size(); ++r)
     robots.push_back({task.robots[r].robot(), task.current_group[r],
                       r < task.current_progress.size() ? std::clamp(task.current_progress[r], 0.0, 1.0) : 0.0});
-  writer_->post(task.name, std::move(robots));
+  writer_->post_position(task.name, std::move(robots));
+}
+
+Status CollaborationNode::settle_writer() {
+  if (writer_->flush(std::chrono::seconds(2))) return {};
+  return make_error(ErrorCode::Io, "task store: earlier writes still wait for the database" +
+                                       (writer_->failing() ? ": " + writer_->last_error() : std::string()));
 }
 
 void CollaborationNode::watch_writer() {
@@ -501,8 +507,7 @@ Status CollaborationNode::op_teach_missed(const Cmd&, const Args& args) {
   handle_events(out->events);
   HRC_LOG_INFO(log(), "teach_missed ({}): {}", session_->task().robots[*ri].robot(), out->note);
   publish_state("teach_missed: " + out->note);
-  if (out->stored)
-    if (auto st = store_->save(session_->task()); !st) return st;
+  if (out->stored) writer_->post_task(session_->task());  // acting: the robot does not wait for the store
   return {};
 }
 
@@ -560,9 +565,8 @@ Status CollaborationNode::start_action(AuthoredTask task) {
   AuthoringSession s(std::move(task));
   if (auto st = s.act(cfg_.model); !st) return st;
   // A position of an earlier run still waiting or being written must not land after this one.
-  writer_->discard();
-  if (!writer_->flush(std::chrono::seconds(2)))
-    return make_error(ErrorCode::Io, "task store: an earlier write does not complete: " + writer_->last_error());
+  writer_->discard_position();
+  if (auto st = settle_writer(); !st) return st;
   for (std::size_t r = 0; r < s.task().robots.size(); ++r) {
     const std::size_t g = r < s.task().current_group.size() ? s.task().current_group[r] : 0;
     if (auto st = store_->save_progress(s.task().name, s.task().robots[r].robot(), g); !st) return st;
@@ -595,7 +599,8 @@ Status CollaborationNode::op_stop(const Cmd&, const Args&) {
       phase_ = msg::TaskPhase::TASK_ABORTED;
       tracking_lost_ = false;
       refresh_degraded("stopped");
-      return store_->set_meta(kMetaMode, "authoring");
+      writer_->post_state(kMetaMode, "authoring");  // the last of this run's writes, like its positions
+      return {};
     case Mode::Preview: return session_->stop_preview();
     case Mode::RobotAuthoring: return session_->cancel_robot_authoring();
     case Mode::HumanAuthoring: return session_->finish_recording(cfg_.clip_rate_hz);
@@ -609,12 +614,19 @@ Status CollaborationNode::op_save(const Cmd& cmd, const Args&) {
   if (!cmd.task_id.empty() && cmd.task_id != task.name)
     return make_error(ErrorCode::InvalidArgument, "save: task_id '" + cmd.task_id + "' is not the open task '" + task.name + "'");
   if (task.clip.empty()) return make_error(ErrorCode::EmptyClip, "save: the clip is empty");
+  if (session_->mode() == Mode::Action) {  // acting: the robot does not wait for the store
+    writer_->post_task(task);
+    writer_->post_state(kMetaTask, task.name);
+    return {};
+  }
+  if (auto st = settle_writer(); !st) return st;
   if (auto st = store_->save(task); !st) return st;
   return store_->set_meta(kMetaTask, task.name);
 }
 
 Status CollaborationNode::op_load(const Cmd& cmd, const Args&) {
   if (session_ && session_->mode() == Mode::Action) return make_error(ErrorCode::NotAllowed, "load: stop acting first");
+  if (auto st = settle_writer(); !st) return st;
   auto task = store_->load(cmd.task_id);
   if (!task) return task.error();
   session_.emplace(std::move(*task));

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "core/authoring_fsm.hpp"
-#include "core/store/position_writer.hpp"
+#include "core/store/store_writer.hpp"
 #include "core/task_store.hpp"
 #include "hrc/comm/participant.hpp"
 #include "hrc/service/service_node.hpp"
@@ -91,9 +91,13 @@ class CollaborationNode : public service::ServiceNode {
   /// Tracking lost / back ("Beyond the paper" 17): task phase paused / running, service degraded /
   /// recovered, TaskState message, log. No-op if already in that state.
   void set_tracking_lost(bool lost, const std::string& message);
-  /// The acting position (each robot's group and progress) goes to the store from the writer's
-  /// thread: a slow or unreachable database never holds up frames, triggers or robot commands.
+  /// While acting, the position (each robot's group and progress), a taught example and the
+  /// state go to the store from the writer's thread: a slow or unreachable database never holds
+  /// up frames, triggers or robot commands.
   void post_position();
+  /// Before a command writes or reads the store directly: the writer's earlier writes first
+  /// (at most 2 s), so an older snapshot never lands after a newer one.
+  Status settle_writer();
   /// On each tick: the writer failing (or recovering) makes the service Degraded (or not) and is
   /// said in TaskState; the writer keeps the latest position and retries until the store takes it.
   void watch_writer();
@@ -104,7 +108,7 @@ class CollaborationNode : public service::ServiceNode {
   NodeConfig cfg_;
   std::mutex mutex_;  // guards everything below: frames and commands arrive on vendor threads
   std::optional<TaskStore> store_;                   // authoring commands (their errors go to the caller)
-  std::unique_ptr<store::PositionWriter> writer_;    // the acting position, from a thread of its own
+  std::unique_ptr<store::StoreWriter> writer_;       // writes while acting, from a thread of its own
   std::optional<AuthoringSession> session_;
   std::uint64_t command_seq_{0};
   std::uint64_t rejected_frames_{0};

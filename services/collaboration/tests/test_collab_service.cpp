@@ -485,6 +485,12 @@ TEST_F(CollabServiceTest, TeachMissedFiresTheAwaitedTriggerAndStoresThePerforman
     EXPECT_TRUE(noted) << svc->transcript();
   }
   {
+    // Acting, the task goes to the store from the service's writer thread: wait for it.
+    ASSERT_TRUE(hrc::comm::wait_until([&] {
+      auto store = hc::TaskStore::open(database, kScope);
+      auto t = store ? store->load("assembly") : hc::Result<hc::AuthoredTask>(store.error());
+      return t && !t->robots[0].groups().empty() && !t->robots[0].groups()[0].examples.empty();
+    }, 5s)) << svc->transcript();
     const auto task = stored_task("assembly");
     ASSERT_TRUE(task);
     const auto& groups = task->robots[0].groups();
@@ -624,6 +630,18 @@ TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabas
   ASSERT_TRUE(pg->start_server(why)) << why;
   ASSERT_TRUE(wait_for([&] { return has_state("task store reachable again"); }, 5s)) << svc->transcript();
   EXPECT_TRUE(arm_stored_at(last->step_index)) << "the group activated while the database was down is stored";
+
+  // A command while the database hangs is answered; what it stores follows once it answers.
+  ASSERT_TRUE(pg->freeze(why)) << why;
+  const auto stopped = command("stop", {});
+  ASSERT_TRUE(pg->thaw(why)) << why;
+  ASSERT_TRUE(stopped) << "stop was not answered while the database hung\n" << svc->transcript();
+  EXPECT_EQ(stopped->phase, cm::TaskPhase::TASK_ABORTED);
+  EXPECT_TRUE(hrc::comm::wait_until([&] {
+    auto store = hc::TaskStore::open(database, kScope);
+    auto mode = store ? store->meta("active_mode") : hc::Result<std::string>(store.error());
+    return mode && *mode == "authoring";
+  }, 5s)) << "a restart would resume acting";
 }
 
 }  // namespace

@@ -12,7 +12,7 @@
 
 #include "authored_task_fixture.hpp"
 #include "core/collaboration_model.hpp"
-#include "core/store/position_writer.hpp"
+#include "core/store/store_writer.hpp"
 #include "core/store/sql_connection.hpp"
 #include "core/task_json.hpp"
 #include "core/task_store.hpp"
@@ -327,40 +327,52 @@ TEST(TaskStorePostgres, KeepsWorkingAcrossAServerRestart) {
   EXPECT_EQ(store.load("assembly").value().current_group, (std::vector<std::size_t>{6, 1}));
 }
 
-TEST_P(TaskStoreTest, ThePositionWriterStoresTheLatestPosition) {
+TEST_P(TaskStoreTest, TheWriterStoresTheLatestOfEachThing) {
   {
     auto store = open();
     ASSERT_TRUE(store.save(make_task()));
   }
-  auto writer = hc::store::PositionWriter::open(location_).value();
-  for (std::size_t g = 4; g <= 8; ++g) writer->post("assembly", {{"arm", g, 0.1 * static_cast<double>(g - 4)}, {"cam", 1, 0.0}});
+  auto writer = hc::store::StoreWriter::open(location_).value();
+  for (std::size_t g = 4; g <= 8; ++g) writer->post_position("assembly", {{"arm", g, 0.1 * static_cast<double>(g - 4)}, {"cam", 1, 0.0}});
   ASSERT_TRUE(writer->flush(5s));
   EXPECT_FALSE(writer->failing());
   auto task = open().load("assembly").value();
   EXPECT_EQ(task.current_group, (std::vector<std::size_t>{8, 1}));
   EXPECT_DOUBLE_EQ(task.current_progress[0], 0.4);
-  writer->post("assembly", {{"arm", 9, 0.25}});
+  // A task snapshot and state values; a position posted with them is newer and wins.
+  auto snapshot = make_task();
+  snapshot.current_group = {1, 1};
+  writer->post_task(snapshot);
+  writer->post_state("active_mode", "action");
+  writer->post_state("active_mode", "authoring");
+  writer->post_position("assembly", {{"arm", 2, 0.0}, {"cam", 2, 0.0}});
+  ASSERT_TRUE(writer->flush(5s));
+  EXPECT_EQ(open().load("assembly").value().current_group, (std::vector<std::size_t>{2, 2}));
+  EXPECT_EQ(open().meta("active_mode").value(), "authoring");
+  writer->post_position("assembly", {{"arm", 9, 0.25}});
   writer.reset();  // what is waiting is written before the writer goes
   EXPECT_EQ(open().load("assembly").value().current_group[0], 9u);
   // discard drops what is waiting
-  writer = hc::store::PositionWriter::open(location_).value();
-  writer->discard();
+  writer = hc::store::StoreWriter::open(location_).value();
+  writer->discard_position();
   EXPECT_TRUE(writer->flush(1s));
 }
 
-TEST(TaskStorePostgres, AFrozenServerNeverHoldsUpThePositionWriter) {
+TEST(TaskStorePostgres, AFrozenServerNeverHoldsUpTheWriter) {
   std::string why;
   auto pg = PostgresServer::start(why);
   ASSERT_NE(pg, nullptr) << why;
   ASSERT_TRUE(hc::TaskStore::open(pg->uri()).value().save(make_task()));
-  auto writer = hc::store::PositionWriter::open(pg->uri()).value();
-  writer->post("assembly", {{"arm", 4, 0.0}});
+  auto writer = hc::store::StoreWriter::open(pg->uri()).value();
+  writer->post_position("assembly", {{"arm", 4, 0.0}});
   ASSERT_TRUE(writer->flush(5s));
 
   ASSERT_TRUE(pg->freeze(why)) << why;
   // Posting while the server hangs returns at once (the write waits in the writer's thread).
   auto posts = std::async(std::launch::async, [&] {
-    for (std::size_t g = 5; g <= 9; ++g) writer->post("assembly", {{"arm", g, 0.5}});
+    writer->post_task(make_task());  // (at {3, 0}; the positions below are newer)
+    for (std::size_t g = 5; g <= 9; ++g) writer->post_position("assembly", {{"arm", g, 0.5}});
+    writer->post_state("active_mode", "authoring");
   });
   const bool returned = posts.wait_for(5s) == std::future_status::ready;
   EXPECT_TRUE(returned) << "post blocked on a frozen database";
@@ -371,10 +383,11 @@ TEST(TaskStorePostgres, AFrozenServerNeverHoldsUpThePositionWriter) {
   auto task = hc::TaskStore::open(pg->uri()).value().load("assembly").value();
   EXPECT_EQ(task.current_group[0], 9u) << "the latest position is the one stored";
   EXPECT_DOUBLE_EQ(task.current_progress[0], 0.5);
+  EXPECT_EQ(hc::TaskStore::open(pg->uri()).value().meta("active_mode").value(), "authoring");
 
   // Down: the writer says so, keeps the position and stores it when the server is back.
   ASSERT_TRUE(pg->stop(why)) << why;
-  writer->post("assembly", {{"arm", 10, 0.0}});
+  writer->post_position("assembly", {{"arm", 10, 0.0}});
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   while (!writer->failing() && std::chrono::steady_clock::now() < deadline) std::this_thread::yield();
   ASSERT_TRUE(writer->failing());
