@@ -26,10 +26,10 @@ struct Run {
   double seconds;
 };
 
-/// hrc-collab on host `ns`.
-Run on_host(const std::string& ns, const std::string& args) {
+/// hrc-collab on host `ns`, with extra environment entries `env` ("K=V ...").
+Run on_host(const std::string& ns, const std::string& args, const std::string& env = "") {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string cmd = "ip netns exec " + ns + " '" + HRC_COLLAB_TOOL + "' " + args + " 2>&1";
+  const std::string cmd = "ip netns exec " + ns + " env " + env + " '" + HRC_COLLAB_TOOL + "' " + args + " 2>&1";
   Run r{-1, {}, 0.0};
   if (FILE* p = popen(cmd.c_str(), "r")) {
     char buf[4096];
@@ -64,6 +64,12 @@ TEST(StoreMultiHost, ATaskStoredFromOneHostIsReadOnTheOther) {
   r = on_host(hosts->b(), "tasks list --database '" + pg->tcp_uri() + "'");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("current group arm 6/"), std::string::npos) << r.output;
+
+  // The password from the environment, as a cell file would pass it (PGPASSWORD or PGPASSFILE).
+  const std::string no_password = "postgresql://postgres@" + hosts->ip_a() + ":5432/hrc";
+  r = on_host(hosts->b(), "tasks list --database '" + no_password + "'", "PGPASSWORD=cell-pw-1");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("1 task in " + no_password), std::string::npos) << r.output;
 
   std::string wrong = pg->tcp_uri();
   wrong.replace(wrong.find("cell-pw-1"), 9, "bad-pw-22");
