@@ -94,7 +94,6 @@ Result<RobotClip> parse_robot_clip(const std::map<std::string, std::string>& arg
 
 }  // namespace
 
-
 CollaborationNode::CollaborationNode() : ServiceNode("collaboration") {
   cfg_.model.trigger.a = 0.8;  // generated-take defaults (README "Parameters and why")
   cfg_.model.trigger.confirm_s = 0.05;

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "authored_task_fixture.hpp"
+#include "core/store/sql_connection.hpp"
 #include "core/task_json.hpp"
 #include "core/task_store.hpp"
 #include "postgres_server.hpp"
@@ -261,6 +262,18 @@ TEST(CollabCliTasksTest, ABadTaskFileIsRefusedNamingTheFileAndTheFieldAndChanges
   // The stored task is the one imported first.
   auto store = hrc::collaboration::TaskStore::open(d.db).value();
   EXPECT_EQ(store.load("assembly").value().robots[0].groups()[0].examples.size(), 0u);
+
+  // A stored task that no longer parses is listed as such, still counts as existing, and can be removed.
+  ASSERT_TRUE(hrc::collaboration::store::open_sqlite(d.db).value()->execute("UPDATE tasks SET json = '{' WHERE name = 'assembly'"));
+  r = d.tasks("list");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("assembly: cannot be read: "), std::string::npos) << r.output;
+  r = d.tasks("import '" + d.task_file.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("already exists"), std::string::npos) << r.output;
+  r = d.tasks("remove assembly");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(store.list().value().empty());
 }
 
 TEST(CollabCliTasksTest, CopyMovesTasksProgressAndStateFromSqliteToPostgres) {

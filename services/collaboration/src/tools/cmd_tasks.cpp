@@ -59,6 +59,13 @@ Result<TaskStore> open_store(const std::string& location, const std::string& sco
   return TaskStore::open(location, scope);
 }
 
+/// By name only, so that a task whose JSON no longer parses is still found (and can be replaced or removed).
+Result<bool> has_task(const TaskStore& store, const std::string& name) {
+  auto names = store.list();
+  if (!names) return names.error();
+  return std::find(names->begin(), names->end(), name) != names->end();
+}
+
 std::string current_groups(const AuthoredTask& t) {
   std::string out;
   for (std::size_t r = 0; r < t.robots.size(); ++r) {
@@ -151,9 +158,9 @@ int import_task(TaskStore& store, const std::string& file, bool replace) {
   if (!t) return fail(file + ": " + t.error().message, kExitUsage);
   if (t->name.empty()) return fail(file + ": field 'name' is empty; a stored task needs a name", kExitUsage);
   if (!replace) {
-    auto existing = store.load(t->name);
-    if (existing) return fail("task '" + t->name + "' already exists in " + store.location() + " (--replace replaces it)", kExitUsage);
-    if (existing.error().code != ErrorCode::NotFound) return store_error(existing.error());
+    auto exists = has_task(store, t->name);
+    if (!exists) return store_error(exists.error());
+    if (*exists) return fail("task '" + t->name + "' already exists in " + store.location() + " (--replace replaces it)", kExitUsage);
   }
   if (auto s = store.save(*t); !s) return store_error(s.error());
   std::cout << "imported task '" << t->name << "' into " << store.location() << "\n";
@@ -180,9 +187,9 @@ int copy(TaskStore& from, const std::string& to_location, std::vector<std::strin
   if (to->location() == from.location()) return fail("--to names the store being copied", kExitUsage);
   if (!replace)
     for (const auto& t : tasks) {
-      auto existing = to->load(t.name);
-      if (existing) return fail("task '" + t.name + "' already exists in " + to->location() + " (--replace replaces it)", kExitUsage);
-      if (existing.error().code != ErrorCode::NotFound) return store_error(existing.error());
+      auto exists = has_task(*to, t.name);
+      if (!exists) return store_error(exists.error());
+      if (*exists) return fail("task '" + t.name + "' already exists in " + to->location() + " (--replace replaces it)", kExitUsage);
     }
   std::size_t done = 0;
   for (const auto& t : tasks) {
@@ -232,10 +239,9 @@ int cmd_tasks(int argc, char** argv) {
   if (action == "show") return show(*store, *arg);
   if (action == "export") return export_task(*store, *arg, a->get("--out"));
   if (action == "import") return import_task(*store, *arg, a->has("--replace"));
-  auto names = store->list();  // remove: say so when there is no such task (a task that no longer
-  if (!names) return store_error(names.error());  // parses can still be removed)
-  if (std::find(names->begin(), names->end(), *arg) == names->end())
-    return fail("no task named '" + *arg + "' in " + store->location(), kExitUsage);
+  auto exists = has_task(*store, *arg);  // remove: say so when there is no such task
+  if (!exists) return store_error(exists.error());
+  if (!*exists) return fail("no task named '" + *arg + "' in " + store->location(), kExitUsage);
   if (auto s = store->remove(*arg); !s) return store_error(s.error());
   std::cout << "removed task '" << *arg << "' from " << store->location() << "\n";
   return kExitOk;
