@@ -573,6 +573,24 @@ TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
   for (std::size_t k = 1; k < after.size(); ++k) EXPECT_GE(after[k], after[k - 1]) << k;
 }
 
+TEST_F(CollabServiceTest, AStoreThatCannotBeReachedAtStartIsAClearExit) {
+  // No server at that socket: the service exits 1 (a launcher restarts it with back-off), naming
+  // the key and the location without the password.
+  const std::string cmd = std::string("exec '") + HRC_COLLAB_SERVICE + "' --config '" + HRC_SOURCE_DIR +
+                          "/services/collaboration/config/default.yaml' --set "
+                          "'collaboration.database=postgresql://hrc:s3cret@/hrc?host=/nonexistent-socket-dir' 2>&1";
+  ChildProcess bad({"/bin/sh", "-c", cmd}, {"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
+  for (const auto until = std::chrono::steady_clock::now() + 10s; std::chrono::steady_clock::now() < until;)
+    if (!bad.read_line(1s)) break;  // to the end of its output (the log is on stderr)
+  const auto status = bad.wait(5s);
+  ASSERT_TRUE(status) << bad.transcript();
+  EXPECT_EQ(*status, 1) << bad.transcript();
+  const auto& out = bad.transcript();
+  EXPECT_NE(out.find("postgresql://hrc:***@/hrc?host=/nonexistent-socket-dir: cannot connect"), std::string::npos) << out;
+  EXPECT_NE(out.find("(collaboration.database)"), std::string::npos) << out;
+  EXPECT_EQ(out.find("s3cret"), std::string::npos) << out;
+}
+
 TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabaseServer) {
   // collaboration.database is a PostgreSQL URI (a private server on a Unix socket). The service
   // resumes from it after SIGKILL like from SQLite. A server restart goes unnoticed. A server that
