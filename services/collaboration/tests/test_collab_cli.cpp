@@ -216,6 +216,7 @@ TEST(CollabCliTasksTest, ImportListShowExportRemove) {
   EXPECT_NE(r.output.find("robot 'arm' (" + groups(0) + " groups, current 3)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("robot action 'pick_red' of 1.00 s"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("> " + std::string(" 3")), std::string::npos) << "the current group is marked\n" << r.output;
+  EXPECT_NE(r.output.find("hrc/collaboration (this one): arm 3, 0.00"), std::string::npos) << r.output;
 
   const auto out = d.dir / "out" / "exported.json";
   r = d.tasks("export assembly --out '" + out.string() + "'");

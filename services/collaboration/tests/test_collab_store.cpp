@@ -216,6 +216,15 @@ TEST_P(TaskStoreTest, ServicesSharingOneStoreKeepTheirOwnPositionAndState) {
   EXPECT_EQ(a.meta("active_task").value(), "assembly");
   EXPECT_EQ(b.meta("active_task").value(), "other");
   EXPECT_EQ(a.meta_entries().value().size(), 1u);
+  const auto where = a.positions("assembly").value();  // everyone's, from either
+  ASSERT_EQ(where.size(), 3u);
+  EXPECT_EQ(where[0].scope, "cellA");
+  EXPECT_EQ(where[0].position.robot, "arm");
+  EXPECT_EQ(where[0].position.group, 3u);
+  EXPECT_EQ(where[1].position.robot, "cam");
+  EXPECT_EQ(where[2].scope, "cellB");
+  EXPECT_EQ(where[2].position.group, 7u);
+  EXPECT_EQ(where[2].position.progress, 0.5);
   // Removing the task removes it for everyone, with every scope's position.
   ASSERT_TRUE(b.remove("assembly"));
   EXPECT_EQ(a.load("assembly").error().code, hc::ErrorCode::NotFound);

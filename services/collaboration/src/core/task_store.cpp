@@ -144,6 +144,29 @@ Result<AuthoredTask> TaskStore::load(const std::string& name) const {
   return task;
 }
 
+Result<std::vector<ScopedPosition>> TaskStore::positions(const std::string& task) const {
+  auto rows = db_->query(
+      "SELECT g.scope, g.robot, g.group_index, p.group_index, p.fraction FROM acting_group g LEFT JOIN acting_progress p"
+      " ON p.scope = g.scope AND p.task = g.task AND p.robot = g.robot WHERE g.task = ? ORDER BY g.scope, g.robot",
+      {task});
+  if (!rows) return rows.error();
+  std::vector<ScopedPosition> out;
+  for (auto& r : *rows) {
+    auto group = number<std::size_t>(r[2], *db_, "acting_group.group_index");
+    if (!group) return group.error();
+    double progress = 0.0;
+    if (!r[3].empty()) {  // a progress row exists
+      auto pg = number<std::size_t>(r[3], *db_, "acting_progress.group_index");
+      auto f = number<double>(r[4], *db_, "acting_progress.fraction");
+      if (!pg) return pg.error();
+      if (!f) return f.error();
+      if (*pg == *group) progress = std::clamp(*f, 0.0, 1.0);
+    }
+    out.push_back({std::move(r[0]), {std::move(r[1]), *group, progress}});
+  }
+  return out;
+}
+
 Result<std::vector<std::string>> TaskStore::list() const {
   auto rows = db_->query("SELECT name FROM tasks ORDER BY name");
   if (!rows) return rows.error();

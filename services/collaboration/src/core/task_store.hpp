@@ -24,6 +24,12 @@ struct RobotPosition {
   double progress{0.0};
 };
 
+/// A robot's position as one scope (acting service) recorded it.
+struct ScopedPosition {
+  std::string scope;
+  RobotPosition position;
+};
+
 /// Where the service and `hrc-collab tasks` keep tasks when nothing is configured (XDG base
 /// directories, never the working directory): `$XDG_STATE_HOME/hrc/collaboration.db`, else
 /// `~/.local/state/hrc/collaboration.db`, else `<tmp>/hrc/collaboration.db`.
@@ -57,6 +63,9 @@ class TaskStore {
   /// Loads a task by name; its current_group is this scope's (acting_group, 0 where none), and
   /// current_progress is acting_progress where it was recorded in that same group (else 0).
   Result<AuthoredTask> load(const std::string& name) const;
+  /// Every scope's recorded position of the task's robots (sorted by scope, robot), to see who
+  /// acts a shared task where. The progress is 0 where it was recorded in another group.
+  Result<std::vector<ScopedPosition>> positions(const std::string& task) const;
   /// All state entries (key, value) of this scope, sorted by key (to copy a store).
   Result<std::vector<std::pair<std::string, std::string>>> meta_entries() const;
   /// Names of all stored tasks, sorted.

@@ -23,6 +23,7 @@ constexpr const char* kTasksUsage =
     "actions:\n"
     "  list                     name, robots, groups and the current group of each robot\n"
     "  show NAME                the groups of each robot (type, time span, examples, robot action)\n"
+    "                           and where every instance acting it is\n"
     "  export NAME [--out F]    the task as JSON (standard output without --out)\n"
     "  import FILE [--replace]  store the task in FILE (a task JSON, e.g. from export); a task of\n"
     "                           that name is kept unless --replace\n"
@@ -103,6 +104,14 @@ int show(TaskStore& store, const std::string& name) {
   std::cout << "task '" << t->name << "': clip of " << t->clip.size() << " frames at " << t->clip.rate_hz << " Hz ("
             << std::fixed << std::setprecision(2) << t->clip.duration() << " s)\n";
   const double hz = t->clip.rate_hz;
+  if (auto acting = store.positions(name); acting && !acting->empty()) {
+    std::cout << "acting positions (instance: robot group, progress there):\n";
+    for (const auto& p : *acting)
+      std::cout << "  " << p.scope << (p.scope == store.scope() ? " (this one)" : "") << ": " << p.position.robot << " "
+                << p.position.group << ", " << std::setprecision(2) << p.position.progress << "\n";
+  } else if (!acting) {
+    return store_error(acting.error());
+  }
   for (std::size_t r = 0; r < t->robots.size(); ++r) {
     const auto& seq = t->robots[r];
     const auto full = seq.full_sequence(t->clip.size());
