@@ -85,6 +85,11 @@ hrc_add_test(test_collab_config SOURCES tests/test_collab_config.cpp LINK hrc_co
 if(HRC_BUILD_BENCHMARKS)
   add_executable(bench_collab_update bench/bench_collab_update.cpp)
   target_link_libraries(bench_collab_update PRIVATE hrc::collaboration_core hrc_warnings)
+  # The store's cost on the frame path, before and after the writer thread (uses the tests' fixtures).
+  find_package(GTest REQUIRED)
+  add_executable(bench_collab_store bench/bench_collab_store.cpp)
+  target_include_directories(bench_collab_store PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  target_link_libraries(bench_collab_store PRIVATE hrc::collaboration_core GTest::gtest hrc_warnings)
 endif()
 
 # The DDS service (README "The service"): a thin adapter over the core.
