@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   Figures sqlite;
   const auto file = std::filesystem::temp_directory_path() / ("bench_collab_store_" + std::to_string(::getpid()) + ".db");
   const bool ok = measure(file.string(), writes, sqlite, why);
-  std::filesystem::remove(file);
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(file.string() + suffix);
   if (!ok) {
     std::fprintf(stderr, "error: sqlite: %s\n", why.c_str());
     return 1;

@@ -53,7 +53,8 @@ class TaskStoreTest : public ::testing::TestWithParam<Db> {
     location_ = pg->uri("t" + id);
   }
   void TearDown() override {
-    if (!file_.empty()) fs::remove(file_);
+    if (!file_.empty())
+      for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(file_.string() + suffix);
   }
   hc::TaskStore open() {
     auto s = hc::TaskStore::open(location_);
@@ -270,6 +271,26 @@ TEST_P(TaskStoreTest, AStoreOfTheFirstLayoutIsMigratedIntoTheOpeningScope) {
   auto store = hc::TaskStore::open(location_, "hrc/collaboration");
   ASSERT_TRUE(store) << store.error().message;
   EXPECT_EQ(store->load("assembly").value().current_group, (std::vector<std::size_t>{5, 4}));
+}
+
+TEST(TaskStoreSqlite, AReaderDoesNotHoldUpTheServicesWrites) {
+  // A reader in the middle of a read (hrc collab tasks, a backup) while the service writes. With
+  // SQLite's default journal the write would wait for the reader, then fail: "database is locked".
+  const auto file = fs::temp_directory_path() / ("test_collab_store_reader_" + std::to_string(::getpid()) + ".db");
+  {
+    auto service = hc::TaskStore::open(file.string()).value();
+    ASSERT_TRUE(service.save(make_task()));
+    auto reader = hc::store::open_sqlite(file.string()).value();
+    ASSERT_TRUE(reader->execute("BEGIN"));
+    ASSERT_EQ(reader->query("SELECT name FROM tasks").value().size(), 1u);  // the read is under way
+    const auto written = service.save_position("assembly", {{"arm", 6, 0.5}});
+    EXPECT_TRUE(written) << written.error().message;
+    EXPECT_EQ(reader->query("SELECT group_index FROM acting_group WHERE robot = 'arm'").value()[0][0], "3")
+        << "the reader keeps its snapshot";
+    ASSERT_TRUE(reader->execute("COMMIT"));
+    EXPECT_EQ(service.load("assembly").value().current_group[0], 6u);
+  }
+  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(file.string() + suffix);
 }
 
 TEST(TaskStoreErrors, AnSqliteFileThatCannotBeCreatedIsAnIoError) {

@@ -112,6 +112,11 @@ Result<std::unique_ptr<SqlConnection>> open_sqlite(const std::string& file) {
     return make_error(ErrorCode::Io, "task store: cannot open " + file + ": " + m);
   }
   sqlite3_busy_timeout(db, 5000);  // another process holding the file's lock: wait, do not fail
+  // Write-ahead log: a reader (hrc collab tasks, a backup) never holds up the service's writes,
+  // and a committed write costs one fsync of the log (bench_collab_store: 249 against 1353 us).
+  // Where it cannot be had (":memory:", a file system without shared memory) the default journal
+  // stays, which works too.
+  sqlite3_exec(db, "PRAGMA journal_mode=WAL", nullptr, nullptr, nullptr);
   return std::unique_ptr<SqlConnection>(std::make_unique<SqliteConnection>(db, file));
 }
 
