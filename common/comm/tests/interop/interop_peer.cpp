@@ -317,7 +317,10 @@ int sizes_sub(Participant& p) {
 
 // --- liveliness ---------------------------------------------------------------------------------
 // HRC_PEER_RELIABLE=1: the event profile (reliable; Fast DDS asserts its liveliness itself, see
-// fastdds_backend.cpp) instead of the sensor stream. HRC_PEER_IDLE=1: publish 5 samples, then only live.
+// fastdds_backend.cpp) instead of the sensor stream. HRC_PEER_IDLE=1: publish for 2 s, then only live.
+// (Not 5 samples: a Fast writer can match a Cyclone reader about 1 s before the reader matches it,
+// DDS-INTEROP.md section 2, and a volatile reader gets nothing written before; the watcher then
+// never saw a sample, which under load made the idle kill-detection test fail now and then.)
 Qos alive_qos() {
   return std::getenv("HRC_PEER_RELIABLE") ? hrc::comm::qos::event() : hrc::comm::qos::sensor_stream();
 }
@@ -329,12 +332,13 @@ int alive_pub(Participant& p) {
   const bool idle = std::getenv("HRC_PEER_IDLE") != nullptr;
   Blob b;
   for (std::uint64_t i = 0; i < 20 * 120; ++i) {  // at most 2 minutes
-    if (!idle || i < 5) {
+    constexpr std::uint64_t kActive = 40;  // 2 s at 20 Hz
+    if (!idle || i < kActive) {
       b.seq = i;
       b.send_time_ns = mono_ns();
       (void)pub.publish(b);
     }
-    if (idle && i == 5) say("IDLE");
+    if (idle && i == kActive) say("IDLE");
     std::this_thread::sleep_for(50ms);
   }
   return 0;
