@@ -290,6 +290,20 @@ struct CollabServiceTest : testing::Test {
     }, 5s);
   }
 
+  /// `hrc collab cmd ARGS` as a user runs it (stdout and stderr), on this test's domain or another.
+  struct CmdRun {
+    int code;
+    std::string output;
+  };
+  CmdRun collab_cmd(const std::string& args, std::optional<int> on_domain = std::nullopt) {
+    ChildProcess p({"/bin/sh", "-c", std::string("exec '") + HRC_COLLAB_CMD + "' " + args + " 2>&1"},
+                   {"HRC_DOMAIN_ID=" + std::to_string(on_domain.value_or(domain)), "HRC_DDS=cyclonedds"});
+    while (p.read_line(20s)) {
+    }
+    const auto st = p.wait(5s);
+    return {st ? *st : -1, p.transcript()};
+  }
+
   /// Whether a TaskState so far says `text` (in that phase, if given). Call with `m` held.
   bool has_state(const char* text, std::optional<cm::TaskPhase> phase = std::nullopt) const {
     for (const auto& st : states)
@@ -571,6 +585,41 @@ TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
   ASSERT_FALSE(after.empty());
   EXPECT_GE(after.front(), before - 0.05f - 1e-4f) << "S1 restarted from " << after.front() << ", it was at " << before;
   for (std::size_t k = 1; k < after.size(); ++k) EXPECT_GE(after[k], after[k - 1]) << k;
+}
+
+TEST_F(CollabServiceTest, TheCommandLineClientAuthorsAndActs) {
+  // hrc collab cmd: record, group, act from a shell; G1 then fires. Refusals and a missing
+  // service are exit codes with the service's (or the tool's) reason.
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  const auto& a = takes().author;
+  auto r = collab_cmd("record task_id=shell robots=arm");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("record: ok"), std::string::npos) << r.output;
+  play(a, 0, a.clip.size());
+  ASSERT_EQ(collab_cmd("stop_recording").code, 0);
+  const auto& g1 = label(a, "G1");
+  r = collab_cmd("group type=trigger name=G1 robot=arm start_s=" + std::to_string(g1.start) + " end_s=" + std::to_string(g1.end));
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = collab_cmd("group type=trigger name=late robot=arm start_s=900 end_s=901");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("group: "), std::string::npos) << r.output;
+  r = collab_cmd("frob");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown action 'frob'"), std::string::npos) << r.output;
+  EXPECT_EQ(collab_cmd("step_index=x status").code, 2);
+  ASSERT_EQ(collab_cmd("act").code, 0);
+  const auto& b = takes().act;
+  play(b, 0, b.clip.size());
+  ASSERT_TRUE(wait_for([&] { return fired_at("G1").has_value(); }, 10s)) << svc->transcript();
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_NEAR(*fired_at("G1"), label(b, "G1").end, kTriggerTolS);
+  }
+  const int empty_domain = hrc::testing::unique_domain_id(32);  // leased: nobody else is there
+  r = collab_cmd("status --timeout 1", empty_domain);
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("no collaboration service answers on domain " + std::to_string(empty_domain)), std::string::npos)
+      << r.output;
 }
 
 TEST_F(CollabServiceTest, AStoreThatCannotBeReachedAtStartIsAClearExit) {

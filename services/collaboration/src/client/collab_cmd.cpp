@@ -1,0 +1,120 @@
+/// hrc-collab-cmd (`hrc collab cmd`): one authoring command to the running collaboration service,
+/// over DDS, and its answer, so that a task can be authored and acted from a shell without
+/// writing AuthoringCommand JSON by hand (README "Authoring commands").
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <mutex>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cli_support.hpp"
+#include "hrc/comm/qos_profiles.hpp"
+#include "hrc/comm/wait.hpp"
+#include "hrc_idl/collaboration.hpp"
+
+namespace {
+
+namespace cm = hrc_collaboration::msg;
+using namespace std::chrono_literals;
+constexpr const char* kTool = "hrc-collab-cmd";
+
+constexpr const char* kUsage =
+    "usage: hrc collab cmd <action> [key=value ...] [--timeout S]\n"
+    "Sends one authoring command to the running collaboration service and prints its answer.\n"
+    "actions: record, stop_recording, extend, group, ungroup, record_example, clear_examples, trim,\n"
+    "  assign, preview, act, teach_missed, stop, save, load, status (their arguments: the service\n"
+    "  README, \"Authoring commands\"); task_id=... and step_index=... fill the command's fields,\n"
+    "  every other key=value is an argument.\n"
+    "examples:\n"
+    "  hrc collab cmd record task_id=assembly robots=arm\n"
+    "  hrc collab cmd stop_recording\n"
+    "  hrc collab cmd group type=trigger name=wave robot=arm start_s=1.2 end_s=2.9\n"
+    "  hrc collab cmd act\n"
+    "  hrc collab cmd teach_missed robot=arm      # the robot did not react to the gesture\n"
+    "options:\n"
+    "  --timeout S  how long to wait for the service and its answer, seconds (default 10)\n"
+    "environment: HRC_DDS, HRC_DOMAIN_ID, HRC_NAMESPACE, HRC_DDS_PROFILE, as for every hrc tool\n"
+    "exit codes: 0 done, 1 no service or no answer, 2 bad usage or the service refused the command\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace cli = hrc::cli;
+  auto a = cli::parse_args(argc, argv, 1, {{"timeout", true}});
+  if (!a) return cli::usage_error(kTool, a.error().message);
+  if (a->has("help")) {
+    std::cout << kUsage;
+    return cli::kOk;
+  }
+  if (a->positional.empty()) return cli::usage_error(kTool, "missing the action (see --help)");
+  const auto timeout_s = a->get_double("timeout", 10.0, 0.1, 600.0);
+  if (!timeout_s) return cli::usage_error(kTool, timeout_s.error().message);
+  const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(*timeout_s));
+
+  cm::AuthoringCommand c;
+  c.op = cm::AuthoringOp::AUTHORING_SET_PARAM;
+  const std::string action = a->positional[0];
+  c.args.push_back({"action", action});
+  for (std::size_t i = 1; i < a->positional.size(); ++i) {
+    const std::string& kv = a->positional[i];
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) return cli::usage_error(kTool, "'" + kv + "' is not key=value");
+    const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+    if (key == "task_id") {
+      c.task_id = value;
+    } else if (key == "step_index") {
+      char* end = nullptr;
+      const long v = std::strtol(value.c_str(), &end, 10);
+      if (end == value.c_str() || *end || v < 0 || v > 100000)
+        return cli::usage_error(kTool, "step_index = '" + value + "' must be an integer in [0, 100000]");
+      c.step_index = static_cast<std::uint32_t>(v);
+    } else {
+      c.args.push_back({key, value});
+    }
+  }
+  c.command_id = std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32);
+  const std::string head = "command " + std::to_string(c.command_id) + " " + action + ":";
+
+  int code = cli::kOk;
+  auto part = cli::make_participant(kTool, code);
+  if (!part) return code;
+  std::mutex m;
+  std::optional<cm::TaskState> answer;
+  auto states = part->create_subscriber<cm::TaskState>(
+      "collaboration/task_state", hrc::comm::qos::state_latched(), [&](const cm::TaskState& s, const hrc::comm::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(m);
+        if (s.message.find(head) != std::string::npos) answer = s;
+      });
+  auto commands = part->create_publisher<cm::AuthoringCommand>("collaboration/authoring", hrc::comm::qos::event());
+  if (!states || !commands) {
+    std::cerr << kTool << ": cannot create the DDS endpoints\n";
+    return cli::kUnavailable;
+  }
+  // Commands are volatile: send only once the service's reader is there.
+  if (!commands->wait_for_matched(1, timeout) || !states->wait_for_matched(1, timeout)) {
+    std::cerr << kTool << ": no collaboration service answers on domain " << part->config().domain_id
+              << ", namespace '" << part->config().ns << "' within " << *timeout_s
+              << " s (is it running? HRC_DOMAIN_ID, HRC_NAMESPACE and HRC_DDS_PROFILE must match the cell's)\n";
+    return cli::kFailure;
+  }
+  if (!commands->publish(c)) {
+    std::cerr << kTool << ": the command could not be sent\n";
+    return cli::kFailure;
+  }
+  const bool answered = hrc::comm::wait_until([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return answer.has_value();
+  }, timeout);
+  if (!answered) {
+    std::cerr << kTool << ": no answer to '" << action << "' within " << *timeout_s << " s\n";
+    return cli::kFailure;
+  }
+  const std::string& msg = answer->message;
+  const bool ok = msg.find(head + " ok") != std::string::npos;
+  (ok ? std::cout : std::cerr) << msg.substr(msg.find(head)) << "\n";
+  if (!answer->active_step.empty())
+    std::cout << "task '" << answer->task_id << "', step " << answer->step_index << " '" << answer->active_step << "'\n";
+  return ok ? cli::kOk : cli::kUsage;
+}
