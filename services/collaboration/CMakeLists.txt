@@ -22,6 +22,7 @@ hrc_add_core(collaboration
     src/core/take_io.cpp
     src/core/task_json.cpp
     src/core/task_store.cpp
+    src/core/recording_draft.cpp
     src/core/store/location.cpp
     src/core/store/sqlite_connection.cpp
     src/core/store/postgres_connection.cpp

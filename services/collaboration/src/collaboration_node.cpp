@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "core/recording_draft.hpp"
 #include "core/store/sql_connection.hpp"
 #include "hrc/comm/qos_profiles.hpp"
 #include "model_config.hpp"
@@ -24,6 +25,8 @@ namespace {
 
 constexpr const char* kMetaTask = "active_task";  // name of the task the service works on
 constexpr const char* kMetaMode = "active_mode";  // "action" while acting, else "authoring"
+constexpr const char* kMetaDraft = "recording_draft";  // a new recording until its task is saved ("" = none)
+constexpr auto kDraftPeriod = std::chrono::seconds(2);
 
 hrc_common::msg::Time to_time(double seconds) {
   const double s = std::floor(seconds);
@@ -178,6 +181,21 @@ void CollaborationNode::on_shutdown() {
 }
 
 Status CollaborationNode::resume_at_start() {
+  // The service stopped while a new demonstration was recorded (or before its task was saved).
+  if (auto d = store_->meta(kMetaDraft); d && !d->empty()) {
+    auto draft = draft_from_json(*d);
+    if (!draft) return make_error(draft.error().code, draft.error().message + " (kept in the store; record again to replace it)");
+    session_.emplace(draft->task, draft->robots);
+    for (const auto& f : draft->frames.frames)
+      if (auto st = session_->record(f); !st) return st;
+    if (auto st = session_->finish_recording(cfg_.clip_rate_hz); !st) return st;
+    draft_posted_ = true;  // kept until the task is saved, or another is recorded or loaded
+    last_result_ = fmt::format("recovered the recording of '{}' after a restart: {} frames, {:.1f} s; group it and save "
+                               "it, or record again",
+                               draft->task, draft->frames.size(), draft->frames.duration());
+    HRC_LOG_WARN(log(), "{}", last_result_);
+    return {};
+  }
   std::string name = cfg_.task;
   if (name.empty())
     if (auto m = store_->meta(kMetaTask)) name = *m;
@@ -249,6 +267,9 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
 void CollaborationNode::on_tick() {
   std::lock_guard<std::mutex> lock(mutex_);
   watch_writer();
+  if (const MotionClip* rec = session_ ? session_->new_recording() : nullptr;
+      rec && rec->size() >= 2 && rec->size() != drafted_frames_ && std::chrono::steady_clock::now() - drafted_at_ >= kDraftPeriod)
+    post_draft(*rec);
   if (!session_ || session_->mode() != Mode::Action || tracking_lost_) return;
   const double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_frame_wall_).count();
   if (silent_s > std::max(1.0, cfg_.model.max_gap_s))
@@ -273,6 +294,23 @@ void CollaborationNode::post_position() {
     robots.push_back({task.robots[r].robot(), task.current_group[r],
                       r < task.current_progress.size() ? std::clamp(task.current_progress[r], 0.0, 1.0) : 0.0});
   writer_->post_position(task.name, std::move(robots));
+}
+
+void CollaborationNode::post_draft(const MotionClip& frames) {
+  const auto& task = session_->task();
+  RecordingDraft d{task.name, {}, frames};
+  for (const auto& r : task.robots) d.robots.push_back(r.robot());
+  writer_->post_state(kMetaDraft, draft_to_json(d));
+  drafted_frames_ = frames.size();
+  drafted_at_ = std::chrono::steady_clock::now();
+  draft_posted_ = true;
+}
+
+void CollaborationNode::clear_draft() {
+  if (!draft_posted_) return;
+  writer_->post_state(kMetaDraft, "");
+  draft_posted_ = false;
+  drafted_frames_ = 0;
 }
 
 Status CollaborationNode::settle_writer() {
@@ -418,13 +456,17 @@ Status CollaborationNode::op_record(const Cmd& cmd, const Args& args) {
   auto robots = cfg_.robots;
   if (auto it = args.find("robots"); it != args.end()) robots = split(it->second, ',');
   if (robots.empty()) return arg_error("robots", "names no robot");
+  clear_draft();  // an earlier recording's, replaced by this one
   session_.emplace(cmd.task_id, robots);
   phase_ = msg::TaskPhase::TASK_IDLE;
   return {};
 }
 
 Status CollaborationNode::op_stop_recording(const Cmd&, const Args&) {
-  return session_->finish_recording(cfg_.clip_rate_hz);
+  const bool fresh = session_->new_recording() != nullptr;
+  if (auto st = session_->finish_recording(cfg_.clip_rate_hz); !st) return st;
+  if (fresh) post_draft(session_->task().clip);  // the whole recording, until the task is saved
+  return {};
 }
 
 Status CollaborationNode::op_extend(const Cmd&, const Args&) { return session_->extend(); }
@@ -588,6 +630,7 @@ Status CollaborationNode::op_act(const Cmd&, const Args&) {
   task.current_group.clear();  // a fresh run starts at the first group
   task.current_progress.clear();
   if (auto st = store_->save(task); !st) return st;
+  clear_draft();
   return start_action(std::move(task));
 }
 
@@ -620,6 +663,7 @@ Status CollaborationNode::op_save(const Cmd& cmd, const Args&) {
   }
   if (auto st = settle_writer(); !st) return st;
   if (auto st = store_->save(task); !st) return st;
+  clear_draft();  // the recording is in the saved task now
   return store_->set_meta(kMetaTask, task.name);
 }
 
@@ -627,6 +671,7 @@ Status CollaborationNode::op_load(const Cmd& cmd, const Args&) {
   if (session_ && session_->mode() == Mode::Action) return make_error(ErrorCode::NotAllowed, "load: stop acting first");
   if (auto st = settle_writer(); !st) return st;
   auto task = store_->load(cmd.task_id);
+  if (task) clear_draft();  // the session that had it is replaced
   if (!task) return task.error();
   session_.emplace(std::move(*task));
   phase_ = msg::TaskPhase::TASK_IDLE;

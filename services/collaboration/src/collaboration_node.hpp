@@ -95,6 +95,11 @@ class CollaborationNode : public service::ServiceNode {
   /// state go to the store from the writer's thread: a slow or unreachable database never holds
   /// up frames, triggers or robot commands.
   void post_position();
+  /// A new recording is kept in the store (state `recording_draft`, through the writer) every
+  /// kDraftPeriod while it grows and once more at stop_recording, until its task is saved or
+  /// another is recorded or loaded; after a crash the service starts with it, in Observation.
+  void post_draft(const MotionClip& frames);
+  void clear_draft();
   /// Before a command writes or reads the store directly: the writer's earlier writes first
   /// (at most 2 s), so an older snapshot never lands after a newer one.
   Status settle_writer();
@@ -123,6 +128,9 @@ class CollaborationNode : public service::ServiceNode {
   std::string last_result_;
   bool tracking_lost_{false};
   bool store_failing_{false};
+  bool draft_posted_{false};                        // a recording_draft is in the store (or on its way)
+  std::size_t drafted_frames_{0};
+  std::chrono::steady_clock::time_point drafted_at_{};
   /// Per robot: the group and progress last written to the store (SyncProgress, throttled).
   std::map<std::string, std::pair<std::size_t, double>> saved_progress_;
   static constexpr double kProgressSaveStep = 0.05;

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "core/collaboration_model.hpp"
+#include "core/recording_draft.hpp"
 #include "core/task_json.hpp"
 #include "core/take_generator.hpp"
 #include "core/take_io.hpp"
@@ -164,4 +165,35 @@ TEST(TakeIoTest, WriteReadRoundTrip) {
   EXPECT_NEAR(back->clip.rate_hz, 90.0, 0.01);
   EXPECT_EQ(back->labels.groups.size(), take.labels.groups.size());
   fs::remove_all(dir);
+}
+
+TEST(RecordingDraftTest, RoundTripAndErrorsNameTheField) {
+  hc::RecordingDraft d{"assembly", {"arm", "cam"}, {}};
+  for (int i = 0; i < 3; ++i) {
+    hc::MotionFrame f;
+    f.t = 0.1 * i + 1.0 / 3.0;
+    f.v = hc::Vec9::Constant(0.25 * i + 1e-9);
+    d.frames.frames.push_back(f);
+  }
+  const auto back = hc::draft_from_json(hc::draft_to_json(d));
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->task, "assembly");
+  EXPECT_EQ(back->robots, (std::vector<std::string>{"arm", "cam"}));
+  ASSERT_EQ(back->frames.size(), 3u);
+  EXPECT_EQ(back->frames.frames[2].t, d.frames.frames[2].t);  // exactly: JSON numbers round-trip
+  EXPECT_EQ(back->frames.frames[2].v, d.frames.frames[2].v);
+  const auto error = [](const std::string& text) {
+    auto r = hc::draft_from_json(text);
+    return r ? std::string("parsed") : r.error().message;
+  };
+  EXPECT_NE(error("{").find("not a JSON object"), std::string::npos);
+  EXPECT_NE(error(R"({"task":"","robots":["arm"],"frames":[]})").find("'task'"), std::string::npos);
+  EXPECT_NE(error(R"({"task":"t","robots":[],"frames":[]})").find("'robots'"), std::string::npos);
+  EXPECT_NE(error(R"({"task":"t","robots":["arm"],"frames":[[0,1,2]]})").find("frames[0] must hold t and 9 values"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"task":"t","robots":["arm"],"frames":[[0,0,0,0,0,0,0,0,0,"x"]]})").find("frames[0][9]"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"task":"t","robots":["arm"],"frames":[[1,0,0,0,0,0,0,0,0,0],[1,0,0,0,0,0,0,0,0,0]]})")
+                .find("frames[1]: times must increase"),
+            std::string::npos);
 }

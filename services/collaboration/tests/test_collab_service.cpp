@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "core/recording_draft.hpp"
 #include "core/take_generator.hpp"
 #include "core/task_store.hpp"
 #include "hrc/comm/participant.hpp"
@@ -585,6 +586,41 @@ TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
   ASSERT_FALSE(after.empty());
   EXPECT_GE(after.front(), before - 0.05f - 1e-4f) << "S1 restarted from " << after.front() << ", it was at " << before;
   for (std::size_t k = 1; k < after.size(); ++k) EXPECT_GE(after[k], after[k - 1]) << k;
+}
+
+TEST_F(CollabServiceTest, ARecordingInterruptedBySigkillIsRecovered) {
+  // SIGKILL in the middle of recording a demonstration: the service keeps a draft of it in the
+  // store (every 2 s), starts again with it in Observation mode, and it can be grouped and acted.
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  const auto& a = takes().author;
+  expect_ok(command("record", {{"robots", "arm"}}, "interrupted"), "record");
+  play(a, 0, a.clip.size());
+  const auto draft_frames = [&]() -> std::size_t {
+    auto store = hc::TaskStore::open(database, kScope);
+    auto text = store ? store->meta("recording_draft") : hc::Result<std::string>(store.error());
+    auto draft = text ? hc::draft_from_json(*text) : hc::Result<hc::RecordingDraft>(text.error());
+    return draft ? draft->frames.size() : 0;
+  };
+  ASSERT_TRUE(hrc::comm::wait_until([&] { return draft_frames() == a.clip.size(); }, 10s))
+      << "the draft holds " << draft_frames() << " of " << a.clip.size() << " frames\n" << svc->transcript();
+  svc->kill(SIGKILL);
+  ASSERT_TRUE(svc->wait(5s));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    states.clear();
+  }
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_TRUE(wait_for([&] { return has_state("recovered the recording of 'interrupted' after a restart"); }, 5s))
+      << svc->transcript();
+  const auto& g1 = label(a, "G1");
+  expect_ok(command("group", {{"type", "trigger"}, {"name", "G1"}, {"start_s", std::to_string(g1.start)},
+                              {"end_s", std::to_string(g1.end)}}),
+            "group G1 on the recovered clip");
+  expect_ok(command("save", {}), "save");
+  ASSERT_TRUE(hrc::comm::wait_until([&] { return draft_frames() == 0; }, 5s)) << "the draft goes once the task is saved";
+  const auto task = stored_task("interrupted");
+  ASSERT_TRUE(task);
+  EXPECT_NEAR(task->clip.duration(), a.clip.duration(), 0.05);
 }
 
 TEST_F(CollabServiceTest, TheCommandLineClientAuthorsAndActs) {

@@ -76,6 +76,11 @@ class AuthoringSession {
   explicit AuthoringSession(AuthoredTask task);
 
   Mode mode() const { return mode_; }
+  /// Human Authoring of a new clip (not extend, not an example): the frames recorded so far.
+  /// nullptr otherwise. What the service keeps as a draft against a crash.
+  const MotionClip* new_recording() const {
+    return mode_ == Mode::HumanAuthoring && !extending_ && !example_for_ && task_.clip.empty() ? &recording_ : nullptr;
+  }
   const AuthoredTask& task() const { return task_; }
 
   Status record(const MotionFrame& frame);
