@@ -280,13 +280,23 @@ struct CollabServiceTest : testing::Test {
     return std::move(*task);
   }
 
+  /// The task or a state value as the store holds it now, or the error (for waiting on a
+  /// condition: the service writes through its own thread).
+  hc::Result<hc::AuthoredTask> peek_task(const std::string& name) {
+    auto store = hc::TaskStore::open(database, kScope);
+    return store ? store->load(name) : hc::Result<hc::AuthoredTask>(store.error());
+  }
+  hc::Result<std::string> peek_state(const std::string& key) {
+    auto store = hc::TaskStore::open(database, kScope);
+    return store ? store->meta(key) : hc::Result<std::string>(store.error());
+  }
+
   /// Waits until the store holds the arm at `group` with at least `min_progress` there (the
   /// service writes its position from a thread of its own: a reply to status does not mean it
   /// is stored yet).
   bool arm_stored_at(std::size_t group, double min_progress = 0.0) {
     return hrc::comm::wait_until([&] {
-      auto store = hc::TaskStore::open(database, kScope);
-      auto t = store ? store->load("assembly") : hc::Result<hc::AuthoredTask>(store.error());
+      auto t = peek_task("assembly");
       return t && t->current_group[0] == group && t->current_progress[0] >= min_progress;
     }, 5s);
   }
@@ -502,8 +512,7 @@ TEST_F(CollabServiceTest, TeachMissedFiresTheAwaitedTriggerAndStoresThePerforman
   {
     // Acting, the task goes to the store from the service's writer thread: wait for it.
     ASSERT_TRUE(hrc::comm::wait_until([&] {
-      auto store = hc::TaskStore::open(database, kScope);
-      auto t = store ? store->load("assembly") : hc::Result<hc::AuthoredTask>(store.error());
+      auto t = peek_task("assembly");
       return t && !t->robots[0].groups().empty() && !t->robots[0].groups()[0].examples.empty();
     }, 5s)) << svc->transcript();
     const auto task = stored_task("assembly");
@@ -596,8 +605,7 @@ TEST_F(CollabServiceTest, ARecordingInterruptedBySigkillIsRecovered) {
   expect_ok(command("record", {{"robots", "arm"}}, "interrupted"), "record");
   play(a, 0, a.clip.size());
   const auto draft_frames = [&]() -> std::size_t {
-    auto store = hc::TaskStore::open(database, kScope);
-    auto text = store ? store->meta("recording_draft") : hc::Result<std::string>(store.error());
+    auto text = peek_state("recording_draft");
     auto draft = text ? hc::draft_from_json(*text) : hc::Result<hc::RecordingDraft>(text.error());
     return draft ? draft->frames.size() : 0;
   };
@@ -741,8 +749,7 @@ TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabas
   ASSERT_TRUE(stopped) << "stop was not answered while the database hung\n" << svc->transcript();
   EXPECT_EQ(stopped->phase, cm::TaskPhase::TASK_ABORTED);
   EXPECT_TRUE(hrc::comm::wait_until([&] {
-    auto store = hc::TaskStore::open(database, kScope);
-    auto mode = store ? store->meta("active_mode") : hc::Result<std::string>(store.error());
+    auto mode = peek_state("active_mode");
     return mode && *mode == "authoring";
   }, 5s)) << "a restart would resume acting";
 }

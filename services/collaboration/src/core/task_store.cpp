@@ -1,6 +1,8 @@
 #include "core/task_store.hpp"
 
 #include <algorithm>
+#include <map>
+#include <tuple>
 #include <charconv>
 #include <cstdlib>
 #include <filesystem>
@@ -55,6 +57,12 @@ Status valid_fraction(const std::string& task, const std::string& robot, double 
                                                     std::to_string(fraction) + ", must be in [0, 1]");
 }
 
+Status valid_positions(const std::string& task, const std::vector<RobotPosition>& robots) {
+  for (const auto& r : robots)
+    if (auto s = valid_fraction(task, r.robot, r.progress); !s) return s;
+  return {};
+}
+
 }  // namespace
 
 std::string default_task_store_location() {
@@ -96,10 +104,11 @@ const std::string& TaskStore::location() const { return db_->location(); }
 
 Status TaskStore::save(const AuthoredTask& task) {
   if (task.name.empty()) return make_error(ErrorCode::InvalidArgument, "task store: task has no name");
-  const std::size_t robots = std::min(task.current_group.size(), task.robots.size());
-  auto fraction = [&](std::size_t i) { return i < task.current_progress.size() ? task.current_progress[i] : 0.0; };
-  for (std::size_t i = 0; i < robots; ++i)
-    if (auto s = valid_fraction(task.name, task.robots[i].robot(), fraction(i)); !s) return s;
+  std::vector<RobotPosition> robots;
+  for (std::size_t i = 0; i < task.current_group.size() && i < task.robots.size(); ++i)
+    robots.push_back({task.robots[i].robot(), task.current_group[i],
+                      i < task.current_progress.size() ? task.current_progress[i] : 0.0});
+  if (auto s = valid_positions(task.name, robots); !s) return s;
   const std::string json = task_to_json(task);
   return db_->transaction([&]() -> Status {
     if (auto s = db_->execute("INSERT INTO tasks(name, json) VALUES(?, ?) ON CONFLICT(name) DO UPDATE SET"
@@ -107,12 +116,7 @@ Status TaskStore::save(const AuthoredTask& task) {
                               {task.name, json});
         !s)
       return s;
-    for (std::size_t i = 0; i < robots; ++i) {
-      if (auto s = put_progress(task.name, task.robots[i].robot(), task.current_group[i]); !s) return s;
-      if (auto s = put_group_progress(task.name, task.robots[i].robot(), task.current_group[i], fraction(i)); !s)
-        return s;
-    }
-    return {};
+    return put_positions(task.name, robots);
   });
 }
 
@@ -124,46 +128,53 @@ Result<AuthoredTask> TaskStore::load(const std::string& name) const {
   if (!task) return task.error();
   task->current_group.assign(task->robots.size(), 0);  // the position is the scope's, not the JSON's
   task->current_progress.assign(task->robots.size(), 0.0);
-  for (std::size_t i = 0; i < task->robots.size(); ++i) {
-    const std::string& robot = task->robots[i].robot();
-    if (auto g = load_progress(name, robot)) {
-      task->current_group[i] = *g;
-    } else if (g.error().code != ErrorCode::NotFound) {
-      return g.error();
+  auto stored = read_positions(name, true);
+  if (!stored) return stored.error();
+  for (const auto& p : *stored)
+    if (const auto ri = find_robot(*task, p.position.robot)) {
+      task->current_group[*ri] = p.position.group;
+      task->current_progress[*ri] = p.position.progress;
     }
-    auto gp = db_->query("SELECT group_index, fraction FROM acting_progress WHERE scope = ? AND task = ? AND robot = ?",
-                         {scope_, name, robot});
-    if (!gp) return gp.error();
-    if (gp->empty()) continue;
-    auto group = number<std::size_t>(gp->front()[0], *db_, "acting_progress.group_index");
-    auto f = number<double>(gp->front()[1], *db_, "acting_progress.fraction");
-    if (!group) return group.error();
-    if (!f) return f.error();
-    if (*group == task->current_group[i]) task->current_progress[i] = std::clamp(*f, 0.0, 1.0);
-  }
   return task;
 }
 
 Result<std::vector<ScopedPosition>> TaskStore::positions(const std::string& task) const {
-  auto rows = db_->query(
-      "SELECT g.scope, g.robot, g.group_index, p.group_index, p.fraction FROM acting_group g LEFT JOIN acting_progress p"
-      " ON p.scope = g.scope AND p.task = g.task AND p.robot = g.robot WHERE g.task = ? ORDER BY g.scope, g.robot",
-      {task});
-  if (!rows) return rows.error();
+  return read_positions(task, false);
+}
+
+Result<std::vector<ScopedPosition>> TaskStore::read_positions(const std::string& task, bool this_scope) const {
+  const std::string where = this_scope ? " WHERE task = ? AND scope = ?" : " WHERE task = ?";
+  std::vector<store::SqlValue> params{task};
+  if (this_scope) params.emplace_back(scope_);
+  auto groups = db_->query("SELECT scope, robot, group_index FROM acting_group" + where + " ORDER BY scope, robot", params);
+  if (!groups) return groups.error();
+  auto progress = db_->query("SELECT scope, robot, group_index, fraction FROM acting_progress" + where, params);
+  if (!progress) return progress.error();
   std::vector<ScopedPosition> out;
-  for (auto& r : *rows) {
-    auto group = number<std::size_t>(r[2], *db_, "acting_group.group_index");
-    if (!group) return group.error();
-    double progress = 0.0;
-    if (!r[3].empty()) {  // a progress row exists
-      auto pg = number<std::size_t>(r[3], *db_, "acting_progress.group_index");
-      auto f = number<double>(r[4], *db_, "acting_progress.fraction");
-      if (!pg) return pg.error();
-      if (!f) return f.error();
-      if (*pg == *group) progress = std::clamp(*f, 0.0, 1.0);
-    }
-    out.push_back({std::move(r[0]), {std::move(r[1]), *group, progress}});
+  std::map<std::pair<std::string, std::string>, std::size_t> index;  // (scope, robot) -> out
+  for (auto& r : *groups) {
+    auto g = number<std::size_t>(r[2], *db_, "acting_group.group_index");
+    if (!g) return g.error();
+    index[{r[0], r[1]}] = out.size();
+    out.push_back({std::move(r[0]), {std::move(r[1]), *g, 0.0}});
   }
+  for (auto& r : *progress) {
+    auto g = number<std::size_t>(r[2], *db_, "acting_progress.group_index");
+    auto f = number<double>(r[3], *db_, "acting_progress.fraction");
+    if (!g) return g.error();
+    if (!f) return f.error();
+    auto it = index.find({r[0], r[1]});
+    if (it == index.end()) {  // no group recorded: the robot is at group 0
+      index[{r[0], r[1]}] = out.size();
+      out.push_back({r[0], {r[1], 0, 0.0}});
+      it = index.find({r[0], r[1]});
+    }
+    auto& p = out[it->second].position;
+    if (*g == p.group) p.progress = std::clamp(*f, 0.0, 1.0);  // only where recorded in that same group
+  }
+  std::sort(out.begin(), out.end(), [](const ScopedPosition& x, const ScopedPosition& y) {
+    return std::tie(x.scope, x.position.robot) < std::tie(y.scope, y.position.robot);
+  });
   return out;
 }
 
@@ -210,15 +221,16 @@ Status TaskStore::save_group_progress(const std::string& task, const std::string
 }
 
 Status TaskStore::save_position(const std::string& task, const std::vector<RobotPosition>& robots) {
-  for (const auto& r : robots)
-    if (auto s = valid_fraction(task, r.robot, r.progress); !s) return s;
-  return db_->transaction([&]() -> Status {
-    for (const auto& r : robots) {
-      if (auto s = put_progress(task, r.robot, r.group); !s) return s;
-      if (auto s = put_group_progress(task, r.robot, r.group, r.progress); !s) return s;
-    }
-    return {};
-  });
+  if (auto s = valid_positions(task, robots); !s) return s;
+  return db_->transaction([&]() -> Status { return put_positions(task, robots); });
+}
+
+Status TaskStore::put_positions(const std::string& task, const std::vector<RobotPosition>& robots) {
+  for (const auto& r : robots) {
+    if (auto s = put_progress(task, r.robot, r.group); !s) return s;
+    if (auto s = put_group_progress(task, r.robot, r.group, r.progress); !s) return s;
+  }
+  return {};
 }
 
 Result<std::size_t> TaskStore::load_progress(const std::string& task, const std::string& robot) const {

@@ -92,6 +92,11 @@ class TaskStore {
   TaskStore(std::unique_ptr<store::SqlConnection> db, std::string scope);
   Status put_progress(const std::string& task, const std::string& robot, std::size_t group);
   Status put_group_progress(const std::string& task, const std::string& robot, std::size_t group, double fraction);
+  /// Both rows of each robot, inside the caller's transaction.
+  Status put_positions(const std::string& task, const std::vector<RobotPosition>& robots);
+  /// The recorded positions of a task (two queries, whatever the number of robots), in this scope
+  /// or in all; progress counts only where it was recorded in the same group.
+  Result<std::vector<ScopedPosition>> read_positions(const std::string& task, bool this_scope) const;
   std::unique_ptr<store::SqlConnection> db_;
   std::string scope_;
 };
