@@ -293,14 +293,16 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
       runner.update_state();
       const State st = node->state();
       if (st == State::Active || st == State::Degraded) node->on_tick();
+      if (node->failed()) break;
       runner.publish(Clock::now());
     }
-    HRC_LOG_INFO(log, "stopping on {}", strsignal(signal_taken));
+    if (node->failed()) HRC_LOG_ERROR(log, "stopping on a fault: {}", node->counters().last_error);
+    else HRC_LOG_INFO(log, "stopping on {}", strsignal(signal_taken));
     node->on_deactivate();
     node->on_shutdown();
-    node->state_ = State::Finalized;
+    node->state_ = node->failed() ? State::Error : State::Finalized;
     runner.publish(Clock::now(), true);
-    return exit_code::kOk;
+    return node->failed() ? exit_code::kRuntimeFailure : exit_code::kOk;
   } catch (const std::exception& e) {
     node->state_ = State::Error;
     HRC_LOG_ERROR(log, "fatal: {}", e.what());

@@ -34,6 +34,11 @@ void ServiceNode::report_error(const std::string& message) {
   HRC_LOG_ERROR(log_, "{}", message);
 }
 
+void ServiceNode::fail(const std::string& reason) {
+  report_error(reason);
+  failed_ = true;
+}
+
 void ServiceNode::set_degraded(bool degraded, const std::string& reason) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (degraded == degraded_) return;

@@ -12,6 +12,7 @@ class ExampleNode : public hrc::service::ServiceNode {
   CallbackReturn on_configure(hrc::config::Reader& cfg) override {
     cfg.read("example.payload_bytes", payload_, std::size_t{0}, std::size_t{4096});
     cfg.read("example.fail_activate", fail_activate_);
+    cfg.read("example.fail_at_count", fail_at_, std::uint64_t{0}, std::uint64_t{1000});
     return CallbackReturn::Success;
   }
   CallbackReturn on_activate() override {
@@ -27,11 +28,13 @@ class ExampleNode : public hrc::service::ServiceNode {
     b.seq = ++seq_;
     b.payload.assign(payload_, 0);
     if (pub_->publish(b)) count_out();
+    if (seq_ == fail_at_) fail("example fault at count " + std::to_string(seq_));
   }
 
  private:
   std::size_t payload_{8};
   bool fail_activate_{false};
+  std::uint64_t fail_at_{0};  // 0 = never
   std::uint64_t seq_{0};
   std::optional<hrc::comm::Publisher<hrc_bench::msg::Blob>> pub_;
 };

@@ -105,6 +105,35 @@ TEST(ServiceRun, ReadyOnlyWhenMatchedHeartbeatsAndCleanStop) {
   EXPECT_TRUE(hrc::comm::wait_until([&] { return last_state() == ServiceState::SERVICE_FINALIZED; }, 5s));
 }
 
+TEST(ServiceRun, AFaultStopsTheServiceWithRuntimeFailure) {
+  // ServiceNode::fail: the service stops after that tick, says why, and its last heartbeat is ERROR.
+  const int domain = hrc::testing::unique_domain_id(6);
+  auto cfg = hrc::comm::config_from_environment().value();
+  cfg.domain_id = domain;
+  auto part = hrc::comm::Participant::create(cfg).value();
+  std::mutex m;
+  std::vector<ServiceState> states;
+  auto hb = part->create_subscriber<Heartbeat>("system/heartbeat", hrc::comm::qos::state_latched(),
+      [&](const Heartbeat& h, const hrc::comm::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(m);
+        states.push_back(h.state);
+      }).value();
+  auto reader = part->create_subscriber<hrc_bench::msg::Blob>("example/count", hrc::comm::qos::event(),
+      [](const hrc_bench::msg::Blob&, const hrc::comm::SampleInfo&) {}).value();
+  ChildProcess svc({"/bin/sh", "-c", std::string("exec ") + HRC_EXAMPLE_SERVICE + " --set example.fail_at_count=5 2>&1"},
+                   env(domain));
+  for (const auto until = std::chrono::steady_clock::now() + 20s; !svc.wait(0ms) && std::chrono::steady_clock::now() < until;)
+    svc.read_line(200ms);
+  while (svc.read_line(200ms)) {
+  }
+  EXPECT_EQ(svc.wait(0ms), hrc::service::exit_code::kRuntimeFailure) << svc.transcript();
+  EXPECT_NE(svc.transcript().find("stopping on a fault: example fault at count 5"), std::string::npos) << svc.transcript();
+  EXPECT_TRUE(hrc::comm::wait_until([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return !states.empty() && states.back() == ServiceState::SERVICE_ERROR;
+  }, 5s)) << "the last heartbeat says ERROR";
+}
+
 TEST(ServiceId, StableAndDistinct) {
   EXPECT_EQ(hrc::service::service_id("mocap"), hrc::service::service_id("mocap"));
   EXPECT_NE(hrc::service::service_id("mocap"), hrc::service::service_id("vision"));

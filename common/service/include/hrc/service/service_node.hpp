@@ -74,6 +74,11 @@ class ServiceNode {
   void require(std::string what, std::function<bool()> ready);
   /// Ticks per second of on_tick (default 10; set in on_configure).
   void set_tick_hz(double hz) { tick_hz_ = hz; }
+  /// A fault the service cannot go on with: records it (as report_error), and run() stops the
+  /// service after the current tick (on_deactivate, on_shutdown, state Error) and returns
+  /// exit_code::kRuntimeFailure, so that a launcher or supervisor sees it.
+  void fail(const std::string& reason);
+  bool failed() const { return failed_.load(); }
 
   struct Counters {
     std::uint64_t in, out, dropped, errors;
@@ -89,6 +94,7 @@ class ServiceNode {
   std::atomic<State> state_{State::Unconfigured};
   std::shared_ptr<comm::Participant> participant_;
   std::atomic<std::uint64_t> samples_in_{0}, samples_out_{0}, samples_dropped_{0}, errors_{0};
+  std::atomic<bool> failed_{false};
   mutable std::mutex mutex_;
   std::string last_error_;
   bool degraded_{false};
