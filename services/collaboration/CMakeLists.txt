@@ -27,6 +27,7 @@ hrc_add_core(collaboration
     src/core/store/sqlite_connection.cpp
     src/core/store/postgres_connection.cpp
     src/core/store/store_writer.cpp
+    src/core/store/instance_lock.cpp
     src/core/take_generator.cpp
     src/core/tracking_dropouts.cpp
     src/core/eval_metrics.cpp
@@ -56,7 +57,7 @@ hrc_add_tool(hrc-collab
     src/tools/cmd_tasks.cpp
   LINK hrc::collaboration_core hrc_collaboration_learned)
 
-foreach(t dtw detection acceptance rearm authoring persistence store msrc12 teach tracking)
+foreach(t dtw detection acceptance rearm authoring persistence store instance_lock msrc12 teach tracking)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
 

@@ -8,6 +8,12 @@ collaboration:
   # several services (stations, cells) can share one database and even act the same task.
   # "" = "<namespace>/<service name>", e.g. "hrc/collaboration".
   instance: ""
+  # Only one service acts in an instance: a second one with the same instance on the same store is
+  # refused at start. It waits this long for the first to end (a restart right after a crash), s, [0, 600].
+  instance_wait_s: 15
+  # PostgreSQL: how often the lock of the instance is checked, s, [0.1, 60]. If the connection broke and
+  # another service took the instance meanwhile, this one stops acting and exits 1 at the next check.
+  instance_check_s: 1
   # Task to load at start. "" = the task that was active when the service last stopped (if any).
   task: ""
   # If that task was in Action mode, re-enter Action mode at the saved group of each robot.

@@ -114,6 +114,8 @@ service::CallbackReturn CollaborationNode::on_configure(config::Reader& cfg) {
   cfg.read("collaboration.min_confidence", cfg_.min_confidence, 0.0, 1.0);
   cfg.read("collaboration.source", cfg_.source);
   cfg.read("collaboration.instance", cfg_.instance);
+  cfg.read("collaboration.instance_wait_s", cfg_.instance_wait_s, 0.0, 600.0);
+  cfg.read("collaboration.instance_check_s", cfg_.instance_check_s, 0.1, 60.0);
   read_model_config(cfg, "collaboration.model", cfg_.model);
   set_tick_hz(2.0);
   return CallbackReturn::Success;
@@ -126,6 +128,22 @@ service::CallbackReturn CollaborationNode::on_activate() {
   }
   // Acting positions and state are this service's own in a store that others may share.
   const std::string scope = cfg_.instance.empty() ? participant().config().ns + "/" + name() : cfg_.instance;
+  store::InstanceLock::Options lock_options;
+  lock_options.wait_s = cfg_.instance_wait_s;
+  lock_options.check_period_s = cfg_.instance_check_s;
+  lock_options.on_wait = [&](const std::string& holder) {
+    HRC_LOG_WARN(log(), "collaboration.instance '{}' is held by {}; waiting up to {:.0f} s for it to end", scope, holder,
+                 cfg_.instance_wait_s);
+  };
+  auto held = store::InstanceLock::acquire(cfg_.database, scope, lock_options);
+  if (!held) {
+    report_error("collaboration.instance: " + held.error().message +
+                 (held.error().code == ErrorCode::Conflict
+                      ? "; stop that service, or give this one another collaboration.instance"
+                      : " (collaboration.database)"));
+    return CallbackReturn::Failure;
+  }
+  instance_lock_ = std::move(*held);
   auto store = TaskStore::open(cfg_.database, scope);
   if (!store) {
     report_error(store.error().message + " (collaboration.database)");
@@ -267,6 +285,8 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
 void CollaborationNode::on_tick() {
   std::lock_guard<std::mutex> lock(mutex_);
   watch_writer();
+  watch_instance_lock();
+  if (failed()) return;
   if (const MotionClip* rec = session_ ? session_->new_recording() : nullptr;
       rec && rec->size() >= 2 && rec->size() != drafted_frames_ && std::chrono::steady_clock::now() - drafted_at_ >= kDraftPeriod)
     post_draft(*rec);
@@ -327,6 +347,18 @@ void CollaborationNode::watch_writer() {
                                        : "task store reachable again: current position stored";
   refresh_degraded(m);
   publish_state(m);
+}
+
+void CollaborationNode::watch_instance_lock() {
+  if (!instance_lock_ || failed()) return;
+  const std::string why = instance_lock_->lost();
+  if (why.empty()) return;
+  const bool acting = session_ && session_->mode() == Mode::Action;
+  if (acting && session_->stop_action()) phase_ = msg::TaskPhase::TASK_ABORTED;
+  // What happens first: TaskState's message is bounded, the log has all of it.
+  const std::string m = std::string(acting ? "acting stopped, " : "") + "this service stops: instance lost: " + why;
+  publish_state(m);
+  fail("collaboration.instance: " + m);
 }
 
 void CollaborationNode::handle_events(const std::vector<Event>& events) {
@@ -414,6 +446,7 @@ void CollaborationNode::on_command(const Cmd& cmd) {
   if (auto it = args.find("action"); it != args.end()) verb = it->second;
   else if (auto d = kDefaultVerb.find(cmd.op); d != kDefaultVerb.end()) verb = d->second;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (failed()) return;  // stopping: another service took this one's instance
   count_in();
   const Status st = dispatch(verb, cmd, args);
   const std::string head = "command " + std::to_string(cmd.command_id) + " " + (verb.empty() ? "?" : verb);

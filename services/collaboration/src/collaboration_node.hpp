@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/authoring_fsm.hpp"
+#include "core/store/instance_lock.hpp"
 #include "core/store/store_writer.hpp"
 #include "core/task_store.hpp"
 #include "hrc/comm/participant.hpp"
@@ -40,6 +41,10 @@ struct NodeConfig {
   std::string source;
   /// Scope of the acting position and state in the store; "" = "<namespace>/<service name>".
   std::string instance;
+  /// At start, how long to wait for another service holding the same instance to end, [0, 600] s.
+  double instance_wait_s{15.0};
+  /// PostgreSQL: how often the instance lock's session is checked (how soon a lost lock is seen), [0.1, 60] s.
+  double instance_check_s{1.0};
   ModelConfig model;                      ///< trigger detection and progress parameters of the core
 };
 
@@ -106,12 +111,16 @@ class CollaborationNode : public service::ServiceNode {
   /// On each tick: the writer failing (or recovering) makes the service Degraded (or not) and is
   /// said in TaskState; the writer keeps the latest position and retries until the store takes it.
   void watch_writer();
+  /// On each tick: the instance lock lost to another service (PostgreSQL, after a broken
+  /// connection) stops acting and the service (ServiceNode::fail): two must never act as one.
+  void watch_instance_lock();
   /// Degraded while tracking is lost or the store fails; `why` is logged with the change.
   void refresh_degraded(const std::string& why);
   std::int32_t robot_id(const std::string& robot) const;
 
   NodeConfig cfg_;
   std::mutex mutex_;  // guards everything below: frames and commands arrive on vendor threads
+  std::unique_ptr<store::InstanceLock> instance_lock_;  // this service alone acts in its scope
   std::optional<TaskStore> store_;                   // authoring commands (their errors go to the caller)
   std::unique_ptr<store::StoreWriter> writer_;       // writes while acting, from a thread of its own
   std::optional<AuthoringSession> session_;

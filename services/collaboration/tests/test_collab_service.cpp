@@ -17,6 +17,7 @@
 #include "child_process.hpp"
 #include "core/recording_draft.hpp"
 #include "core/take_generator.hpp"
+#include "core/store/sql_connection.hpp"
 #include "core/task_store.hpp"
 #include "hrc/comm/participant.hpp"
 #include "hrc/comm/qos_profiles.hpp"
@@ -145,6 +146,24 @@ struct CollabServiceTest : testing::Test {
       if (command("status", {}, "", 0, 300ms)) return;
     }
     FAIL() << "service did not answer\n" << svc->transcript();
+  }
+
+  /// Another service process on this test's domain, its log (stderr) read with its stdout.
+  std::unique_ptr<ChildProcess> start_logged_service(const std::vector<std::string>& sets) {
+    std::string cmd = std::string("exec '") + HRC_COLLAB_SERVICE + "' --config '" + HRC_SOURCE_DIR +
+                      "/services/collaboration/config/default.yaml'";
+    for (const auto& s : sets) cmd += " --set '" + s + "'";
+    return std::make_unique<ChildProcess>(std::vector<std::string>{"/bin/sh", "-c", cmd + " 2>&1"},
+                                          std::vector<std::string>{"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
+  }
+
+  /// Reads a child's output to its end (it exits) and returns its exit status.
+  static std::optional<int> output_and_status(ChildProcess& p, std::chrono::seconds timeout) {
+    for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;)
+      if (!p.read_line(1s) && p.wait(0ms)) break;
+    while (p.read_line(100ms)) {
+    }
+    return p.wait(5s);
   }
 
   /// Drains the child's stdout so that it never blocks on a full pipe.
@@ -669,19 +688,73 @@ TEST_F(CollabServiceTest, TheCommandLineClientAuthorsAndActs) {
 TEST_F(CollabServiceTest, AStoreThatCannotBeReachedAtStartIsAClearExit) {
   // No server at that socket: the service exits 1 (a launcher restarts it with back-off), naming
   // the key and the location without the password.
-  const std::string cmd = std::string("exec '") + HRC_COLLAB_SERVICE + "' --config '" + HRC_SOURCE_DIR +
-                          "/services/collaboration/config/default.yaml' --set "
-                          "'collaboration.database=postgresql://hrc:s3cret@/hrc?host=/nonexistent-socket-dir' 2>&1";
-  ChildProcess bad({"/bin/sh", "-c", cmd}, {"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
-  for (const auto until = std::chrono::steady_clock::now() + 10s; std::chrono::steady_clock::now() < until;)
-    if (!bad.read_line(1s)) break;  // to the end of its output (the log is on stderr)
-  const auto status = bad.wait(5s);
-  ASSERT_TRUE(status) << bad.transcript();
-  EXPECT_EQ(*status, 1) << bad.transcript();
-  const auto& out = bad.transcript();
+  auto bad = start_logged_service({"collaboration.database=postgresql://hrc:s3cret@/hrc?host=/nonexistent-socket-dir"});
+  const auto status = output_and_status(*bad, 10s);
+  ASSERT_TRUE(status) << bad->transcript();
+  EXPECT_EQ(*status, 1) << bad->transcript();
+  const auto& out = bad->transcript();
   EXPECT_NE(out.find("postgresql://hrc:***@/hrc?host=/nonexistent-socket-dir: cannot connect"), std::string::npos) << out;
   EXPECT_NE(out.find("(collaboration.database)"), std::string::npos) << out;
   EXPECT_EQ(out.find("s3cret"), std::string::npos) << out;
+}
+
+TEST_F(CollabServiceTest, ASecondServiceOfTheSameInstanceIsRefused) {
+  // The cell started twice: the second service with the same instance on the same store exits 1
+  // and names who holds it, so two never command the robot as one. Another instance runs beside
+  // the first. Killed, the first frees its instance at once: a service started right after runs.
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  auto twin = start_logged_service({"collaboration.database=" + database, "collaboration.instance_wait_s=0"});
+  const auto status = output_and_status(*twin, 20s);
+  ASSERT_TRUE(status) << twin->transcript();
+  EXPECT_EQ(*status, 1) << twin->transcript();
+  const std::string refused = "collaboration.instance: scope '" + std::string(kScope) + "' of task store " + database +
+                              " is held by pid " + std::to_string(svc->pid()) + " on host ";
+  EXPECT_NE(twin->transcript().find(refused), std::string::npos) << twin->transcript();
+  EXPECT_NE(twin->transcript().find("stop that service, or give this one another collaboration.instance"),
+            std::string::npos) << twin->transcript();
+  expect_ok(command("status", {}), "the first service still answers");
+
+  auto station2 = start_logged_service({"collaboration.database=" + database, "collaboration.instance=station-2"});
+  std::optional<std::string> line;
+  for (const auto until = std::chrono::steady_clock::now() + 20s; !line && std::chrono::steady_clock::now() < until;)
+    if (auto l = station2->read_line(1s); l && l->find("(acting state as 'station-2')") != std::string::npos) line = l;
+  EXPECT_TRUE(line) << "another instance starts beside the first\n" << station2->transcript();
+  EXPECT_FALSE(station2->wait(0ms)) << station2->transcript();
+  station2.reset();
+
+  svc->kill(SIGKILL);
+  ASSERT_TRUE(svc->wait(5s));
+  ASSERT_NO_FATAL_FAILURE(start_service({"collaboration.instance_wait_s=0"}));
+}
+
+TEST_F(CollabServiceTest, AnInstanceTakenOverWhileItsConnectionWasBrokenStopsActing) {
+  // PostgreSQL: the server ends the acting service's lock session (as a broken network would), and
+  // a second service of the same instance takes over and resumes the task. The first one finds the
+  // instance taken at its next check: it stops acting, says so and exits 1.
+  std::string why;
+  auto pg = hc::testing::PostgresServer::start(why);
+  ASSERT_NE(pg, nullptr) << why;
+  database = pg->uri();
+  // The first service checks its lock 15 s after it took it: long after the second one took over.
+  ASSERT_NO_FATAL_FAILURE(start_service({"collaboration.instance_check_s=15"}));
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  expect_ok(command("act", {}), "act");
+
+  auto admin = hc::store::open_postgres(pg->uri()).value();
+  auto holders = admin->query("SELECT pid FROM pg_locks WHERE locktype = 'advisory' AND classid = 7283002 AND granted");
+  ASSERT_TRUE(holders && holders->size() == 1u);
+  ASSERT_TRUE(admin->query("SELECT pg_terminate_backend(?)", {(*holders)[0][0]}));
+  auto twin = start_logged_service({"collaboration.database=" + database, "collaboration.instance_wait_s=2"});
+  std::optional<std::string> resumed;
+  for (const auto until = std::chrono::steady_clock::now() + 20s; !resumed && std::chrono::steady_clock::now() < until;)
+    if (auto l = twin->read_line(1s); l && l->find("resumed task 'assembly'") != std::string::npos) resumed = l;
+  ASSERT_TRUE(resumed) << "the second service takes over\n" << twin->transcript();
+
+  ASSERT_TRUE(wait_for([&] { return has_state("acting stopped, this service stops: instance lost: the connection to "); },
+                       25s)) << svc->transcript();
+  const auto status = output_and_status(*svc, 10s);
+  EXPECT_EQ(status, 1) << svc->transcript();
+  EXPECT_FALSE(twin->wait(0ms)) << "the new holder goes on\n" << twin->transcript();
 }
 
 TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabaseServer) {

@@ -17,56 +17,27 @@
 #include "core/task_json.hpp"
 #include "core/task_store.hpp"
 #include "postgres_server.hpp"
+#include "store_databases.hpp"
 
 namespace hc = hrc::collaboration;
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using hc::testing::make_task;
+using hc::testing::Db;
+using hc::testing::db_name;
 using hc::testing::PostgresServer;
+using hc::testing::shared_server;
 
 namespace {
 
-enum class Db { Sqlite, Postgres };
-
-/// One private PostgreSQL server for the whole program; each test gets a fresh database on it.
-PostgresServer* shared_server(std::string& why) {
-  static std::string reason;
-  static std::unique_ptr<PostgresServer> server = PostgresServer::start(reason);
-  why = reason;
-  return server.get();
-}
-
-class TaskStoreTest : public ::testing::TestWithParam<Db> {
+class TaskStoreTest : public hc::testing::StoreLocationTest {
  protected:
-  void SetUp() override {
-    static std::atomic<int> n{0};
-    const std::string id = std::to_string(::getpid()) + "_" + std::to_string(n++);
-    if (GetParam() == Db::Sqlite) {
-      file_ = fs::temp_directory_path() / ("test_collab_store_" + id + ".db");
-      location_ = file_.string();
-      return;
-    }
-    std::string why;
-    PostgresServer* pg = shared_server(why);
-    ASSERT_NE(pg, nullptr) << why;
-    ASSERT_TRUE(pg->create_database("t" + id, why)) << why;
-    location_ = pg->uri("t" + id);
-  }
-  void TearDown() override {
-    if (!file_.empty())
-      for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(file_.string() + suffix);
-  }
   hc::TaskStore open() {
     auto s = hc::TaskStore::open(location_);
     EXPECT_TRUE(s) << s.error().message;
     return std::move(s).value();
   }
-
-  std::string location_;
-  fs::path file_;
 };
-
-std::string db_name(const ::testing::TestParamInfo<Db>& i) { return i.param == Db::Sqlite ? "Sqlite" : "Postgres"; }
 
 }  // namespace
 

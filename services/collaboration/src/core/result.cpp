@@ -12,6 +12,7 @@ const char* to_string(ErrorCode code) {
     case ErrorCode::NotFound: return "not_found";
     case ErrorCode::Parse: return "parse";
     case ErrorCode::Io: return "io";
+    case ErrorCode::Conflict: return "conflict";
   }
   return "unknown";
 }

@@ -19,6 +19,7 @@ enum class ErrorCode {
   NotFound,         ///< a named item does not exist
   Parse,            ///< malformed input file or string
   Io,               ///< file or database failure
+  Conflict,         ///< held by another (a task store scope another service acts in)
 };
 
 /// Returns a stable name for an error code ("invalid_argument", ...).
