@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "authored_task_fixture.hpp"
+#include "core/store/instance_lock.hpp"
 #include "core/store/sql_connection.hpp"
 #include "core/task_json.hpp"
 #include "core/task_store.hpp"
@@ -318,3 +320,64 @@ TEST(CollabCliTasksTest, CopyMovesTasksProgressAndStateFromSqliteToPostgres) {
   EXPECT_NE(r.output.find("postgresql://hrc:***@/hrc"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("s3cret"), std::string::npos) << r.output;
 }
+
+TEST(CollabCliTasksTest, WhatARunningServiceActsIsNeitherRemovedNorReplacedNorOverwritten) {
+  // This test process stands for a running service: it holds the instance's lock and its state
+  // says it acts 'assembly'. On SQLite and on PostgreSQL.
+  namespace hc = hrc::collaboration;
+  TasksDir d;
+  std::string why;
+  auto pg = hc::testing::PostgresServer::start(why);
+  ASSERT_NE(pg, nullptr) << why;
+  const std::string running = "pid " + std::to_string(::getpid()) + " on host ";
+  for (const std::string& location : {d.db, pg->uri()}) {
+    SCOPED_TRACE(location);
+    const auto tasks = [&](const std::string& args) { return run_tool("tasks " + args + " --database '" + location + "'"); };
+    ASSERT_EQ(tasks("import '" + d.task_file.string() + "'").code, 0);
+    auto store = hc::TaskStore::open(location, "hrc/collaboration").value();
+    ASSERT_TRUE(store.save_progress("assembly", "arm", 2));
+    ASSERT_TRUE(store.set_meta("active_task", "assembly"));
+    ASSERT_TRUE(store.set_meta("active_mode", "action"));
+    auto r = tasks("show assembly");
+    EXPECT_NE(r.output.find("hrc/collaboration (this one): arm 2, 0.00 (not running)"), std::string::npos) << r.output;
+
+    auto lock = hc::store::InstanceLock::acquire(location, "hrc/collaboration", {});
+    ASSERT_TRUE(lock) << lock.error().message;
+    r = tasks("show assembly");
+    EXPECT_NE(r.output.find("hrc/collaboration (this one): arm 2, 0.00 (running: " + running), std::string::npos) << r.output;
+    const std::string busy = "task 'assembly' is being acted by instance 'hrc/collaboration' (" + running;
+    r = tasks("remove assembly");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(busy), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("stop it first (hrc collab cmd stop); nothing was removed"), std::string::npos) << r.output;
+    r = tasks("import '" + d.task_file.string() + "' --replace");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("; nothing was imported"), std::string::npos) << r.output;
+    EXPECT_EQ(store.list().value(), std::vector<std::string>{"assembly"});
+    EXPECT_EQ(store.load_progress("assembly", "arm").value(), 2u) << "the running service's position is kept";
+
+    // Copying into the store where it runs would overwrite its state.
+    const std::string other = (d.dir / ("other_" + std::to_string(location.size()) + ".db")).string();
+    ASSERT_EQ(run_tool("tasks import '" + d.task_file.string() + "' --database '" + other + "'").code, 0);
+    r = run_tool("tasks copy --to '" + location + "' --replace --database '" + other + "'");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("instance 'hrc/collaboration' is running on "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("copying would overwrite its state: stop it first, nothing was copied"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(store.load_progress("assembly", "arm").value(), 2u);
+
+    // Running but not acting it: the task may be replaced. Stopped: removed.
+    ASSERT_TRUE(store.set_meta("active_mode", "authoring"));
+    r = tasks("import '" + d.task_file.string() + "' --replace");
+    EXPECT_EQ(r.code, 0) << r.output;
+    ASSERT_TRUE(store.set_meta("active_mode", "action"));
+    lock->reset();
+    // (On PostgreSQL the server ends the released session a moment later.)
+    for (const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+         (r = tasks("remove assembly")).code != 0 && std::chrono::steady_clock::now() < until;) {
+    }
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_TRUE(store.list().value().empty());
+  }
+}
+

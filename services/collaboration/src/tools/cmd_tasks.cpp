@@ -7,6 +7,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "core/store/instance_lock.hpp"
 #include "core/store/sql_connection.hpp"
 #include "core/task_json.hpp"
 #include "core/task_store.hpp"
@@ -23,7 +24,7 @@ constexpr const char* kTasksUsage =
     "actions:\n"
     "  list                     name, robots, groups and the current group of each robot\n"
     "  show NAME                the groups of each robot (type, time span, examples, robot action)\n"
-    "                           and where every instance acting it is\n"
+    "                           and where every instance acting it is, and whether it runs\n"
     "  export NAME [--out F]    the task as JSON (standard output without --out)\n"
     "  import FILE [--replace]  store the task in FILE (a task JSON, e.g. from export); a task of\n"
     "                           that name is kept unless --replace\n"
@@ -31,6 +32,8 @@ constexpr const char* kTasksUsage =
     "                           state (which task was active) to another store, e.g. from SQLite\n"
     "                           to PostgreSQL; existing tasks there are kept unless --replace\n"
     "  remove NAME              delete the task and its progress\n"
+    "A task that a running service acts is not removed or replaced, and the state of an instance\n"
+    "that runs is not overwritten by copy: stop that service first.\n"
     "options:\n"
     "  --database LOC  the store: an SQLite file or a PostgreSQL URI (postgresql://...); default\n"
     "                  the service's own, $XDG_STATE_HOME/hrc/collaboration.db or\n"
@@ -67,6 +70,30 @@ Result<bool> has_task(const TaskStore& store, const std::string& name) {
   return std::find(names->begin(), names->end(), name) != names->end();
 }
 
+/// A running service acting `task` (the lock of its instance is held and its state says so):
+/// removing or replacing the task under it would leave it acting something no longer stored.
+/// Returns the refusal, or "" when no running service acts the task.
+Result<std::string> acted_by_running_service(const std::string& location, const TaskStore& store, const std::string& task) {
+  auto acting = store.positions(task);
+  if (!acting) return acting.error();
+  std::vector<std::string> scopes;
+  for (const auto& p : *acting)
+    if (std::find(scopes.begin(), scopes.end(), p.scope) == scopes.end()) scopes.push_back(p.scope);
+  for (const auto& scope : scopes) {
+    auto holder = store::InstanceLock::holder_of(location, scope);
+    if (!holder) return holder.error();
+    if (!*holder) continue;
+    auto theirs = TaskStore::open(location, scope);
+    if (!theirs) return theirs.error();
+    const auto active = theirs->meta("active_task");
+    const auto mode = theirs->meta("active_mode");
+    if (active && *active == task && mode && *mode == "action")
+      return "task '" + task + "' is being acted by instance '" + scope + "' (" + **holder +
+             "); stop it first (hrc collab cmd stop)";
+  }
+  return std::string();
+}
+
 std::string current_groups(const AuthoredTask& t) {
   std::string out;
   for (std::size_t r = 0; r < t.robots.size(); ++r) {
@@ -98,7 +125,7 @@ int list(TaskStore& store) {
   return kExitOk;
 }
 
-int show(TaskStore& store, const std::string& name) {
+int show(TaskStore& store, const std::string& location, const std::string& name) {
   auto t = store.load(name);
   if (!t) return store_error(t.error());
   std::cout << "task '" << t->name << "': clip of " << t->clip.size() << " frames at " << t->clip.rate_hz << " Hz ("
@@ -106,9 +133,14 @@ int show(TaskStore& store, const std::string& name) {
   const double hz = t->clip.rate_hz;
   if (auto acting = store.positions(name); acting && !acting->empty()) {
     std::cout << "acting positions (instance: robot group, progress there):\n";
-    for (const auto& p : *acting)
+    for (const auto& p : *acting) {
+      const auto holder = store::InstanceLock::holder_of(location, p.scope);
+      const std::string running = !holder ? "running unknown: " + holder.error().message
+                                  : *holder ? "running: " + **holder
+                                            : "not running";
       std::cout << "  " << p.scope << (p.scope == store.scope() ? " (this one)" : "") << ": " << p.position.robot << " "
-                << p.position.group << ", " << std::setprecision(2) << p.position.progress << "\n";
+                << p.position.group << ", " << std::setprecision(2) << p.position.progress << " (" << running << ")\n";
+    }
   } else if (!acting) {
     return store_error(acting.error());
   }
@@ -158,7 +190,7 @@ int export_task(TaskStore& store, const std::string& name, const std::optional<s
   return kExitOk;
 }
 
-int import_task(TaskStore& store, const std::string& file, bool replace) {
+int import_task(TaskStore& store, const std::string& location, const std::string& file, bool replace) {
   std::ifstream in(file);
   if (!in) return fail("cannot read " + file, kExitUsage);
   std::stringstream text;
@@ -166,7 +198,11 @@ int import_task(TaskStore& store, const std::string& file, bool replace) {
   auto t = task_from_json(text.str());
   if (!t) return fail(file + ": " + t.error().message, kExitUsage);
   if (t->name.empty()) return fail(file + ": field 'name' is empty; a stored task needs a name", kExitUsage);
-  if (!replace) {
+  if (replace) {
+    auto busy = acted_by_running_service(location, store, t->name);
+    if (!busy) return store_error(busy.error());
+    if (!busy->empty()) return fail(*busy + "; nothing was imported", kExitUsage);
+  } else {
     auto exists = has_task(store, t->name);
     if (!exists) return store_error(exists.error());
     if (*exists) return fail("task '" + t->name + "' already exists in " + store.location() + " (--replace replaces it)", kExitUsage);
@@ -194,12 +230,23 @@ int copy(TaskStore& from, const std::string& to_location, std::vector<std::strin
   auto to = open_store(to_location, from.scope());
   if (!to) return store_error(to.error());
   if (to->location() == from.location()) return fail("--to names the store being copied", kExitUsage);
-  if (!replace)
-    for (const auto& t : tasks) {
-      auto exists = has_task(*to, t.name);
-      if (!exists) return store_error(exists.error());
-      if (*exists) return fail("task '" + t.name + "' already exists in " + to->location() + " (--replace replaces it)", kExitUsage);
-    }
+  // The state copied is the instance's own there: a service running as that instance would lose it.
+  auto holder = store::InstanceLock::holder_of(to_location, from.scope());
+  if (!holder) return store_error(holder.error());
+  if (*holder)
+    return fail("instance '" + from.scope() + "' is running on " + to->location() + " (" + **holder +
+                    "); copying would overwrite its state: stop it first, nothing was copied",
+                kExitUsage);
+  for (const auto& t : tasks) {
+    auto exists = has_task(*to, t.name);
+    if (!exists) return store_error(exists.error());
+    if (*exists && !replace)
+      return fail("task '" + t.name + "' already exists in " + to->location() + " (--replace replaces it)", kExitUsage);
+    if (!*exists) continue;
+    auto busy = acted_by_running_service(to_location, *to, t.name);
+    if (!busy) return store_error(busy.error());
+    if (!busy->empty()) return fail(*busy + "; nothing was copied", kExitUsage);
+  }
   std::size_t done = 0;
   for (const auto& t : tasks) {
     if (auto s = to->save(t); !s) {
@@ -245,12 +292,15 @@ int cmd_tasks(int argc, char** argv) {
   if (action == "copy") return copy(*store, *a->get("--to"), rest, a->has("--replace"));
   const auto arg = one(action == "import" ? "FILE" : "NAME");
   if (!arg) return kExitUsage;
-  if (action == "show") return show(*store, *arg);
+  if (action == "show") return show(*store, location, *arg);
   if (action == "export") return export_task(*store, *arg, a->get("--out"));
-  if (action == "import") return import_task(*store, *arg, a->has("--replace"));
+  if (action == "import") return import_task(*store, location, *arg, a->has("--replace"));
   auto exists = has_task(*store, *arg);  // remove: say so when there is no such task
   if (!exists) return store_error(exists.error());
   if (!*exists) return fail("no task named '" + *arg + "' in " + store->location(), kExitUsage);
+  auto busy = acted_by_running_service(location, *store, *arg);
+  if (!busy) return store_error(busy.error());
+  if (!busy->empty()) return fail(*busy + "; nothing was removed", kExitUsage);
   if (auto s = store->remove(*arg); !s) return store_error(s.error());
   std::cout << "removed task '" << *arg << "' from " << store->location() << "\n";
   return kExitOk;

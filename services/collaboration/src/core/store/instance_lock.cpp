@@ -84,6 +84,16 @@ std::uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
+/// The byte of `<file>-instances` that stands for a scope.
+struct flock scope_byte(const std::string& scope) {
+  struct flock byte {};
+  byte.l_type = F_WRLCK;
+  byte.l_whence = SEEK_SET;
+  byte.l_start = static_cast<off_t>(fnv1a(scope) % (1ull << 40));
+  byte.l_len = 1;
+  return byte;
+}
+
 /// SQLite: an open-file-description lock on one byte of `<file>-instances` (byte = hash of the
 /// scope). The kernel drops it when the process ends, however it ends.
 class FileInstanceLock final : public InstanceLock {
@@ -108,11 +118,7 @@ Result<std::unique_ptr<InstanceLock>> acquire_file(const std::string& file, cons
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) return make_error(ErrorCode::Io, "task store " + file + ": cannot open " + path + ": " + std::strerror(errno));
   auto lock = std::unique_ptr<InstanceLock>(new FileInstanceLock(fd));
-  struct flock byte {};
-  byte.l_type = F_WRLCK;
-  byte.l_whence = SEEK_SET;
-  byte.l_start = static_cast<off_t>(fnv1a(scope) % (1ull << 40));
-  byte.l_len = 1;
+  struct flock byte = scope_byte(scope);
   auto take = [&]() -> Result<bool> {
     if (::fcntl(fd, F_OFD_SETLK, &byte) == 0) return true;
     if (errno == EAGAIN || errno == EACCES) return false;
@@ -220,6 +226,29 @@ Result<std::unique_ptr<InstanceLock>> acquire_postgres(const std::string& uri, c
 }
 
 }  // namespace
+
+Result<std::optional<std::string>> InstanceLock::holder_of(const std::string& location, const std::string& scope) {
+  if (is_postgres_uri(location)) {
+    auto db = open_postgres(location);
+    if (!db) return db.error();
+    auto rows = (*db)->query("SELECT pg_try_advisory_lock(7283002, hashtext(?))", {scope});
+    if (!rows) return rows.error();
+    if (!rows->empty() && (*rows)[0][0] == "t") return std::optional<std::string>{};  // closing the session frees it
+    return std::optional<std::string>{read_holder(**db, scope)};
+  }
+  if (location.empty() || location == ":memory:") return std::optional<std::string>{};
+  const std::string path = location + "-instances";
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::optional<std::string>{};  // no service has ever locked a scope here
+  struct flock byte = scope_byte(scope);
+  const int r = ::fcntl(fd, F_OFD_GETLK, &byte);
+  ::close(fd);
+  if (r != 0) return make_error(ErrorCode::Io, "task store " + location + ": cannot test " + path + ": " + std::strerror(errno));
+  if (byte.l_type == F_UNLCK) return std::optional<std::string>{};
+  auto db = open_sqlite(location);
+  if (!db) return db.error();
+  return std::optional<std::string>{read_holder(**db, scope)};
+}
 
 std::string InstanceLock::this_holder() {
   char host[256] = "?";

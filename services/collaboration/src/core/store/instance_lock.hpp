@@ -15,6 +15,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "core/result.hpp"
@@ -33,6 +34,9 @@ class InstanceLock {
   /// Takes the scope, or fails with ErrorCode::Conflict naming the holder (pid, host, since).
   static Result<std::unique_ptr<InstanceLock>> acquire(const std::string& location, const std::string& scope,
                                                        const Options& options);
+  /// Who holds `scope` now (a running service), or nullopt when no one does. Takes nothing: for
+  /// tools that must not write where a running service acts.
+  static Result<std::optional<std::string>> holder_of(const std::string& location, const std::string& scope);
   virtual ~InstanceLock() = default;
 
   /// "" while the scope is held. Else why it was lost: on PostgreSQL, the connection to the server
