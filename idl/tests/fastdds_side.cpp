@@ -116,6 +116,10 @@ FastResult fast_heartbeat(const std::vector<std::uint8_t>& ours) {
   hb.state(fastgen_hrc_system::msg::SERVICE_DEGRADED);
   hb.seq(kSeq);
   hb.uptime_s(3600);
+  hb.incarnation(kSeq * 3);
+  hb.started_ns(-1234567890123456789LL);
+  hb.pid(4711);
+  hb.host("cell-pc");
   return run<fastgen_hrc_system::msg::HeartbeatPubSubType>(hb, ours);
 }
 

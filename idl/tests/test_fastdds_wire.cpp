@@ -75,6 +75,10 @@ TEST(FastDdsWire, HeartbeatOctetArrayKey) {
   hb.state = hrc_system::msg::ServiceState::SERVICE_DEGRADED;
   hb.seq = wire::kSeq;
   hb.uptime_s = 3600;
+  hb.incarnation = wire::kSeq * 3;
+  hb.started_ns = -1234567890123456789LL;
+  hb.pid = 4711;
+  hb.host = "cell-pc";
   expect_same(hb, wire::fast_heartbeat(to_cdr(hb)));
 }
 

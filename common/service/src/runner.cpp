@@ -6,8 +6,13 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <optional>
+#include <random>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -46,6 +51,8 @@ void print_help(const std::string& prog, const std::string& service) {
       "  --name NAME         instance name in heartbeats and logs (default: $HRC_SERVICE_NAME, else %s)\n"
       "  --heartbeat-hz HZ   heartbeat rate 0.2..50 (default 2)\n"
       "  -h, --help          this help\n\n"
+      "One process per name: a second one under the same --name, domain and namespace stops (exit 1)\n"
+      "within service.twin_wait_s (default 1 s) and names the first.\n\n"
       "exit codes: 0 clean stop, 1 runtime failure, 2 usage or configuration error, 3 DDS unavailable\n",
       prog.c_str(), service.c_str(), service.c_str());
 }
@@ -115,6 +122,37 @@ double cpu_seconds() {
 
 }  // namespace
 
+/// Another process that sends heartbeats under this service's name.
+struct Twin {
+  std::uint32_t pid{0};
+  std::string host;
+  std::int64_t started_ns{0};
+  ServiceState state{ServiceState::SERVICE_UNKNOWN};
+  int beats{0};
+  Clock::time_point last{};
+  bool told{false};
+};
+
+std::string iso_time(std::int64_t ns) {
+  const std::time_t t = static_cast<std::time_t>(ns / 1'000'000'000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string host_name() {
+  char host[256] = "?";
+  (void)gethostname(host, sizeof host - 1);
+  return host;
+}
+
+std::uint64_t random_incarnation() {
+  std::random_device rd;
+  return (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ static_cast<std::uint64_t>(wall_ns());
+}
+
 class Runner {
  public:
   Runner(ServiceNode& node, double heartbeat_hz) : node_(node), heartbeat_period_(1.0 / heartbeat_hz) {}
@@ -122,6 +160,12 @@ class Runner {
   Status start_heartbeat() {
     auto hb = node_.participant().create_publisher<Heartbeat>("system/heartbeat", comm::qos::state_latched());
     if (!hb) return hb.error();
+    // Every service reads the heartbeats too, to find another process running under its name.
+    auto others = node_.participant().create_subscriber<Heartbeat>(
+        "system/heartbeat", comm::qos::state_latched(),
+        [this](const Heartbeat& h, const comm::SampleInfo&) { on_heartbeat(h); });
+    if (!others) return others.error();
+    others_.emplace(std::move(others).value());
     auto health = node_.participant().create_publisher<Health>("system/health", comm::qos::state_latched());
     if (!health) return health.error();
     heartbeat_.emplace(std::move(hb).value());
@@ -142,6 +186,10 @@ class Runner {
     hb.state = to_idl(node_.state());
     hb.seq = ++seq_;
     hb.uptime_s = static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::seconds>(now - started_).count());
+    hb.incarnation = incarnation_;
+    hb.started_ns = started_ns_;
+    hb.pid = static_cast<std::uint32_t>(::getpid());
+    hb.host = host_.substr(0, 64);
     (void)heartbeat_->publish(hb);
 
     const auto c = node_.counters();
@@ -179,6 +227,40 @@ class Runner {
     }
   }
 
+  /// A live process that sends heartbeats under this name and started before this one (its start,
+  /// then its incarnation, decides, so both sides agree): the reason for this one to stop, else "".
+  /// One that started later is warned about once; it stops itself.
+  std::string twin_verdict(Clock::time_point now) {
+    const auto fresh = std::chrono::duration<double>(std::max(3.0, 3 * heartbeat_period_));
+    std::lock_guard<std::mutex> lock(twins_mutex_);
+    for (auto& [incarnation, t] : twins_) {
+      const bool live = t.beats >= 1 && now - t.last < fresh && t.state != ServiceState::SERVICE_FINALIZED &&
+                        t.state != ServiceState::SERVICE_ERROR;
+      if (!live) continue;
+      const std::string who = "pid " + std::to_string(t.pid) + " on host " + t.host + ", started " + iso_time(t.started_ns);
+      const auto& dds = node_.participant().config();
+      const bool older = t.started_ns < started_ns_ || (t.started_ns == started_ns_ && incarnation < incarnation_);
+      if (older)
+        return "another process runs as service '" + node_.name() + "' in domain " + std::to_string(dds.domain_id) +
+               ", namespace '" + dds.ns + "' (" + who + "): two processes must not act as one service, so this one, " +
+               "started later, stops; stop one of them, or give this one another --name";
+      if (!t.told) HRC_LOG_WARN(node_.log_, "another process claims to be service '{}' ({}); it started later and stops", node_.name(), who);
+      t.told = true;
+    }
+    return {};
+  }
+
+  /// Before the service starts work: waits up to `wait_s` for the heartbeat of a process already
+  /// running under this name (latched, so it arrives as soon as discovery matches the two).
+  std::string wait_for_twin(double wait_s) {
+    const auto until = Clock::now() + std::chrono::duration<double>(wait_s);
+    for (;;) {
+      if (std::string verdict = twin_verdict(Clock::now()); !verdict.empty()) return verdict;
+      if (Clock::now() >= until) return {};
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+
   void stamp(hrc_common::msg::Header& h) const {
     const auto ns = wall_ns();
     h.stamp.sec = static_cast<std::int32_t>(ns / 1'000'000'000);
@@ -187,8 +269,26 @@ class Runner {
   }
 
  private:
+  void on_heartbeat(const Heartbeat& h) {
+    if (h.name != node_.name().substr(0, 64) || h.incarnation == incarnation_) return;
+    std::lock_guard<std::mutex> lock(twins_mutex_);
+    Twin& t = twins_[h.incarnation];
+    t.pid = h.pid;
+    t.host = h.host;
+    t.started_ns = h.started_ns;
+    t.state = h.state;
+    ++t.beats;
+    t.last = Clock::now();
+  }
+
   ServiceNode& node_;
   double heartbeat_period_;
+  const std::uint64_t incarnation_{random_incarnation()};
+  const std::int64_t started_ns_{wall_ns()};
+  const std::string host_{host_name()};
+  std::mutex twins_mutex_;
+  std::map<std::uint64_t, Twin> twins_;  // by incarnation
+  std::optional<comm::Subscriber<Heartbeat>> others_;
   std::optional<comm::Publisher<Heartbeat>> heartbeat_;
   std::optional<comm::Publisher<Health>> health_;
   Clock::time_point started_{Clock::now()}, last_beat_{};
@@ -232,6 +332,10 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
   reader->read("dds.namespace", dds.ns);
   reader->read("dds.profile", dds.profile);
   reader->read("service.heartbeat_hz", opt.heartbeat_hz, 0.2, 50.0);
+  // How long to look for another process of this name before starting work (discovery takes
+  // about 0.1 s on one idle machine, over 0.5 s on a loaded one or across machines), s.
+  double twin_wait_s = 1.0;
+  reader->read("service.twin_wait_s", twin_wait_s, 0.0, 10.0);
   dds.vendor = comm::parse_vendor(vendor).has_value() ? *comm::parse_vendor(vendor) : comm::Vendor::CycloneDds;
   auto env = comm::config_from_environment(dds);
   if (!env) {
@@ -277,6 +381,12 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
       HRC_LOG_ERROR(log, "cannot publish heartbeats: {}", st.error().message);
       return exit_code::kDependencyUnavailable;
     }
+    runner.publish(Clock::now(), true);  // so that a twin starting at the same moment sees this one too
+    if (const std::string twin = runner.wait_for_twin(twin_wait_s); !twin.empty()) {
+      node->state_ = State::Error;
+      node->report_error(twin);
+      return exit_code::kRuntimeFailure;
+    }
     if (const CallbackReturn r = node->on_activate(); r != CallbackReturn::Success) return fail("on_activate", r);
     HRC_LOG_INFO(log, "started on {} (domain {}, namespace '{}', profile {})", comm::to_string(dds.vendor),
                  dds.domain_id, dds.ns, dds.profile);
@@ -293,6 +403,7 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
       runner.update_state();
       const State st = node->state();
       if (st == State::Active || st == State::Degraded) node->on_tick();
+      if (const std::string twin = runner.twin_verdict(Clock::now()); !twin.empty()) node->fail(twin);
       if (node->failed()) break;
       runner.publish(Clock::now());
     }

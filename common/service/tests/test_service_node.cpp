@@ -134,6 +134,95 @@ TEST(ServiceRun, AFaultStopsTheServiceWithRuntimeFailure) {
   }, 5s)) << "the last heartbeat says ERROR";
 }
 
+/// Reads a child's output until it exits or `timeout` passes; its exit status if it exited.
+std::optional<int> run_out(ChildProcess& p, std::chrono::milliseconds timeout) {
+  for (const auto until = std::chrono::steady_clock::now() + timeout; !p.wait(0ms) && std::chrono::steady_clock::now() < until;)
+    p.read_line(100ms);
+  while (p.wait(0ms) && p.read_line(100ms)) {
+  }
+  return p.wait(0ms);
+}
+
+/// The example service with its log; `twin_wait_s` is how long it looks for a twin before it works.
+ChildProcess logged_example(const std::string& name, const std::string& vendor, int domain, double twin_wait_s = 1.0) {
+  auto e = env(domain);
+  e.back() = "HRC_DDS=" + vendor;
+  return ChildProcess({"/bin/sh", "-c", std::string("exec ") + HRC_EXAMPLE_SERVICE + " --heartbeat-hz 10 --name " + name +
+                                            " --set service.twin_wait_s=" + std::to_string(twin_wait_s) + " 2>&1"},
+                      e);
+}
+
+TEST(ServiceRun, ASecondProcessUnderTheSameNameStopsBeforeItStartsWork) {
+  // A service started again while it still runs (here on the other DDS vendor): the new process
+  // exits 1 naming the running one, which goes on.
+  const int domain = hrc::testing::unique_domain_id(7);
+  auto cfg = hrc::comm::config_from_environment().value();
+  cfg.domain_id = domain;
+  auto part = hrc::comm::Participant::create(cfg).value();
+  std::mutex m;
+  std::vector<Heartbeat> beats;
+  auto hb = part->create_subscriber<Heartbeat>("system/heartbeat", hrc::comm::qos::state_latched(),
+      [&](const Heartbeat& h, const hrc::comm::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(m);
+        beats.push_back(h);
+      }).value();
+  auto first = logged_example("twin_1", "cyclonedds", domain);
+  ASSERT_TRUE(hrc::comm::wait_until([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return !beats.empty();
+  }, 15s)) << first.transcript();
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_EQ(beats.back().pid, static_cast<std::uint32_t>(first.pid()));
+    EXPECT_NE(beats.back().incarnation, 0u);
+    EXPECT_GT(beats.back().started_ns, 0);
+    EXPECT_FALSE(beats.back().host.empty());
+  }
+
+  // It looks for a twin for 3 s before it works: discovery across vendors on a loaded machine
+  // (the whole suite running) can take over 1 s, the default.
+  auto second = logged_example("twin_1", "fastdds", domain, 3.0);
+  EXPECT_EQ(run_out(second, 15s), hrc::service::exit_code::kRuntimeFailure) << second.transcript();
+  EXPECT_NE(second.transcript().find("another process runs as service 'twin_1' in domain " + std::to_string(domain) +
+                                     ", namespace 'hrc' (pid " + std::to_string(first.pid()) + " on host "),
+            std::string::npos) << second.transcript();
+  EXPECT_NE(second.transcript().find("this one, started later, stops; stop one of them, or give this one another --name"),
+            std::string::npos) << second.transcript();
+  EXPECT_EQ(second.transcript().find("started on"), std::string::npos) << "it never started work\n" << second.transcript();
+
+  std::uint64_t seq = 0;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    seq = beats.back().seq;
+  }
+  EXPECT_TRUE(hrc::comm::wait_until([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return beats.back().seq > seq + 3 && beats.back().pid == static_cast<std::uint32_t>(first.pid());
+  }, 5s)) << "the first one goes on";
+  EXPECT_FALSE(first.wait(0ms)) << first.transcript();
+}
+
+TEST(ServiceRun, OfTwoProcessesStartedTogetherUnderOneNameExactlyOneRuns) {
+  // Each announces itself before it looks for a twin, so the one started later stops before it
+  // works; if discovery is slower than that, at the first heartbeat after.
+  const int domain = hrc::testing::unique_domain_id(8);
+  auto a = logged_example("twin_2", "cyclonedds", domain);
+  auto b = logged_example("twin_2", "cyclonedds", domain);
+  std::optional<int> sa, sb;
+  for (const auto until = std::chrono::steady_clock::now() + 15s; !sa && !sb && std::chrono::steady_clock::now() < until;) {
+    a.read_line(50ms);
+    b.read_line(50ms);
+    sa = a.wait(0ms);
+    sb = b.wait(0ms);
+  }
+  ASSERT_TRUE(sa || sb) << "neither stopped\n" << a.transcript() << "\n" << b.transcript();
+  EXPECT_EQ(sa.value_or(sb.value_or(0)), hrc::service::exit_code::kRuntimeFailure);
+  // The other one keeps running (checked for two more seconds).
+  ChildProcess& survivor = sa ? b : a;
+  for (const auto until = std::chrono::steady_clock::now() + 2s; std::chrono::steady_clock::now() < until;) survivor.read_line(50ms);
+  EXPECT_FALSE(survivor.wait(0ms)) << survivor.transcript();
+}
+
 TEST(ServiceId, StableAndDistinct) {
   EXPECT_EQ(hrc::service::service_id("mocap"), hrc::service::service_id("mocap"));
   EXPECT_NE(hrc::service::service_id("mocap"), hrc::service::service_id("vision"));
