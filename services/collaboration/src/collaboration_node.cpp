@@ -452,7 +452,9 @@ void CollaborationNode::on_command(const Cmd& cmd) {
   const std::string head = "command " + std::to_string(cmd.command_id) + " " + (verb.empty() ? "?" : verb);
   if (st) {
     HRC_LOG_INFO(log(), "{}: ok", head);
-    publish_state(head + ": ok");
+    // A status answer also says how the service started (resumed, recovered, ...): TaskState is
+    // latched state, so a client that connects after the start would not see that message.
+    publish_state(head + ": ok" + (verb == "status" && !last_result_.empty() ? "; at start: " + last_result_ : ""));
   } else {
     const std::string detail = head + ": " + to_string(st.error().code) + ": " + st.error().message;
     report_error(detail);

@@ -148,13 +148,15 @@ struct CollabServiceTest : testing::Test {
     FAIL() << "service did not answer\n" << svc->transcript();
   }
 
-  /// Another service process on this test's domain, its log (stderr) read with its stdout.
-  std::unique_ptr<ChildProcess> start_logged_service(const std::vector<std::string>& sets) {
+  /// Another service process, its log (stderr) read with its stdout. In another DDS domain (a
+  /// second cell) by default: in this one, a second process named collaboration stops at once.
+  std::unique_ptr<ChildProcess> start_logged_service(const std::vector<std::string>& sets,
+                                                     int in_domain = hrc::testing::unique_domain_id(61)) {
     std::string cmd = std::string("exec '") + HRC_COLLAB_SERVICE + "' --config '" + HRC_SOURCE_DIR +
                       "/services/collaboration/config/default.yaml'";
     for (const auto& s : sets) cmd += " --set '" + s + "'";
     return std::make_unique<ChildProcess>(std::vector<std::string>{"/bin/sh", "-c", cmd + " 2>&1"},
-                                          std::vector<std::string>{"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
+                                          std::vector<std::string>{"HRC_DOMAIN_ID=" + std::to_string(in_domain), "HRC_DDS=cyclonedds"});
   }
 
   /// Reads a child's output to its end (it exits) and returns its exit status.
@@ -699,9 +701,11 @@ TEST_F(CollabServiceTest, AStoreThatCannotBeReachedAtStartIsAClearExit) {
 }
 
 TEST_F(CollabServiceTest, ASecondServiceOfTheSameInstanceIsRefused) {
-  // The cell started twice: the second service with the same instance on the same store exits 1
-  // and names who holds it, so two never command the robot as one. Another instance runs beside
-  // the first. Killed, the first frees its instance at once: a service started right after runs.
+  // A second cell (another DDS domain) configured like the first, on the same store: its service
+  // has the same instance, exits 1 and names who holds it, so the two never overwrite each other's
+  // position. Another instance runs beside the first. Killed, the first frees its instance at
+  // once: a service started right after runs. (In one domain, the second process named
+  // collaboration stops even before: ServiceRun.ASecondProcessUnderTheSameNameStopsBeforeItStartsWork.)
   ASSERT_NO_FATAL_FAILURE(start_service());
   auto twin = start_logged_service({"collaboration.database=" + database, "collaboration.instance_wait_s=0"});
   const auto status = output_and_status(*twin, 20s);
@@ -729,7 +733,7 @@ TEST_F(CollabServiceTest, ASecondServiceOfTheSameInstanceIsRefused) {
 
 TEST_F(CollabServiceTest, AnInstanceTakenOverWhileItsConnectionWasBrokenStopsActing) {
   // PostgreSQL: the server ends the acting service's lock session (as a broken network would), and
-  // a second service of the same instance takes over and resumes the task. The first one finds the
+  // a second service of the same instance (another cell's, configured alike) takes over and resumes the task. The first one finds the
   // instance taken at its next check: it stops acting, says so and exits 1.
   std::string why;
   auto pg = hc::testing::PostgresServer::start(why);
