@@ -56,6 +56,9 @@ hrc_add_tool(hrc-collab
     src/tools/msrc12_report.cpp
     src/tools/cmd_tasks.cpp
   LINK hrc::collaboration_core hrc_collaboration_learned)
+# The task store's command alone (hrc collab tasks): no libtorch to load at start.
+hrc_add_tool(hrc-collab-tasks SOURCES src/tools/tasks_main.cpp src/tools/cmd_tasks.cpp src/tools/cli_common.cpp
+  LINK hrc::collaboration_core)
 
 foreach(t dtw detection acceptance rearm authoring persistence store instance_lock msrc12 teach tracking)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
@@ -64,8 +67,9 @@ endforeach()
 # The evaluation tool as a user runs it.
 hrc_add_test(test_collab_cli SOURCES tests/test_collab_cli.cpp LINK hrc::collaboration_core TIMEOUT 120)
 if(HRC_BUILD_TESTS)
-  target_compile_definitions(test_collab_cli PRIVATE HRC_COLLAB_TOOL="$<TARGET_FILE:hrc-collab>")
-  add_dependencies(test_collab_cli hrc-collab)
+  target_compile_definitions(test_collab_cli PRIVATE HRC_COLLAB_TOOL="$<TARGET_FILE:hrc-collab>"
+                                                     HRC_COLLAB_TASKS_TOOL="$<TARGET_FILE:hrc-collab-tasks>")
+  add_dependencies(test_collab_cli hrc-collab hrc-collab-tasks)
 endif()
 
 # The store shared by two simulated machines (network namespaces; needs root and iproute2).

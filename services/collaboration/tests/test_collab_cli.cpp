@@ -30,8 +30,8 @@ struct Run {
   std::string output;  // stdout and stderr
 };
 
-Run run_tool(const std::string& args) {
-  const std::string cmd = std::string("'") + HRC_COLLAB_TOOL + "' " + args + " 2>&1";
+Run run_exe(const std::string& exe, const std::string& args) {
+  const std::string cmd = "'" + exe + "' " + args + " 2>&1";
   Run r{-1, {}};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -41,6 +41,10 @@ Run run_tool(const std::string& args) {
   r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
 }
+
+Run run_tool(const std::string& args) { return run_exe(HRC_COLLAB_TOOL, args); }
+/// hrc-collab-tasks: hrc-collab tasks without the evaluation's libraries.
+Run run_tasks(const std::string& args) { return run_exe(HRC_COLLAB_TASKS_TOOL, args); }
 
 class CollabCliTest : public ::testing::Test {
  protected:
@@ -189,14 +193,17 @@ struct TasksDir {
     std::ofstream(task_file) << hrc::collaboration::task_to_json(hrc::collaboration::testing::make_task());
   }
   ~TasksDir() { std::filesystem::remove_all(dir); }
-  Run tasks(const std::string& args) const { return run_tool("tasks " + args + " --database '" + db + "'"); }
+  Run tasks(const std::string& args) const { return run_tasks(args + " --database '" + db + "'"); }
 };
 
 }  // namespace
 
 TEST(CollabCliTasksTest, ImportListShowExportRemove) {
   TasksDir d;
-  auto r = d.tasks("list");
+  auto r = run_tool("tasks list --database '" + d.db + "'");  // hrc-collab tasks is the same command
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("no tasks in " + d.db), std::string::npos) << r.output;
+  r = d.tasks("list");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("no tasks in " + d.db), std::string::npos) << r.output;
   r = d.tasks("import '" + d.task_file.string() + "'");
@@ -315,7 +322,7 @@ TEST(CollabCliTasksTest, CopyMovesTasksProgressAndStateFromSqliteToPostgres) {
   EXPECT_NE(r.output.find("no task named 'nothere'"), std::string::npos) << r.output;
 
   // A store that cannot be reached: exit 1, the location without its password.
-  r = run_tool("tasks list --database 'postgresql://hrc:s3cret@/hrc?host=/nonexistent-socket-dir'");
+  r = run_tasks("list --database 'postgresql://hrc:s3cret@/hrc?host=/nonexistent-socket-dir'");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("postgresql://hrc:***@/hrc"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("s3cret"), std::string::npos) << r.output;
@@ -332,7 +339,7 @@ TEST(CollabCliTasksTest, WhatARunningServiceActsIsNeitherRemovedNorReplacedNorOv
   const std::string running = "pid " + std::to_string(::getpid()) + " on host ";
   for (const std::string& location : {d.db, pg->uri()}) {
     SCOPED_TRACE(location);
-    const auto tasks = [&](const std::string& args) { return run_tool("tasks " + args + " --database '" + location + "'"); };
+    const auto tasks = [&](const std::string& args) { return run_tasks(args + " --database '" + location + "'"); };
     ASSERT_EQ(tasks("import '" + d.task_file.string() + "'").code, 0);
     auto store = hc::TaskStore::open(location, "hrc/collaboration").value();
     ASSERT_TRUE(store.save_progress("assembly", "arm", 2));
@@ -358,8 +365,8 @@ TEST(CollabCliTasksTest, WhatARunningServiceActsIsNeitherRemovedNorReplacedNorOv
 
     // Copying into the store where it runs would overwrite its state.
     const std::string other = (d.dir / ("other_" + std::to_string(location.size()) + ".db")).string();
-    ASSERT_EQ(run_tool("tasks import '" + d.task_file.string() + "' --database '" + other + "'").code, 0);
-    r = run_tool("tasks copy --to '" + location + "' --replace --database '" + other + "'");
+    ASSERT_EQ(run_tasks("import '" + d.task_file.string() + "' --database '" + other + "'").code, 0);
+    r = run_tasks("copy --to '" + location + "' --replace --database '" + other + "'");
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find("instance 'hrc/collaboration' is running on "), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("copying would overwrite its state: stop it first, nothing was copied"), std::string::npos)
