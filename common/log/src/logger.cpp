@@ -18,15 +18,6 @@ Sink& sink_ref() {
 }
 std::atomic<Level> g_level{Level::Info};
 
-std::string iso_time(std::int64_t ns) {
-  const std::time_t secs = static_cast<std::time_t>(ns / 1'000'000'000);
-  std::tm tm{};
-  gmtime_r(&secs, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  return fmt::format("{}.{:03}Z", buf, (ns / 1'000'000) % 1000);
-}
-
 std::string json_escape(std::string_view s) {
   std::string out;
   out.reserve(s.size() + 8);
@@ -96,6 +87,15 @@ void Logger::write(Level l, std::string_view message) const {
   const Record r{l, name_, message, std::chrono::duration_cast<std::chrono::nanoseconds>(now).count()};
   std::lock_guard<std::mutex> lock(g_mutex);
   sink_ref()(r);
+}
+
+std::string iso_time(std::int64_t ns) {
+  const std::time_t secs = static_cast<std::time_t>(ns / 1'000'000'000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  return fmt::format("{}.{:03}Z", buf, (ns / 1'000'000) % 1000);
 }
 
 }  // namespace hrc::log

@@ -133,15 +133,6 @@ struct Twin {
   bool told{false};
 };
 
-std::string iso_time(std::int64_t ns) {
-  const std::time_t t = static_cast<std::time_t>(ns / 1'000'000'000);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 std::string host_name() {
   char host[256] = "?";
   (void)gethostname(host, sizeof host - 1);
@@ -237,7 +228,7 @@ class Runner {
       const bool live = t.beats >= 1 && now - t.last < fresh && t.state != ServiceState::SERVICE_FINALIZED &&
                         t.state != ServiceState::SERVICE_ERROR;
       if (!live) continue;
-      const std::string who = "pid " + std::to_string(t.pid) + " on host " + t.host + ", started " + iso_time(t.started_ns);
+      const std::string who = "pid " + std::to_string(t.pid) + " on host " + t.host + ", started " + log::iso_time(t.started_ns);
       const auto& dds = node_.participant().config();
       const bool older = t.started_ns < started_ns_ || (t.started_ns == started_ns_ && incarnation < incarnation_);
       if (older)

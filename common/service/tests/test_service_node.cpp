@@ -67,72 +67,40 @@ TEST(ServiceRun, FailedActivationIsRuntimeFailure) {
   EXPECT_EQ(p.wait(15s), hrc::service::exit_code::kRuntimeFailure);
 }
 
-TEST(ServiceRun, ReadyOnlyWhenMatchedHeartbeatsAndCleanStop) {
-  const int domain = hrc::testing::unique_domain_id(5);
-  auto cfg = hrc::comm::config_from_environment().value();
-  cfg.domain_id = domain;
-  cfg.vendor = hrc::comm::Vendor::FastDds;  // watch a Cyclone service from Fast DDS
-  auto part = hrc::comm::Participant::create(cfg).value();
-  std::mutex m;
-  std::vector<Heartbeat> beats;
-  auto hb = part->create_subscriber<Heartbeat>("system/heartbeat", hrc::comm::qos::state_latched(),
-      [&](const Heartbeat& h, const hrc::comm::SampleInfo&) {
-        std::lock_guard<std::mutex> lock(m);
-        beats.push_back(h);
-      }).value();
-  auto last_state = [&] {
-    std::lock_guard<std::mutex> lock(m);
-    return beats.empty() ? ServiceState::SERVICE_UNKNOWN : beats.back().state;
-  };
-
-  ChildProcess svc({HRC_EXAMPLE_SERVICE, "--heartbeat-hz", "20", "--name", "example_1"}, env(domain));
-  ASSERT_TRUE(hrc::comm::wait_until([&] { return last_state() == ServiceState::SERVICE_INACTIVE; }, 15s))
-      << "no INACTIVE heartbeat while nobody reads example/count\n" << svc.transcript();
-  std::atomic<int> counted{0};
-  auto reader = part->create_subscriber<hrc_bench::msg::Blob>("example/count", hrc::comm::qos::event(),
-      [&](const hrc_bench::msg::Blob&, const hrc::comm::SampleInfo&) { ++counted; }).value();
-  ASSERT_TRUE(hrc::comm::wait_until([&] { return last_state() == ServiceState::SERVICE_ACTIVE; }, 15s)) << svc.transcript();
-  EXPECT_TRUE(hrc::comm::wait_until([&] { return counted > 3; }, 10s));
-  {
-    std::lock_guard<std::mutex> lock(m);
-    EXPECT_EQ(beats.back().name, "example_1");
-    const auto id = hrc::service::service_id("example_1");
-    EXPECT_TRUE(std::equal(id.begin(), id.end(), beats.back().service_id.begin()));
-    EXPECT_GT(beats.back().seq, beats.front().seq);
+/// The heartbeats of a test's domain, as a monitor sees them.
+class HeartbeatWatch {
+ public:
+  explicit HeartbeatWatch(int domain, hrc::comm::Vendor vendor = hrc::comm::Vendor::CycloneDds) {
+    auto cfg = hrc::comm::config_from_environment().value();
+    cfg.domain_id = domain;
+    cfg.vendor = vendor;
+    part_ = hrc::comm::Participant::create(cfg).value();
+    sub_.emplace(part_->create_subscriber<Heartbeat>("system/heartbeat", hrc::comm::qos::state_latched(),
+        [this](const Heartbeat& h, const hrc::comm::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(m_);
+          beats_.push_back(h);
+        }).value());
   }
-  svc.kill(SIGTERM);
-  EXPECT_EQ(svc.wait(15s), hrc::service::exit_code::kOk) << svc.transcript();
-  EXPECT_TRUE(hrc::comm::wait_until([&] { return last_state() == ServiceState::SERVICE_FINALIZED; }, 5s));
-}
-
-TEST(ServiceRun, AFaultStopsTheServiceWithRuntimeFailure) {
-  // ServiceNode::fail: the service stops after that tick, says why, and its last heartbeat is ERROR.
-  const int domain = hrc::testing::unique_domain_id(6);
-  auto cfg = hrc::comm::config_from_environment().value();
-  cfg.domain_id = domain;
-  auto part = hrc::comm::Participant::create(cfg).value();
-  std::mutex m;
-  std::vector<ServiceState> states;
-  auto hb = part->create_subscriber<Heartbeat>("system/heartbeat", hrc::comm::qos::state_latched(),
-      [&](const Heartbeat& h, const hrc::comm::SampleInfo&) {
-        std::lock_guard<std::mutex> lock(m);
-        states.push_back(h.state);
-      }).value();
-  auto reader = part->create_subscriber<hrc_bench::msg::Blob>("example/count", hrc::comm::qos::event(),
-      [](const hrc_bench::msg::Blob&, const hrc::comm::SampleInfo&) {}).value();
-  ChildProcess svc({"/bin/sh", "-c", std::string("exec ") + HRC_EXAMPLE_SERVICE + " --set example.fail_at_count=5 2>&1"},
-                   env(domain));
-  for (const auto until = std::chrono::steady_clock::now() + 20s; !svc.wait(0ms) && std::chrono::steady_clock::now() < until;)
-    svc.read_line(200ms);
-  while (svc.read_line(200ms)) {
+  hrc::comm::Participant& participant() { return *part_; }
+  /// The last heartbeat received (a default one, state UNKNOWN, before any).
+  Heartbeat last() const {
+    std::lock_guard<std::mutex> lock(m_);
+    return beats_.empty() ? Heartbeat{} : beats_.back();
   }
-  EXPECT_EQ(svc.wait(0ms), hrc::service::exit_code::kRuntimeFailure) << svc.transcript();
-  EXPECT_NE(svc.transcript().find("stopping on a fault: example fault at count 5"), std::string::npos) << svc.transcript();
-  EXPECT_TRUE(hrc::comm::wait_until([&] {
-    std::lock_guard<std::mutex> lock(m);
-    return !states.empty() && states.back() == ServiceState::SERVICE_ERROR;
-  }, 5s)) << "the last heartbeat says ERROR";
-}
+  std::uint64_t first_seq() const {
+    std::lock_guard<std::mutex> lock(m_);
+    return beats_.empty() ? 0 : beats_.front().seq;
+  }
+  bool wait_state(ServiceState s, std::chrono::milliseconds timeout) const {
+    return hrc::comm::wait_until([&] { return last().state == s; }, timeout);
+  }
+
+ private:
+  std::shared_ptr<hrc::comm::Participant> part_;
+  mutable std::mutex m_;
+  std::vector<Heartbeat> beats_;
+  std::optional<hrc::comm::Subscriber<Heartbeat>> sub_;
+};
 
 /// Reads a child's output until it exits or `timeout` passes; its exit status if it exited.
 std::optional<int> run_out(ChildProcess& p, std::chrono::milliseconds timeout) {
@@ -143,45 +111,62 @@ std::optional<int> run_out(ChildProcess& p, std::chrono::milliseconds timeout) {
   return p.wait(0ms);
 }
 
-/// The example service with its log; `twin_wait_s` is how long it looks for a twin before it works.
-ChildProcess logged_example(const std::string& name, const std::string& vendor, int domain, double twin_wait_s = 1.0) {
+/// The example service with these arguments and its log (stderr too).
+ChildProcess logged_example(const std::string& args, const std::string& vendor, int domain) {
   auto e = env(domain);
   e.back() = "HRC_DDS=" + vendor;
-  return ChildProcess({"/bin/sh", "-c", std::string("exec ") + HRC_EXAMPLE_SERVICE + " --heartbeat-hz 10 --name " + name +
-                                            " --set service.twin_wait_s=" + std::to_string(twin_wait_s) + " 2>&1"},
-                      e);
+  return ChildProcess({"/bin/sh", "-c", std::string("exec ") + HRC_EXAMPLE_SERVICE + " " + args + " 2>&1"}, e);
+}
+
+TEST(ServiceRun, ReadyOnlyWhenMatchedHeartbeatsAndCleanStop) {
+  const int domain = hrc::testing::unique_domain_id(5);
+  HeartbeatWatch watch(domain, hrc::comm::Vendor::FastDds);  // watch a Cyclone service from Fast DDS
+  ChildProcess svc({HRC_EXAMPLE_SERVICE, "--heartbeat-hz", "20", "--name", "example_1"}, env(domain));
+  ASSERT_TRUE(watch.wait_state(ServiceState::SERVICE_INACTIVE, 15s))
+      << "no INACTIVE heartbeat while nobody reads example/count\n" << svc.transcript();
+  std::atomic<int> counted{0};
+  auto reader = watch.participant().create_subscriber<hrc_bench::msg::Blob>("example/count", hrc::comm::qos::event(),
+      [&](const hrc_bench::msg::Blob&, const hrc::comm::SampleInfo&) { ++counted; }).value();
+  ASSERT_TRUE(watch.wait_state(ServiceState::SERVICE_ACTIVE, 15s)) << svc.transcript();
+  EXPECT_TRUE(hrc::comm::wait_until([&] { return counted > 3; }, 10s));
+  const Heartbeat last = watch.last();
+  EXPECT_EQ(last.name, "example_1");
+  const auto id = hrc::service::service_id("example_1");
+  EXPECT_TRUE(std::equal(id.begin(), id.end(), last.service_id.begin()));
+  EXPECT_GT(last.seq, watch.first_seq());
+  EXPECT_EQ(last.pid, static_cast<std::uint32_t>(svc.pid()));
+  EXPECT_NE(last.incarnation, 0u);
+  EXPECT_GT(last.started_ns, 0);
+  EXPECT_FALSE(last.host.empty());
+  svc.kill(SIGTERM);
+  EXPECT_EQ(svc.wait(15s), hrc::service::exit_code::kOk) << svc.transcript();
+  EXPECT_TRUE(watch.wait_state(ServiceState::SERVICE_FINALIZED, 5s));
+}
+
+TEST(ServiceRun, AFaultStopsTheServiceWithRuntimeFailure) {
+  // ServiceNode::fail: the service stops after that tick, says why, and its last heartbeat is ERROR.
+  const int domain = hrc::testing::unique_domain_id(6);
+  HeartbeatWatch watch(domain);
+  auto reader = watch.participant().create_subscriber<hrc_bench::msg::Blob>("example/count", hrc::comm::qos::event(),
+      [](const hrc_bench::msg::Blob&, const hrc::comm::SampleInfo&) {}).value();
+  auto svc = logged_example("--set example.fail_at_count=5", "cyclonedds", domain);
+  EXPECT_EQ(run_out(svc, 20s), hrc::service::exit_code::kRuntimeFailure) << svc.transcript();
+  EXPECT_NE(svc.transcript().find("stopping on a fault: example fault at count 5"), std::string::npos) << svc.transcript();
+  EXPECT_TRUE(watch.wait_state(ServiceState::SERVICE_ERROR, 5s)) << "the last heartbeat says ERROR";
 }
 
 TEST(ServiceRun, ASecondProcessUnderTheSameNameStopsBeforeItStartsWork) {
   // A service started again while it still runs (here on the other DDS vendor): the new process
   // exits 1 naming the running one, which goes on.
   const int domain = hrc::testing::unique_domain_id(7);
-  auto cfg = hrc::comm::config_from_environment().value();
-  cfg.domain_id = domain;
-  auto part = hrc::comm::Participant::create(cfg).value();
-  std::mutex m;
-  std::vector<Heartbeat> beats;
-  auto hb = part->create_subscriber<Heartbeat>("system/heartbeat", hrc::comm::qos::state_latched(),
-      [&](const Heartbeat& h, const hrc::comm::SampleInfo&) {
-        std::lock_guard<std::mutex> lock(m);
-        beats.push_back(h);
-      }).value();
-  auto first = logged_example("twin_1", "cyclonedds", domain);
-  ASSERT_TRUE(hrc::comm::wait_until([&] {
-    std::lock_guard<std::mutex> lock(m);
-    return !beats.empty();
-  }, 15s)) << first.transcript();
-  {
-    std::lock_guard<std::mutex> lock(m);
-    EXPECT_EQ(beats.back().pid, static_cast<std::uint32_t>(first.pid()));
-    EXPECT_NE(beats.back().incarnation, 0u);
-    EXPECT_GT(beats.back().started_ns, 0);
-    EXPECT_FALSE(beats.back().host.empty());
-  }
+  HeartbeatWatch watch(domain);
+  auto first = logged_example("--heartbeat-hz 10 --name twin_1", "cyclonedds", domain);
+  ASSERT_TRUE(hrc::comm::wait_until([&] { return watch.last().pid == static_cast<std::uint32_t>(first.pid()); }, 15s))
+      << first.transcript();
 
   // It looks for a twin for 3 s before it works: discovery across vendors on a loaded machine
   // (the whole suite running) can take over 1 s, the default.
-  auto second = logged_example("twin_1", "fastdds", domain, 3.0);
+  auto second = logged_example("--heartbeat-hz 10 --name twin_1 --set service.twin_wait_s=3", "fastdds", domain);
   EXPECT_EQ(run_out(second, 15s), hrc::service::exit_code::kRuntimeFailure) << second.transcript();
   EXPECT_NE(second.transcript().find("another process runs as service 'twin_1' in domain " + std::to_string(domain) +
                                      ", namespace 'hrc' (pid " + std::to_string(first.pid()) + " on host "),
@@ -190,14 +175,10 @@ TEST(ServiceRun, ASecondProcessUnderTheSameNameStopsBeforeItStartsWork) {
             std::string::npos) << second.transcript();
   EXPECT_EQ(second.transcript().find("started on"), std::string::npos) << "it never started work\n" << second.transcript();
 
-  std::uint64_t seq = 0;
-  {
-    std::lock_guard<std::mutex> lock(m);
-    seq = beats.back().seq;
-  }
+  const std::uint64_t seq = watch.last().seq;
   EXPECT_TRUE(hrc::comm::wait_until([&] {
-    std::lock_guard<std::mutex> lock(m);
-    return beats.back().seq > seq + 3 && beats.back().pid == static_cast<std::uint32_t>(first.pid());
+    const Heartbeat b = watch.last();
+    return b.seq > seq + 3 && b.pid == static_cast<std::uint32_t>(first.pid());
   }, 5s)) << "the first one goes on";
   EXPECT_FALSE(first.wait(0ms)) << first.transcript();
 }
@@ -206,8 +187,8 @@ TEST(ServiceRun, OfTwoProcessesStartedTogetherUnderOneNameExactlyOneRuns) {
   // Each announces itself before it looks for a twin, so the one started later stops before it
   // works; if discovery is slower than that, at the first heartbeat after.
   const int domain = hrc::testing::unique_domain_id(8);
-  auto a = logged_example("twin_2", "cyclonedds", domain);
-  auto b = logged_example("twin_2", "cyclonedds", domain);
+  auto a = logged_example("--heartbeat-hz 10 --name twin_2", "cyclonedds", domain);
+  auto b = logged_example("--heartbeat-hz 10 --name twin_2", "cyclonedds", domain);
   std::optional<int> sa, sb;
   for (const auto until = std::chrono::steady_clock::now() + 15s; !sa && !sb && std::chrono::steady_clock::now() < until;) {
     a.read_line(50ms);

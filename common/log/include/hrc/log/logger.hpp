@@ -31,6 +31,8 @@ Sink text_sink();
 Sink json_sink();
 /// HRC_LOG_FORMAT=json selects the JSON sink, HRC_LOG_LEVEL=debug|info|warn|error the threshold.
 void configure_from_environment();
+/// A wall-clock time (ns since the epoch) as the log writes it: 2026-12-22T04:12:37.123Z.
+std::string iso_time(std::int64_t ns);
 void set_level(Level min);
 Level level();
 
