@@ -471,8 +471,9 @@ hc::Vec9 xy(double x, double y) {
   v(1) = y;
   return v;
 }
-hc::Msrc12LibraryEntry entry(const char* person, int gesture, std::vector<std::pair<double, double>> pts) {
-  hc::Msrc12LibraryEntry e{person, gesture, {}};
+hc::Msrc12LibraryEntry entry(const char* person, int gesture, std::vector<std::pair<double, double>> pts,
+                             const char* sequence = "") {
+  hc::Msrc12LibraryEntry e{person, gesture, {}, sequence};
   for (auto [x, y] : pts) e.frames.push_back(xy(x, y));
   return e;
 }
@@ -499,6 +500,26 @@ TEST(Msrc12LibraryTest, NearestRepetitionsOfOtherPersonsOfTheSameGesture) {
   EXPECT_NEAR(all[2][0].y(), 0.5, 1e-12);
   EXPECT_TRUE(hc::nearest_library_curves(lib, 1, "A", proj, own, 0).empty());
   EXPECT_TRUE(hc::nearest_library_curves(lib, 3, "A", proj, own, 5).empty());
+}
+
+TEST(Msrc12LibraryTest, TheUsersOtherSessionsAreTheirRepetitionsInOtherSequences) {
+  // Person A authored gesture 1 in sequences A1 (the author), A2 (acted) and A3, A4 (other
+  // sessions). Distances as above: A3 shifted by 0.1 (0.05), A4 by 0.5 (0.25). The author's and the
+  // acted sequence's repetitions, other persons' and other gestures' are never offered.
+  hc::Msrc12Library lib;
+  lib.entries = {entry("A", 1, {{0, 0}, {1, 0}, {2, 0}}, "A1"),       entry("A", 1, {{0, 0}, {1, 0}, {2, 0}}, "A2"),
+                 entry("A", 1, {{0, 0.5}, {1, 0.5}, {2, 0.5}}, "A4"), entry("B", 1, {{0, 0}, {1, 0}, {2, 0}}, "B1"),
+                 entry("A", 2, {{0, 0}, {1, 0}, {2, 0}}, "A5"),       entry("A", 1, {{0, 0.1}, {1, 0.1}, {2, 0.1}}, "A3")};
+  hc::PcaProjection proj;
+  proj.p(0, 0) = proj.p(1, 1) = 1.0;
+  const std::vector<std::vector<hc::Vec2>> own{{{0, 0}, {1, 0}, {2, 0}}};
+  const auto all = hc::nearest_own_curves(lib, 1, "A", "A1", "A2", proj, own, 10);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_NEAR(all[0][0].y(), 0.1, 1e-12);  // A3 first
+  EXPECT_NEAR(all[1][0].y(), 0.5, 1e-12);
+  EXPECT_EQ(hc::nearest_own_curves(lib, 1, "A", "A1", "A2", proj, own, 1).size(), 1u);
+  EXPECT_TRUE(hc::nearest_own_curves(lib, 1, "A", "A1", "A2", proj, own, 0).empty());
+  EXPECT_TRUE(hc::nearest_own_curves(lib, 1, "C", "C1", "C2", proj, own, 5).empty());
 }
 
 TEST(Msrc12LibraryTest, EntriesAreTheAuthoredTriggerRepetitions) {

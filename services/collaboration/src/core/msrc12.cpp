@@ -372,6 +372,7 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
     positions.trigger_map.reset();
     positions.trigger_fusion = mapped.trigger_fusion = false;
     mapped.library_templates = 0;
+    mapped.own_templates = 0;
     mapped.trigger.a *= pr_in.fusion_extra_a_factor;
     for (auto& [g, av] : mapped.a_per_gesture) av *= pr_in.fusion_extra_a_factor;
     auto base = evaluate_pair(author_in, act_in, positions, expect_anchor, progress);
@@ -424,9 +425,14 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
     if (pr.library && pr.library_templates > 0)
       extra = nearest_library_curves(*pr.library, author.gesture, author.person, f.projection, f.curves,
                                      pr.library_templates);
+    std::vector<std::vector<Vec2>> earlier;  // the user's other sessions of the gesture
+    if (pr.own_library && pr.own_templates > 0)
+      earlier = nearest_own_curves(*pr.own_library, author.gesture, author.person, author.id, act.id, f.projection,
+                                   f.curves, pr.own_templates);
     used = f;
     auto d = std::make_unique<TriggerDetector>(f.projection, std::move(f.curves), pr.trigger, clip.rate_hz);
     for (auto& c : extra) d->add_template(std::move(c), pr.library_eps_factor);
+    for (auto& c : earlier) d->add_template(std::move(c), pr.own_eps_factor);
     if (pr.trigger.expect_max_score > 0.0) d->expect(period / static_cast<double>(ranges.size()), anchor);
     return d;
   };

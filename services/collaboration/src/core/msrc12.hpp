@@ -106,6 +106,13 @@ struct Msrc12Protocol {
   std::shared_ptr<const Msrc12Library> library;
   std::size_t library_templates{0};  ///< at most this many other persons' repetitions per group
   double library_eps_factor{0.8};    ///< eps (and end gate) of a library template = this x the rule's
+  /// The user's other sessions (beyond the paper; nearest_own_curves): repetitions the author's
+  /// person authored of the same gesture in other sequences (not the acted one), offered as extra
+  /// templates, as a user would author a gesture once and keep its examples. Off unless set and
+  /// own_templates > 0.
+  std::shared_ptr<const Msrc12Library> own_library;
+  std::size_t own_templates{0};  ///< at most this many of the person's other repetitions per group
+  double own_eps_factor{1.0};    ///< eps (and end gate) of such a template = this x the rule's
   /// Self-calibrated threshold (beyond the paper; needs >= 2 templates): a is multiplied by
   /// clamp(s / self_target, 1 / self_cap, self_cap), s = msrc12_self_score of the authored
   /// repetitions, so the threshold is set where a held-out authored repetition scores

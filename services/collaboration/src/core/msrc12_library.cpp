@@ -16,13 +16,29 @@ Result<Msrc12Library> build_msrc12_library(const std::vector<const Msrc12Sequenc
     const auto features = msrc12_trigger_features(centred, pr);
     if (!features) return features.error();
     for (const auto& rg : msrc12_template_ranges(*features, s->action_points, pr)) {
-      Msrc12LibraryEntry e{s->person, s->gesture, {}};
+      Msrc12LibraryEntry e{s->person, s->gesture, {}, s->id};
       for (std::size_t i = rg.begin; i < rg.end; ++i) e.frames.push_back(features->frames[i].v);
       lib.entries.push_back(std::move(e));
     }
   }
   return lib;
 }
+
+namespace {
+
+/// The entry projected, and its length-normalised DTW distance to the nearest own template.
+std::pair<std::vector<Vec2>, double> projected(const Msrc12LibraryEntry& e, const PcaProjection& projection,
+                                               const std::vector<std::vector<Vec2>>& own) {
+  std::vector<Vec2> c;
+  c.reserve(e.frames.size());
+  for (const auto& v : e.frames) c.push_back(projection.project(v));
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& o : own)
+    if (!o.empty()) d = std::min(d, dtw_distance(c, o) / static_cast<double>(c.size() + o.size()));
+  return {std::move(c), d};
+}
+
+}  // namespace
 
 std::vector<std::vector<Vec2>> nearest_library_curves(const Msrc12Library& library, int gesture,
                                                       const std::string& exclude_person,
@@ -33,12 +49,7 @@ std::vector<std::vector<Vec2>> nearest_library_curves(const Msrc12Library& libra
   std::map<std::string, Best> per_person;
   for (const auto& e : library.entries) {
     if (e.gesture != gesture || e.person == exclude_person || e.frames.size() < 2) continue;
-    std::vector<Vec2> c;
-    c.reserve(e.frames.size());
-    for (const auto& v : e.frames) c.push_back(projection.project(v));
-    double d = std::numeric_limits<double>::infinity();
-    for (const auto& o : own)
-      if (!o.empty()) d = std::min(d, dtw_distance(c, o) / static_cast<double>(c.size() + o.size()));
+    auto [c, d] = projected(e, projection, own);
     auto& b = per_person[e.person];
     if (d < b.d) { b.d = d; b.curve = std::move(c); }
   }
@@ -47,6 +58,21 @@ std::vector<std::vector<Vec2>> nearest_library_curves(const Msrc12Library& libra
   std::stable_sort(order.begin(), order.end(), [](const Best* x, const Best* y) { return x->d < y->d; });
   std::vector<std::vector<Vec2>> out;
   for (std::size_t i = 0; i < order.size() && i < m; ++i) out.push_back(order[i]->curve);
+  return out;
+}
+
+std::vector<std::vector<Vec2>> nearest_own_curves(const Msrc12Library& library, int gesture, const std::string& person,
+                                                  const std::string& author, const std::string& act,
+                                                  const PcaProjection& projection,
+                                                  const std::vector<std::vector<Vec2>>& own, std::size_t m) {
+  if (m == 0 || own.empty()) return {};
+  std::vector<std::pair<std::vector<Vec2>, double>> found;
+  for (const auto& e : library.entries)
+    if (e.gesture == gesture && e.person == person && e.sequence != author && e.sequence != act && e.frames.size() >= 2)
+      found.push_back(projected(e, projection, own));
+  std::stable_sort(found.begin(), found.end(), [](const auto& x, const auto& y) { return x.second < y.second; });
+  std::vector<std::vector<Vec2>> out;
+  for (std::size_t i = 0; i < found.size() && i < m; ++i) out.push_back(std::move(found[i].first));
   return out;
 }
 

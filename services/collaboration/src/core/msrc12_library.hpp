@@ -18,6 +18,7 @@ struct Msrc12LibraryEntry {
   std::string person;
   int gesture{0};
   std::vector<Vec9> frames;  ///< one authored repetition, in the protocol's trigger features
+  std::string sequence;      ///< the sequence it was authored in
 };
 
 struct Msrc12Library {
@@ -37,5 +38,13 @@ std::vector<std::vector<Vec2>> nearest_library_curves(const Msrc12Library& libra
                                                       const std::string& exclude_person,
                                                       const PcaProjection& projection,
                                                       const std::vector<std::vector<Vec2>>& own, std::size_t m);
+
+/// Up to m repetitions of `gesture` that `person` authored in other sequences (neither `author`
+/// nor `act`): the user's own earlier sessions of the gesture. Projected with `projection`, the m
+/// with the lowest length-normalised DTW distance to the group's own templates (nearest first).
+std::vector<std::vector<Vec2>> nearest_own_curves(const Msrc12Library& library, int gesture, const std::string& person,
+                                                  const std::string& author, const std::string& act,
+                                                  const PcaProjection& projection,
+                                                  const std::vector<std::vector<Vec2>>& own, std::size_t m);
 
 }  // namespace hrc::collaboration

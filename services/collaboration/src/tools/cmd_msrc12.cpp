@@ -21,8 +21,8 @@
 namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--confirm-score", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-rearm", "--tune-confirm-gain", "--tune-confirm-score", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses"});
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--own", "--own-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--confirm-score", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-own", "--tune-rearm", "--tune-confirm-gain", "--tune-confirm-score", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -60,6 +60,13 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --library-eps F: eps and end-gate limit of a library template = F x the rule's, (0, 2] (default 0.8)\n"
            "  --tune-library: with --tune, also choose it on train, last (after per-gesture a, --tune-adapt,\n"
            "    --tune-relative, --tune-expect): off or M 1 / 2 / 4 x F 0.6 / 0.8 / 1\n"
+           "  [--own M [--own-eps F]] [--tune-own]\n"
+           "  --own M: the user's other sessions, 0 = off: each group also gets the M repetitions of its\n"
+           "    gesture that the same person authored in other sequences (never the acted one) nearest (DTW)\n"
+           "    to its own templates, [0, 10]\n"
+           "  --own-eps F: eps and end-gate limit of such a template = F x the rule's, (0, 2] (default 1)\n"
+           "  --tune-own: with --tune, also choose it on train, after --tune-library: off or M 1 / 2 / 3 / 5\n"
+           "    x F 0.6 / 0.8 / 1\n"
            "  [--act-after J] (--within: act only after action point J (0-based), or the last authored one if\n"
            "    later, so runs with different --templates act on the same repetitions; [0, 20], default 0)\n"
            "  [--self-target T [--self-cap C]] [--tune-self]\n"
@@ -174,6 +181,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double expect_cycles = static_cast<double>(proto.trigger.expect_cycles);
   double norm_centre = proto.trigger_normalise_centre ? 1.0 : 0.0;
   double library = static_cast<double>(proto.library_templates);
+  double own = static_cast<double>(proto.own_templates);
   double user_cycles = static_cast<double>(proto.progress_user_cycles);
   double act_after = static_cast<double>(proto.within_act_after);
   if (!read_numbers({NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
@@ -199,6 +207,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                     NumFlag{"--expect-tempo", &proto.trigger.expect_tempo_gain, 0, 1},
                     NumFlag{"--progress-user-tempo", &proto.progress_user_tempo, 0, 1}, NumFlag{"--progress-user-cycles", &user_cycles, 1, 20},
                     NumFlag{"--library", &library, 0, 10}, NumFlag{"--library-eps", &proto.library_eps_factor, 1e-6, 2},
+                    NumFlag{"--own", &own, 0, 10}, NumFlag{"--own-eps", &proto.own_eps_factor, 1e-6, 2},
                     NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                     NumFlag{"--rearm-overlap", &proto.trigger.rearm_overlap, 0, 0.9},
                     NumFlag{"--confirm-gain", &proto.trigger.confirm_min_gain, 0, 0.5},
@@ -213,6 +222,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.trigger.adapt_max = static_cast<int>(adapt);
   proto.trigger.expect_cycles = static_cast<int>(expect_cycles);
   proto.library_templates = static_cast<std::size_t>(library);
+  proto.own_templates = static_cast<std::size_t>(own);
   proto.progress_user_cycles = static_cast<std::size_t>(user_cycles);
   proto.within_act_after = static_cast<std::size_t>(act_after);
   proto.teach_misses = a->has("--teach-misses");

@@ -188,6 +188,18 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
     std::cerr << "gesture library: " << lib->entries.size() << " repetitions of " << train_persons.size() << " train persons\n";
     proto.library = std::make_shared<const Msrc12Library>(std::move(*lib));
   }
+  if (proto.own_templates > 0 || a.has("--tune-own")) {  // every person's authored repetitions
+    Msrc12Protocol positions = proto;
+    positions.trigger_map.reset();
+    positions.trigger_map_by_person.clear();
+    positions.trigger_map_by_sequence.clear();
+    std::vector<const Msrc12Sequence*> all;
+    for (const auto& s : seqs) all.push_back(&s);
+    auto lib = build_msrc12_library(all, positions);
+    if (!lib) return lib.error();
+    std::cerr << "the users' other sessions: " << lib->entries.size() << " authored repetitions\n";
+    proto.own_library = std::make_shared<const Msrc12Library>(std::move(*lib));
+  }
   const auto cap = static_cast<std::size_t>(max_pairs);
   if (train.size() > cap) train.resize(cap);
   if (test.size() > cap) test.resize(cap);
@@ -305,6 +317,10 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
       tune_grid({{"library_templates", proto.library_templates}},
                 {{"library_templates", {1, 2, 4}, [](auto& p, const auto& v) { p.library_templates = v.template get<std::size_t>(); }},
                  {"library_eps_factor", {0.6, 0.8, 1.0}, [](auto& p, const auto& v) { p.library_eps_factor = v; }}});
+    if (a.has("--tune-own"))  // the user's other sessions, after the library (M = 0: off)
+      tune_grid({{"own_templates", proto.own_templates}},
+                {{"own_templates", {1, 2, 3, 5}, [](auto& p, const auto& v) { p.own_templates = v.template get<std::size_t>(); }},
+                 {"own_eps_factor", {0.6, 0.8, 1.0}, [](auto& p, const auto& v) { p.own_eps_factor = v; }}});
     // Progress: smoothing x the user's tempo (weight w on the mean of the last N acted cycles;
     // w = 0: the authored tempo): lowest mean error on train.
     double best_prog = 1e9;

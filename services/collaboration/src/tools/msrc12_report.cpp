@@ -145,6 +145,7 @@ nlohmann::json protocol_json(const Msrc12Protocol& p) {
           {"template_fraction", p.template_fraction}, {"template_lead_s", p.template_lead_s}, {"author_rep", p.author_rep}, {"templates", p.templates}, {"within_act_after", p.within_act_after}, {"window_s", p.window_s},
           {"monotonic_progress", p.progress.monotonic}, {"progress_exponent", p.progress.sqrt_exponent}, {"progress_smoothing", p.progress.smoothing}, {"progress_user_tempo", p.progress_user_tempo}, {"progress_user_cycles", p.progress_user_cycles}, {"centre_tau_s", p.centre_tau_s}, {"trigger_highpass_tau_s", p.trigger_highpass_tau_s}, {"trigger_normalise_tau_s", p.trigger_normalise_tau_s}, {"trigger_normalise_floor_m", p.trigger_normalise_floor_m}, {"trigger_normalise_centre", p.trigger_normalise_centre}, {"trigger_normalise_reference_m", p.trigger_normalise_reference_m}, {"a_per_gesture", a_per_gesture_json(p)},
           {"library_templates", p.library_templates}, {"library_eps_factor", p.library_eps_factor},
+          {"own_templates", p.own_templates}, {"own_eps_factor", p.own_eps_factor},
           {"self_target", p.self_target}, {"self_cap", p.self_cap}, {"projection_consistency", p.projection_consistency},
           {"trigger_features", p.trigger_map ? (p.trigger_fusion ? "positions and learned embedding, fused" : "learned embedding") : "positions"},
           {"fusion_merge_s", p.fusion_merge_s}, {"fusion_require_both", p.fusion_require_both},
