@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "hrc/log/logger.hpp"
+
 namespace hrc::cli {
 
 void ServiceMonitor::on_heartbeat(const hrc_system::msg::Heartbeat& hb, const comm::SampleInfo& info,
@@ -14,6 +16,14 @@ void ServiceMonitor::on_heartbeat(const hrc_system::msg::Heartbeat& hb, const co
   if (s.last_heartbeat_ns > 0 && hb.seq > s.seq && t > s.last_heartbeat_ns) {
     s.period_s = static_cast<double>(t - s.last_heartbeat_ns) * 1e-9 / static_cast<double>(hb.seq - s.seq);
   }
+  if (s.incarnation != 0 && hb.incarnation != s.incarnation) {
+    ++s.restarts;  // a new process of this service: its seq starts again
+    s.period_s.reset();
+  }
+  s.incarnation = hb.incarnation;
+  s.pid = hb.pid;
+  s.host = hb.host;
+  s.started_ns = hb.started_ns;
   s.service_id = hb.service_id;
   s.name = hb.name;
   s.state = hb.state;
@@ -81,6 +91,10 @@ nlohmann::json to_json(const ServiceView& s) {
                       {"lost", s.lost},
                       {"seq", s.seq},
                       {"uptime_s", s.uptime_s},
+                      {"pid", s.pid},
+                      {"host", s.host},
+                      {"started", s.started_ns > 0 ? nlohmann::json(log::iso_time(s.started_ns)) : nlohmann::json(nullptr)},
+                      {"restarts", s.restarts},
                       {"age_s", s.age_s},
                       {"period_s", s.period_s ? nlohmann::json(*s.period_s) : nlohmann::json(nullptr)}};
   if (s.health) {
@@ -98,7 +112,8 @@ nlohmann::json to_json(const ServiceView& s) {
 std::string format_table(const std::vector<ServiceView>& services, bool with_health) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof line, "%-24s %-12s %10s %9s %8s", "NAME", "STATE", "SEQ", "UPTIME_S", "AGE_S");
+  std::snprintf(line, sizeof line, "%-24s %-12s %10s %9s %8s %8s  %-24s", "NAME", "STATE", "SEQ", "UPTIME_S", "AGE_S",
+                "RESTARTS", "PROCESS");
   out += line;
   if (with_health) {
     std::snprintf(line, sizeof line, " %10s %10s %8s %7s  %s", "IN", "OUT", "DROPPED", "ERRORS", "LAST_ERROR");
@@ -106,8 +121,9 @@ std::string format_table(const std::vector<ServiceView>& services, bool with_hea
   }
   out += "\n";
   for (const auto& s : services) {
-    std::snprintf(line, sizeof line, "%-24s %-12s %10llu %9u %8.1f", s.name.c_str(), display_state(s).c_str(),
-                  static_cast<unsigned long long>(s.seq), s.uptime_s, s.age_s);
+    const std::string process = s.pid ? std::to_string(s.pid) + "@" + s.host : "-";
+    std::snprintf(line, sizeof line, "%-24s %-12s %10llu %9u %8.1f %8u  %-24s", s.name.c_str(), display_state(s).c_str(),
+                  static_cast<unsigned long long>(s.seq), s.uptime_s, s.age_s, s.restarts, process.substr(0, 24).c_str());
     out += line;
     if (with_health && s.health) {
       std::snprintf(line, sizeof line, " %10llu %10llu %8llu %7llu  %s",

@@ -23,6 +23,11 @@ struct ServiceView {
   hrc_system::msg::ServiceState state{};
   std::uint64_t seq{0};
   std::uint32_t uptime_s{0};
+  std::uint32_t pid{0};             ///< the process sending it, on `host`
+  std::string host;
+  std::uint64_t incarnation{0};     ///< random at each start of that process
+  std::int64_t started_ns{0};       ///< its start, wall clock
+  std::uint32_t restarts{0};        ///< new incarnations seen since this tool started watching
   std::int64_t last_heartbeat_ns{0};  ///< wall clock: the writer's source timestamp, else the receive time
   std::optional<double> period_s;     ///< estimated from consecutive heartbeats
   std::optional<hrc_system::msg::Health> health;

@@ -76,6 +76,34 @@ TEST(ServiceMonitorTest, WriterLostMarksServicesWithoutNewerHeartbeat) {
   EXPECT_TRUE(m.snapshot(102 * kS + 3 * kS / 4)[0].lost);
 }
 
+TEST(ServiceMonitorTest, TheProcessAndItsRestartsAreShown) {
+  ServiceMonitor m(2.0);
+  auto hb = heartbeat(7);
+  hb.incarnation = 11;
+  hb.pid = 4711;
+  hb.host = "cell-pc";
+  hb.started_ns = 1'766'361'600 * kS;  // 2025-12-22T00:00:00Z
+  m.on_heartbeat(hb, at(100 * kS), 100 * kS);
+  hb.seq = 8;
+  m.on_heartbeat(hb, at(100 * kS + kS / 2), 100 * kS + kS / 2);
+  EXPECT_EQ(m.snapshot(101 * kS)[0].restarts, 0u);
+  EXPECT_TRUE(m.snapshot(101 * kS)[0].period_s);
+  hb.seq = 1;  // a new process: its seq starts again
+  hb.incarnation = 12;
+  hb.pid = 4800;
+  m.on_heartbeat(hb, at(103 * kS), 103 * kS);
+  const auto s = m.snapshot(103 * kS);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].restarts, 1u);
+  EXPECT_FALSE(s[0].period_s) << "not estimated across two processes";
+  const auto j = hrc::cli::to_json(s[0]);
+  EXPECT_EQ(j["pid"], 4800);
+  EXPECT_EQ(j["host"], "cell-pc");
+  EXPECT_EQ(j["started"], "2025-12-22T00:00:00.000Z");
+  EXPECT_EQ(j["restarts"], 1);
+  EXPECT_NE(hrc::cli::format_table(s, false).find("4800@cell-pc"), std::string::npos) << hrc::cli::format_table(s, false);
+}
+
 TEST(ServiceMonitorTest, JsonAndTableCarryHealth) {
   ServiceMonitor m(2.0);
   m.on_heartbeat(heartbeat(1), at(100 * kS), 100 * kS);
