@@ -372,6 +372,7 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
       moved = true;
       HRC_LOG_INFO(log(), "{}: group {} '{}' ({}) active at t={:.3f}", a->robot, a->group, a->name, to_string(a->type), a->time);
       publish_state("group " + std::to_string(a->group) + " '" + a->name + "' active (" + a->robot + ")");
+      publish_position(a->robot, a->group, 0.0, a->time);
     } else if (const auto* tf = std::get_if<TriggerFired>(&e)) {
       msg::TriggerFired out;
       out.header = {to_time(tf->time), "", name()};
@@ -387,16 +388,7 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
         moved = true;
         saved = {sp->group, sp->progress};
       }
-      const auto ri = find_robot(task, sp->robot);
-      msg::SyncProgress out;
-      out.robot_id = robot_id(sp->robot);
-      out.header = {to_time(sp->time), "", name()};
-      out.task_id = bounded(task.name, 64);
-      out.step_index = static_cast<std::uint32_t>(sp->group);
-      out.step_count = ri ? static_cast<std::uint32_t>(task.robots[*ri].full_sequence(task.clip.size()).size()) : 0;
-      out.progress = static_cast<float>(sp->progress);
-      out.waiting_for_human = true;
-      if (progress_pub_->publish(out)) count_out();
+      publish_position(sp->robot, sp->group, sp->progress, sp->time);
     } else if (const auto* rc = std::get_if<RobotCommand>(&e)) {
       hrc_robot::msg::RobotCommand out;
       out.header = {to_time(rc->time), bounded(rc->command, 64), name()};
@@ -425,9 +417,35 @@ void CollaborationNode::handle_events(const std::vector<Event>& events) {
         all = all && cg[r] >= task.robots[r].full_sequence(task.clip.size()).size();
       if (all) phase_ = msg::TaskPhase::TASK_SUCCEEDED;
       publish_state("robot " + done->robot + " completed the task");
+      publish_position(done->robot, std::numeric_limits<std::size_t>::max(), 1.0, done->time);
     }
   }
   if (moved) post_position();
+}
+
+void CollaborationNode::publish_position(const std::string& robot, std::size_t group, double progress,
+                                         std::optional<double> time) {
+  const auto& task = session_->task();
+  const auto ri = find_robot(task, robot);
+  if (!ri) return;
+  const auto full = task.robots[*ri].full_sequence(task.clip.size());
+  const bool done = group >= full.size();
+  msg::SyncProgress out;
+  out.robot_id = static_cast<std::int32_t>(*ri);
+  out.header = {time ? to_time(*time) : now(), "", name()};
+  out.task_id = bounded(task.name, 64);
+  out.step_index = static_cast<std::uint32_t>(done ? full.size() : group);
+  out.step_count = static_cast<std::uint32_t>(full.size());
+  out.progress = static_cast<float>(done ? 1.0 : progress);
+  out.waiting_for_human = !done && full[group].type == GroupType::Trigger;
+  if (progress_pub_->publish(out)) count_out();
+}
+
+void CollaborationNode::publish_positions() {
+  const auto& task = session_->task();
+  for (std::size_t r = 0; r < task.robots.size(); ++r)
+    publish_position(task.robots[r].robot(), r < task.current_group.size() ? task.current_group[r] : 0,
+                     r < task.current_progress.size() ? task.current_progress[r] : 0.0, std::nullopt);
 }
 
 std::int32_t CollaborationNode::robot_id(const std::string& robot) const {
@@ -655,6 +673,7 @@ Status CollaborationNode::start_action(AuthoredTask task) {
   saved_progress_.clear();
   refresh_degraded("acting");
   last_frame_wall_ = std::chrono::steady_clock::now();  // the watchdog counts from here
+  publish_positions();
   return {};
 }
 

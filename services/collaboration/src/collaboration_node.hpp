@@ -92,6 +92,12 @@ class CollaborationNode : public service::ServiceNode {
   Result<std::pair<std::size_t, std::size_t>> frame_range(const Args& args) const;
   Result<std::size_t> robot_index(const Args& args) const;
   void publish_state(const std::string& message);
+  /// SyncProgress of one robot (its latched position): the group, the progress there, and whether
+  /// it waits for the human's gesture (a Trigger group). Past its last group: step_count, 1.
+  /// Stamped with the frame time it was computed from (`time`), else the wall clock.
+  void publish_position(const std::string& robot, std::size_t group, double progress, std::optional<double> time);
+  /// Every robot's position, from the task (after act or resume).
+  void publish_positions();
   void publish_fault(const std::string& detail);
   /// Tracking lost / back ("Beyond the paper" 17): task phase paused / running, service degraded /
   /// recovered, TaskState message, log. No-op if already in that state.

@@ -392,6 +392,63 @@ TEST_F(CollabServiceTest, AuthorOverDdsThenActFiresTriggersAndSynchronizes) {
   EXPECT_TRUE(hand_over);
 }
 
+TEST_F(CollabServiceTest, EachRobotsPositionIsLatchedStateOnSyncProgress) {
+  // A display or robot adapter that connects in the middle of a task gets every robot's group at
+  // once: waiting for the human's gesture in a Trigger group, following in a Synchronize group,
+  // and past the last group when done.
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  expect_ok(command("act", {}), "act");
+  const auto& b = takes().act;
+  const std::size_t at = play(b, 0, b.clip.size(), [&] { return step_of("G3").has_value(); });
+  ASSERT_LT(at, b.clip.size()) << "G3 never became active\n" << svc->transcript();
+  ASSERT_TRUE(command("status", {}));  // every frame sent so far is handled
+  std::uint32_t g3 = 0;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    g3 = *step_of("G3");
+  }
+
+  std::mutex lm;
+  std::vector<cm::SyncProgress> late;
+  auto late_sub = part->create_subscriber<cm::SyncProgress>("collaboration/sync_progress", qos::state_latched(),
+      [&](const cm::SyncProgress& sp, const hrc::comm::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(lm);
+        late.push_back(sp);
+      }).value();
+  ASSERT_TRUE(hrc::comm::wait_until([&] {
+    std::lock_guard<std::mutex> lock(lm);
+    return !late.empty();
+  }, 5s)) << "nothing latched";
+  {
+    std::lock_guard<std::mutex> lock(lm);
+    EXPECT_EQ(late.front().robot_id, 0);
+    EXPECT_EQ(late.front().task_id, "assembly");
+    EXPECT_EQ(late.front().step_index, g3) << "the group the arm is in";
+    EXPECT_TRUE(late.front().waiting_for_human) << "G3 waits for the gesture";
+    EXPECT_EQ(late.front().progress, 0.0f);
+  }
+
+  play(b, at, b.clip.size());
+  ASSERT_TRUE(wait_for([&] {
+    for (const auto& sp : progress)
+      if (sp.step_count > 0 && sp.step_index == sp.step_count) return true;
+    return false;
+  }, 10s)) << "no position past the last group\n" << svc->transcript();
+  std::lock_guard<std::mutex> lock(m);
+  const auto s1 = step_of("S1");
+  ASSERT_TRUE(s1);
+  bool following = false;
+  for (const auto& sp : progress) {
+    if (sp.step_index == *s1 && sp.progress > 0.3f) following = following || !sp.waiting_for_human;
+    if (sp.step_index == sp.step_count) {
+      EXPECT_EQ(sp.progress, 1.0f);
+      EXPECT_FALSE(sp.waiting_for_human);
+    }
+  }
+  EXPECT_TRUE(following) << "in S1 the arm follows, it does not wait";
+}
+
 TEST_F(CollabServiceTest, LostTrackingPausesTheTaskAndTheNextTriggerStillFires) {
   // No frame arrives after act: the watchdog reports it (task paused), and the first frame ends it.
   // Then the tracker loses the user for the 1.2 s before G2 starts (all-zero points); the service
