@@ -737,6 +737,10 @@ TEST_F(CollabServiceTest, TheCommandLineClientAuthorsAndActs) {
     std::lock_guard<std::mutex> lock(m);
     EXPECT_NEAR(*fired_at("G1"), label(b, "G1").end, kTriggerTolS);
   }
+  r = collab_cmd("status");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("status: ok; at start: no task loaded"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("robot 0: done ("), std::string::npos) << "where the arm is\n" << r.output;
   const int empty_domain = hrc::testing::unique_domain_id(32);  // leased: nobody else is there
   r = collab_cmd("status --timeout 1", empty_domain);
   EXPECT_EQ(r.code, 1) << r.output;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <random>
 #include <string>
@@ -33,10 +34,30 @@ constexpr const char* kUsage =
     "  hrc collab cmd group type=trigger name=wave robot=arm start_s=1.2 end_s=2.9\n"
     "  hrc collab cmd act\n"
     "  hrc collab cmd teach_missed robot=arm      # the robot did not react to the gesture\n"
+    "  hrc collab cmd status                      # the answer, and while acting where each robot is\n"
     "options:\n"
     "  --timeout S  how long to wait for the service and its answer, seconds (default 10)\n"
     "environment: HRC_DDS, HRC_DOMAIN_ID, HRC_NAMESPACE, HRC_DDS_PROFILE, as for every hrc tool\n"
     "exit codes: 0 done, 1 no service or no answer, 2 bad usage or the service refused the command\n";
+
+/// While acting, one line per robot from its latched SyncProgress (they arrive once the reader
+/// has matched the service's writer).
+void print_positions(hrc::comm::Subscriber<cm::SyncProgress>& sub, std::mutex& m,
+                     const std::map<std::int32_t, cm::SyncProgress>& positions, const std::string& task) {
+  if (sub.wait_for_matched(1, 1s)) hrc::comm::wait_until([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return !positions.empty();
+  }, 500ms);
+  std::lock_guard<std::mutex> lock(m);
+  for (const auto& [robot, p] : positions) {
+    if (p.task_id != task) continue;  // an earlier task's
+    std::cout << "robot " << robot << ": ";
+    if (p.step_index >= p.step_count) std::cout << "done (" << p.step_count << " groups)\n";
+    else if (p.waiting_for_human) std::cout << "group " << p.step_index << " of " << p.step_count << ", waiting for the human's gesture\n";
+    else std::cout << "group " << p.step_index << " of " << p.step_count << ", " << static_cast<int>(p.progress * 100.0f + 0.5f)
+                   << " % (following the human)\n";
+  }
+}
 
 }  // namespace
 
@@ -87,6 +108,16 @@ int main(int argc, char** argv) {
         std::lock_guard<std::mutex> lock(m);
         if (s.message.find(head) != std::string::npos) answer = s;
       });
+  std::map<std::int32_t, cm::SyncProgress> positions;  // status: each robot's latched position
+  std::optional<hrc::comm::Subscriber<cm::SyncProgress>> position_sub;
+  if (action == "status") {
+    auto sub = part->create_subscriber<cm::SyncProgress>(
+        "collaboration/sync_progress", hrc::comm::qos::state_latched(), [&](const cm::SyncProgress& p, const hrc::comm::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(m);
+          positions[p.robot_id] = p;
+        });
+    if (sub) position_sub.emplace(std::move(*sub));
+  }
   auto commands = part->create_publisher<cm::AuthoringCommand>("collaboration/authoring", hrc::comm::qos::event());
   if (!states || !commands) {
     std::cerr << kTool << ": cannot create the DDS endpoints\n";
@@ -116,5 +147,6 @@ int main(int argc, char** argv) {
   (ok ? std::cout : std::cerr) << msg.substr(msg.find(head)) << "\n";
   if (!answer->active_step.empty())
     std::cout << "task '" << answer->task_id << "', step " << answer->step_index << " '" << answer->active_step << "'\n";
+  if (position_sub && msg.rfind("mode=Action;", 0) == 0) print_positions(*position_sub, m, positions, answer->task_id);
   return ok ? cli::kOk : cli::kUsage;
 }
