@@ -120,8 +120,6 @@ double cpu_seconds() {
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
-}  // namespace
-
 /// Another process that sends heartbeats under this service's name.
 struct Twin {
   std::uint32_t pid{0};
@@ -143,6 +141,8 @@ std::uint64_t random_incarnation() {
   std::random_device rd;
   return (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ static_cast<std::uint64_t>(wall_ns());
 }
+
+}  // namespace
 
 class Runner {
  public:

@@ -353,6 +353,7 @@ void CollaborationNode::watch_instance_lock() {
   if (!instance_lock_ || failed()) return;
   const std::string why = instance_lock_->lost();
   if (why.empty()) return;
+  writer_->abandon();  // the scope is the other service's now: write nothing more there
   const bool acting = session_ && session_->mode() == Mode::Action;
   if (acting && session_->stop_action()) phase_ = msg::TaskPhase::TASK_ABORTED;
   // What happens first: TaskState's message is bounded, the log has all of it.

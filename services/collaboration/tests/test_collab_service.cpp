@@ -820,6 +820,8 @@ TEST_F(CollabServiceTest, AnInstanceTakenOverWhileItsConnectionWasBrokenStopsAct
   const auto status = output_and_status(*svc, 10s);
   EXPECT_EQ(status, 1) << svc->transcript();
   EXPECT_FALSE(twin->wait(0ms)) << "the new holder goes on\n" << twin->transcript();
+  const auto mode = peek_state("active_mode");
+  EXPECT_TRUE(mode && *mode == "action") << "the first one wrote nothing more into the instance it lost";
 }
 
 TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabaseServer) {

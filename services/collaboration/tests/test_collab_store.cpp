@@ -328,6 +328,22 @@ TEST(TaskStorePostgres, KeepsWorkingAcrossAServerRestart) {
   EXPECT_EQ(store.load("assembly").value().current_group, (std::vector<std::size_t>{6, 1}));
 }
 
+TEST_P(TaskStoreTest, AnAbandonedWriterWritesNothingMore) {
+  // The service lost its instance to another: what it posts after that must not land there.
+  auto store = open();
+  ASSERT_TRUE(store.save(make_task()));
+  auto writer = hc::store::StoreWriter::open(location_).value();
+  writer->post_position("assembly", {{"arm", 2, 0.5}});
+  ASSERT_TRUE(writer->flush(5s));
+  writer->abandon();
+  writer->post_position("assembly", {{"arm", 4, 0.0}});
+  writer->post_state("active_mode", "authoring");
+  EXPECT_TRUE(writer->flush(1s)) << "nothing waits";
+  writer.reset();  // and nothing is written on the way out
+  EXPECT_EQ(store.load("assembly").value().current_group[0], 2u);
+  EXPECT_FALSE(store.meta("active_mode"));
+}
+
 TEST_P(TaskStoreTest, TheWriterStoresTheLatestOfEachThing) {
   {
     auto store = open();

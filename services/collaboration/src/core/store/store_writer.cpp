@@ -37,6 +37,7 @@ struct StoreWriter::State {
   std::uint64_t settled{0};  // every post up to this one is written or dropped
   bool in_flight{false};     // a batch is being written (already taken from pending)
   bool stop{false};
+  bool abandoned{false};  // nothing more is written
   bool done{false};
   bool failing{false};
   std::string error;
@@ -74,7 +75,7 @@ struct StoreWriter::State {
       } else {
         failing = true;
         error = written.error().message;
-        pending.restore(std::move(batch));
+        if (!abandoned) pending.restore(std::move(batch));
         if (stop) break;
         cv.wait_for(lock, retry, [&] { return stop; });
       }
@@ -87,6 +88,10 @@ struct StoreWriter::State {
 
   void posted_one() {
     ++posted;
+    if (abandoned) {
+      pending = {};
+      settled = posted;
+    }
     cv.notify_all();
   }
 };
@@ -132,6 +137,14 @@ void StoreWriter::discard_position() {
   std::lock_guard<std::mutex> lock(state_->m);
   state_->pending.position.reset();
   if (state_->pending.empty()) state_->settled = state_->posted;
+  state_->cv.notify_all();
+}
+
+void StoreWriter::abandon() {
+  std::lock_guard<std::mutex> lock(state_->m);
+  state_->abandoned = true;
+  state_->pending = {};
+  state_->settled = state_->posted;
   state_->cv.notify_all();
 }
 

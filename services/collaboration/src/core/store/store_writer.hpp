@@ -35,6 +35,9 @@ class StoreWriter {
   void post_state(std::string key, std::string value);
   /// Drops a position still waiting (a new run starts; its first position is written directly).
   void discard_position();
+  /// Drops everything waiting and writes nothing posted from now on (another service took this
+  /// scope: what this one would write is no longer its own). A write already under way finishes.
+  void abandon();
   /// Waits until everything posted so far is written (or dropped) and no write is under way;
   /// false on timeout. Never waits on its own: none of the post calls block on the database.
   bool flush(std::chrono::milliseconds timeout);
