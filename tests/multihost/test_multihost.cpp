@@ -1,12 +1,15 @@
 // Several machines, simulated: two network namespaces made by the test, joined by a veth pair, each with
 // only lo and its veth end up (addresses inside the namespaces only). Every vendor pair uses the multihost
 // profile (unicast to HRC_DDS_PEERS, no multicast) and must deliver a transient-local history and keyed
-// state across the "hosts", and report a SIGKILLed writer on the other host as lost.
+// state across the "hosts", and report a SIGKILLed writer on the other host as lost; a service
+// started on the second host under the name of one running on the first stops.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "child_process.hpp"
@@ -71,6 +74,35 @@ TEST_P(MultiHost, KilledWriterOnAnotherHostIsReportedLost) {
   const double ms = static_cast<double>(std::stoll(lost->substr(5)) - killed) / 1e6;
   std::printf("multihost kill-detection %s->%s: %.1f ms\n", pv.c_str(), sv.c_str(), ms);
   EXPECT_LE(ms, 900.0);  // lease 500 ms + margin, as in the single-host test
+}
+
+TEST_P(MultiHost, TheSameServiceStartedOnASecondHostStops) {
+  // A service that runs on host a is started on host b too (a second machine set up alike): the
+  // one on b exits 1 before it starts work, naming the one on a, which goes on.
+  const auto& [av, bv] = GetParam();
+  const auto service = [&](const std::string& ns, double twin_wait_s) {
+    return std::vector<std::string>{"/usr/sbin/ip", "netns", "exec", ns, "/bin/sh", "-c",
+                                    std::string("exec ") + HRC_EXAMPLE_SERVICE + " --name cell_svc --set service.twin_wait_s=" +
+                                        std::to_string(twin_wait_s) + " 2>&1"};
+  };
+  ChildProcess first(service(a_, 1.0), env(av, ip_a_, ip_b_));
+  std::optional<std::string> started;
+  for (const auto until = std::chrono::steady_clock::now() + 20s; !started && std::chrono::steady_clock::now() < until;)
+    if (auto l = first.read_line(1s); l && l->find("started on") != std::string::npos) started = l;
+  ASSERT_TRUE(started) << first.transcript();
+
+  // Discovery across the hosts (unicast to the peer) takes longer than on one: b looks for 5 s.
+  ChildProcess second(service(b_, 5.0), env(bv, ip_b_, ip_a_));
+  for (const auto until = std::chrono::steady_clock::now() + 20s; !second.wait(0ms) && std::chrono::steady_clock::now() < until;)
+    second.read_line(100ms);
+  while (second.wait(0ms) && second.read_line(100ms)) {
+  }
+  EXPECT_EQ(second.wait(0ms), 1) << second.transcript();
+  EXPECT_NE(second.transcript().find("another process runs as service 'cell_svc' in domain 7, namespace 'hrc' (pid " +
+                                     std::to_string(first.pid()) + " on host "),
+            std::string::npos) << second.transcript();
+  EXPECT_EQ(second.transcript().find("started on"), std::string::npos) << "it never started work\n" << second.transcript();
+  EXPECT_FALSE(first.wait(0ms)) << first.transcript();
 }
 
 INSTANTIATE_TEST_SUITE_P(VendorPairs, MultiHost,
