@@ -164,18 +164,17 @@ class PostgresInstanceLock final : public InstanceLock {
 
   /// Makes the server drop the session within about 11 s when this machine vanishes (keepalives
   /// every 2 s after 5 s idle, 3 unanswered; or 10 s of unacknowledged data), so that a restart
-  /// elsewhere can take the scope. Ignored on a Unix socket.
-  static Status set_keepalives(SqlConnection& db) {
+  /// elsewhere can take the scope. Ignored on a Unix socket; best effort (a server before
+  /// PostgreSQL 12 has no tcp_user_timeout).
+  static void set_keepalives(SqlConnection& db) {
     for (const char* sql : {"SET tcp_keepalives_idle = 5", "SET tcp_keepalives_interval = 2",
-                            "SET tcp_keepalives_count = 3", "SET tcp_user_timeout = 10000"}) {
-      if (auto s = db.execute(sql); !s) return s;
-    }
-    return {};
+                            "SET tcp_keepalives_count = 3", "SET tcp_user_timeout = 10000"})
+      (void)db.execute(sql);
   }
 
   /// Takes the lock in the current session: true and the session's id, or false when held.
   static Result<bool> take(State& s) {
-    if (auto k = set_keepalives(*s.db); !k) return k.error();
+    set_keepalives(*s.db);
     auto rows = s.db->query(kTakeSql, {s.scope});
     if (!rows) return rows.error();
     if (rows->empty() || (*rows)[0].size() < 2) return make_error(ErrorCode::Io, "task store: no answer to the lock query");
