@@ -110,5 +110,9 @@ if(TARGET hrc::comm)
     target_compile_definitions(test_collab_service PRIVATE HRC_COLLAB_SERVICE="$<TARGET_FILE:hrc-collaboration>"
                                                            HRC_COLLAB_CMD="$<TARGET_FILE:hrc-collab-cmd>")
     add_dependencies(test_collab_service hrc-collaboration hrc-collab-cmd)
+    if(TARGET test_collab_store_multihost)  # the service as the lock holder on a host that vanishes
+      target_compile_definitions(test_collab_store_multihost PRIVATE HRC_COLLAB_SERVICE="$<TARGET_FILE:hrc-collaboration>")
+      add_dependencies(test_collab_store_multihost hrc-collaboration)
+    endif()
   endif()
 endif()

@@ -2,15 +2,19 @@
 // (NetnsPair; nothing reaches the host's interfaces). PostgreSQL runs on host a and listens on its
 // address with a password (scram-sha-256); `hrc-collab tasks` on host b stores a task there over
 // TCP, and host a reads it. A wrong password and a network partition are clear errors, the latter
-// within seconds; after the partition it works again.
+// within seconds; after the partition it works again. A service on host b that holds its instance
+// loses it when host b vanishes, and stops when it comes back and finds it taken.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 
 #include "authored_task_fixture.hpp"
+#include "child_process.hpp"
+#include "core/store/instance_lock.hpp"
 #include "core/task_json.hpp"
 #include "core/task_store.hpp"
 #include "netns_pair.hpp"
@@ -90,3 +94,56 @@ TEST(StoreMultiHost, ATaskStoredFromOneHostIsReadOnTheOther) {
   r = on_host(hosts->b(), "tasks list --database '" + pg->tcp_uri() + "'");
   EXPECT_EQ(r.code, 0) << r.output;
 }
+
+TEST(StoreMultiHost, AServiceOnAHostThatVanishesLosesItsInstanceAndStopsWhenItComesBack) {
+#ifndef HRC_COLLAB_SERVICE
+  GTEST_SKIP() << "built without the DDS service";
+#else
+  using namespace std::chrono_literals;
+  std::string why;
+  auto hosts = hrc::testing::NetnsPair::create(why);
+  if (!hosts && why.rfind("needs root", 0) == 0) GTEST_SKIP() << why;
+  ASSERT_NE(hosts, nullptr) << why;
+  auto pg = hc::testing::PostgresServer::start(why, {hosts->a(), hosts->ip_a(), "cell-pw-1"});
+  ASSERT_NE(pg, nullptr) << why;
+  // The service on host b (DDS on its loopback only), its store on host a over TCP.
+  const std::string cmd = std::string("exec '") + HRC_COLLAB_SERVICE + "' --config '" + HRC_SOURCE_DIR +
+                          "/services/collaboration/config/default.yaml' --set 'collaboration.database=" +
+                          pg->tcp_uri() + "' 2>&1";
+  hrc::testing::ChildProcess svc({"/usr/sbin/ip", "netns", "exec", hosts->b(), "/bin/sh", "-c", cmd},
+                                 {"HRC_DOMAIN_ID=" + std::to_string(hrc::testing::unique_domain_id(71)), "HRC_DDS=cyclonedds"});
+  std::optional<std::string> started;
+  for (const auto until = std::chrono::steady_clock::now() + 30s; !started && std::chrono::steady_clock::now() < until;)
+    if (auto l = svc.read_line(1s); l && l->find("started on") != std::string::npos) started = l;
+  ASSERT_TRUE(started) << svc.transcript();
+  const auto held = [&] { return hc::store::InstanceLock::holder_of(pg->uri(), "hrc/collaboration"); };
+  ASSERT_TRUE(held() && *held()) << "the service on b holds its instance";
+
+  // Host b vanishes: the server ends its session when the keepalives go unanswered.
+  ASSERT_TRUE(hosts->set_link(false));
+  const auto t0 = std::chrono::steady_clock::now();
+  bool freed = false;
+  while (!freed && std::chrono::steady_clock::now() - t0 < 40s) {
+    svc.read_line(500ms);
+    auto h = held();
+    freed = h && !*h;
+  }
+  const double freed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("instance of a vanished host freed after %.1f s\n", freed_s);
+  if (!freed) (void)hosts->set_link(true);
+  ASSERT_TRUE(freed) << "the server kept the session of a host that vanished";
+  EXPECT_GT(freed_s, 4.0) << "not before the keepalives";
+
+  // A service elsewhere takes the instance; host b comes back, and its service stops.
+  auto taker = hc::store::InstanceLock::acquire(pg->uri(), "hrc/collaboration", {});
+  ASSERT_TRUE(taker) << taker.error().message;
+  ASSERT_TRUE(hosts->set_link(true));
+  for (const auto until = std::chrono::steady_clock::now() + 60s; !svc.wait(0ms) && std::chrono::steady_clock::now() < until;)
+    svc.read_line(500ms);
+  while (svc.wait(0ms) && svc.read_line(100ms)) {
+  }
+  EXPECT_EQ(svc.wait(0ms), 1) << svc.transcript();
+  EXPECT_NE(svc.transcript().find("instance lost: the connection to "), std::string::npos) << svc.transcript();
+#endif
+}
+
