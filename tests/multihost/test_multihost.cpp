@@ -91,8 +91,8 @@ TEST_P(MultiHost, TheSameServiceStartedOnASecondHostStops) {
     if (auto l = first.read_line(1s); l && l->find("started on") != std::string::npos) started = l;
   ASSERT_TRUE(started) << first.transcript();
 
-  // Discovery across the hosts (unicast to the peer) takes longer than on one: b looks for 5 s.
-  ChildProcess second(service(b_, 5.0), env(bv, ip_b_, ip_a_));
+  // Discovery across the hosts (unicast to the peer) takes longer than on one: b looks for 8 s.
+  ChildProcess second(service(b_, 8.0), env(bv, ip_b_, ip_a_));
   for (const auto until = std::chrono::steady_clock::now() + 20s; !second.wait(0ms) && std::chrono::steady_clock::now() < until;)
     second.read_line(100ms);
   while (second.wait(0ms) && second.read_line(100ms)) {

@@ -164,9 +164,9 @@ TEST(ServiceRun, ASecondProcessUnderTheSameNameStopsBeforeItStartsWork) {
   ASSERT_TRUE(hrc::comm::wait_until([&] { return watch.last().pid == static_cast<std::uint32_t>(first.pid()); }, 15s))
       << first.transcript();
 
-  // It looks for a twin for 3 s before it works: discovery across vendors on a loaded machine
+  // It looks for a twin for 5 s before it works: discovery across vendors on a loaded machine
   // (the whole suite running) can take over 1 s, the default.
-  auto second = logged_example("--heartbeat-hz 10 --name twin_1 --set service.twin_wait_s=3", "fastdds", domain);
+  auto second = logged_example("--heartbeat-hz 10 --name twin_1 --set service.twin_wait_s=5", "fastdds", domain);
   EXPECT_EQ(run_out(second, 15s), hrc::service::exit_code::kRuntimeFailure) << second.transcript();
   EXPECT_NE(second.transcript().find("another process runs as service 'twin_1' in domain " + std::to_string(domain) +
                                      ", namespace 'hrc' (pid " + std::to_string(first.pid()) + " on host "),
