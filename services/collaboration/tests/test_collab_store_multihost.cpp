@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <optional>
 
 #include "authored_task_fixture.hpp"
@@ -45,15 +46,24 @@ Run on_host(const std::string& ns, const std::string& args, const std::string& e
   return r;
 }
 
+/// Two hosts; PostgreSQL on host a, on its address with a password.
+class StoreMultiHost : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string why;
+    hosts = hrc::testing::NetnsPair::create(why);
+    if (!hosts && why.rfind("needs root", 0) == 0) GTEST_SKIP() << why;
+    ASSERT_NE(hosts, nullptr) << why;
+    pg = hc::testing::PostgresServer::start(why, {hosts->a(), hosts->ip_a(), "cell-pw-1"});
+    ASSERT_NE(pg, nullptr) << why;
+  }
+  std::unique_ptr<hrc::testing::NetnsPair> hosts;
+  std::unique_ptr<hc::testing::PostgresServer> pg;
+};
+
 }  // namespace
 
-TEST(StoreMultiHost, ATaskStoredFromOneHostIsReadOnTheOther) {
-  std::string why;
-  auto hosts = hrc::testing::NetnsPair::create(why);
-  if (!hosts && why.rfind("needs root", 0) == 0) GTEST_SKIP() << why;
-  ASSERT_NE(hosts, nullptr) << why;
-  auto pg = hc::testing::PostgresServer::start(why, {hosts->a(), hosts->ip_a(), "cell-pw-1"});
-  ASSERT_NE(pg, nullptr) << why;
+TEST_F(StoreMultiHost, ATaskStoredFromOneHostIsReadOnTheOther) {
   const std::string task_file = pg->socket_dir() + "/assembly.json";
   std::ofstream(task_file) << hc::task_to_json(hc::testing::make_task());
 
@@ -95,17 +105,11 @@ TEST(StoreMultiHost, ATaskStoredFromOneHostIsReadOnTheOther) {
   EXPECT_EQ(r.code, 0) << r.output;
 }
 
-TEST(StoreMultiHost, AServiceOnAHostThatVanishesLosesItsInstanceAndStopsWhenItComesBack) {
+TEST_F(StoreMultiHost, AServiceOnAHostThatVanishesLosesItsInstanceAndStopsWhenItComesBack) {
 #ifndef HRC_COLLAB_SERVICE
   GTEST_SKIP() << "built without the DDS service";
 #else
   using namespace std::chrono_literals;
-  std::string why;
-  auto hosts = hrc::testing::NetnsPair::create(why);
-  if (!hosts && why.rfind("needs root", 0) == 0) GTEST_SKIP() << why;
-  ASSERT_NE(hosts, nullptr) << why;
-  auto pg = hc::testing::PostgresServer::start(why, {hosts->a(), hosts->ip_a(), "cell-pw-1"});
-  ASSERT_NE(pg, nullptr) << why;
   // The service on host b (DDS on its loopback only), its store on host a over TCP.
   const std::string cmd = std::string("exec '") + HRC_COLLAB_SERVICE + "' --config '" + HRC_SOURCE_DIR +
                           "/services/collaboration/config/default.yaml' --set 'collaboration.database=" +
