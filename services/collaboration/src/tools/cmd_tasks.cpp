@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "core/store/instance_lock.hpp"
@@ -133,11 +134,16 @@ int show(TaskStore& store, const std::string& location, const std::string& name)
   const double hz = t->clip.rate_hz;
   if (auto acting = store.positions(name); acting && !acting->empty()) {
     std::cout << "acting positions (instance: robot group, progress there):\n";
+    std::map<std::string, std::string> running_of;  // per scope: one look at its lock
     for (const auto& p : *acting) {
-      const auto holder = store::InstanceLock::holder_of(location, p.scope);
-      const std::string running = !holder ? "running unknown: " + holder.error().message
-                                  : *holder ? "running: " + **holder
-                                            : "not running";
+      auto [it, fresh] = running_of.try_emplace(p.scope);
+      if (fresh) {
+        const auto holder = store::InstanceLock::holder_of(location, p.scope);
+        it->second = !holder ? "running unknown: " + holder.error().message
+                     : *holder ? "running: " + **holder
+                               : "not running";
+      }
+      const std::string& running = it->second;
       std::cout << "  " << p.scope << (p.scope == store.scope() ? " (this one)" : "") << ": " << p.position.robot << " "
                 << p.position.group << ", " << std::setprecision(2) << p.position.progress << " (" << running << ")\n";
     }
