@@ -1,6 +1,8 @@
 // hrc-launch end to end with a real DDS service: SIGKILL the service through the launcher (fault
 // injection), the watcher reports its writer lost within the lease, the launcher restarts it (policy
-// on-failure), and the restarted service is matched again and heartbeats with a new seq.
+// on-failure), and the restarted service is matched again and heartbeats with a new seq. A service
+// whose name another process holds (exit 4) is not restarted under on-failure, and waits as a
+// standby under always until the other one ends.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -86,6 +88,69 @@ TEST(LaunchRestart, KilledServiceIsDetectedRestartedAndMatchedAgain) {
       },
       20s))
       << launcher.transcript();
+  launcher.kill(SIGTERM);
+  EXPECT_EQ(launcher.wait(20s), 0) << launcher.transcript();
+}
+
+/// Reads `p`'s lines until one contains `text`; true if one did within `timeout`.
+bool read_until_contains(ChildProcess& p, const std::string& text, std::chrono::milliseconds timeout) {
+  for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;)
+    if (auto l = p.read_line(200ms); l && l->find(text) != std::string::npos) return true;
+  return false;
+}
+
+/// A deployment of one example service in `domain` with `restart`, in a fresh directory.
+std::string conflict_deployment(const std::string& tag, int domain, const std::string& restart) {
+  const std::string dir = ::testing::TempDir() + "hrc_launch_" + tag + "_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string deployment = dir + "/cell.yaml";
+  // twin_wait_s 5: discovery on a loaded machine can take over the default 1 s, and then the
+  // later process would start work before it stops (with the same exit code).
+  std::ofstream(deployment) << "name: conflict-test\n"
+                            << "dds: cyclonedds\n"
+                            << "domain_id: " << domain << "\n"
+                            << "services:\n"
+                            << "  - name: example\n"
+                            << "    executable: " << HRC_EXAMPLE_SERVICE << "\n"
+                            << "    args: [--set, service.twin_wait_s=5]\n"
+                            << "    restart: " << restart << "\n"
+                            << "    backoff_max_ms: 300\n";
+  return deployment;
+}
+
+TEST(LaunchRestart, AServiceWhoseNameAnotherProcessHoldsIsNotRestartedOrWaitsAsAStandby) {
+  const int domain = hrc::testing::unique_domain_id(92);
+  // The process already running as service 'example' (started by hand, by another launcher, on
+  // another machine).
+  ChildProcess first({"/bin/sh", "-c", std::string("exec ") + HRC_EXAMPLE_SERVICE + " 2>&1"},
+                     {"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
+  ASSERT_TRUE(read_until_contains(first, "started on", 20s)) << first.transcript();
+
+  // on-failure: exit 4, not restarted; the launcher ends with 1 and says why.
+  {
+    const std::string deployment = conflict_deployment("onfailure", domain, "on-failure");
+    ChildProcess launcher({HRC_LAUNCH, deployment, "--state-file", deployment + ".state", "--no-color"});
+    EXPECT_TRUE(read_until_contains(launcher, "example exited with code 4 (signal none)", 30s)) << launcher.transcript();
+    EXPECT_EQ(launcher.wait(10s), 1) << launcher.transcript();
+    EXPECT_NE(launcher.transcript().find("another process runs as service 'example' in domain " + std::to_string(domain)),
+              std::string::npos) << launcher.transcript();
+    EXPECT_NE(launcher.transcript().find("not restarting (another process holds its role (exit 4); restarting cannot "
+                                         "help while it runs; restart: on-failure)"),
+              std::string::npos) << launcher.transcript();
+    EXPECT_EQ(launcher.transcript().find("restart 1/"), std::string::npos) << launcher.transcript();
+  }
+
+  // always: a standby, tried again every backoff_max_ms; it takes the role once the first ends.
+  const std::string deployment = conflict_deployment("always", domain, "always");
+  ChildProcess launcher({HRC_LAUNCH, deployment, "--state-file", deployment + ".state", "--no-color"});
+  for (int i = 0; i < 2; ++i)
+    ASSERT_TRUE(read_until_contains(launcher, "standby, restart: always; trying again in 300 ms", 30s))
+        << i << "\n" << launcher.transcript();
+  EXPECT_EQ(launcher.transcript().find("started on"), std::string::npos) << launcher.transcript();
+  first.kill(SIGTERM);
+  ASSERT_EQ(first.wait(10s), 0) << first.transcript();
+  EXPECT_TRUE(read_until_contains(launcher, "started on", 30s)) << "the standby takes over\n" << launcher.transcript();
+  EXPECT_EQ(launcher.transcript().find("giving up"), std::string::npos) << launcher.transcript();
   launcher.kill(SIGTERM);
   EXPECT_EQ(launcher.wait(20s), 0) << launcher.transcript();
 }

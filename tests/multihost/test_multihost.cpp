@@ -97,7 +97,7 @@ TEST_P(MultiHost, TheSameServiceStartedOnASecondHostStops) {
     second.read_line(100ms);
   while (second.wait(0ms) && second.read_line(100ms)) {
   }
-  EXPECT_EQ(second.wait(0ms), 1) << second.transcript();
+  EXPECT_EQ(second.wait(0ms), 4) << "exit_code::kConflict\n" << second.transcript();
   EXPECT_NE(second.transcript().find("another process runs as service 'cell_svc' in domain 7, namespace 'hrc' (pid " +
                                      std::to_string(first.pid()) + " on host "),
             std::string::npos) << second.transcript();

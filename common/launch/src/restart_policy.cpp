@@ -46,6 +46,14 @@ Decision RestartTracker::on_exit(const Termination& how, TimePoint now) {
     window_.clear();
   }
   started_.reset();
+  if (how.conflict()) {
+    if (policy_.mode != RestartMode::Always)
+      return {Decision::Action::Done, Millis{0}, 0,
+              fmt::format("another process holds its role (exit {}); restarting cannot help while it runs; restart: {}",
+                          exit_code::kConflict, to_string(policy_.mode))};
+    return {Decision::Action::Standby, policy_.backoff_max, 0,
+            fmt::format("another process holds its role (exit {}); standby, restart: always", exit_code::kConflict)};
+  }
   if (!wants_restart(how)) {
     std::string why = how.requested_stop ? "stopped by the launcher"
                       : how.failed()     ? "failed; restart: " + std::string(to_string(policy_.mode))

@@ -45,7 +45,12 @@ INSTANTIATE_TEST_SUITE_P(
                     ModeCase{"always_exit1", RestartMode::Always, exit_code(1), Action::Restart},
                     ModeCase{"always_sigkill", RestartMode::Always, signal(9), Action::Restart},
                     ModeCase{"always_own_stop", RestartMode::Always, {0, 15, true}, Action::Done},
-                    ModeCase{"always_own_stop_killed", RestartMode::Always, {0, 9, true}, Action::Done}),
+                    ModeCase{"always_own_stop_killed", RestartMode::Always, {0, 9, true}, Action::Done},
+                    // Exit 4: another process holds the role.
+                    ModeCase{"never_conflict", RestartMode::Never, exit_code(4), Action::Done},
+                    ModeCase{"onfailure_conflict", RestartMode::OnFailure, exit_code(4), Action::Done},
+                    ModeCase{"always_conflict", RestartMode::Always, exit_code(4), Action::Standby},
+                    ModeCase{"always_conflict_own_stop", RestartMode::Always, {4, 0, true}, Action::Done}),
     [](const testing::TestParamInfo<ModeCase>& p) { return p.param.label; });
 
 struct RestartTrackerTest : testing::Test {
@@ -108,6 +113,36 @@ TEST_F(RestartTrackerTest, CleanExitIsDoneWithReason) {
   auto d = tracker.on_exit(exit_code(0), at(10ms));
   EXPECT_EQ(d.action, Action::Done);
   EXPECT_NE(d.reason.find("exited cleanly"), std::string::npos);
+}
+
+TEST_F(RestartTrackerTest, AConflictIsNotRestartedUnderOnFailure) {
+  tracker.on_start(at(0ms));
+  const auto d = tracker.on_exit(exit_code(4), at(1100ms));
+  EXPECT_EQ(d.action, Action::Done);
+  EXPECT_NE(d.reason.find("another process holds its role (exit 4); restarting cannot help while it runs"),
+            std::string::npos) << d.reason;
+  EXPECT_EQ(tracker.total_restarts(), 0);
+}
+
+TEST_F(RestartTrackerTest, UnderAlwaysAConflictWaitsAsAStandbyWithoutUsingUpTheIntensity) {
+  // Every backoff_max (1000 ms here), however often; a failure after it still gets the normal
+  // backoff (200 ms first) and intensity.
+  tracker = RestartTracker({RestartMode::Always, 2, 60'000ms, 200ms, 1000ms});
+  for (int i = 0; i < 10; ++i) {
+    tracker.on_start(at(now));
+    now += 1100ms;
+    const auto d = tracker.on_exit(exit_code(4), at(now));
+    ASSERT_EQ(d.action, Action::Standby) << i;
+    EXPECT_EQ(d.delay, 1000ms);
+    EXPECT_NE(d.reason.find("standby"), std::string::npos) << d.reason;
+    now += d.delay;
+  }
+  EXPECT_EQ(tracker.total_restarts(), 0);
+  EXPECT_EQ(tracker.restarts_in_window(), 0);
+  auto d = fail_after(100ms);
+  EXPECT_EQ(d.action, Action::Restart);
+  EXPECT_EQ(d.delay, 200ms);
+  EXPECT_EQ(d.restart, 1);
 }
 
 TEST(RestartMode, ParsesAndPrints) {

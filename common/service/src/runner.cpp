@@ -357,7 +357,7 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
   auto fail = [&](const char* hook, CallbackReturn r) {
     node->state_ = State::Error;
     HRC_LOG_ERROR(log, "{} {}", hook, r == CallbackReturn::Failure ? "failed" : "raised an error");
-    return exit_code::kRuntimeFailure;
+    return node->failed() ? node->failure_exit_code() : exit_code::kRuntimeFailure;
   };
   try {
     const CallbackReturn rc = node->on_configure(*reader);
@@ -376,7 +376,7 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
     if (const std::string twin = runner.wait_for_twin(twin_wait_s); !twin.empty()) {
       node->state_ = State::Error;
       node->report_error(twin);
-      return exit_code::kRuntimeFailure;
+      return exit_code::kConflict;
     }
     if (const CallbackReturn r = node->on_activate(); r != CallbackReturn::Success) return fail("on_activate", r);
     HRC_LOG_INFO(log, "started on {} (domain {}, namespace '{}', profile {})", comm::to_string(dds.vendor),
@@ -394,7 +394,7 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
       runner.update_state();
       const State st = node->state();
       if (st == State::Active || st == State::Degraded) node->on_tick();
-      if (const std::string twin = runner.twin_verdict(Clock::now()); !twin.empty()) node->fail(twin);
+      if (const std::string twin = runner.twin_verdict(Clock::now()); !twin.empty()) node->fail(twin, ServiceNode::Failure::Conflict);
       if (node->failed()) break;
       runner.publish(Clock::now());
     }
@@ -404,7 +404,7 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
     node->on_shutdown();
     node->state_ = node->failed() ? State::Error : State::Finalized;
     runner.publish(Clock::now(), true);
-    return node->failed() ? exit_code::kRuntimeFailure : exit_code::kOk;
+    return node->failure_exit_code();
   } catch (const std::exception& e) {
     node->state_ = State::Error;
     HRC_LOG_ERROR(log, "fatal: {}", e.what());

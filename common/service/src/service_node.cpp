@@ -34,9 +34,15 @@ void ServiceNode::report_error(const std::string& message) {
   HRC_LOG_ERROR(log_, "{}", message);
 }
 
-void ServiceNode::fail(const std::string& reason) {
+void ServiceNode::fail(const std::string& reason, Failure kind) {
   report_error(reason);
+  if (!failed_.load()) failure_ = kind;
   failed_ = true;
+}
+
+int ServiceNode::failure_exit_code() const {
+  if (!failed_.load()) return exit_code::kOk;
+  return failure_.load() == Failure::Conflict ? exit_code::kConflict : exit_code::kRuntimeFailure;
 }
 
 void ServiceNode::set_degraded(bool degraded, const std::string& reason) {

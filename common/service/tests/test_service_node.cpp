@@ -157,7 +157,7 @@ TEST(ServiceRun, AFaultStopsTheServiceWithRuntimeFailure) {
 
 TEST(ServiceRun, ASecondProcessUnderTheSameNameStopsBeforeItStartsWork) {
   // A service started again while it still runs (here on the other DDS vendor): the new process
-  // exits 1 naming the running one, which goes on.
+  // exits 4 (exit_code::kConflict) naming the running one, which goes on.
   const int domain = hrc::testing::unique_domain_id(7);
   HeartbeatWatch watch(domain);
   auto first = logged_example("--heartbeat-hz 10 --name twin_1", "cyclonedds", domain);
@@ -167,7 +167,7 @@ TEST(ServiceRun, ASecondProcessUnderTheSameNameStopsBeforeItStartsWork) {
   // It looks for a twin for 5 s before it works: discovery across vendors on a loaded machine
   // (the whole suite running) can take over 1 s, the default.
   auto second = logged_example("--heartbeat-hz 10 --name twin_1 --set service.twin_wait_s=5", "fastdds", domain);
-  EXPECT_EQ(run_out(second, 15s), hrc::service::exit_code::kRuntimeFailure) << second.transcript();
+  EXPECT_EQ(run_out(second, 15s), hrc::service::exit_code::kConflict) << second.transcript();
   EXPECT_NE(second.transcript().find("another process runs as service 'twin_1' in domain " + std::to_string(domain) +
                                      ", namespace 'hrc' (pid " + std::to_string(first.pid()) + " on host "),
             std::string::npos) << second.transcript();
@@ -197,7 +197,7 @@ TEST(ServiceRun, OfTwoProcessesStartedTogetherUnderOneNameExactlyOneRuns) {
     sb = b.wait(0ms);
   }
   ASSERT_TRUE(sa || sb) << "neither stopped\n" << a.transcript() << "\n" << b.transcript();
-  EXPECT_EQ(sa.value_or(sb.value_or(0)), hrc::service::exit_code::kRuntimeFailure);
+  EXPECT_EQ(sa.value_or(sb.value_or(0)), hrc::service::exit_code::kConflict);
   // The other one keeps running (checked for two more seconds).
   ChildProcess& survivor = sa ? b : a;
   for (const auto until = std::chrono::steady_clock::now() + 2s; std::chrono::steady_clock::now() < until;) survivor.read_line(50ms);

@@ -137,10 +137,12 @@ service::CallbackReturn CollaborationNode::on_activate() {
   };
   auto held = store::InstanceLock::acquire(cfg_.database, scope, lock_options);
   if (!held) {
-    report_error("collaboration.instance: " + held.error().message +
-                 (held.error().code == ErrorCode::Conflict
-                      ? "; stop that service, or give this one another collaboration.instance"
-                      : " (collaboration.database)"));
+    if (held.error().code == ErrorCode::Conflict)  // exit 4: a launcher does not restart it while the other runs
+      fail("collaboration.instance: " + held.error().message +
+               "; stop that service, or give this one another collaboration.instance",
+           Failure::Conflict);
+    else
+      report_error("collaboration.instance: " + held.error().message + " (collaboration.database)");
     return CallbackReturn::Failure;
   }
   instance_lock_ = std::move(*held);
@@ -359,7 +361,7 @@ void CollaborationNode::watch_instance_lock() {
   // What happens first: TaskState's message is bounded, the log has all of it.
   const std::string m = std::string(acting ? "acting stopped, " : "") + "this service stops: instance lost: " + why;
   publish_state(m);
-  fail("collaboration.instance: " + m);
+  fail("collaboration.instance: " + m, Failure::Conflict);
 }
 
 void CollaborationNode::handle_events(const std::vector<Event>& events) {

@@ -763,7 +763,7 @@ TEST_F(CollabServiceTest, AStoreThatCannotBeReachedAtStartIsAClearExit) {
 
 TEST_F(CollabServiceTest, ASecondServiceOfTheSameInstanceIsRefused) {
   // A second cell (another DDS domain) configured like the first, on the same store: its service
-  // has the same instance, exits 1 and names who holds it, so the two never overwrite each other's
+  // has the same instance, exits 4 (a conflict) and names who holds it, so the two never overwrite each other's
   // position. Another instance runs beside the first. Killed, the first frees its instance at
   // once: a service started right after runs. (In one domain, the second process named
   // collaboration stops even before: ServiceRun.ASecondProcessUnderTheSameNameStopsBeforeItStartsWork.)
@@ -771,7 +771,7 @@ TEST_F(CollabServiceTest, ASecondServiceOfTheSameInstanceIsRefused) {
   auto twin = start_logged_service({"collaboration.database=" + database, "collaboration.instance_wait_s=0"});
   const auto status = output_and_status(*twin, 20s);
   ASSERT_TRUE(status) << twin->transcript();
-  EXPECT_EQ(*status, 1) << twin->transcript();
+  EXPECT_EQ(*status, 4) << "exit_code::kConflict\n" << twin->transcript();
   const std::string refused = "collaboration.instance: scope '" + std::string(kScope) + "' of task store " + database +
                               " is held by pid " + std::to_string(svc->pid()) + " on host ";
   EXPECT_NE(twin->transcript().find(refused), std::string::npos) << twin->transcript();
@@ -795,7 +795,7 @@ TEST_F(CollabServiceTest, ASecondServiceOfTheSameInstanceIsRefused) {
 TEST_F(CollabServiceTest, AnInstanceTakenOverWhileItsConnectionWasBrokenStopsActing) {
   // PostgreSQL: the server ends the acting service's lock session (as a broken network would), and
   // a second service of the same instance (another cell's, configured alike) takes over and resumes the task. The first one finds the
-  // instance taken at its next check: it stops acting, says so and exits 1.
+  // instance taken at its next check: it stops acting, says so and exits 4 (a conflict).
   std::string why;
   auto pg = hc::testing::PostgresServer::start(why);
   ASSERT_NE(pg, nullptr) << why;
@@ -818,7 +818,7 @@ TEST_F(CollabServiceTest, AnInstanceTakenOverWhileItsConnectionWasBrokenStopsAct
   ASSERT_TRUE(wait_for([&] { return has_state("acting stopped, this service stops: instance lost: the connection to "); },
                        25s)) << svc->transcript();
   const auto status = output_and_status(*svc, 10s);
-  EXPECT_EQ(status, 1) << svc->transcript();
+  EXPECT_EQ(status, 4) << "exit_code::kConflict\n" << svc->transcript();
   EXPECT_FALSE(twin->wait(0ms)) << "the new holder goes on\n" << twin->transcript();
   const auto mode = peek_state("active_mode");
   EXPECT_TRUE(mode && *mode == "action") << "the first one wrote nothing more into the instance it lost";

@@ -146,7 +146,7 @@ TEST_F(StoreMultiHost, AServiceOnAHostThatVanishesLosesItsInstanceAndStopsWhenIt
     svc.read_line(500ms);
   while (svc.wait(0ms) && svc.read_line(100ms)) {
   }
-  EXPECT_EQ(svc.wait(0ms), 1) << svc.transcript();
+  EXPECT_EQ(svc.wait(0ms), 4) << "exit_code::kConflict\n" << svc.transcript();
   EXPECT_NE(svc.transcript().find("instance lost: the connection to "), std::string::npos) << svc.transcript();
 #endif
 }

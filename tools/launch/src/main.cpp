@@ -27,6 +27,8 @@ constexpr const char* kUsage = R"(usage: hrc-launch <deployment.yaml> [options]
 
 Starts the services of a deployment as child processes (or one podman container each), prefixes their output with [name],
 restarts them per their restart policy and stops them in reverse order on SIGINT/SIGTERM.
+A service that exits 4 (another process holds its role: its name in the DDS domain and namespace) is
+not restarted under restart: on-failure, and waits as a standby under restart: always (docs/launch.md).
 
 options:
   --bin-dir DIR          search DIR for bare executable names before PATH
@@ -46,7 +48,7 @@ options:
   --kill S               send --signal (default SIGKILL) to service S of a running launcher
   --help                 this text
 
-exit codes: 0 ok, 1 a service failed or gave up, 2 usage or deployment error,
+exit codes: 0 ok, 1 a service failed, gave up or met a conflict, 2 usage or deployment error,
             3 executable or state file not found
 )";
 

@@ -23,16 +23,20 @@ const char* phase_name(Phase p) {
   switch (p) {
     case Phase::Running: return "running";
     case Phase::Backoff: return "backoff";
+    case Phase::Standby: return "standby";
     case Phase::Stopping: return "stopping";
     case Phase::Stopped: return "stopped";
     case Phase::Exited: return "exited";
     case Phase::Failed: return "failed";
+    case Phase::Conflict: return "conflict";
     case Phase::GaveUp: return "gave-up";
   }
   return "?";
 }
 
 bool alive(const Supervised& s) { return s.phase == Phase::Running || s.phase == Phase::Stopping; }
+/// Not running, but to be started again at s.deadline.
+bool waiting(const Supervised& s) { return s.phase == Phase::Backoff || s.phase == Phase::Standby; }
 
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -144,11 +148,15 @@ void Supervisor::on_exit(Supervised& s, int wait_status) {
     s.phase = Phase::Backoff;
     s.deadline = now + d.delay;
     log(fmt::format("{}; restart {}/{} in {} ms", head, d.restart, s.spec.restart.max_restarts, d.delay.count()));
+  } else if (d.action == Decision::Action::Standby) {
+    s.phase = Phase::Standby;
+    s.deadline = now + d.delay;
+    log(fmt::format("{}; {}; trying again in {} ms", head, d.reason, d.delay.count()));
   } else if (d.action == Decision::Action::GiveUp) {
     s.phase = Phase::GaveUp;
     log(fmt::format("{}; giving up: {}", head, d.reason));
   } else {
-    s.phase = how.failed() ? Phase::Failed : Phase::Exited;
+    s.phase = how.conflict() ? Phase::Conflict : how.failed() ? Phase::Failed : Phase::Exited;
     log(fmt::format("{}; not restarting ({})", head, d.reason));
   }
   write_state();
@@ -183,7 +191,7 @@ void Supervisor::handle_signal(int sig) {
     log(fmt::format("received {}; stopping {} running service(s) in reverse order", signal_name(sig), running));
     shutting_down_ = true;
     for (auto& s : services_)
-      if (s.phase == Phase::Backoff) s.phase = Phase::Stopped;
+      if (waiting(s)) s.phase = Phase::Stopped;
     write_state();
   } else if (interrupts_ >= 2) {
     log(fmt::format("received {} again; killing all services now", signal_name(sig)));
@@ -211,7 +219,7 @@ void Supervisor::advance_shutdown() {
 void Supervisor::advance_timers() {
   auto now = Clock::now();
   for (auto& s : services_) {
-    if (s.phase == Phase::Backoff && now >= s.deadline) start(s);
+    if (waiting(s) && now >= s.deadline) start(s);
     if (s.phase == Phase::Stopping && !s.killed && now >= s.deadline) {
       log(fmt::format("{} did not stop within {} ms; SIGKILL", s.spec.name, options_.grace.count()));
       ::kill(-s.pid, SIGKILL);
@@ -222,13 +230,13 @@ void Supervisor::advance_timers() {
 
 bool Supervisor::finished() const {
   return std::none_of(services_.begin(), services_.end(),
-                      [](const Supervised& s) { return alive(s) || s.phase == Phase::Backoff; });
+                      [](const Supervised& s) { return alive(s) || waiting(s); });
 }
 
 int Supervisor::poll_timeout_ms() const {
   std::optional<TimePoint> next;
   for (const auto& s : services_)
-    if (s.phase == Phase::Backoff || (s.phase == Phase::Stopping && !s.killed))
+    if (waiting(s) || (s.phase == Phase::Stopping && !s.killed))
       next = next ? std::min(*next, s.deadline) : s.deadline;
   if (!next) return -1;
   auto ms = std::chrono::ceil<Millis>(*next - Clock::now()).count();
@@ -263,7 +271,7 @@ int Supervisor::run() {
   }
   write_state(false);
   bool failed = std::any_of(services_.begin(), services_.end(), [](const Supervised& s) {
-    return s.phase == Phase::GaveUp || s.phase == Phase::Failed;
+    return s.phase == Phase::GaveUp || s.phase == Phase::Failed || s.phase == Phase::Conflict;
   });
   log(fmt::format("all services done; exit {}", failed ? 1 : 0));
   return failed ? exit_code::kRuntimeFailure : exit_code::kOk;

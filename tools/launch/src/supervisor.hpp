@@ -22,7 +22,9 @@ struct SupervisorOptions {
 
 /// One supervised service.
 struct Supervised {
-  enum class Phase { Running, Backoff, Stopping, Stopped, Exited, Failed, GaveUp };
+  /// Standby: waits to start again because another process holds its role (exit 4, restart:
+  /// always); Conflict: done for the same reason (never / on-failure).
+  enum class Phase { Running, Backoff, Standby, Stopping, Stopped, Exited, Failed, Conflict, GaveUp };
   explicit Supervised(ProcessSpec process) : spec(std::move(process)), tracker(spec.restart) {}
   ProcessSpec spec;
   RestartTracker tracker;
@@ -31,7 +33,7 @@ struct Supervised {
   int out_fd{-1};
   std::string partial;          ///< output after the last newline
   TimePoint started{};
-  TimePoint deadline{};         ///< restart time (Backoff) or SIGKILL time (Stopping)
+  TimePoint deadline{};         ///< restart time (Backoff, Standby) or SIGKILL time (Stopping)
   bool stop_requested{false};
   bool killed{false};
 };

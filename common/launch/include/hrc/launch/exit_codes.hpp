@@ -14,6 +14,11 @@ inline constexpr int kRuntimeFailure = 1;
 inline constexpr int kUsage = 2;
 /// A dependency is unavailable: an executable, a device, a peer, a DDS vendor library.
 inline constexpr int kDependencyUnavailable = 3;
+/// Another process holds this one's role: a live process of the same service name in the same DDS
+/// domain and namespace, or (collaboration) the same task instance. Restarting cannot help while
+/// that one runs: under on-failure the launcher does not restart it; under always it waits as a
+/// standby (see restart_policy.hpp).
+inline constexpr int kConflict = 4;
 /// Death by signal N is reported as 128 + N (shell convention), e.g. 137 for SIGKILL.
 inline constexpr int kSignalBase = 128;
 

@@ -13,6 +13,8 @@
 #include <string>
 #include <string_view>
 
+#include "hrc/launch/exit_codes.hpp"
+
 namespace hrc::launch {
 
 using Clock = std::chrono::steady_clock;
@@ -47,6 +49,8 @@ struct Termination {
   bool requested_stop{false};  ///< the launcher itself asked the process to stop
   /// The failure test of on-failure: non-zero exit or a signal, unless the launcher asked for it.
   bool failed() const { return !requested_stop && (signal != 0 || exit_code != 0); }
+  /// Exit 4: another process holds the role (exit_codes.hpp, kConflict).
+  bool conflict() const { return !requested_stop && signal == 0 && exit_code == exit_code::kConflict; }
 };
 
 /// What to do after an exit.
@@ -55,14 +59,19 @@ struct Decision {
     Restart,  ///< start again after `delay`
     Done,     ///< the policy does not restart this exit (never, clean exit, requested stop)
     GiveUp,   ///< the restart intensity is exhausted
+    Standby,  ///< another process holds the role (exit 4) and the mode is always: start again
+              ///< after `delay` (backoff_max), a retry not counted against the intensity
   };
   Action action{Action::Done};
   Millis delay{0};    ///< for Restart
   int restart{0};     ///< for Restart: number of this restart within the window (1-based)
-  std::string reason; ///< human-readable, for Done and GiveUp
+  std::string reason; ///< human-readable, for Done, GiveUp and Standby
 };
 
 /// Tracks one service's starts and exits and applies its RestartPolicy.
+/// A conflict (exit 4) is not a failure a restart can cure: under never and on-failure it is done;
+/// under always the service waits as a standby, retried every backoff_max without limit, so that it
+/// takes the role when the other process ends (on another machine, for example).
 class RestartTracker {
  public:
   explicit RestartTracker(RestartPolicy policy) : policy_(policy) {}

@@ -17,7 +17,7 @@ struct ServiceState {
   int pid{0};                ///< 0 when not running
   std::string vendor;        ///< fastdds | cyclonedds
   int restarts{0};           ///< restarts so far
-  std::string status;        ///< starting | running | backoff | stopping | stopped | exited | failed | gave-up
+  std::string status;        ///< starting | running | backoff | standby | stopping | stopped | exited | failed | conflict | gave-up
 };
 
 /// The whole state file.

@@ -26,12 +26,15 @@ namespace hrc::service {
 /// Outcome of a lifecycle hook (rclcpp_lifecycle's CallbackReturn).
 enum class CallbackReturn { Success, Failure, Error };
 
-/// Process exit codes shared with hrc-launch (docs/launch.md).
+/// Process exit codes shared with hrc-launch (docs/launch.md; the same values as
+/// hrc/launch/exit_codes.hpp, which the launcher reads).
 namespace exit_code {
 inline constexpr int kOk = 0;
 inline constexpr int kRuntimeFailure = 1;
 inline constexpr int kUsage = 2;
 inline constexpr int kDependencyUnavailable = 3;
+/// Another process holds this one's role (the same service name, or the same task instance).
+inline constexpr int kConflict = 4;
 }  // namespace exit_code
 
 /// Lifecycle states, as published in the heartbeat.
@@ -74,11 +77,18 @@ class ServiceNode {
   void require(std::string what, std::function<bool()> ready);
   /// Ticks per second of on_tick (default 10; set in on_configure).
   void set_tick_hz(double hz) { tick_hz_ = hz; }
-  /// A fault the service cannot go on with: records it (as report_error), and run() stops the
-  /// service after the current tick (on_deactivate, on_shutdown, state Error) and returns
-  /// exit_code::kRuntimeFailure, so that a launcher or supervisor sees it.
-  void fail(const std::string& reason);
+  /// Why a service stops on its own.
+  enum class Failure {
+    Fault,     ///< it cannot go on: exit_code::kRuntimeFailure
+    Conflict,  ///< another process holds its role: exit_code::kConflict (a restart cannot help)
+  };
+  /// Records the reason (as report_error), and run() stops the service after the current tick
+  /// (on_deactivate, on_shutdown, state Error) and returns the kind's exit code, so that a
+  /// launcher or supervisor sees it. The first call decides the kind.
+  void fail(const std::string& reason, Failure kind = Failure::Fault);
   bool failed() const { return failed_.load(); }
+  /// The exit code run() returns for the failure (kOk while not failed).
+  int failure_exit_code() const;
 
   struct Counters {
     std::uint64_t in, out, dropped, errors;
@@ -95,6 +105,7 @@ class ServiceNode {
   std::shared_ptr<comm::Participant> participant_;
   std::atomic<std::uint64_t> samples_in_{0}, samples_out_{0}, samples_dropped_{0}, errors_{0};
   std::atomic<bool> failed_{false};
+  std::atomic<Failure> failure_{Failure::Fault};
   mutable std::mutex mutex_;
   std::string last_error_;
   bool degraded_{false};
