@@ -8,18 +8,10 @@
 
 namespace hrc::cli {
 
-void ServiceMonitor::on_heartbeat(const hrc_system::msg::Heartbeat& hb, const comm::SampleInfo& info,
-                                  std::int64_t now_ns) {
-  std::lock_guard<std::mutex> lock(m_);
-  auto& s = services_[hb.service_id];
-  const std::int64_t t = info.source_timestamp_ns > 0 ? info.source_timestamp_ns : now_ns;
-  if (s.last_heartbeat_ns > 0 && hb.seq > s.seq && t > s.last_heartbeat_ns) {
-    s.period_s = static_cast<double>(t - s.last_heartbeat_ns) * 1e-9 / static_cast<double>(hb.seq - s.seq);
-  }
-  if (s.incarnation != 0 && hb.incarnation != s.incarnation) {
-    ++s.restarts;  // a new process of this service: its seq starts again
-    s.period_s.reset();
-  }
+namespace {
+
+/// Copies what a heartbeat says about its process into `s` (received at `t`).
+void take(ServiceView& s, const hrc_system::msg::Heartbeat& hb, std::int64_t t) {
   s.incarnation = hb.incarnation;
   s.pid = hb.pid;
   s.host = hb.host;
@@ -30,6 +22,64 @@ void ServiceMonitor::on_heartbeat(const hrc_system::msg::Heartbeat& hb, const co
   s.seq = hb.seq;
   s.uptime_s = hb.uptime_s;
   s.last_heartbeat_ns = std::max(t, s.last_heartbeat_ns);
+}
+
+bool ended(const ServiceView& s) {
+  return s.state == hrc_system::msg::ServiceState::SERVICE_FINALIZED ||
+         s.state == hrc_system::msg::ServiceState::SERVICE_ERROR;
+}
+
+}  // namespace
+
+void ServiceMonitor::on_heartbeat(const hrc_system::msg::Heartbeat& hb, const comm::SampleInfo& info,
+                                  std::int64_t now_ns) {
+  std::lock_guard<std::mutex> lock(m_);
+  auto& s = services_[hb.service_id];
+  const std::int64_t t = info.source_timestamp_ns > 0 ? info.source_timestamp_ns : now_ns;
+  std::optional<ServiceView> twin;
+  if (auto it = twins_.find(hb.service_id); it != twins_.end()) twin = it->second;
+  if (s.incarnation == 0 || hb.incarnation == s.incarnation) {
+    if (s.last_heartbeat_ns > 0 && hb.seq > s.seq && t > s.last_heartbeat_ns) {
+      s.period_s = static_cast<double>(t - s.last_heartbeat_ns) * 1e-9 / static_cast<double>(hb.seq - s.seq);
+    }
+    take(s, hb, t);
+  } else {
+    if (!twin || twin->incarnation != hb.incarnation) twin = ServiceView{};  // (a third one replaces a second)
+    take(*twin, hb, t);
+  }
+  settle(s, twin, now_ns);
+  if (twin) twins_[hb.service_id] = *twin;
+  else twins_.erase(hb.service_id);
+}
+
+void ServiceMonitor::settle(ServiceView& s, std::optional<ServiceView>& twin, std::int64_t now_ns) const {
+  if (!twin) return;
+  const double period_ns = s.period_s.value_or(default_period_s_) * 1e9;
+  const auto silent_for = [&](const ServiceView& v, double periods) {
+    return static_cast<double>(now_ns - v.last_heartbeat_ns) > periods * period_ns;
+  };
+  const bool twin_live = !ended(*twin) && !silent_for(*twin, 3.0);
+  if (!twin_live) {  // it stopped (the later of two does so by itself)
+    twin.reset();
+    return;
+  }
+  const bool writer_lost_since = writer_lost_ns_ && *writer_lost_ns_ >= s.last_heartbeat_ns;
+  const bool newer_beats = twin->last_heartbeat_ns > s.last_heartbeat_ns;
+  if (twin->started_ns < s.started_ns) {
+    // The other one started first, so it is the service (this tool saw the later one first), and
+    // the later one its twin until it stops.
+    std::swap(s.restarts, twin->restarts);
+    std::swap(s, *twin);
+    s.period_s.reset();
+    if (ended(*twin) || silent_for(*twin, 1.5)) twin.reset();
+  } else if (ended(s) || (newer_beats && (silent_for(s, 1.5) || writer_lost_since))) {
+    // The old process is gone and the new one runs: a restart.
+    const std::uint32_t restarts = s.restarts + 1;
+    s = *twin;
+    s.restarts = restarts;
+    s.period_s.reset();  // not estimated across two processes
+    twin.reset();
+  }
 }
 
 void ServiceMonitor::on_health(const hrc_system::msg::Health& h) {
@@ -48,6 +98,10 @@ std::vector<ServiceView> ServiceMonitor::snapshot(std::int64_t now_ns) const {
   std::vector<ServiceView> out;
   for (const auto& [key, s0] : services_) {
     ServiceView s = s0;
+    std::optional<ServiceView> twin;
+    if (auto it = twins_.find(key); it != twins_.end()) twin = it->second;
+    settle(s, twin, now_ns);
+    if (twin) s.twin = std::make_shared<const ServiceView>(*twin);
     if (auto h = health_.find(key); h != health_.end()) s.health = h->second;
     const double period = s.period_s.value_or(default_period_s_);
     s.age_s = static_cast<double>(now_ns - s.last_heartbeat_ns) * 1e-9;
@@ -97,6 +151,12 @@ nlohmann::json to_json(const ServiceView& s) {
                       {"restarts", s.restarts},
                       {"age_s", s.age_s},
                       {"period_s", s.period_s ? nlohmann::json(*s.period_s) : nlohmann::json(nullptr)}};
+  if (s.twin) {
+    j["twin"] = {{"pid", s.twin->pid},
+                 {"host", s.twin->host},
+                 {"started", s.twin->started_ns > 0 ? nlohmann::json(log::iso_time(s.twin->started_ns)) : nlohmann::json(nullptr)},
+                 {"reported_state", hrc_system::msg::to_string(s.twin->state)}};
+  }
   if (s.health) {
     j["samples_in"] = s.health->samples_in;
     j["samples_out"] = s.health->samples_out;
@@ -136,6 +196,13 @@ std::string format_table(const std::vector<ServiceView>& services, bool with_hea
       out += "          -          -        -       -  -";
     }
     out += "\n";
+    if (s.twin) {
+      ServiceView t = *s.twin;
+      t.lost = false;
+      out += "  another process under this name: " + std::to_string(t.pid) + "@" + t.host + ", started " +
+             log::iso_time(t.started_ns) + ", " + display_state(t) +
+             (t.started_ns > s.started_ns ? " (the later one: it stops by itself)\n" : "\n");
+    }
   }
   return out;
 }

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -33,6 +34,10 @@ struct ServiceView {
   std::optional<hrc_system::msg::Health> health;
   bool lost{false};
   double age_s{0};
+  /// Another live process sending heartbeats under this name: started later (it stops by itself,
+  /// docs/architecture.md "Services"), or a restart whose predecessor has not been silent long
+  /// enough yet to tell. Its pid, host, started_ns, state and last_heartbeat_ns are set.
+  std::shared_ptr<const ServiceView> twin;
 };
 
 /// Collects heartbeats and health samples (thread safe: called from DDS threads).
@@ -49,16 +54,23 @@ class ServiceMonitor {
   /// Every service, sorted by name, with age and LOST evaluated at `now_ns`: LOST when the last heartbeat
   /// is older than 3 periods, or when a writer was lost after it and no heartbeat came since (at once if no
   /// writer is left alive, else after 1.5 periods).
+  /// Two processes under one name: while both send heartbeats, the one started first is the service
+  /// and the other its `twin`; a newer one replaces the view (one more restart) once the older one
+  /// ended (FINALIZED, ERROR) or fell silent (1.5 periods, or a writer lost) while the newer one beats.
   std::vector<ServiceView> snapshot(std::int64_t now_ns) const;
 
  private:
   using Key = std::array<std::uint8_t, 16>;
   mutable std::mutex m_;
   std::map<Key, ServiceView> services_;
+  std::map<Key, ServiceView> twins_;  // the other process under the same name, if any
   std::map<Key, hrc_system::msg::Health> health_;
   double default_period_s_;
   std::optional<std::int64_t> writer_lost_ns_;
   std::int32_t alive_after_loss_{1};
+
+  /// Applies the two-process rule of snapshot() to one service and its twin.
+  void settle(ServiceView& s, std::optional<ServiceView>& twin, std::int64_t now_ns) const;
 };
 
 /// "LOST" or the reported state without its "SERVICE_" prefix ("ACTIVE").

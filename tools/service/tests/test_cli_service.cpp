@@ -1,4 +1,4 @@
-// hrc-service: the LOST rule of ServiceMonitor, and `hrc-service status --watch --json` (a child process)
+// hrc-service: the LOST and two-process rules of ServiceMonitor, and `hrc-service status --watch --json` (a child process)
 // seeing a heartbeat that the test publishes, then LOST once the test deletes its writer.
 #include <gtest/gtest.h>
 
@@ -102,6 +102,106 @@ TEST(ServiceMonitorTest, TheProcessAndItsRestartsAreShown) {
   EXPECT_EQ(j["started"], "2025-12-22T00:00:00.000Z");
   EXPECT_EQ(j["restarts"], 1);
   EXPECT_NE(hrc::cli::format_table(s, false).find("4800@cell-pc"), std::string::npos) << hrc::cli::format_table(s, false);
+}
+
+/// A heartbeat of process `pid` (incarnation = pid) started at `started_s`.
+Heartbeat process_beat(std::uint32_t pid, std::int64_t started_s, std::uint64_t seq,
+                       ServiceState state = ServiceState::SERVICE_ACTIVE) {
+  auto hb = heartbeat(seq);
+  hb.incarnation = pid;
+  hb.pid = pid;
+  hb.host = pid == 4711 ? "cell-pc" : "cell-pc-2";
+  hb.started_ns = started_s * kS;
+  hb.state = state;
+  return hb;
+}
+
+TEST(ServiceMonitorTest, ASecondProcessUnderTheNameIsShownAsATwinNotARestart) {
+  ServiceMonitor m(2.0);
+  const std::int64_t t0 = 100 * kS;
+  m.on_heartbeat(process_beat(4711, 50, 1), at(t0), t0);
+  m.on_heartbeat(process_beat(4711, 50, 2), at(t0 + kS / 2), t0 + kS / 2);  // period 0.5 s
+  // Started later, it announces itself once (INACTIVE) and looks for a twin; the first goes on.
+  m.on_heartbeat(process_beat(4800, 99, 1, ServiceState::SERVICE_INACTIVE), at(t0 + 6 * kS / 10), t0 + 6 * kS / 10);
+  m.on_heartbeat(process_beat(4711, 50, 3), at(t0 + kS), t0 + kS);
+  auto s = m.snapshot(t0 + kS);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].pid, 4711u);
+  EXPECT_EQ(hrc::cli::display_state(s[0]), "ACTIVE");
+  EXPECT_EQ(s[0].restarts, 0u);
+  ASSERT_TRUE(s[0].twin);
+  EXPECT_EQ(s[0].twin->pid, 4800u);
+  const std::string table = hrc::cli::format_table(s, false);
+  EXPECT_NE(table.find("  another process under this name: 4800@cell-pc-2, started 1970-01-01T00:01:39.000Z, "
+                       "INACTIVE (the later one: it stops by itself)"),
+            std::string::npos) << table;
+  const auto j = hrc::cli::to_json(s[0]);
+  EXPECT_EQ(j["pid"], 4711);
+  EXPECT_EQ(j["twin"]["pid"], 4800);
+  EXPECT_EQ(j["twin"]["host"], "cell-pc-2");
+  EXPECT_EQ(j["twin"]["reported_state"], "SERVICE_INACTIVE");
+  // It stopped: silent for 3 periods, it is no longer shown, and nothing restarted.
+  m.on_heartbeat(process_beat(4711, 50, 6), at(t0 + 5 * kS / 2), t0 + 5 * kS / 2);
+  s = m.snapshot(t0 + 5 * kS / 2);
+  EXPECT_FALSE(s[0].twin);
+  EXPECT_EQ(s[0].restarts, 0u);
+  EXPECT_EQ(s[0].pid, 4711u);
+  EXPECT_TRUE(s[0].period_s);
+}
+
+TEST(ServiceMonitorTest, WhenTheLaterProcessIsSeenFirstTheEarlierOneIsTheService) {
+  ServiceMonitor m(2.0);
+  const std::int64_t t0 = 100 * kS;
+  m.on_heartbeat(process_beat(4800, 99, 1, ServiceState::SERVICE_INACTIVE), at(t0), t0);
+  m.on_heartbeat(process_beat(4711, 50, 40), at(t0 + kS / 10), t0 + kS / 10);
+  auto s = m.snapshot(t0 + kS / 10);
+  EXPECT_EQ(s[0].pid, 4711u);
+  EXPECT_EQ(s[0].seq, 40u);
+  EXPECT_EQ(s[0].restarts, 0u);
+  ASSERT_TRUE(s[0].twin);
+  EXPECT_EQ(s[0].twin->pid, 4800u);
+  // The later one found the first at its next check and stops with a last ERROR heartbeat.
+  m.on_heartbeat(process_beat(4800, 99, 2, ServiceState::SERVICE_ERROR), at(t0 + kS / 5), t0 + kS / 5);
+  s = m.snapshot(t0 + kS / 5);
+  EXPECT_FALSE(s[0].twin);
+  EXPECT_EQ(s[0].pid, 4711u);
+  EXPECT_EQ(hrc::cli::display_state(s[0]), "ACTIVE");
+  EXPECT_EQ(s[0].restarts, 0u);
+}
+
+TEST(ServiceMonitorTest, AProcessRestartedRightAfterAKillReplacesTheOldOneOnceThatIsSilent) {
+  // Killed (no last heartbeat) and started again at once: the new one beats while the old one's
+  // last heartbeat is younger than 3 periods. It is a restart once the old one was silent for 1.5
+  // periods (0.75 s here) while the new one beats, or at once when a heartbeat writer was lost.
+  for (const bool writer_lost : {false, true}) {
+    ServiceMonitor m(2.0);
+    const std::int64_t t0 = 100 * kS;
+    m.on_heartbeat(process_beat(4711, 50, 1), at(t0), t0);
+    m.on_heartbeat(process_beat(4711, 50, 2), at(t0 + kS / 2), t0 + kS / 2);
+    if (writer_lost) m.on_writer_lost(1, t0 + 6 * kS / 10);
+    m.on_heartbeat(process_beat(4800, 100, 1), at(t0 + 7 * kS / 10), t0 + 7 * kS / 10);
+    auto s = m.snapshot(t0 + 7 * kS / 10);
+    if (writer_lost) {
+      EXPECT_EQ(s[0].pid, 4800u);
+      EXPECT_EQ(s[0].restarts, 1u);
+      EXPECT_FALSE(s[0].twin);
+      continue;
+    }
+    EXPECT_EQ(s[0].pid, 4711u) << "0.2 s after its last heartbeat the old one may still be alive";
+    ASSERT_TRUE(s[0].twin);
+    m.on_heartbeat(process_beat(4800, 100, 2), at(t0 + 12 * kS / 10), t0 + 12 * kS / 10);
+    s = m.snapshot(t0 + 12 * kS / 10);
+    EXPECT_EQ(s[0].pid, 4711u);
+    s = m.snapshot(t0 + 13 * kS / 10);
+    EXPECT_EQ(s[0].pid, 4800u);
+    EXPECT_EQ(s[0].restarts, 1u);
+    EXPECT_FALSE(s[0].twin);
+    EXPECT_FALSE(s[0].lost);
+    m.on_heartbeat(process_beat(4800, 100, 3), at(t0 + 17 * kS / 10), t0 + 17 * kS / 10);
+    s = m.snapshot(t0 + 17 * kS / 10);
+    EXPECT_EQ(s[0].pid, 4800u);
+    EXPECT_EQ(s[0].restarts, 1u) << "counted once";
+  }
 }
 
 TEST(ServiceMonitorTest, JsonAndTableCarryHealth) {
