@@ -2,8 +2,9 @@
 hrc_add_test(test_multihost SOURCES multihost/test_multihost.cpp LINK hrc_test_support LABELS "dds;multihost" TIMEOUT 300)
 if(HRC_BUILD_TESTS)
   target_compile_definitions(test_multihost PRIVATE HRC_INTEROP_PEER="$<TARGET_FILE:hrc_interop_peer>"
-                                                   HRC_EXAMPLE_SERVICE="$<TARGET_FILE:hrc_example_service>")
-  add_dependencies(test_multihost hrc_interop_peer hrc_example_service)
+                                                   HRC_EXAMPLE_SERVICE="$<TARGET_FILE:hrc_example_service>"
+                                                   HRC_LAUNCH="$<TARGET_FILE:hrc-launch>")
+  add_dependencies(test_multihost hrc_interop_peer hrc_example_service hrc-launch)
 endif()
 hrc_add_test(test_launch_restart SOURCES launch/test_launch_restart.cpp
   LINK hrc::comm hrc::idl hrc_test_support LABELS "dds;launch" TIMEOUT 180)

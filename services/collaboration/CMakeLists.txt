@@ -105,7 +105,7 @@ if(TARGET hrc::comm)
   # hrc collab cmd: one authoring command from a shell, and its answer.
   hrc_add_tool(hrc-collab-cmd SOURCES src/client/collab_cmd.cpp LINK hrc_cli_support hrc::comm hrc::idl)
   hrc_add_test(test_collab_service SOURCES tests/test_collab_service.cpp
-    LINK hrc::service hrc_test_support hrc::idl hrc::collaboration_core LABELS dds TIMEOUT 120)
+    LINK hrc::service hrc_test_support hrc::idl hrc::collaboration_core LABELS dds TIMEOUT 300)
   if(HRC_BUILD_TESTS)
     target_compile_definitions(test_collab_service PRIVATE HRC_COLLAB_SERVICE="$<TARGET_FILE:hrc-collaboration>"
                                                            HRC_COLLAB_CMD="$<TARGET_FILE:hrc-collab-cmd>")

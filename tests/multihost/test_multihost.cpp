@@ -2,12 +2,15 @@
 // only lo and its veth end up (addresses inside the namespaces only). Every vendor pair uses the multihost
 // profile (unicast to HRC_DDS_PEERS, no multicast) and must deliver a transient-local history and keyed
 // state across the "hosts", and report a SIGKILLed writer on the other host as lost; a service
-// started on the second host under the name of one running on the first stops.
+// started on the second host under the name of one running on the first stops, and a launcher's
+// standby there takes over when the first one is killed.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -78,7 +81,7 @@ TEST_P(MultiHost, KilledWriterOnAnotherHostIsReportedLost) {
 
 TEST_P(MultiHost, TheSameServiceStartedOnASecondHostStops) {
   // A service that runs on host a is started on host b too (a second machine set up alike): the
-  // one on b exits 1 before it starts work, naming the one on a, which goes on.
+  // one on b exits 4 (a conflict) before it starts work, naming the one on a, which goes on.
   const auto& [av, bv] = GetParam();
   const auto service = [&](const std::string& ns, double twin_wait_s) {
     return std::vector<std::string>{"/usr/sbin/ip", "netns", "exec", ns, "/bin/sh", "-c",
@@ -103,6 +106,50 @@ TEST_P(MultiHost, TheSameServiceStartedOnASecondHostStops) {
             std::string::npos) << second.transcript();
   EXPECT_EQ(second.transcript().find("started on"), std::string::npos) << "it never started work\n" << second.transcript();
   EXPECT_FALSE(first.wait(0ms)) << first.transcript();
+}
+
+TEST_P(MultiHost, AStandbyOnASecondHostTakesOverWhenTheFirstIsKilled) {
+  // Failover: host b runs the service under hrc-launch with restart: always. While host a's
+  // process runs, b's exits 4 at each try and waits as a standby; a crash on host a (SIGKILL)
+  // and b's next try starts work.
+  const auto& [av, bv] = GetParam();
+  ChildProcess first({"/usr/sbin/ip", "netns", "exec", a_, "/bin/sh", "-c",
+                      std::string("exec ") + HRC_EXAMPLE_SERVICE + " --name cell_svc 2>&1"},
+                     env(av, ip_a_, ip_b_));
+  std::optional<std::string> started;
+  for (const auto until = std::chrono::steady_clock::now() + 20s; !started && std::chrono::steady_clock::now() < until;)
+    if (auto l = first.read_line(1s); l && l->find("started on") != std::string::npos) started = l;
+  ASSERT_TRUE(started) << first.transcript();
+
+  const std::string dir = ::testing::TempDir() + "hrc_multihost_standby_" + std::to_string(::getpid()) + "_" + av + "_" + bv;
+  std::filesystem::create_directories(dir);
+  const std::string deployment = dir + "/cell.yaml";
+  // Discovery across the hosts takes longer than on one: each try looks for the twin for 8 s.
+  std::ofstream(deployment) << "name: standby-cell\ndds: " << bv << "\ndomain_id: 7\nprofile: multihost\nservices:\n"
+                            << "  - name: cell_svc\n    executable: " << HRC_EXAMPLE_SERVICE << "\n"
+                            << "    args: [--set, service.twin_wait_s=8]\n    restart: always\n    backoff_max_ms: 300\n";
+  auto launcher_env = env(bv, ip_b_, ip_a_);
+  launcher_env.erase(launcher_env.begin());  // the deployment names the vendor
+  ChildProcess launcher({"/usr/sbin/ip", "netns", "exec", b_, HRC_LAUNCH, deployment, "--state-file", dir + "/state.json",
+                         "--no-color"},
+                        launcher_env);
+  const auto wait_text = [&](const std::string& text, std::chrono::seconds timeout) {
+    for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;)
+      if (auto l = launcher.read_line(500ms); l && l->find(text) != std::string::npos) return true;
+    return false;
+  };
+  ASSERT_TRUE(wait_text("standby, restart: always; trying again in 300 ms", 40s)) << launcher.transcript();
+  EXPECT_NE(launcher.transcript().find("another process runs as service 'cell_svc' in domain 7"), std::string::npos)
+      << launcher.transcript();
+
+  const auto killed = std::chrono::steady_clock::now();
+  first.kill(SIGKILL);
+  ASSERT_TRUE(wait_text("started on", 40s)) << "the standby takes over\n" << launcher.transcript();
+  std::printf("standby on host b (%s) took over %.1f s after host a's service (%s) was killed\n", bv.c_str(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count(), av.c_str());
+  launcher.kill(SIGTERM);
+  EXPECT_EQ(launcher.wait(20s), 0) << launcher.transcript();
+  std::filesystem::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(VendorPairs, MultiHost,

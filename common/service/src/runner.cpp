@@ -51,9 +51,11 @@ void print_help(const std::string& prog, const std::string& service) {
       "  --name NAME         instance name in heartbeats and logs (default: $HRC_SERVICE_NAME, else %s)\n"
       "  --heartbeat-hz HZ   heartbeat rate 0.2..50 (default 2)\n"
       "  -h, --help          this help\n\n"
-      "One process per name: a second one under the same --name, domain and namespace stops (exit 1)\n"
-      "within service.twin_wait_s (default 1 s) and names the first.\n\n"
-      "exit codes: 0 clean stop, 1 runtime failure, 2 usage or configuration error, 3 DDS unavailable\n",
+      "One process per name: a second one under the same --name, domain and namespace stops (exit 4)\n"
+      "within service.twin_wait_s (default 1 s) and names the first; with --set service.standby=true it\n"
+      "waits instead (state STANDBY) and takes over when the first ends.\n\n"
+      "exit codes: 0 clean stop, 1 runtime failure, 2 usage or configuration error, 3 DDS unavailable,\n"
+      "4 another process runs under this name\n",
       prog.c_str(), service.c_str(), service.c_str());
 }
 
@@ -99,6 +101,7 @@ ServiceState to_idl(State s) {
     case State::Degraded: return ServiceState::SERVICE_DEGRADED;
     case State::Finalized: return ServiceState::SERVICE_FINALIZED;
     case State::Error: return ServiceState::SERVICE_ERROR;
+    case State::Standby: return ServiceState::SERVICE_STANDBY;
   }
   return ServiceState::SERVICE_UNKNOWN;
 }
@@ -129,6 +132,7 @@ struct Twin {
   int beats{0};
   Clock::time_point last{};
   bool told{false};
+  ServiceState told_state{ServiceState::SERVICE_UNKNOWN};
 };
 
 std::string host_name() {
@@ -219,9 +223,9 @@ class Runner {
   }
 
   /// A live process that sends heartbeats under this name and started before this one (its start,
-  /// then its incarnation, decides, so both sides agree): the reason for this one to stop, else "".
-  /// One that started later is warned about once; it stops itself.
-  std::string twin_verdict(Clock::time_point now) {
+  /// then its incarnation, decides, so both sides agree): "pid N on host H, started T", else "".
+  /// One that started later is mentioned once; it stops by itself, or stands by.
+  std::string older_twin(Clock::time_point now) {
     const auto fresh = std::chrono::duration<double>(std::max(3.0, 3 * heartbeat_period_));
     std::lock_guard<std::mutex> lock(twins_mutex_);
     for (auto& [incarnation, t] : twins_) {
@@ -229,16 +233,25 @@ class Runner {
                         t.state != ServiceState::SERVICE_ERROR;
       if (!live) continue;
       const std::string who = "pid " + std::to_string(t.pid) + " on host " + t.host + ", started " + log::iso_time(t.started_ns);
-      const auto& dds = node_.participant().config();
       const bool older = t.started_ns < started_ns_ || (t.started_ns == started_ns_ && incarnation < incarnation_);
-      if (older)
-        return "another process runs as service '" + node_.name() + "' in domain " + std::to_string(dds.domain_id) +
-               ", namespace '" + dds.ns + "' (" + who + "): two processes must not act as one service, so this one, " +
-               "started later, stops; stop one of them, or give this one another --name";
-      if (!t.told) HRC_LOG_WARN(node_.log_, "another process claims to be service '{}' ({}); it started later and stops", node_.name(), who);
+      if (older) return who;
+      if (t.told && t.told_state == t.state) continue;
+      if (t.state == ServiceState::SERVICE_STANDBY)
+        HRC_LOG_INFO(node_.log_, "a standby of service '{}' runs ({}); it takes over when this one ends", node_.name(), who);
+      else
+        HRC_LOG_WARN(node_.log_, "another process claims to be service '{}' ({}); it started later and stops", node_.name(), who);
       t.told = true;
+      t.told_state = t.state;
     }
     return {};
+  }
+
+  /// Why this process must not act as the service while `who` runs.
+  std::string conflict_reason(const std::string& who) const {
+    const auto& dds = node_.participant().config();
+    return "another process runs as service '" + node_.name() + "' in domain " + std::to_string(dds.domain_id) +
+           ", namespace '" + dds.ns + "' (" + who + "): two processes must not act as one service, so this one, " +
+           "started later, stops; stop one of them, or give this one another --name";
   }
 
   /// Before the service starts work: waits up to `wait_s` for the heartbeat of a process already
@@ -246,10 +259,31 @@ class Runner {
   std::string wait_for_twin(double wait_s) {
     const auto until = Clock::now() + std::chrono::duration<double>(wait_s);
     for (;;) {
-      if (std::string verdict = twin_verdict(Clock::now()); !verdict.empty()) return verdict;
+      if (std::string who = older_twin(Clock::now()); !who.empty()) return who;
       if (Clock::now() >= until) return {};
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+  }
+
+  /// service.standby: heartbeats as STANDBY, no work, until no older process of this name is live
+  /// (it ended, or its heartbeats stopped for 3 periods, at least 3 s), and at least `wait_s` after
+  /// this process started: discovery may show another standby, older than this one, only that late,
+  /// and two standbys must not both take over. Returns the stop signal if one came first, else 0.
+  int stand_by(std::string who, double wait_s, sigset_t& stop_signals) {
+    node_.state_ = State::Standby;
+    HRC_LOG_WARN(node_.log_, "standby: service '{}' runs as {}; this one takes over when it ends", node_.name(), who);
+    publish(Clock::now(), true);
+    const auto started = Clock::now();
+    const timespec tick{0, 100'000'000};
+    const auto discovered = started_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wait_s));
+    while (!(who = older_twin(Clock::now())).empty() || Clock::now() < discovered) {
+      if (const int s = sigtimedwait(&stop_signals, nullptr, &tick); s > 0) return s;
+      publish(Clock::now());
+    }
+    HRC_LOG_WARN(node_.log_, "taking over as service '{}' after {:.1f} s as a standby: the process it stood by for ended",
+                 node_.name(), std::chrono::duration<double>(Clock::now() - started).count());
+    node_.state_ = State::Inactive;
+    return 0;
   }
 
   void stamp(hrc_common::msg::Header& h) const {
@@ -327,6 +361,10 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
   // about 0.1 s on one idle machine, over 0.5 s on a loaded one or across machines), s.
   double twin_wait_s = 1.0;
   reader->read("service.twin_wait_s", twin_wait_s, 0.0, 10.0);
+  // A second process under the name of a running one waits (state STANDBY) instead of stopping,
+  // and takes over when that one ends (a hot standby, on another machine for example).
+  bool standby = false;
+  reader->read("service.standby", standby);
   dds.vendor = comm::parse_vendor(vendor).has_value() ? *comm::parse_vendor(vendor) : comm::Vendor::CycloneDds;
   auto env = comm::config_from_environment(dds);
   if (!env) {
@@ -373,10 +411,19 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
       return exit_code::kDependencyUnavailable;
     }
     runner.publish(Clock::now(), true);  // so that a twin starting at the same moment sees this one too
-    if (const std::string twin = runner.wait_for_twin(twin_wait_s); !twin.empty()) {
-      node->state_ = State::Error;
-      node->report_error(twin);
-      return exit_code::kConflict;
+    if (const std::string who = runner.wait_for_twin(twin_wait_s); !who.empty()) {
+      if (!standby) {
+        node->state_ = State::Error;
+        node->report_error(runner.conflict_reason(who));
+        return exit_code::kConflict;
+      }
+      if (const int sig = runner.stand_by(who, twin_wait_s, stop_signals)) {
+        HRC_LOG_INFO(log, "stopping on {} (standby)", strsignal(sig));
+        node->on_shutdown();
+        node->state_ = State::Finalized;
+        runner.publish(Clock::now(), true);
+        return exit_code::kOk;
+      }
     }
     if (const CallbackReturn r = node->on_activate(); r != CallbackReturn::Success) return fail("on_activate", r);
     HRC_LOG_INFO(log, "started on {} (domain {}, namespace '{}', profile {})", comm::to_string(dds.vendor),
@@ -394,7 +441,8 @@ int run(int argc, char** argv, std::unique_ptr<ServiceNode> node) {
       runner.update_state();
       const State st = node->state();
       if (st == State::Active || st == State::Degraded) node->on_tick();
-      if (const std::string twin = runner.twin_verdict(Clock::now()); !twin.empty()) node->fail(twin, ServiceNode::Failure::Conflict);
+      if (const std::string who = runner.older_twin(Clock::now()); !who.empty())
+        node->fail(runner.conflict_reason(who), ServiceNode::Failure::Conflict);
       if (node->failed()) break;
       runner.publish(Clock::now());
     }

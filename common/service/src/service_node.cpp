@@ -13,6 +13,7 @@ const char* to_string(State s) {
     case State::Degraded: return "degraded";
     case State::Finalized: return "finalized";
     case State::Error: return "error";
+    case State::Standby: return "standby";
   }
   return "?";
 }

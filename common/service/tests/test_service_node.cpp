@@ -204,6 +204,71 @@ TEST(ServiceRun, OfTwoProcessesStartedTogetherUnderOneNameExactlyOneRuns) {
   EXPECT_FALSE(survivor.wait(0ms)) << survivor.transcript();
 }
 
+TEST(ServiceRun, AStandbyTakesOverWhenTheRunningProcessEnds) {
+  // With service.standby the second process waits as STANDBY (no work) instead of stopping. A
+  // clean stop of the first hands over as soon as the standby has looked for others for
+  // twin_wait_s (the first's last heartbeat says FINALIZED); a crash (SIGKILL) once the crashed
+  // one's heartbeats are 3 s old. A third process stands by for the second (the older standby),
+  // and a standby stops cleanly on SIGTERM.
+  const int domain = hrc::testing::unique_domain_id(9);
+  HeartbeatWatch watch(domain);
+  auto first = logged_example("--heartbeat-hz 10 --name standby_1", "cyclonedds", domain);
+  ASSERT_TRUE(hrc::comm::wait_until([&] { return watch.last().pid == static_cast<std::uint32_t>(first.pid()); }, 15s))
+      << first.transcript();
+  const auto stand_by = [&](ChildProcess& p) {
+    for (const auto until = std::chrono::steady_clock::now() + 15s; std::chrono::steady_clock::now() < until;)
+      if (auto l = p.read_line(100ms); l && l->find("standby: service 'standby_1' runs as pid ") != std::string::npos)
+        return true;
+    return false;
+  };
+  const auto takes_over = [&](ChildProcess& p, std::chrono::seconds timeout) {
+    for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;)
+      if (auto l = p.read_line(100ms); l && l->find("started on") != std::string::npos) return true;
+    return false;
+  };
+  auto second = logged_example("--heartbeat-hz 10 --name standby_1 --set service.twin_wait_s=5 --set service.standby=true",
+                               "fastdds", domain);
+  ASSERT_TRUE(stand_by(second)) << second.transcript();
+  EXPECT_NE(second.transcript().find("runs as pid " + std::to_string(first.pid()) + " on host "), std::string::npos)
+      << second.transcript();
+  EXPECT_TRUE(hrc::comm::wait_until([&] {
+    const Heartbeat b = watch.last();
+    return b.pid == static_cast<std::uint32_t>(second.pid()) && b.state == ServiceState::SERVICE_STANDBY;
+  }, 5s)) << "its heartbeats say STANDBY";
+  EXPECT_EQ(second.transcript().find("started on"), std::string::npos) << second.transcript();
+
+  auto third = logged_example("--heartbeat-hz 10 --name standby_1 --set service.twin_wait_s=5 --set service.standby=true",
+                              "cyclonedds", domain);
+  ASSERT_TRUE(stand_by(third)) << third.transcript();
+
+  // A clean stop: the second (the older standby) takes over, the third waits on.
+  first.kill(SIGTERM);
+  EXPECT_EQ(run_out(first, 10s), 0) << first.transcript();
+  const auto stopped = std::chrono::steady_clock::now();
+  ASSERT_TRUE(takes_over(second, 10s)) << second.transcript();
+  std::printf("standby took over %.2f s after a clean stop\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped).count());
+  EXPECT_NE(second.transcript().find("taking over as service 'standby_1' after "), std::string::npos) << second.transcript();
+
+  // A crash: the third takes over once the second's heartbeats are 3 s old.
+  second.kill(SIGKILL);
+  const auto killed = std::chrono::steady_clock::now();
+  ASSERT_TRUE(takes_over(third, 15s)) << third.transcript();
+  const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  std::printf("standby took over %.2f s after a crash\n", after_s);
+  EXPECT_GE(after_s, 2.5) << "not before the crashed one's heartbeats went stale";
+  EXPECT_EQ(third.transcript().find("started on"), third.transcript().rfind("started on")) << "it started work once";
+
+  // A standby that is stopped stops cleanly.
+  auto fourth = logged_example("--heartbeat-hz 10 --name standby_1 --set service.twin_wait_s=5 --set service.standby=true",
+                               "cyclonedds", domain);
+  ASSERT_TRUE(stand_by(fourth)) << fourth.transcript();
+  fourth.kill(SIGTERM);
+  EXPECT_EQ(run_out(fourth, 10s), 0) << fourth.transcript();
+  EXPECT_NE(fourth.transcript().find("stopping on Terminated (standby)"), std::string::npos) << fourth.transcript();
+  EXPECT_FALSE(third.wait(0ms)) << third.transcript();
+}
+
 TEST(ServiceId, StableAndDistinct) {
   EXPECT_EQ(hrc::service::service_id("mocap"), hrc::service::service_id("mocap"));
   EXPECT_NE(hrc::service::service_id("mocap"), hrc::service::service_id("vision"));

@@ -12,7 +12,7 @@ collaboration:
   # refused at start. It waits this long for the first to end (a restart right after a crash), s, [0, 600].
   instance_wait_s: 15
   # PostgreSQL: how often the lock of the instance is checked, s, [0.1, 60]. If the connection broke and
-  # another service took the instance meanwhile, this one stops acting and exits 1 at the next check.
+  # another service took the instance meanwhile, this one stops acting and exits 4 at the next check.
   instance_check_s: 1
   # Task to load at start. "" = the task that was active when the service last stopped (if any).
   task: ""

@@ -637,6 +637,68 @@ TEST_F(CollabServiceTest, ResumesAtTheSavedGroupAfterSigkill) {
   EXPECT_FALSE(fired_at("G2"));
 }
 
+TEST_F(CollabServiceTest, AStandbyInTheSameCellResumesTheTaskWhenTheActingServiceIsKilled) {
+  // Failover in one cell: a second collaboration process with service.standby waits as STANDBY
+  // (it opens no store and takes no instance) while the first acts. SIGKILL the first: the
+  // standby takes over once its heartbeats are stale, takes the instance the crash freed and
+  // resumes the task at the stored group; the rest of the take fires the next trigger.
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+  expect_ok(command("act", {}), "act");
+  const auto& b = takes().act;
+  const std::size_t stopped = play(b, 0, b.clip.size(), [&] { return fired_at("G2").has_value(); });
+  ASSERT_LT(stopped, b.clip.size()) << "G2 never fired\n" << svc->transcript();
+  auto last = command("status", {});
+  ASSERT_TRUE(last);
+  const auto expected = last->step_index;
+  ASSERT_TRUE(arm_stored_at(expected));
+
+  auto standby = start_logged_service({"collaboration.database=" + database, "service.standby=true"}, domain);
+  std::optional<std::string> waiting;
+  for (const auto until = std::chrono::steady_clock::now() + 20s; !waiting && std::chrono::steady_clock::now() < until;) {
+    drain();
+    if (auto l = standby->read_line(200ms); l && l->find("standby: service 'collaboration' runs as pid " +
+                                                          std::to_string(svc->pid())) != std::string::npos)
+      waiting = l;
+  }
+  ASSERT_TRUE(waiting) << standby->transcript();
+  EXPECT_EQ(standby->transcript().find("task database"), std::string::npos) << "a standby opens no store\n"
+                                                                             << standby->transcript();
+  expect_ok(command("status", {}), "the acting service still answers");
+
+  svc->kill(SIGKILL);
+  ASSERT_TRUE(svc->wait(5s));
+  const auto killed = std::chrono::steady_clock::now();
+  {
+    std::lock_guard<std::mutex> lock(m);
+    states.clear();
+    fired.clear();
+    progress.clear();
+  }
+  svc = std::move(standby);
+  std::optional<cm::TaskState> resumed;
+  ASSERT_TRUE(wait_for([&] {
+    for (const auto& st : states)
+      if (st.message.find("resumed task 'assembly'") != std::string::npos) resumed = st;
+    return resumed.has_value();
+  }, 20s)) << svc->transcript();
+  std::printf("the standby resumed the task %.1f s after the acting service was killed\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count());
+  EXPECT_EQ(resumed->step_index, expected);
+  EXPECT_EQ(resumed->phase, cm::TaskPhase::TASK_RUNNING);
+  EXPECT_TRUE(wait_for([&] { return svc->transcript().find("taking over as service 'collaboration'") != std::string::npos; },
+                       5s)) << svc->transcript();
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (std::chrono::steady_clock::now() < deadline && !command("status", {}, "", 0, 300ms)) {
+  }
+
+  play(b, stopped, b.clip.size());
+  ASSERT_TRUE(wait_for([&] { return fired_at("G3").has_value(); }, 10s)) << svc->transcript();
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_NEAR(*fired_at("G3"), label(b, "G3").end, kTriggerTolS);
+  EXPECT_FALSE(fired_at("G2"));
+}
+
 TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
   // SIGKILL when S1 (carry) is past half way. After the restart S1 resumes at its stored progress
   // (the service stores it every 0.05), so the robot's set-points do not go back to the start.

@@ -201,7 +201,9 @@ std::string format_table(const std::vector<ServiceView>& services, bool with_hea
       t.lost = false;
       out += "  another process under this name: " + std::to_string(t.pid) + "@" + t.host + ", started " +
              log::iso_time(t.started_ns) + ", " + display_state(t) +
-             (t.started_ns > s.started_ns ? " (the later one: it stops by itself)\n" : "\n");
+             (t.state == hrc_system::msg::ServiceState::SERVICE_STANDBY ? " (a standby: it takes over when this one ends)\n"
+              : t.started_ns > s.started_ns                             ? " (the later one: it stops by itself)\n"
+                                                                         : "\n");
     }
   }
   return out;

@@ -140,9 +140,15 @@ TEST(ServiceMonitorTest, ASecondProcessUnderTheNameIsShownAsATwinNotARestart) {
   EXPECT_EQ(j["twin"]["pid"], 4800);
   EXPECT_EQ(j["twin"]["host"], "cell-pc-2");
   EXPECT_EQ(j["twin"]["reported_state"], "SERVICE_INACTIVE");
+  // With service.standby it would wait instead, and says so.
+  m.on_heartbeat(process_beat(4800, 99, 2, ServiceState::SERVICE_STANDBY), at(t0 + 11 * kS / 10), t0 + 11 * kS / 10);
+  const std::string standby = hrc::cli::format_table(m.snapshot(t0 + 11 * kS / 10), false);
+  EXPECT_NE(standby.find("4800@cell-pc-2, started 1970-01-01T00:01:39.000Z, STANDBY (a standby: it takes over when "
+                         "this one ends)"),
+            std::string::npos) << standby;
   // It stopped: silent for 3 periods, it is no longer shown, and nothing restarted.
-  m.on_heartbeat(process_beat(4711, 50, 6), at(t0 + 5 * kS / 2), t0 + 5 * kS / 2);
-  s = m.snapshot(t0 + 5 * kS / 2);
+  m.on_heartbeat(process_beat(4711, 50, 7), at(t0 + 3 * kS), t0 + 3 * kS);
+  s = m.snapshot(t0 + 3 * kS);
   EXPECT_FALSE(s[0].twin);
   EXPECT_EQ(s[0].restarts, 0u);
   EXPECT_EQ(s[0].pid, 4711u);

@@ -8,6 +8,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
@@ -49,6 +51,7 @@ ChildProcess::~ChildProcess() {
 
 std::optional<std::string> ChildProcess::read_line(std::chrono::milliseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
+  bool polled = false;  // a zero timeout still takes what the pipe holds now
   while (true) {
     if (auto nl = buffer_.find('\n'); nl != std::string::npos) {
       std::string line = buffer_.substr(0, nl);
@@ -57,9 +60,10 @@ std::optional<std::string> ChildProcess::read_line(std::chrono::milliseconds tim
       return line;
     }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
-    if (left.count() <= 0 || out_fd_ < 0) return std::nullopt;
+    if ((left.count() <= 0 && polled) || out_fd_ < 0) return std::nullopt;
+    polled = true;
     pollfd p{out_fd_, POLLIN, 0};
-    if (poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+    if (poll(&p, 1, static_cast<int>(std::max<std::int64_t>(0, left.count()))) <= 0) continue;
     char buf[4096];
     const ssize_t n = ::read(out_fd_, buf, sizeof buf);
     if (n <= 0) {

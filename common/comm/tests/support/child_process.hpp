@@ -20,7 +20,8 @@ class ChildProcess {
   ChildProcess& operator=(const ChildProcess&) = delete;
 
   pid_t pid() const { return pid_; }
-  /// Next stdout line, or nullopt at end of output or when the timeout passes.
+  /// Next stdout line, or nullopt at end of output or when the timeout passes (0: only what the
+  /// pipe holds now, without waiting).
   std::optional<std::string> read_line(std::chrono::milliseconds timeout);
   /// Reads lines until one starts with `prefix`; returns it, or nullopt on timeout / end of output.
   std::optional<std::string> wait_for_line(const std::string& prefix, std::chrono::milliseconds timeout);

@@ -37,8 +37,9 @@ inline constexpr int kDependencyUnavailable = 3;
 inline constexpr int kConflict = 4;
 }  // namespace exit_code
 
-/// Lifecycle states, as published in the heartbeat.
-enum class State { Unconfigured, Inactive, Active, Degraded, Finalized, Error };
+/// Lifecycle states, as published in the heartbeat. Standby: configured, not activated, while an
+/// older process runs under the same name (service.standby).
+enum class State { Unconfigured, Inactive, Active, Degraded, Finalized, Error, Standby };
 const char* to_string(State s);
 
 class ServiceNode {
