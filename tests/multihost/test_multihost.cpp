@@ -2,8 +2,9 @@
 // only lo and its veth end up (addresses inside the namespaces only). Every vendor pair uses the multihost
 // profile (unicast to HRC_DDS_PEERS, no multicast) and must deliver a transient-local history and keyed
 // state across the "hosts", and report a SIGKILLed writer on the other host as lost; a service
-// started on the second host under the name of one running on the first stops, and a launcher's
-// standby there takes over when the first one is killed.
+// started on the second host under the name of one running on the first stops, a launcher's
+// standby there takes over when the first one is killed, and a hot standby that took over during a
+// partition stops when the partition heals.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -150,6 +151,51 @@ TEST_P(MultiHost, AStandbyOnASecondHostTakesOverWhenTheFirstIsKilled) {
   launcher.kill(SIGTERM);
   EXPECT_EQ(launcher.wait(20s), 0) << launcher.transcript();
   std::filesystem::remove_all(dir);
+}
+
+TEST_P(MultiHost, AfterAPartitionHealsTheStandbyThatTookOverStops) {
+  // Split brain, and how it ends: host b's hot standby (service.standby) takes over when the link
+  // to host a goes down (a's heartbeats go stale), though a's service still runs. When the link is
+  // back, the one started later (b's) finds the older one and stops with exit 4; a's goes on.
+  const auto& [av, bv] = GetParam();
+  const auto service = [&](const std::string& ns, const std::string& sets) {
+    return std::vector<std::string>{"/usr/sbin/ip", "netns", "exec", ns, "/bin/sh", "-c",
+                                    std::string("exec ") + HRC_EXAMPLE_SERVICE + " --name cell_svc --heartbeat-hz 10 " +
+                                        sets + " 2>&1"};
+  };
+  const auto read_until = [](ChildProcess& p, const std::string& text, std::chrono::seconds timeout) {
+    for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;)
+      if (auto l = p.read_line(200ms); l && l->find(text) != std::string::npos) return true;
+    return false;
+  };
+  ChildProcess first(service(a_, ""), env(av, ip_a_, ip_b_));
+  ASSERT_TRUE(read_until(first, "started on", 20s)) << first.transcript();
+  ChildProcess second(service(b_, "--set service.twin_wait_s=8 --set service.standby=true"), env(bv, ip_b_, ip_a_));
+  ASSERT_TRUE(read_until(second, "standby: service 'cell_svc' runs as pid " + std::to_string(first.pid()), 20s))
+      << second.transcript();
+
+  ASSERT_TRUE(hosts_->set_link(false));
+  const auto cut = std::chrono::steady_clock::now();
+  const bool took_over = read_until(second, "started on", 30s);
+  const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - cut).count();
+  if (!took_over) (void)hosts_->set_link(true);
+  ASSERT_TRUE(took_over) << second.transcript();
+  std::printf("partition: the standby on b (%s) took over %.1f s after the link went down\n", bv.c_str(), after_s);
+
+  ASSERT_TRUE(hosts_->set_link(true));
+  const auto healed = std::chrono::steady_clock::now();
+  for (const auto until = healed + 40s; !second.wait(0ms) && std::chrono::steady_clock::now() < until;)
+    second.read_line(200ms);
+  while (second.wait(0ms) && second.read_line(100ms)) {
+  }
+  ASSERT_TRUE(second.wait(0ms)) << "both still act as the service after the link is back\n" << second.transcript();
+  std::printf("partition healed: b's stopped %.1f s after the link was back\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - healed).count());
+  EXPECT_EQ(second.wait(0ms), 4) << "exit_code::kConflict\n" << second.transcript();
+  EXPECT_NE(second.transcript().find("another process runs as service 'cell_svc' in domain 7, namespace 'hrc' (pid " +
+                                     std::to_string(first.pid()) + " on host "),
+            std::string::npos) << second.transcript();
+  EXPECT_FALSE(first.wait(0ms)) << first.transcript();
 }
 
 INSTANTIATE_TEST_SUITE_P(VendorPairs, MultiHost,
