@@ -202,6 +202,10 @@ class Runner {
     last_cpu_ = cpu;
     h.rss_bytes = rss_bytes();
     h.last_error = c.last_error;
+    {
+      std::lock_guard<std::mutex> lock(node_.mutex_);
+      h.waiting_for = waiting_for_.substr(0, 128);
+    }
     (void)health_->publish(h);
   }
 
@@ -211,8 +215,12 @@ class Runner {
     const State s = node_.state_.load();
     if (s == State::Inactive) {
       for (const auto& [what, ready] : node_.requirements_) {
-        if (!ready()) return;
+        if (!ready()) {
+          waiting_for_ = what;
+          return;
+        }
       }
+      waiting_for_.clear();
       node_.state_ = node_.degraded_ ? State::Degraded : State::Active;
       HRC_LOG_INFO(node_.log_, "ready ({} readiness conditions hold)", node_.requirements_.size());
     } else if (s == State::Active && node_.degraded_) {
@@ -272,18 +280,26 @@ class Runner {
   int stand_by(std::string who, double wait_s, sigset_t& stop_signals) {
     node_.state_ = State::Standby;
     HRC_LOG_WARN(node_.log_, "standby: service '{}' runs as {}; this one takes over when it ends", node_.name(), who);
+    set_waiting_for("the end of " + who + " (standby)");
     publish(Clock::now(), true);
     const auto started = Clock::now();
     const timespec tick{0, 100'000'000};
     const auto discovered = started_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wait_s));
     while (!(who = older_twin(Clock::now())).empty() || Clock::now() < discovered) {
       if (const int s = sigtimedwait(&stop_signals, nullptr, &tick); s > 0) return s;
+      if (!who.empty()) set_waiting_for("the end of " + who + " (standby)");
       publish(Clock::now());
     }
+    set_waiting_for({});
     HRC_LOG_WARN(node_.log_, "taking over as service '{}' after {:.1f} s as a standby: the process it stood by for ended",
                  node_.name(), std::chrono::duration<double>(Clock::now() - started).count());
     node_.state_ = State::Inactive;
     return 0;
+  }
+
+  void set_waiting_for(std::string what) {
+    std::lock_guard<std::mutex> lock(node_.mutex_);
+    waiting_for_ = std::move(what);
   }
 
   void stamp(hrc_common::msg::Header& h) const {
@@ -311,6 +327,7 @@ class Runner {
   const std::uint64_t incarnation_{random_incarnation()};
   const std::int64_t started_ns_{wall_ns()};
   const std::string host_{host_name()};
+  std::string waiting_for_;  // Health.waiting_for (under node_.mutex_)
   std::mutex twins_mutex_;
   std::map<std::uint64_t, Twin> twins_;  // by incarnation
   std::optional<comm::Subscriber<Heartbeat>> others_;

@@ -121,14 +121,29 @@ ChildProcess logged_example(const std::string& args, const std::string& vendor, 
 TEST(ServiceRun, ReadyOnlyWhenMatchedHeartbeatsAndCleanStop) {
   const int domain = hrc::testing::unique_domain_id(5);
   HeartbeatWatch watch(domain, hrc::comm::Vendor::FastDds);  // watch a Cyclone service from Fast DDS
+  std::mutex hm;
+  std::vector<hrc_system::msg::Health> health;
+  auto health_sub = watch.participant().create_subscriber<hrc_system::msg::Health>(
+      "system/health", hrc::comm::qos::state_latched(), [&](const hrc_system::msg::Health& h, const hrc::comm::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(hm);
+        health.push_back(h);
+      }).value();
   ChildProcess svc({HRC_EXAMPLE_SERVICE, "--heartbeat-hz", "20", "--name", "example_1"}, env(domain));
   ASSERT_TRUE(watch.wait_state(ServiceState::SERVICE_INACTIVE, 15s))
       << "no INACTIVE heartbeat while nobody reads example/count\n" << svc.transcript();
+  EXPECT_TRUE(hrc::comm::wait_until([&] {
+    std::lock_guard<std::mutex> lock(hm);
+    return !health.empty() && health.back().waiting_for == "a reader on example/count";
+  }, 5s)) << "its health says what it waits for";
   std::atomic<int> counted{0};
   auto reader = watch.participant().create_subscriber<hrc_bench::msg::Blob>("example/count", hrc::comm::qos::event(),
       [&](const hrc_bench::msg::Blob&, const hrc::comm::SampleInfo&) { ++counted; }).value();
   ASSERT_TRUE(watch.wait_state(ServiceState::SERVICE_ACTIVE, 15s)) << svc.transcript();
   EXPECT_TRUE(hrc::comm::wait_until([&] { return counted > 3; }, 10s));
+  EXPECT_TRUE(hrc::comm::wait_until([&] {
+    std::lock_guard<std::mutex> lock(hm);
+    return !health.empty() && health.back().state == ServiceState::SERVICE_ACTIVE && health.back().waiting_for.empty();
+  }, 5s)) << "active, it waits for nothing";
   const Heartbeat last = watch.last();
   EXPECT_EQ(last.name, "example_1");
   const auto id = hrc::service::service_id("example_1");

@@ -165,6 +165,7 @@ nlohmann::json to_json(const ServiceView& s) {
     j["cpu_percent"] = s.health->cpu_percent;
     j["rss_bytes"] = s.health->rss_bytes;
     j["last_error"] = s.health->last_error;
+    j["waiting_for"] = s.health->waiting_for;
   }
   return j;
 }
@@ -196,6 +197,10 @@ std::string format_table(const std::vector<ServiceView>& services, bool with_hea
       out += "          -          -        -       -  -";
     }
     out += "\n";
+    const bool waiting = s.state == hrc_system::msg::ServiceState::SERVICE_INACTIVE ||
+                         s.state == hrc_system::msg::ServiceState::SERVICE_STANDBY;
+    if (s.health && waiting && !s.lost && !s.health->waiting_for.empty())
+      out += "  waiting for " + s.health->waiting_for + "\n";
     if (s.twin) {
       ServiceView t = *s.twin;
       t.lost = false;

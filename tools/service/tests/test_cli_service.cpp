@@ -228,6 +228,26 @@ TEST(ServiceMonitorTest, JsonAndTableCarryHealth) {
   const std::string table = hrc::cli::format_table(s, true);
   EXPECT_NE(table.find("cli-test-svc"), std::string::npos);
   EXPECT_NE(table.find("camera timeout"), std::string::npos);
+  EXPECT_EQ(table.find("waiting for"), std::string::npos) << "an ACTIVE service waits for nothing\n" << table;
+}
+
+TEST(ServiceMonitorTest, AnInactiveServiceShowsWhatItWaitsFor) {
+  ServiceMonitor m(2.0);
+  auto hb = heartbeat(1);
+  hb.state = ServiceState::SERVICE_INACTIVE;
+  m.on_heartbeat(hb, at(100 * kS), 100 * kS);
+  Health h;
+  h.service_id = hb.service_id;
+  h.state = hb.state;
+  h.waiting_for = "a writer on robot/wrench";
+  m.on_health(h);
+  const auto s = m.snapshot(100 * kS);
+  const std::string table = hrc::cli::format_table(s, false);
+  EXPECT_NE(table.find("INACTIVE"), std::string::npos) << table;
+  EXPECT_NE(table.find("\n  waiting for a writer on robot/wrench\n"), std::string::npos) << table;
+  EXPECT_EQ(hrc::cli::to_json(s[0])["waiting_for"], "a writer on robot/wrench");
+  // Lost, it waits for nothing any more.
+  EXPECT_EQ(hrc::cli::format_table(m.snapshot(110 * kS), false).find("waiting for"), std::string::npos);
 }
 
 /// The entry of cli-test-svc in one --json line of `status --watch`, if present.
