@@ -23,20 +23,22 @@ namespace {
 using namespace std::chrono_literals;
 using hrc::testing::ChildProcess;
 
+/// A deployment (in a fresh directory, named by `tag`) of one example service in `domain`; `fields`
+/// are the service's further lines ("    restart: always\n"). Returns the file's path.
+std::string example_deployment(const std::string& tag, int domain, const std::string& fields) {
+  const std::string dir = ::testing::TempDir() + "hrc_launch_" + tag + "_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string deployment = dir + "/cell.yaml";
+  std::ofstream(deployment) << "name: " << tag << "\ndds: cyclonedds\ndomain_id: " << domain << "\nservices:\n"
+                            << "  - name: example\n    executable: " << HRC_EXAMPLE_SERVICE << "\n" << fields;
+  return deployment;
+}
+
 TEST(LaunchRestart, KilledServiceIsDetectedRestartedAndMatchedAgain) {
   const int domain = hrc::testing::unique_domain_id(91);
-  const std::string dir = ::testing::TempDir() + "hrc_launch_" + std::to_string(getpid());
-  std::filesystem::create_directories(dir);
-  const std::string deployment = dir + "/cell.yaml", state = dir + "/state.json";
-  std::ofstream(deployment) << "name: restart-test\n"
-                            << "dds: cyclonedds\n"
-                            << "domain_id: " << domain << "\n"
-                            << "services:\n"
-                            << "  - name: example\n"
-                            << "    executable: " << HRC_EXAMPLE_SERVICE << "\n"
-                            << "    dds: fastdds\n"
-                            << "    restart: on-failure\n"
-                            << "    backoff_initial_ms: 100\n";
+  const std::string deployment = example_deployment("restart-test", domain,
+                                                    "    dds: fastdds\n    restart: on-failure\n    backoff_initial_ms: 100\n");
+  const std::string state = deployment + ".state.json";
 
   auto cfg = hrc::comm::config_from_environment().value();
   cfg.domain_id = domain;
@@ -99,23 +101,12 @@ bool read_until_contains(ChildProcess& p, const std::string& text, std::chrono::
   return false;
 }
 
-/// A deployment of one example service in `domain` with `restart`, in a fresh directory.
+/// The example service under hrc-launch with `restart` (twin_wait_s 5: discovery on a loaded
+/// machine can take over the default 1 s, and then the later process would start work before it
+/// stops, with the same exit code).
 std::string conflict_deployment(const std::string& tag, int domain, const std::string& restart) {
-  const std::string dir = ::testing::TempDir() + "hrc_launch_" + tag + "_" + std::to_string(getpid());
-  std::filesystem::create_directories(dir);
-  const std::string deployment = dir + "/cell.yaml";
-  // twin_wait_s 5: discovery on a loaded machine can take over the default 1 s, and then the
-  // later process would start work before it stops (with the same exit code).
-  std::ofstream(deployment) << "name: conflict-test\n"
-                            << "dds: cyclonedds\n"
-                            << "domain_id: " << domain << "\n"
-                            << "services:\n"
-                            << "  - name: example\n"
-                            << "    executable: " << HRC_EXAMPLE_SERVICE << "\n"
-                            << "    args: [--set, service.twin_wait_s=5]\n"
-                            << "    restart: " << restart << "\n"
-                            << "    backoff_max_ms: 300\n";
-  return deployment;
+  return example_deployment("conflict-" + tag, domain,
+                            "    args: [--set, service.twin_wait_s=5]\n    restart: " + restart + "\n    backoff_max_ms: 300\n");
 }
 
 TEST(LaunchRestart, AServiceWhoseNameAnotherProcessHoldsIsNotRestartedOrWaitsAsAStandby) {
