@@ -290,6 +290,16 @@ struct CollabServiceTest : testing::Test {
     }, 5s)) << svc->transcript();
   }
 
+  /// Authors task 'assembly', acts, and plays the act take until `reached` holds; `at` is the
+  /// frame it stopped at (a failure, saying `what`, if the take ended first).
+  void act_until(const std::function<bool()>& reached, const std::string& what, std::size_t& at) {
+    ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
+    expect_ok(command("act", {}), "act");
+    const auto& b = takes().act;
+    at = play(b, 0, b.clip.size(), reached);
+    ASSERT_LT(at, b.clip.size()) << what << "\n" << svc->transcript();
+  }
+
   /// The task as the service stored it (nullopt, with the reason as a failure, if it cannot be read).
   std::optional<hc::AuthoredTask> stored_task(const std::string& name) {
     auto store = hc::TaskStore::open(database, kScope);
@@ -397,11 +407,9 @@ TEST_F(CollabServiceTest, EachRobotsPositionIsLatchedStateOnSyncProgress) {
   // once: waiting for the human's gesture in a Trigger group, following in a Synchronize group,
   // and past the last group when done.
   ASSERT_NO_FATAL_FAILURE(start_service());
-  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
-  expect_ok(command("act", {}), "act");
+  std::size_t at = 0;
+  ASSERT_NO_FATAL_FAILURE(act_until([&] { return step_of("G3").has_value(); }, "G3 never became active", at));
   const auto& b = takes().act;
-  const std::size_t at = play(b, 0, b.clip.size(), [&] { return step_of("G3").has_value(); });
-  ASSERT_LT(at, b.clip.size()) << "G3 never became active\n" << svc->transcript();
   ASSERT_TRUE(command("status", {}));  // every frame sent so far is handled
   std::uint32_t g3 = 0;
   {
@@ -609,11 +617,9 @@ TEST_F(CollabServiceTest, TeachMissedFiresTheAwaitedTriggerAndStoresThePerforman
 
 TEST_F(CollabServiceTest, ResumesAtTheSavedGroupAfterSigkill) {
   ASSERT_NO_FATAL_FAILURE(start_service());
-  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
-  expect_ok(command("act", {}), "act");
+  std::size_t stopped = 0;
+  ASSERT_NO_FATAL_FAILURE(act_until([&] { return fired_at("G2").has_value(); }, "G2 never fired", stopped));
   const auto& b = takes().act;
-  const std::size_t stopped = play(b, 0, b.clip.size(), [&] { return fired_at("G2").has_value(); });
-  ASSERT_LT(stopped, b.clip.size()) << "G2 never fired\n" << svc->transcript();
   auto last = command("status", {});  // every frame sent so far is handled by now
   ASSERT_TRUE(last);
   const auto expected = last->step_index;
@@ -643,11 +649,9 @@ TEST_F(CollabServiceTest, AStandbyInTheSameCellResumesTheTaskWhenTheActingServic
   // standby takes over once its heartbeats are stale, takes the instance the crash freed and
   // resumes the task at the stored group; the rest of the take fires the next trigger.
   ASSERT_NO_FATAL_FAILURE(start_service());
-  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
-  expect_ok(command("act", {}), "act");
+  std::size_t stopped = 0;
+  ASSERT_NO_FATAL_FAILURE(act_until([&] { return fired_at("G2").has_value(); }, "G2 never fired", stopped));
   const auto& b = takes().act;
-  const std::size_t stopped = play(b, 0, b.clip.size(), [&] { return fired_at("G2").has_value(); });
-  ASSERT_LT(stopped, b.clip.size()) << "G2 never fired\n" << svc->transcript();
   auto last = command("status", {});
   ASSERT_TRUE(last);
   const auto expected = last->step_index;
@@ -703,11 +707,9 @@ TEST_F(CollabServiceTest, ResumesInsideTheSynchronizeGroupAfterSigkill) {
   // SIGKILL when S1 (carry) is past half way. After the restart S1 resumes at its stored progress
   // (the service stores it every 0.05), so the robot's set-points do not go back to the start.
   ASSERT_NO_FATAL_FAILURE(start_service());
-  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
-  expect_ok(command("act", {}), "act");
+  std::size_t stopped = 0;
+  ASSERT_NO_FATAL_FAILURE(act_until([&] { return s1_progress() >= 0.5f; }, "S1 never reached 0.5", stopped));
   const auto& b = takes().act;
-  const std::size_t stopped = play(b, 0, b.clip.size(), [&] { return s1_progress() >= 0.5f; });
-  ASSERT_LT(stopped, b.clip.size()) << "S1 never reached 0.5\n" << svc->transcript();
   ASSERT_TRUE(command("status", {}));  // every frame sent so far is handled by now
   float before = 0.0f;
   std::uint32_t s1 = 0;
@@ -896,11 +898,9 @@ TEST_F(CollabServiceTest, APostgresStoreResumesAfterSigkillAndOutlivesTheDatabas
   ASSERT_NE(pg, nullptr) << why;
   database = pg->uri();
   ASSERT_NO_FATAL_FAILURE(start_service());
-  ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
-  expect_ok(command("act", {}), "act");
+  std::size_t at = 0;
+  ASSERT_NO_FATAL_FAILURE(act_until([&] { return fired_at("G2").has_value(); }, "G2 never fired", at));
   const auto& b = takes().act;
-  std::size_t at = play(b, 0, b.clip.size(), [&] { return fired_at("G2").has_value(); });
-  ASSERT_LT(at, b.clip.size()) << "G2 never fired\n" << svc->transcript();
   auto last = command("status", {});
   ASSERT_TRUE(last);
   const auto expected = last->step_index;
