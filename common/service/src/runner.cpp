@@ -206,6 +206,7 @@ class Runner {
       std::lock_guard<std::mutex> lock(node_.mutex_);
       h.waiting_for = waiting_for_.substr(0, 128);
     }
+    h.incarnation = incarnation_;
     (void)health_->publish(h);
   }
 

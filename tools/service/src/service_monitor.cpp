@@ -84,7 +84,14 @@ void ServiceMonitor::settle(ServiceView& s, std::optional<ServiceView>& twin, st
 
 void ServiceMonitor::on_health(const hrc_system::msg::Health& h) {
   std::lock_guard<std::mutex> lock(m_);
-  health_[h.service_id] = h;
+  auto& by_process = health_[h.service_id];
+  by_process[h.incarnation] = h;
+  if (by_process.size() > 4) {  // keep the newest few processes' (a restart leaves the old one's)
+    auto oldest = by_process.begin();
+    for (auto it = by_process.begin(); it != by_process.end(); ++it)
+      if (it->second.header.stamp.sec < oldest->second.header.stamp.sec) oldest = it;
+    by_process.erase(oldest);
+  }
 }
 
 void ServiceMonitor::on_writer_lost(std::int32_t alive_writers, std::int64_t now_ns) {
@@ -102,7 +109,10 @@ std::vector<ServiceView> ServiceMonitor::snapshot(std::int64_t now_ns) const {
     if (auto it = twins_.find(key); it != twins_.end()) twin = it->second;
     settle(s, twin, now_ns);
     if (twin) s.twin = std::make_shared<const ServiceView>(*twin);
-    if (auto h = health_.find(key); h != health_.end()) s.health = h->second;
+    // The health of the process shown (the twin's goes to the same instance).
+    if (auto h = health_.find(key); h != health_.end()) {
+      if (auto mine = h->second.find(s.incarnation); mine != h->second.end()) s.health = mine->second;
+    }
     const double period = s.period_s.value_or(default_period_s_);
     s.age_s = static_cast<double>(now_ns - s.last_heartbeat_ns) * 1e-9;
     s.lost = s.age_s > 3.0 * period;

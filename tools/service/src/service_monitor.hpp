@@ -64,7 +64,7 @@ class ServiceMonitor {
   mutable std::mutex m_;
   std::map<Key, ServiceView> services_;
   std::map<Key, ServiceView> twins_;  // the other process under the same name, if any
-  std::map<Key, hrc_system::msg::Health> health_;
+  std::map<Key, std::map<std::uint64_t, hrc_system::msg::Health>> health_;  // by incarnation
   double default_period_s_;
   std::optional<std::int64_t> writer_lost_ns_;
   std::int32_t alive_after_loss_{1};

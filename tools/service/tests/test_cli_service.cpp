@@ -140,6 +140,19 @@ TEST(ServiceMonitorTest, ASecondProcessUnderTheNameIsShownAsATwinNotARestart) {
   EXPECT_EQ(j["twin"]["pid"], 4800);
   EXPECT_EQ(j["twin"]["host"], "cell-pc-2");
   EXPECT_EQ(j["twin"]["reported_state"], "SERVICE_INACTIVE");
+  // Both send health to the same instance; each row shows its own process's.
+  Health mine, theirs;
+  mine.service_id = theirs.service_id = heartbeat(1).service_id;
+  mine.incarnation = 4711;
+  mine.samples_out = 100;
+  theirs.incarnation = 4800;
+  theirs.waiting_for = "the end of pid 4711 (standby)";
+  m.on_health(mine);
+  m.on_health(theirs);
+  s = m.snapshot(t0 + kS);
+  ASSERT_TRUE(s[0].health);
+  EXPECT_EQ(s[0].health->samples_out, 100u) << "not the twin's health";
+  EXPECT_EQ(s[0].health->waiting_for, "");
   // With service.standby it would wait instead, and says so.
   m.on_heartbeat(process_beat(4800, 99, 2, ServiceState::SERVICE_STANDBY), at(t0 + 11 * kS / 10), t0 + 11 * kS / 10);
   const std::string standby = hrc::cli::format_table(m.snapshot(t0 + 11 * kS / 10), false);
