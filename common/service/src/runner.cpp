@@ -133,6 +133,8 @@ struct Twin {
   Clock::time_point last{};
   bool told{false};
   ServiceState told_state{ServiceState::SERVICE_UNKNOWN};
+  comm::Guid writer{};  // its heartbeat writer, as the samples name it
+  bool lost{false};     // that writer's liveliness was lost (killed, hung) since its last heartbeat
 };
 
 std::string host_name() {
@@ -155,10 +157,14 @@ class Runner {
   Status start_heartbeat() {
     auto hb = node_.participant().create_publisher<Heartbeat>("system/heartbeat", comm::qos::state_latched());
     if (!hb) return hb.error();
-    // Every service reads the heartbeats too, to find another process running under its name.
+    // Every service reads the heartbeats too, to find another process running under its name. A
+    // lost writer (liveliness lease, 500 ms) ends a twin at once, not only 3 periods after its
+    // last heartbeat.
+    comm::SubscriberListener lost;
+    lost.on_writer_lost = [this](const comm::LivelinessStatus& s) { on_writer_lost(s.last_publication); };
     auto others = node_.participant().create_subscriber<Heartbeat>(
         "system/heartbeat", comm::qos::state_latched(),
-        [this](const Heartbeat& h, const comm::SampleInfo&) { on_heartbeat(h); });
+        [this](const Heartbeat& h, const comm::SampleInfo& info) { on_heartbeat(h, info); }, lost);
     if (!others) return others.error();
     others_.emplace(std::move(others).value());
     auto health = node_.participant().create_publisher<Health>("system/health", comm::qos::state_latched());
@@ -238,8 +244,10 @@ class Runner {
     const auto fresh = std::chrono::duration<double>(std::max(3.0, 3 * heartbeat_period_));
     std::lock_guard<std::mutex> lock(twins_mutex_);
     for (auto& [incarnation, t] : twins_) {
-      const bool live = t.beats >= 1 && now - t.last < fresh && t.state != ServiceState::SERVICE_FINALIZED &&
-                        t.state != ServiceState::SERVICE_ERROR;
+      // Lost: its writer's liveliness lapsed, and no heartbeat came for a period (at least 0.5 s).
+      const bool gone = t.lost && now - t.last > std::chrono::duration<double>(std::max(0.5, heartbeat_period_));
+      const bool live = t.beats >= 1 && !gone && now - t.last < fresh &&
+                        t.state != ServiceState::SERVICE_FINALIZED && t.state != ServiceState::SERVICE_ERROR;
       if (!live) continue;
       const std::string who = "pid " + std::to_string(t.pid) + " on host " + t.host + ", started " + log::iso_time(t.started_ns);
       const bool older = t.started_ns < started_ns_ || (t.started_ns == started_ns_ && incarnation < incarnation_);
@@ -275,7 +283,8 @@ class Runner {
   }
 
   /// service.standby: heartbeats as STANDBY, no work, until no older process of this name is live
-  /// (it ended, or its heartbeats stopped for 3 periods, at least 3 s), and at least `wait_s` after
+  /// (it ended; its heartbeat writer was lost, 500 ms lease, and no heartbeat came for a period; or
+  /// its heartbeats stopped for 3 periods, at least 3 s), and at least `wait_s` after
   /// this process started: discovery may show another standby, older than this one, only that late,
   /// and two standbys must not both take over. Returns the stop signal if one came first, else 0.
   int stand_by(std::string who, double wait_s, sigset_t& stop_signals) {
@@ -311,10 +320,19 @@ class Runner {
   }
 
  private:
-  void on_heartbeat(const Heartbeat& h) {
+  void on_writer_lost(const comm::Guid& writer) {
+    if (writer == comm::Guid{}) return;
+    std::lock_guard<std::mutex> lock(twins_mutex_);
+    for (auto& [incarnation, t] : twins_)
+      if (t.writer == writer) t.lost = true;
+  }
+
+  void on_heartbeat(const Heartbeat& h, const comm::SampleInfo& info) {
     if (h.name != node_.name().substr(0, 64) || h.incarnation == incarnation_) return;
     std::lock_guard<std::mutex> lock(twins_mutex_);
     Twin& t = twins_[h.incarnation];
+    t.writer = info.publication;
+    t.lost = false;
     t.pid = h.pid;
     t.host = h.host;
     t.started_ns = h.started_ns;

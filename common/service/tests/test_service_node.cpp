@@ -223,7 +223,7 @@ TEST(ServiceRun, AStandbyTakesOverWhenTheRunningProcessEnds) {
   // With service.standby the second process waits as STANDBY (no work) instead of stopping. A
   // clean stop of the first hands over as soon as the standby has looked for others for
   // twin_wait_s (the first's last heartbeat says FINALIZED); a crash (SIGKILL) once the crashed
-  // one's heartbeats are 3 s old. A third process stands by for the second (the older standby),
+  // one's heartbeat writer is lost. A third process stands by for the second (the older standby),
   // and a standby stops cleanly on SIGTERM.
   const int domain = hrc::testing::unique_domain_id(9);
   HeartbeatWatch watch(domain);
@@ -265,13 +265,14 @@ TEST(ServiceRun, AStandbyTakesOverWhenTheRunningProcessEnds) {
               std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped).count());
   EXPECT_NE(second.transcript().find("taking over as service 'standby_1' after "), std::string::npos) << second.transcript();
 
-  // A crash: the third takes over once the second's heartbeats are 3 s old.
+  // A crash: the third takes over once the second's heartbeat writer is lost (500 ms lease), not
+  // 3 s later when its heartbeats would be stale.
   second.kill(SIGKILL);
   const auto killed = std::chrono::steady_clock::now();
   ASSERT_TRUE(takes_over(third, 15s)) << third.transcript();
   const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
   std::printf("standby took over %.2f s after a crash\n", after_s);
-  EXPECT_GE(after_s, 2.5) << "not before the crashed one's heartbeats went stale";
+  EXPECT_LT(after_s, 2.5) << "the lost writer ended it, not the 3 s freshness";
   EXPECT_EQ(third.transcript().find("started on"), third.transcript().rfind("started on")) << "it started work once";
 
   // A standby that is stopped stops cleanly.

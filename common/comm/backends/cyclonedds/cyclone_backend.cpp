@@ -104,12 +104,13 @@ class CycReader final : public Reader {
       self->listener_.on_matched({static_cast<std::int32_t>(s.current_count), s.current_count_change});
     }
     const auto n = static_cast<std::int32_t>(s.current_count);
-    if (self->loss_.on_matched_count(n) > 0 && self->listener_.on_writer_lost) self->listener_.on_writer_lost({n, 0, 0, 0});
+    if (self->loss_.on_matched_count(n) > 0 && self->listener_.on_writer_lost)
+      self->listener_.on_writer_lost({n, 0, 0, 0, to_guid(s.last_publication_handle)});
   }
   static void on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t s, void* arg) {
     auto* self = static_cast<CycReader*>(arg);
     const LivelinessStatus st{static_cast<std::int32_t>(s.alive_count), static_cast<std::int32_t>(s.not_alive_count),
-                              s.alive_count_change, s.not_alive_count_change};
+                              s.alive_count_change, s.not_alive_count_change, to_guid(s.last_publication_handle)};
     if (self->listener_.on_liveliness_changed) self->listener_.on_liveliness_changed(st);
     if (self->loss_.on_alive_count(st.alive_count) > 0 && self->listener_.on_writer_lost) self->listener_.on_writer_lost(st);
   }
@@ -121,11 +122,17 @@ class CycReader final : public Reader {
   }
 
  private:
+  /// A writer's local instance handle as the Guid of SampleInfo and LivelinessStatus (the GUID
+  /// proper is looked up only when asked).
+  static Guid to_guid(dds_instance_handle_t h) {
+    Guid g{};
+    std::memcpy(g.data(), &h, sizeof h);
+    return g;
+  }
   static SampleInfo to_info(const dds_sample_info_t& si) {
     SampleInfo out;
     out.source_timestamp_ns = si.source_timestamp;
-    const auto h = si.publication_handle;  // a local handle; the GUID is looked up only when asked
-    std::memcpy(out.publication.data(), &h, sizeof h);
+    out.publication = to_guid(si.publication_handle);
     return out;
   }
   bool decode(const ddsi_serdata* sd, void* sample) const {

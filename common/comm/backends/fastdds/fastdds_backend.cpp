@@ -36,11 +36,18 @@ Guid to_guid(const eprosima::fastrtps::rtps::GUID_t& g) {
   return out;
 }
 
+/// A writer's instance handle (its GUID) as the Guid of SampleInfo and LivelinessStatus.
+Guid to_guid(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
+  Guid g{};
+  for (std::size_t i = 0; i < 16; ++i) g[i] = h.value[i];
+  return g;
+}
+
 SampleInfo to_info(const dds::SampleInfo& si) {
   SampleInfo out;
   out.source_timestamp_ns = static_cast<std::int64_t>(si.source_timestamp.seconds()) * 1'000'000'000 +
                             si.source_timestamp.nanosec();
-  for (std::size_t i = 0; i < 16; ++i) out.publication[i] = si.publication_handle.value[i];
+  out.publication = to_guid(si.publication_handle);
   return out;
 }
 
@@ -198,11 +205,12 @@ class FastReader final : public Reader, public dds::DataReaderListener {
     matched_.store(s.current_count);
     if (listener_.on_matched) listener_.on_matched({s.current_count, s.current_count_change});
     if (loss_.on_matched_count(s.current_count) > 0 && listener_.on_writer_lost) {
-      listener_.on_writer_lost({s.current_count, 0, 0, 0});
+      listener_.on_writer_lost({s.current_count, 0, 0, 0, to_guid(s.last_publication_handle)});
     }
   }
   void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
-    const LivelinessStatus st{s.alive_count, s.not_alive_count, s.alive_count_change, s.not_alive_count_change};
+    const LivelinessStatus st{s.alive_count, s.not_alive_count, s.alive_count_change, s.not_alive_count_change,
+                              to_guid(s.last_publication_handle)};
     if (listener_.on_liveliness_changed) listener_.on_liveliness_changed(st);
     if (loss_.on_alive_count(st.alive_count) > 0 && listener_.on_writer_lost) listener_.on_writer_lost(st);
   }

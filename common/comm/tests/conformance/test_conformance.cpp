@@ -121,12 +121,22 @@ TEST_F(Conformance, DeadlineMissedIsReported) {
 }
 
 TEST_F(Conformance, DeletedWriterIsReportedLost) {
+  // Also which writer: the lost status names it as its samples did (SampleInfo::publication).
   std::atomic<int> lost{0}, alive{0};
+  std::mutex m;
+  hrc::comm::Guid sent_by{}, lost_writer{};
   hrc::comm::SubscriberListener sl;
-  sl.on_writer_lost = [&](const hrc::comm::LivelinessStatus&) { ++lost; };
+  sl.on_writer_lost = [&](const hrc::comm::LivelinessStatus& s) {
+    std::lock_guard<std::mutex> lock(m);
+    lost_writer = s.last_publication;
+    ++lost;
+  };
   sl.on_liveliness_changed = [&](const hrc::comm::LivelinessStatus& s) { alive = s.alive_count; };
   auto sub = reader_side_->create_subscriber<Blob>("lost", hrc::comm::qos::event(),
-                                                   [](const Blob&, const hrc::comm::SampleInfo&) {}, sl);
+                                                   [&](const Blob&, const hrc::comm::SampleInfo& info) {
+                                                     std::lock_guard<std::mutex> lock(m);
+                                                     sent_by = info.publication;
+                                                   }, sl);
   ASSERT_TRUE(sub);
   {
     auto pub = writer_side_->create_publisher<Blob>("lost", hrc::comm::qos::event());
@@ -135,8 +145,14 @@ TEST_F(Conformance, DeletedWriterIsReportedLost) {
     ASSERT_TRUE(sub->wait_for_matched(1, 5s));
     // "Lost" is about a writer the reader knew alive: wait for its first liveliness assertion.
     ASSERT_TRUE(hrc::comm::wait_until([&] { return alive.load() == 1; }, 5s));
+    ASSERT_TRUE(hrc::comm::wait_until([&] {
+      std::lock_guard<std::mutex> lock(m);
+      return sent_by != hrc::comm::Guid{};
+    }, 5s)) << "the sample was received";
   }
   EXPECT_TRUE(hrc::comm::wait_until([&] { return lost >= 1; }, 5s));
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(lost_writer, sent_by) << "the lost status names the writer of the samples";
 }
 
 TEST(ConformanceConfig, UnknownProfileListsTheNamedOnes) {

@@ -29,6 +29,9 @@ struct LivelinessStatus {
   std::int32_t not_alive_count{0};
   std::int32_t alive_count_change{0};
   std::int32_t not_alive_count_change{0};
+  /// The writer this change is about, as SampleInfo::publication names it for its samples (all
+  /// zero if the vendor did not say).
+  Guid last_publication{};
 };
 
 /// A requested deadline was missed.
