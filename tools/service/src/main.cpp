@@ -73,7 +73,7 @@ int run(const Options& o, bool with_health) {
   ServiceMonitor monitor(o.period_s);
   comm::SubscriberListener listener;
   listener.on_writer_lost = [&monitor](const comm::LivelinessStatus& st) {
-    monitor.on_writer_lost(st.alive_count, wall_now_ns());
+    monitor.on_writer_lost(st.alive_count, wall_now_ns(), st.last_publication);
   };
   auto hb = part->create_subscriber<Heartbeat>(
       "system/heartbeat", comm::qos::state_latched(),

@@ -11,7 +11,9 @@ namespace hrc::cli {
 namespace {
 
 /// Copies what a heartbeat says about its process into `s` (received at `t`).
-void take(ServiceView& s, const hrc_system::msg::Heartbeat& hb, std::int64_t t) {
+void take(ServiceView& s, const hrc_system::msg::Heartbeat& hb, std::int64_t t, const comm::Guid& writer) {
+  s.writer = writer;
+  s.writer_lost_ns = 0;
   s.incarnation = hb.incarnation;
   s.pid = hb.pid;
   s.host = hb.host;
@@ -42,10 +44,10 @@ void ServiceMonitor::on_heartbeat(const hrc_system::msg::Heartbeat& hb, const co
     if (s.last_heartbeat_ns > 0 && hb.seq > s.seq && t > s.last_heartbeat_ns) {
       s.period_s = static_cast<double>(t - s.last_heartbeat_ns) * 1e-9 / static_cast<double>(hb.seq - s.seq);
     }
-    take(s, hb, t);
+    take(s, hb, t, info.publication);
   } else {
     if (!twin || twin->incarnation != hb.incarnation) twin = ServiceView{};  // (a third one replaces a second)
-    take(*twin, hb, t);
+    take(*twin, hb, t, info.publication);
   }
   settle(s, twin, now_ns);
   if (twin) twins_[hb.service_id] = *twin;
@@ -63,7 +65,7 @@ void ServiceMonitor::settle(ServiceView& s, std::optional<ServiceView>& twin, st
     twin.reset();
     return;
   }
-  const bool writer_lost_since = writer_lost_ns_ && *writer_lost_ns_ >= s.last_heartbeat_ns;
+  const bool writer_lost_since = s.writer_lost_ns > 0 || (writer_lost_ns_ && *writer_lost_ns_ >= s.last_heartbeat_ns);
   const bool newer_beats = twin->last_heartbeat_ns > s.last_heartbeat_ns;
   if (twin->started_ns < s.started_ns) {
     // The other one started first, so it is the service (this tool saw the later one first), and
@@ -94,10 +96,16 @@ void ServiceMonitor::on_health(const hrc_system::msg::Health& h) {
   }
 }
 
-void ServiceMonitor::on_writer_lost(std::int32_t alive_writers, std::int64_t now_ns) {
+void ServiceMonitor::on_writer_lost(std::int32_t alive_writers, std::int64_t now_ns, const comm::Guid& writer) {
   std::lock_guard<std::mutex> lock(m_);
-  writer_lost_ns_ = now_ns;
-  alive_after_loss_ = alive_writers;
+  if (writer == comm::Guid{}) {  // the vendor did not say which
+    writer_lost_ns_ = now_ns;
+    alive_after_loss_ = alive_writers;
+    return;
+  }
+  for (auto* views : {&services_, &twins_})
+    for (auto& [key, v] : *views)
+      if (v.writer == writer) v.writer_lost_ns = now_ns;
 }
 
 std::vector<ServiceView> ServiceMonitor::snapshot(std::int64_t now_ns) const {
@@ -115,7 +123,7 @@ std::vector<ServiceView> ServiceMonitor::snapshot(std::int64_t now_ns) const {
     }
     const double period = s.period_s.value_or(default_period_s_);
     s.age_s = static_cast<double>(now_ns - s.last_heartbeat_ns) * 1e-9;
-    s.lost = s.age_s > 3.0 * period;
+    s.lost = s.age_s > 3.0 * period || s.writer_lost_ns > 0;
     if (writer_lost_ns_ && *writer_lost_ns_ >= s.last_heartbeat_ns) {
       const double since_loss = static_cast<double>(now_ns - *writer_lost_ns_) * 1e-9;
       s.lost = s.lost || alive_after_loss_ <= 0 || since_loss > 1.5 * period;

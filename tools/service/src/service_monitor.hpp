@@ -34,6 +34,8 @@ struct ServiceView {
   std::optional<hrc_system::msg::Health> health;
   bool lost{false};
   double age_s{0};
+  comm::Guid writer{};            ///< its heartbeat writer, as the samples name it
+  std::int64_t writer_lost_ns{0};  ///< when that writer was reported lost (0: not since its last heartbeat)
   /// Another live process sending heartbeats under this name: started later (it stops by itself,
   /// docs/architecture.md "Services"), or a restart whose predecessor has not been silent long
   /// enough yet to tell. Its pid, host, started_ns, state and last_heartbeat_ns are set.
@@ -48,12 +50,14 @@ class ServiceMonitor {
 
   void on_heartbeat(const hrc_system::msg::Heartbeat& hb, const comm::SampleInfo& info, std::int64_t now_ns);
   void on_health(const hrc_system::msg::Health& h);
-  /// A heartbeat writer stopped being alive; `alive_writers` is how many remain.
-  void on_writer_lost(std::int32_t alive_writers, std::int64_t now_ns);
+  /// A heartbeat writer stopped being alive; `alive_writers` is how many remain. `writer` names it
+  /// (LivelinessStatus::last_publication): the service it sent for is LOST at once. Unnamed (all
+  /// zero), every service without a heartbeat since is LOST at once if no writer is left alive,
+  /// else after 1.5 periods.
+  void on_writer_lost(std::int32_t alive_writers, std::int64_t now_ns, const comm::Guid& writer = {});
 
   /// Every service, sorted by name, with age and LOST evaluated at `now_ns`: LOST when the last heartbeat
-  /// is older than 3 periods, or when a writer was lost after it and no heartbeat came since (at once if no
-  /// writer is left alive, else after 1.5 periods).
+  /// is older than 3 periods, or when its writer was lost after it (on_writer_lost).
   /// Two processes under one name: while both send heartbeats, the one started first is the service
   /// and the other its `twin`; a newer one replaces the view (one more restart) once the older one
   /// ended (FINALIZED, ERROR) or fell silent (1.5 periods, or a writer lost) while the newer one beats.

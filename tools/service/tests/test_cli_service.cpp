@@ -76,6 +76,28 @@ TEST(ServiceMonitorTest, WriterLostMarksServicesWithoutNewerHeartbeat) {
   EXPECT_TRUE(m.snapshot(102 * kS + 3 * kS / 4)[0].lost);
 }
 
+TEST(ServiceMonitorTest, TheServiceWhoseWriterWasLostIsLostAtOnceAndNoOtherIs) {
+  ServiceMonitor m(2.0);
+  auto a = heartbeat(1), b = heartbeat(1);
+  b.service_id[15] = 0x02;
+  b.name = "cli-test-svc-b";
+  comm::SampleInfo ia = at(100 * kS), ib = at(100 * kS);
+  ia.publication[0] = 0xa;
+  ib.publication[0] = 0xb;
+  m.on_heartbeat(a, ia, 100 * kS);
+  m.on_heartbeat(b, ib, 100 * kS);
+  m.on_writer_lost(1, 100 * kS + kS / 10, ib.publication);  // b's process was killed
+  auto s = m.snapshot(100 * kS + kS / 5);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_FALSE(s[0].lost) << s[0].name;
+  EXPECT_TRUE(s[1].lost) << s[1].name << " at once, not 3 periods later";
+  // Silent for 2 s more (a slow heartbeat): a is still not lost, as no writer of its was.
+  EXPECT_FALSE(m.snapshot(102 * kS)[0].lost);
+  // b beats again (its writer came back): not lost.
+  m.on_heartbeat(b, at(102 * kS), 102 * kS);
+  EXPECT_FALSE(m.snapshot(102 * kS)[1].lost);
+}
+
 TEST(ServiceMonitorTest, TheProcessAndItsRestartsAreShown) {
   ServiceMonitor m(2.0);
   auto hb = heartbeat(7);
