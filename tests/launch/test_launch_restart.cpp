@@ -94,13 +94,6 @@ TEST(LaunchRestart, KilledServiceIsDetectedRestartedAndMatchedAgain) {
   EXPECT_EQ(launcher.wait(20s), 0) << launcher.transcript();
 }
 
-/// Reads `p`'s lines until one contains `text`; true if one did within `timeout`.
-bool read_until_contains(ChildProcess& p, const std::string& text, std::chrono::milliseconds timeout) {
-  for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;)
-    if (auto l = p.read_line(200ms); l && l->find(text) != std::string::npos) return true;
-  return false;
-}
-
 /// The example service under hrc-launch with `restart` (twin_wait_s 5: discovery on a loaded
 /// machine can take over the default 1 s, and then the later process would start work before it
 /// stops, with the same exit code).
@@ -115,13 +108,13 @@ TEST(LaunchRestart, AServiceWhoseNameAnotherProcessHoldsIsNotRestartedOrWaitsAsA
   // another machine).
   ChildProcess first({"/bin/sh", "-c", std::string("exec ") + HRC_EXAMPLE_SERVICE + " 2>&1"},
                      {"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
-  ASSERT_TRUE(read_until_contains(first, "started on", 20s)) << first.transcript();
+  ASSERT_TRUE(first.wait_for_text("started on", 20s)) << first.transcript();
 
   // on-failure: exit 4, not restarted; the launcher ends with 1 and says why.
   {
     const std::string deployment = conflict_deployment("onfailure", domain, "on-failure");
     ChildProcess launcher({HRC_LAUNCH, deployment, "--state-file", deployment + ".state", "--no-color"});
-    EXPECT_TRUE(read_until_contains(launcher, "example exited with code 4 (signal none)", 30s)) << launcher.transcript();
+    EXPECT_TRUE(launcher.wait_for_text("example exited with code 4 (signal none)", 30s)) << launcher.transcript();
     EXPECT_EQ(launcher.wait(10s), 1) << launcher.transcript();
     EXPECT_NE(launcher.transcript().find("another process runs as service 'example' in domain " + std::to_string(domain)),
               std::string::npos) << launcher.transcript();
@@ -135,12 +128,12 @@ TEST(LaunchRestart, AServiceWhoseNameAnotherProcessHoldsIsNotRestartedOrWaitsAsA
   const std::string deployment = conflict_deployment("always", domain, "always");
   ChildProcess launcher({HRC_LAUNCH, deployment, "--state-file", deployment + ".state", "--no-color"});
   for (int i = 0; i < 2; ++i)
-    ASSERT_TRUE(read_until_contains(launcher, "standby, restart: always; trying again in 300 ms", 30s))
+    ASSERT_TRUE(launcher.wait_for_text("standby, restart: always; trying again in 300 ms", 30s))
         << i << "\n" << launcher.transcript();
   EXPECT_EQ(launcher.transcript().find("started on"), std::string::npos) << launcher.transcript();
   first.kill(SIGTERM);
   ASSERT_EQ(first.wait(10s), 0) << first.transcript();
-  EXPECT_TRUE(read_until_contains(launcher, "started on", 30s)) << "the standby takes over\n" << launcher.transcript();
+  EXPECT_TRUE(launcher.wait_for_text("started on", 30s)) << "the standby takes over\n" << launcher.transcript();
   EXPECT_EQ(launcher.transcript().find("giving up"), std::string::npos) << launcher.transcript();
   launcher.kill(SIGTERM);
   EXPECT_EQ(launcher.wait(20s), 0) << launcher.transcript();

@@ -117,10 +117,7 @@ TEST_P(MultiHost, AStandbyOnASecondHostTakesOverWhenTheFirstIsKilled) {
   ChildProcess first({"/usr/sbin/ip", "netns", "exec", a_, "/bin/sh", "-c",
                       std::string("exec ") + HRC_EXAMPLE_SERVICE + " --name cell_svc 2>&1"},
                      env(av, ip_a_, ip_b_));
-  std::optional<std::string> started;
-  for (const auto until = std::chrono::steady_clock::now() + 20s; !started && std::chrono::steady_clock::now() < until;)
-    if (auto l = first.read_line(1s); l && l->find("started on") != std::string::npos) started = l;
-  ASSERT_TRUE(started) << first.transcript();
+  ASSERT_TRUE(first.wait_for_text("started on", 20s)) << first.transcript();
 
   const std::string dir = ::testing::TempDir() + "hrc_multihost_standby_" + std::to_string(::getpid()) + "_" + av + "_" + bv;
   std::filesystem::create_directories(dir);
@@ -134,18 +131,13 @@ TEST_P(MultiHost, AStandbyOnASecondHostTakesOverWhenTheFirstIsKilled) {
   ChildProcess launcher({"/usr/sbin/ip", "netns", "exec", b_, HRC_LAUNCH, deployment, "--state-file", dir + "/state.json",
                          "--no-color"},
                         launcher_env);
-  const auto wait_text = [&](const std::string& text, std::chrono::seconds timeout) {
-    for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;)
-      if (auto l = launcher.read_line(500ms); l && l->find(text) != std::string::npos) return true;
-    return false;
-  };
-  ASSERT_TRUE(wait_text("standby, restart: always; trying again in 300 ms", 40s)) << launcher.transcript();
+  ASSERT_TRUE(launcher.wait_for_text("standby, restart: always; trying again in 300 ms", 40s)) << launcher.transcript();
   EXPECT_NE(launcher.transcript().find("another process runs as service 'cell_svc' in domain 7"), std::string::npos)
       << launcher.transcript();
 
   const auto killed = std::chrono::steady_clock::now();
   first.kill(SIGKILL);
-  ASSERT_TRUE(wait_text("started on", 40s)) << "the standby takes over\n" << launcher.transcript();
+  ASSERT_TRUE(launcher.wait_for_text("started on", 40s)) << "the standby takes over\n" << launcher.transcript();
   std::printf("standby on host b (%s) took over %.1f s after host a's service (%s) was killed\n", bv.c_str(),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count(), av.c_str());
   launcher.kill(SIGTERM);
@@ -163,20 +155,15 @@ TEST_P(MultiHost, AfterAPartitionHealsTheStandbyThatTookOverStops) {
                                     std::string("exec ") + HRC_EXAMPLE_SERVICE + " --name cell_svc --heartbeat-hz 10 " +
                                         sets + " 2>&1"};
   };
-  const auto read_until = [](ChildProcess& p, const std::string& text, std::chrono::seconds timeout) {
-    for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;)
-      if (auto l = p.read_line(200ms); l && l->find(text) != std::string::npos) return true;
-    return false;
-  };
   ChildProcess first(service(a_, ""), env(av, ip_a_, ip_b_));
-  ASSERT_TRUE(read_until(first, "started on", 20s)) << first.transcript();
+  ASSERT_TRUE(first.wait_for_text("started on", 20s)) << first.transcript();
   ChildProcess second(service(b_, "--set service.twin_wait_s=8 --set service.standby=true"), env(bv, ip_b_, ip_a_));
-  ASSERT_TRUE(read_until(second, "standby: service 'cell_svc' runs as pid " + std::to_string(first.pid()), 20s))
+  ASSERT_TRUE(second.wait_for_text("standby: service 'cell_svc' runs as pid " + std::to_string(first.pid()), 20s))
       << second.transcript();
 
   ASSERT_TRUE(hosts_->set_link(false));
   const auto cut = std::chrono::steady_clock::now();
-  const bool took_over = read_until(second, "started on", 30s);
+  const bool took_over = second.wait_for_text("started on", 30s).has_value();
   const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - cut).count();
   if (!took_over) (void)hosts_->set_link(true);
   ASSERT_TRUE(took_over) << second.transcript();

@@ -131,8 +131,7 @@ struct Twin {
   ServiceState state{ServiceState::SERVICE_UNKNOWN};
   int beats{0};
   Clock::time_point last{};
-  bool told{false};
-  ServiceState told_state{ServiceState::SERVICE_UNKNOWN};
+  std::optional<ServiceState> told;  // the state it had when it was last mentioned in the log
   comm::Guid writer{};  // its heartbeat writer, as the samples name it
   bool lost{false};     // that writer's liveliness was lost (killed, hung) since its last heartbeat
 };
@@ -252,13 +251,12 @@ class Runner {
       const std::string who = "pid " + std::to_string(t.pid) + " on host " + t.host + ", started " + log::iso_time(t.started_ns);
       const bool older = t.started_ns < started_ns_ || (t.started_ns == started_ns_ && incarnation < incarnation_);
       if (older) return who;
-      if (t.told && t.told_state == t.state) continue;
+      if (t.told == t.state) continue;
       if (t.state == ServiceState::SERVICE_STANDBY)
         HRC_LOG_INFO(node_.log_, "a standby of service '{}' runs ({}); it takes over when this one ends", node_.name(), who);
       else
         HRC_LOG_WARN(node_.log_, "another process claims to be service '{}' ({}); it started later and stops", node_.name(), who);
-      t.told = true;
-      t.told_state = t.state;
+      t.told = t.state;
     }
     return {};
   }

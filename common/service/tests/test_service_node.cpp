@@ -230,16 +230,11 @@ TEST(ServiceRun, AStandbyTakesOverWhenTheRunningProcessEnds) {
   auto first = logged_example("--heartbeat-hz 10 --name standby_1", "cyclonedds", domain);
   ASSERT_TRUE(hrc::comm::wait_until([&] { return watch.last().pid == static_cast<std::uint32_t>(first.pid()); }, 15s))
       << first.transcript();
-  const auto stand_by = [&](ChildProcess& p) {
-    for (const auto until = std::chrono::steady_clock::now() + 15s; std::chrono::steady_clock::now() < until;)
-      if (auto l = p.read_line(100ms); l && l->find("standby: service 'standby_1' runs as pid ") != std::string::npos)
-        return true;
-    return false;
+  const auto stand_by = [](ChildProcess& p) {
+    return p.wait_for_text("standby: service 'standby_1' runs as pid ", 15s).has_value();
   };
-  const auto takes_over = [&](ChildProcess& p, std::chrono::seconds timeout) {
-    for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;)
-      if (auto l = p.read_line(100ms); l && l->find("started on") != std::string::npos) return true;
-    return false;
+  const auto takes_over = [](ChildProcess& p, std::chrono::seconds timeout) {
+    return p.wait_for_text("started on", timeout).has_value();
   };
   auto second = logged_example("--heartbeat-hz 10 --name standby_1 --set service.twin_wait_s=5 --set service.standby=true",
                                "fastdds", domain);

@@ -92,6 +92,17 @@ std::optional<std::string> ChildProcess::wait_for_line(const std::string& prefix
   }
 }
 
+std::optional<std::string> ChildProcess::wait_for_text(const std::string& text, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (true) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return std::nullopt;
+    auto line = read_line(left);
+    if (!line) return std::nullopt;
+    if (line->find(text) != std::string::npos) return line;
+  }
+}
+
 void ChildProcess::kill(int sig) { ::kill(pid_, sig); }
 
 std::optional<int> ChildProcess::wait(std::chrono::milliseconds timeout) {

@@ -25,6 +25,9 @@ class ChildProcess {
   std::optional<std::string> read_line(std::chrono::milliseconds timeout);
   /// Reads lines until one starts with `prefix`; returns it, or nullopt on timeout / end of output.
   std::optional<std::string> wait_for_line(const std::string& prefix, std::chrono::milliseconds timeout);
+  /// Reads lines until one contains `text` anywhere (a log line, after its time stamp); returns it,
+  /// or nullopt on timeout / end of output.
+  std::optional<std::string> wait_for_text(const std::string& text, std::chrono::milliseconds timeout);
   void kill(int sig);
   /// Exit status (WEXITSTATUS, or 128+signal), or nullopt if it is still running after the timeout.
   std::optional<int> wait(std::chrono::milliseconds timeout);
