@@ -18,6 +18,7 @@
 #include <mutex>
 
 #include "child_process.hpp"
+#include "scratch_dir.hpp"
 #include "hrc/comm/participant.hpp"
 #include "hrc/comm/qos_profiles.hpp"
 #include "hrc/comm/wait.hpp"
@@ -100,9 +101,8 @@ TEST(Containers, MixedVendorCellInContainersTalksAcrossContainersAndRestarts) {
   // 2. The cell: the same deployment format as on processes, with a unique domain and namespace.
   const int domain = hrc::testing::unique_domain_id(57);
   const std::string ns = "ctest" + std::to_string(::getpid());
-  const std::string dir = ::testing::TempDir() + "hrc_containers_" + std::to_string(::getpid());
-  std::filesystem::create_directories(dir);
-  const std::string deployment = dir + "/cell.yaml", state = dir + "/state.json";
+  const hrc::testing::ScratchDir dir("containers");
+  const std::string deployment = dir.file("cell.yaml"), state = dir.file("state.json");
   std::ofstream(deployment) << "name: containers-test\n"
                             << "dds: cyclonedds\n"
                             << "domain_id: " << domain << "\n"
@@ -237,7 +237,6 @@ TEST(Containers, MixedVendorCellInContainersTalksAcrossContainersAndRestarts) {
                              30s);
   EXPECT_EQ(left_rc, 0);
   EXPECT_EQ(left, "") << "containers left running after the launcher stopped";
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <mutex>
 
 #include "child_process.hpp"
+#include "scratch_dir.hpp"
 #include "hrc/comm/participant.hpp"
 #include "hrc/comm/qos_profiles.hpp"
 #include "hrc_idl/bench.hpp"
@@ -23,12 +24,11 @@ namespace {
 using namespace std::chrono_literals;
 using hrc::testing::ChildProcess;
 
-/// A deployment (in a fresh directory, named by `tag`) of one example service in `domain`; `fields`
-/// are the service's further lines ("    restart: always\n"). Returns the file's path.
-std::string example_deployment(const std::string& tag, int domain, const std::string& fields) {
-  const std::string dir = ::testing::TempDir() + "hrc_launch_" + tag + "_" + std::to_string(getpid());
-  std::filesystem::create_directories(dir);
-  const std::string deployment = dir + "/cell.yaml";
+/// A deployment `<tag>.yaml` in `dir` of one example service in `domain`; `fields` are the service's
+/// further lines ("    restart: always\n"). Returns the file's path.
+std::string example_deployment(const hrc::testing::ScratchDir& dir, const std::string& tag, int domain,
+                               const std::string& fields) {
+  const std::string deployment = dir.file(tag + ".yaml");
   std::ofstream(deployment) << "name: " << tag << "\ndds: cyclonedds\ndomain_id: " << domain << "\nservices:\n"
                             << "  - name: example\n    executable: " << HRC_EXAMPLE_SERVICE << "\n" << fields;
   return deployment;
@@ -36,7 +36,8 @@ std::string example_deployment(const std::string& tag, int domain, const std::st
 
 TEST(LaunchRestart, KilledServiceIsDetectedRestartedAndMatchedAgain) {
   const int domain = hrc::testing::unique_domain_id(91);
-  const std::string deployment = example_deployment("restart-test", domain,
+  const hrc::testing::ScratchDir dir("launch_restart");
+  const std::string deployment = example_deployment(dir, "restart-test", domain,
                                                     "    dds: fastdds\n    restart: on-failure\n    backoff_initial_ms: 100\n");
   const std::string state = deployment + ".state.json";
 
@@ -97,13 +98,15 @@ TEST(LaunchRestart, KilledServiceIsDetectedRestartedAndMatchedAgain) {
 /// The example service under hrc-launch with `restart` (twin_wait_s 5: discovery on a loaded
 /// machine can take over the default 1 s, and then the later process would start work before it
 /// stops, with the same exit code).
-std::string conflict_deployment(const std::string& tag, int domain, const std::string& restart) {
-  return example_deployment("conflict-" + tag, domain,
+std::string conflict_deployment(const hrc::testing::ScratchDir& dir, const std::string& tag, int domain,
+                                const std::string& restart) {
+  return example_deployment(dir, "conflict-" + tag, domain,
                             "    args: [--set, service.twin_wait_s=5]\n    restart: " + restart + "\n    backoff_max_ms: 300\n");
 }
 
 TEST(LaunchRestart, AServiceWhoseNameAnotherProcessHoldsIsNotRestartedOrWaitsAsAStandby) {
   const int domain = hrc::testing::unique_domain_id(92);
+  const hrc::testing::ScratchDir dir("launch_conflict");
   // The process already running as service 'example' (started by hand, by another launcher, on
   // another machine).
   ChildProcess first({"/bin/sh", "-c", std::string("exec ") + HRC_EXAMPLE_SERVICE + " 2>&1"},
@@ -112,7 +115,7 @@ TEST(LaunchRestart, AServiceWhoseNameAnotherProcessHoldsIsNotRestartedOrWaitsAsA
 
   // on-failure: exit 4, not restarted; the launcher ends with 1 and says why.
   {
-    const std::string deployment = conflict_deployment("onfailure", domain, "on-failure");
+    const std::string deployment = conflict_deployment(dir, "onfailure", domain, "on-failure");
     ChildProcess launcher({HRC_LAUNCH, deployment, "--state-file", deployment + ".state", "--no-color"});
     EXPECT_TRUE(launcher.wait_for_text("example exited with code 4 (signal none)", 30s)) << launcher.transcript();
     EXPECT_EQ(launcher.wait(10s), 1) << launcher.transcript();
@@ -124,16 +127,24 @@ TEST(LaunchRestart, AServiceWhoseNameAnotherProcessHoldsIsNotRestartedOrWaitsAsA
     EXPECT_EQ(launcher.transcript().find("restart 1/"), std::string::npos) << launcher.transcript();
   }
 
-  // always: a standby, tried again every backoff_max_ms; it takes the role once the first ends.
-  const std::string deployment = conflict_deployment("always", domain, "always");
+  // always: a standby, tried again every backoff_max_ms; it takes the role once the first ends. Only
+  // the first attempt's conflict is shown; later ones are summarised at attempts 2, 4, 8, ...
+  const std::string deployment = conflict_deployment(dir, "always", domain, "always");
   ChildProcess launcher({HRC_LAUNCH, deployment, "--state-file", deployment + ".state", "--no-color"});
-  for (int i = 0; i < 2; ++i)
-    ASSERT_TRUE(launcher.wait_for_text("standby, restart: always; trying again in 300 ms", 30s))
-        << i << "\n" << launcher.transcript();
-  EXPECT_EQ(launcher.transcript().find("started on"), std::string::npos) << launcher.transcript();
+  ASSERT_TRUE(launcher.wait_for_text("standby, restart: always; trying again in 300 ms (further attempts are summarised)",
+                                     30s)) << launcher.transcript();
+  ASSERT_TRUE(launcher.wait_for_text("example still a standby after 4 attempts", 60s)) << launcher.transcript();
+  const std::string standing_by = launcher.transcript();
+  EXPECT_EQ(standing_by.find("another process runs as service 'example'"),
+            standing_by.rfind("another process runs as service 'example'")) << "one conflict shown\n" << standing_by;
+  EXPECT_EQ(standing_by.find("started example"), standing_by.rfind("started example")) << standing_by;
+  EXPECT_EQ(standing_by.find("example still a standby after 3 attempts"), std::string::npos) << standing_by;
+  EXPECT_EQ(standing_by.find("started on"), std::string::npos) << standing_by;
   first.kill(SIGTERM);
   ASSERT_EQ(first.wait(10s), 0) << first.transcript();
   EXPECT_TRUE(launcher.wait_for_text("started on", 30s)) << "the standby takes over\n" << launcher.transcript();
+  EXPECT_NE(launcher.transcript().find("example holds its role now (it has run longer than the attempts that conflicted)"),
+            std::string::npos) << launcher.transcript();
   EXPECT_EQ(launcher.transcript().find("giving up"), std::string::npos) << launcher.transcript();
   launcher.kill(SIGTERM);
   EXPECT_EQ(launcher.wait(20s), 0) << launcher.transcript();

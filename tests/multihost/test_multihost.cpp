@@ -18,6 +18,7 @@
 
 #include "child_process.hpp"
 #include "netns_pair.hpp"
+#include "scratch_dir.hpp"
 
 namespace {
 
@@ -119,16 +120,15 @@ TEST_P(MultiHost, AStandbyOnASecondHostTakesOverWhenTheFirstIsKilled) {
                      env(av, ip_a_, ip_b_));
   ASSERT_TRUE(first.wait_for_text("started on", 20s)) << first.transcript();
 
-  const std::string dir = ::testing::TempDir() + "hrc_multihost_standby_" + std::to_string(::getpid()) + "_" + av + "_" + bv;
-  std::filesystem::create_directories(dir);
-  const std::string deployment = dir + "/cell.yaml";
+  const hrc::testing::ScratchDir dir("multihost_standby");
+  const std::string deployment = dir.file("cell.yaml");
   // Discovery across the hosts takes longer than on one: each try looks for the twin for 8 s.
   std::ofstream(deployment) << "name: standby-cell\ndds: " << bv << "\ndomain_id: 7\nprofile: multihost\nservices:\n"
                             << "  - name: cell_svc\n    executable: " << HRC_EXAMPLE_SERVICE << "\n"
                             << "    args: [--set, service.twin_wait_s=8]\n    restart: always\n    backoff_max_ms: 300\n";
   auto launcher_env = env(bv, ip_b_, ip_a_);
   launcher_env.erase(launcher_env.begin());  // the deployment names the vendor
-  ChildProcess launcher({"/usr/sbin/ip", "netns", "exec", b_, HRC_LAUNCH, deployment, "--state-file", dir + "/state.json",
+  ChildProcess launcher({"/usr/sbin/ip", "netns", "exec", b_, HRC_LAUNCH, deployment, "--state-file", dir.file("state.json"),
                          "--no-color"},
                         launcher_env);
   ASSERT_TRUE(launcher.wait_for_text("standby, restart: always; trying again in 300 ms", 40s)) << launcher.transcript();
@@ -142,7 +142,6 @@ TEST_P(MultiHost, AStandbyOnASecondHostTakesOverWhenTheFirstIsKilled) {
               std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count(), av.c_str());
   launcher.kill(SIGTERM);
   EXPECT_EQ(launcher.wait(20s), 0) << launcher.transcript();
-  std::filesystem::remove_all(dir);
 }
 
 TEST_P(MultiHost, AfterAPartitionHealsTheStandbyThatTookOverStops) {

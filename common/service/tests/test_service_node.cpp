@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "child_process.hpp"
+#include "scratch_dir.hpp"
 #include "hrc/comm/participant.hpp"
 #include "hrc/comm/qos_profiles.hpp"
 #include "hrc/service/service_node.hpp"
@@ -23,12 +24,6 @@ using hrc_system::msg::ServiceState;
 
 std::vector<std::string> env(int domain) {
   return {"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_LOG_FORMAT=json", "HRC_DDS=cyclonedds"};
-}
-
-std::string write_config(const std::string& body) {
-  const std::string path = ::testing::TempDir() + "example_" + std::to_string(getpid()) + ".yaml";
-  std::ofstream(path) << body;
-  return path;
 }
 
 TEST(ServiceRun, HelpExitsZero) {
@@ -49,7 +44,9 @@ TEST(ServiceRun, BadVendorIsUsageError) {
 }
 
 TEST(ServiceRun, OutOfRangeSettingNamesFileAndField) {
-  const auto cfg = write_config("example:\n  payload_bytes: 99999\n");
+  const hrc::testing::ScratchDir dir("service_config");
+  const auto cfg = dir.file("example.yaml");
+  std::ofstream(cfg) << "example:\n  payload_bytes: 99999\n";
   ChildProcess p({HRC_EXAMPLE_SERVICE, "--config", cfg}, env(hrc::testing::unique_domain_id(2)));
   EXPECT_EQ(p.wait(10s), hrc::service::exit_code::kUsage);
   EXPECT_NE(p.transcript().find(cfg + ": example.payload_bytes is 99999, allowed range 0..4096"), std::string::npos)

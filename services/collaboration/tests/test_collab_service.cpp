@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "scratch_dir.hpp"
 #include "core/recording_draft.hpp"
 #include "core/take_generator.hpp"
 #include "core/store/sql_connection.hpp"
@@ -79,9 +80,8 @@ double seconds(const hrc_common::msg::Time& t) { return t.sec + t.nanosec * 1e-9
 
 struct CollabServiceTest : testing::Test {
   int domain = hrc::testing::unique_domain_id(31);
-  std::filesystem::path db = std::filesystem::path(::testing::TempDir()) /
-                             ("collab_service_" + std::to_string(getpid()) + "_" +
-                              testing::UnitTest::GetInstance()->current_test_info()->name() + ".db");
+  hrc::testing::ScratchDir dir{"collab_service"};  // the task store and its lock file; removed after the test
+  std::filesystem::path db = dir.file("tasks.db");
   std::string database = db.string();  // collaboration.database: this SQLite file, or a PostgreSQL URI
   std::shared_ptr<hrc::comm::Participant> part;
   std::optional<hrc::comm::Publisher<hrc_perception::msg::MotionFrame>> frames;
@@ -111,7 +111,6 @@ struct CollabServiceTest : testing::Test {
   }
 
   void SetUp() override {
-    std::filesystem::remove(db);
     auto cfg = hrc::comm::config_from_environment().value();
     cfg.domain_id = domain;
     cfg.vendor = hrc::comm::Vendor::CycloneDds;
@@ -126,7 +125,6 @@ struct CollabServiceTest : testing::Test {
   }
   void TearDown() override {
     svc.reset();
-    for (const char* suffix : {"", "-journal", "-wal", "-shm"}) std::filesystem::remove(db.string() + suffix);
   }
 
   void start_service(const std::vector<std::string>& extra_sets = {}) {

@@ -52,9 +52,11 @@ Supervisor::Supervisor(const Deployment& deployment, std::vector<ProcessSpec> pl
   for (auto& p : plan) services_.emplace_back(std::move(p));
 }
 
-void Supervisor::log(const std::string& line) {
-  write_all(options_.color ? fmt::format("\033[1m[launch]\033[0m {}\n", line) : fmt::format("[launch] {}\n", line));
+std::string Supervisor::launch_line(const std::string& line) const {
+  return options_.color ? fmt::format("\033[1m[launch]\033[0m {}\n", line) : fmt::format("[launch] {}\n", line);
 }
+
+void Supervisor::log(const std::string& line) { write_all(launch_line(line)); }
 
 void Supervisor::write_state(bool active) {
   LaunchState st{deployment_name_, static_cast<int>(::getpid()), active, {}};
@@ -81,12 +83,15 @@ void Supervisor::start(Supervised& s) {
   }
   s.pid = child->pid;
   s.out_fd = child->out_fd;
+  s.holding = s.phase == Phase::Standby && s.standby_attempts > 0;
+  s.held.clear();
   s.phase = Phase::Running;
-  if (s.spec.container.empty())
-    log(fmt::format("started {} (pid {}, dds {})", s.spec.name, s.pid, to_string(s.spec.vendor)));
-  else
-    log(fmt::format("started {} (pid {}, dds {}, container {})", s.spec.name, s.pid, to_string(s.spec.vendor),
-                    s.spec.container));
+  auto line = s.spec.container.empty()
+                  ? fmt::format("started {} (pid {}, dds {})", s.spec.name, s.pid, to_string(s.spec.vendor))
+                  : fmt::format("started {} (pid {}, dds {}, container {})", s.spec.name, s.pid,
+                                to_string(s.spec.vendor), s.spec.container);
+  if (s.holding) s.held += launch_line(line);
+  else log(line);
   write_state();
 }
 
@@ -106,7 +111,44 @@ void Supervisor::emit_lines(Supervised& s, bool flush_partial) {
     out += prefix + s.partial + "\n";
     s.partial.clear();
   }
-  if (!out.empty()) write_all(out);
+  if (s.holding) s.held += out;
+  else if (!out.empty()) write_all(out);
+}
+
+void Supervisor::release_held(Supervised& s, const std::string& why) {
+  if (!s.holding) return;
+  s.holding = false;
+  log(fmt::format("{} {} after {} standby attempts in {:.0f} s; its output since it started:", s.spec.name, why,
+                  s.standby_attempts, seconds(Clock::now() - s.standby_since)));
+  write_all(s.held);
+  s.held.clear();
+}
+
+TimePoint Supervisor::hold_deadline(const Supervised& s) const {
+  // A conflicting attempt ends within about the time the earlier ones took; one that runs clearly
+  // longer holds the role.
+  auto margin = std::max<Clock::duration>(std::chrono::seconds(1), s.longest_conflict / 4);
+  return s.started + s.longest_conflict + margin;
+}
+
+void Supervisor::on_standby(Supervised& s, const std::string& head, const Decision& d, TimePoint now) {
+  const bool first = s.standby_attempts == 0;
+  if (first) s.standby_since = now;
+  ++s.standby_attempts;
+  s.longest_conflict = std::max(s.longest_conflict, now - s.started);
+  s.holding = false;
+  s.held.clear();  // the same conflict again
+  s.phase = Phase::Standby;
+  s.deadline = now + d.delay;
+  const int n = s.standby_attempts;
+  if (first) {
+    log(fmt::format("{}; {}; trying again in {} ms (further attempts are summarised)", head, d.reason, d.delay.count()));
+    s.standby_logged = now;
+  } else if ((n & (n - 1)) == 0 || now - s.standby_logged >= std::chrono::hours(1)) {
+    log(fmt::format("{} still a standby after {} attempts in {:.0f} s: another process holds its role", s.spec.name, n,
+                    seconds(now - s.standby_since)));
+    s.standby_logged = now;
+  }
 }
 
 void Supervisor::read_output(Supervised& s, bool drain) {
@@ -141,6 +183,11 @@ void Supervisor::on_exit(Supervised& s, int wait_status) {
                           how.signal ? signal_name(how.signal) : "none", seconds(now - s.started));
   s.pid = 0;
   auto d = s.tracker.on_exit(how, now);
+  if (d.action != Decision::Action::Standby || shutting_down_ || how.requested_stop) {
+    release_held(s, "ended (not in a conflict)");
+    s.standby_attempts = 0;
+    s.longest_conflict = {};
+  }
   if (shutting_down_ || how.requested_stop) {
     s.phase = Phase::Stopped;
     log(head + "; stopped");
@@ -149,9 +196,7 @@ void Supervisor::on_exit(Supervised& s, int wait_status) {
     s.deadline = now + d.delay;
     log(fmt::format("{}; restart {}/{} in {} ms", head, d.restart, s.spec.restart.max_restarts, d.delay.count()));
   } else if (d.action == Decision::Action::Standby) {
-    s.phase = Phase::Standby;
-    s.deadline = now + d.delay;
-    log(fmt::format("{}; {}; trying again in {} ms", head, d.reason, d.delay.count()));
+    on_standby(s, head, d, now);
   } else if (d.action == Decision::Action::GiveUp) {
     s.phase = Phase::GaveUp;
     log(fmt::format("{}; giving up: {}", head, d.reason));
@@ -220,6 +265,11 @@ void Supervisor::advance_timers() {
   auto now = Clock::now();
   for (auto& s : services_) {
     if (waiting(s) && now >= s.deadline) start(s);
+    if (s.holding && s.phase == Phase::Running && now >= hold_deadline(s)) {
+      release_held(s, "holds its role now (it has run longer than the attempts that conflicted)");
+      s.standby_attempts = 0;
+      s.longest_conflict = {};
+    }
     if (s.phase == Phase::Stopping && !s.killed && now >= s.deadline) {
       log(fmt::format("{} did not stop within {} ms; SIGKILL", s.spec.name, options_.grace.count()));
       ::kill(-s.pid, SIGKILL);
@@ -235,9 +285,11 @@ bool Supervisor::finished() const {
 
 int Supervisor::poll_timeout_ms() const {
   std::optional<TimePoint> next;
-  for (const auto& s : services_)
+  for (const auto& s : services_) {
     if (waiting(s) || (s.phase == Phase::Stopping && !s.killed))
       next = next ? std::min(*next, s.deadline) : s.deadline;
+    if (s.holding && s.phase == Phase::Running) next = next ? std::min(*next, hold_deadline(s)) : hold_deadline(s);
+  }
   if (!next) return -1;
   auto ms = std::chrono::ceil<Millis>(*next - Clock::now()).count();
   return static_cast<int>(std::clamp<Millis::rep>(ms, 0, 60'000));

@@ -36,6 +36,14 @@ struct Supervised {
   TimePoint deadline{};         ///< restart time (Backoff, Standby) or SIGKILL time (Stopping)
   bool stop_requested{false};
   bool killed{false};
+  // A standby retried every backoff_max would print the same conflict on every attempt. After the
+  // first, an attempt's output is held until it ends in conflict again (dropped, counted) or runs
+  // longer than the conflicting attempts did (shown: it has taken the role, or fails otherwise).
+  int standby_attempts{0};                ///< consecutive runs that ended in conflict under always
+  Clock::duration longest_conflict{};     ///< the longest of those runs
+  TimePoint standby_since{}, standby_logged{};
+  bool holding{false};                    ///< this run's output (and its start line) is held
+  std::string held;
 };
 
 /// Supervises the processes of one deployment until they are all done or a stop is requested.
@@ -52,6 +60,9 @@ class Supervisor {
   void reap();
   void read_output(Supervised& s, bool drain);
   void emit_lines(Supervised& s, bool flush_partial);
+  void release_held(Supervised& s, const std::string& why);
+  void on_standby(Supervised& s, const std::string& head, const Decision& d, TimePoint now);
+  TimePoint hold_deadline(const Supervised& s) const;
   void handle_signal(int sig);
   void advance_timers();
   void advance_shutdown();
@@ -59,6 +70,7 @@ class Supervisor {
   int poll_timeout_ms() const;
   void write_state(bool active = true);
   void log(const std::string& line);
+  std::string launch_line(const std::string& line) const;
 
   std::string deployment_name_;
   SupervisorOptions options_;
