@@ -175,6 +175,62 @@ TEST_F(LaunchE2E, RestartsKillsAndStopsInReverseOrder) {
   EXPECT_EQ(final_state->find("flaky")->status, "stopped");
 }
 
+/// A script that counts its runs in `counter` and is refused (exit 4, another process holds its
+/// role) in runs 1..`refused`; `then` runs after that.
+std::string refused_script(const std::string& name, const std::string& counter, int refused, const std::string& then) {
+  return "n=$(cat " + counter + " 2>/dev/null || echo 0); n=$((n+1)); echo $n > " + counter + "\n"
+         "echo " + name + " run $n\n"
+         "if [ $n -le " + std::to_string(refused) + " ]; then echo " + name + " refused >&2; exit 4; fi\n" + then;
+}
+
+TEST_F(LaunchE2E, AStandbyShowsItsFirstRefusalThenSummariesThenWhatEndsIt) {
+  // restart: always, backoff_max_ms 200. 'taker' is refused 3 times, then runs: its output is held
+  // until it has run longer than the refused attempts, then shown from its start. 'loser' is refused
+  // 5 times, then fails with exit 3: that attempt's output is shown, and its restart is a normal one.
+  auto taker = refused_script("taker", (dir / "taker.count").string(), 3, steady_script("taker"));
+  auto loser = refused_script("loser", (dir / "loser.count").string(), 5,
+                              "if [ $n -eq 6 ]; then echo loser failing >&2; exit 3; fi\n" + steady_script("loser"));
+  auto file = write_deployment(service("taker", taker, "    restart: always\n") +
+                               service("loser", loser, "    restart: always\n"));
+  launcher = start({file.string(), "--state-file", state.string()}, log);
+
+  ASSERT_TRUE(log_has("[launch] taker holds its role now (it has run longer than the attempts that conflicted) after 3 "
+                      "standby attempts in ")) << read_text(log);
+  ASSERT_TRUE(log_has("[taker] taker up")) << read_text(log);
+  ASSERT_TRUE(log_has("[loser] loser run 7")) << read_text(log);
+  ASSERT_TRUE(log_has("[loser] loser up")) << read_text(log);
+  ASSERT_EQ(::kill(launcher, SIGTERM), 0);
+  EXPECT_EQ(wait_exit(launcher, 15s), 0) << read_text(log);
+  launcher = -1;
+
+  auto text = read_text(log);
+  auto count = [&](const std::string& what) {
+    int n = 0;
+    for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  // The first refusal in full, once; the later ones only as summaries at attempts 2 and 4.
+  EXPECT_EQ(count("[taker] taker refused"), 1) << text;
+  EXPECT_EQ(count("[loser] loser refused"), 1) << text;
+  EXPECT_EQ(count("taker exited with code 4 (signal none)"), 1) << text;
+  EXPECT_EQ(count("standby, restart: always; trying again in 200 ms (further attempts are summarised)"), 2) << text;
+  EXPECT_EQ(count("[launch] taker still a standby after 2 attempts in "), 1) << text;
+  EXPECT_EQ(count("[launch] loser still a standby after 4 attempts in "), 1) << text;
+  EXPECT_EQ(count("still a standby after 3 attempts"), 0) << text;
+  EXPECT_EQ(count("[taker] taker run 2"), 0) << text;
+  EXPECT_EQ(count("[loser] loser run 5"), 0) << text;
+  // What ended the standby is shown from its start, in order.
+  const auto taking = text.find("[launch] taker holds its role now"), taker_run = text.find("[taker] taker run 4");
+  EXPECT_LT(taking, taker_run) << text;
+  EXPECT_LT(taker_run, text.find("[taker] taker up")) << text;
+  const auto ending = text.find("[launch] loser ended (not in a conflict) after 5 standby attempts in ");
+  ASSERT_NE(ending, std::string::npos) << text;
+  EXPECT_LT(ending, text.find("[loser] loser run 6")) << text;
+  EXPECT_LT(text.find("[loser] loser failing"), text.find("loser exited with code 3 (signal none)")) << text;
+  EXPECT_NE(text.find("loser exited with code 3 (signal none) after"), std::string::npos) << text;
+  EXPECT_NE(text.find("; restart 1/5 in 50 ms"), std::string::npos) << "a normal restart after the failure\n" << text;
+}
+
 TEST_F(LaunchE2E, GivesUpKeepsOthersAndExitsNonZero) {
   auto file = write_deployment(service("broken", "echo broken; exit 1", "    max_restarts: 2\n") +
                                service("steady", steady_script("steady")));
