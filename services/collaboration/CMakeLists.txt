@@ -19,6 +19,7 @@ hrc_add_core(collaboration
     src/core/task_sequence.cpp
     src/core/collaboration_model.cpp
     src/core/authoring_fsm.cpp
+    src/core/authoring_args.cpp
     src/core/take_io.cpp
     src/core/task_json.cpp
     src/core/task_store.cpp
@@ -60,7 +61,7 @@ hrc_add_tool(hrc-collab
 hrc_add_tool(hrc-collab-tasks SOURCES src/tools/tasks_main.cpp src/tools/cmd_tasks.cpp src/tools/cli_common.cpp
   LINK hrc::collaboration_core)
 
-foreach(t dtw detection acceptance rearm authoring persistence store instance_lock msrc12 teach tracking)
+foreach(t dtw detection acceptance rearm authoring authoring_args persistence store instance_lock msrc12 teach tracking)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
 

@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
-#include <sstream>
 #include <utility>
 
 #include <fmt/format.h>
 
+#include "core/authoring_args.hpp"
 #include "core/recording_draft.hpp"
 #include "core/store/sql_connection.hpp"
 #include "hrc/comm/qos_profiles.hpp"
@@ -43,56 +42,6 @@ double to_seconds(const hrc_common::msg::Time& t) { return t.sec + t.nanosec * 1
 std::string bounded(std::string s, std::size_t n) {
   if (s.size() > n) s.resize(n);
   return s;
-}
-
-Error arg_error(const std::string& key, const std::string& what) {
-  return make_error(ErrorCode::InvalidArgument, "argument '" + key + "' " + what);
-}
-
-Result<double> number(const std::map<std::string, std::string>& args, const std::string& key) {
-  auto it = args.find(key);
-  if (it == args.end()) return make_error(ErrorCode::InvalidArgument, "missing argument '" + key + "'");
-  char* end = nullptr;
-  const double v = std::strtod(it->second.c_str(), &end);
-  if (it->second.empty() || *end != '\0' || !std::isfinite(v)) return arg_error(key, "is not a number: '" + it->second + "'");
-  return v;
-}
-
-Result<std::size_t> to_index(const std::map<std::string, std::string>& args, const std::string& key) {
-  auto v = number(args, key);
-  if (!v) return v.error();
-  if (*v < 0 || *v != std::floor(*v) || *v > 1e9) return arg_error(key, "must be a non-negative integer");
-  return static_cast<std::size_t>(*v);
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, sep);)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-/// "q0,q1,...;q0,q1,...": evenly spaced waypoints over duration_s.
-Result<RobotClip> parse_robot_clip(const std::map<std::string, std::string>& args, double duration_s) {
-  auto it = args.find("waypoints");
-  if (it == args.end()) return make_error(ErrorCode::InvalidArgument, "missing argument 'waypoints' (\"q,q,..;q,q,..\")");
-  RobotClip rc;
-  if (auto c = args.find("command"); c != args.end()) rc.command = c->second;
-  const auto rows = split(it->second, ';');
-  if (rows.size() < 2) return arg_error("waypoints", "needs at least 2 waypoints");
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const auto cols = split(rows[k], ',');
-    Eigen::VectorXd q(static_cast<Eigen::Index>(cols.size()));
-    for (std::size_t j = 0; j < cols.size(); ++j) {
-      char* end = nullptr;
-      q(static_cast<Eigen::Index>(j)) = std::strtod(cols[j].c_str(), &end);
-      if (*end != '\0') return arg_error("waypoints", "has a bad number '" + cols[j] + "'");
-    }
-    rc.t.push_back(duration_s * static_cast<double>(k) / static_cast<double>(rows.size() - 1));
-    rc.q.push_back(std::move(q));
-  }
-  return rc;
 }
 
 }  // namespace
@@ -509,11 +458,10 @@ Status CollaborationNode::dispatch(const std::string& verb, const Cmd& cmd, cons
 Status CollaborationNode::op_record(const Cmd& cmd, const Args& args) {
   if (cmd.task_id.empty()) return make_error(ErrorCode::InvalidArgument, "record: task_id is empty");
   if (session_ && session_->mode() == Mode::Action) return make_error(ErrorCode::NotAllowed, "record: stop acting first");
-  auto robots = cfg_.robots;
-  if (auto it = args.find("robots"); it != args.end()) robots = split(it->second, ',');
-  if (robots.empty()) return arg_error("robots", "names no robot");
+  auto robots = parse_robots(args, cfg_.robots);
+  if (!robots) return robots.error();
   clear_draft();  // an earlier recording's, replaced by this one
-  session_.emplace(cmd.task_id, robots);
+  session_.emplace(cmd.task_id, *robots);
   phase_ = msg::TaskPhase::TASK_IDLE;
   return {};
 }
@@ -529,51 +477,16 @@ Status CollaborationNode::op_extend(const Cmd&, const Args&) { return session_->
 
 Status CollaborationNode::op_status(const Cmd&, const Args&) { return {}; }  // answered by the TaskState
 
-Result<std::size_t> CollaborationNode::robot_index(const Args& args) const {
-  const auto it = args.find("robot");
-  if (it == args.end()) return std::size_t{0};
-  return find_robot(session_->task(), it->second);
-}
-
-/// begin/end (frame indices, end exclusive) or start_s/end_s (seconds on the clip's clock, i.e. the
-/// recorded frames' timestamps; end inclusive).
-Result<std::pair<std::size_t, std::size_t>> CollaborationNode::frame_range(const Args& args) const {
-  const auto& clip = session_->task().clip;
-  if (args.count("begin") || args.count("end")) {
-    auto b = to_index(args, "begin"), e = to_index(args, "end");
-    if (!b) return b.error();
-    if (!e) return e.error();
-    return std::pair{*b, *e};
-  }
-  auto s = number(args, "start_s"), e = number(args, "end_s");
-  if (!s) return s.error();
-  if (!e) return e.error();
-  if (clip.empty()) return make_error(ErrorCode::EmptyClip, "the clip is empty");
-  const double t0 = clip.frames.front().t, t1 = clip.frames.back().t;
-  if (*s < t0 - 1e-9 || *e > t1 + 1e-9 || *s >= *e)
-    return make_error(ErrorCode::OutOfRange, "time range [" + std::to_string(*s) + ", " + std::to_string(*e) +
-                                                 "] s is not inside the clip [" + std::to_string(t0) + ", " +
-                                                 std::to_string(t1) + "] s");
-  return std::pair{clip.index_at(*s), clip.index_at(*e) + 1};
-}
-
 Status CollaborationNode::op_group(const Cmd&, const Args& args) {
-  auto ri = robot_index(args);
+  auto ri = parse_robot_index(session_->task(), args);
   if (!ri) return ri.error();
-  std::string type = "trigger";
-  if (auto it = args.find("type"); it != args.end()) type = it->second;
-  auto gt = parse_group_type(type);
-  if (!gt || *gt == GroupType::Empty) return arg_error("type", "must be trigger or synchronize, not '" + type + "'");
-  auto range = frame_range(args);
-  if (!range) return range.error();
-  std::string gname = "group_" + std::to_string(range->first);
-  if (auto it = args.find("name"); it != args.end()) gname = it->second;
-  const auto& robot = session_->task().robots[*ri].robot();
-  return session_->group(robot, Group{gname, *gt, range->first, range->second});
+  auto group = parse_group(session_->task().clip, args);
+  if (!group) return group.error();
+  return session_->group(session_->task().robots[*ri].robot(), std::move(*group));
 }
 
 Status CollaborationNode::op_ungroup(const Cmd& cmd, const Args& args) {
-  auto ri = robot_index(args);
+  auto ri = parse_robot_index(session_->task(), args);
   if (!ri) return ri.error();
   const auto& ts = session_->task().robots[*ri];
   if (cmd.step_index >= ts.groups().size())
@@ -583,13 +496,13 @@ Status CollaborationNode::op_ungroup(const Cmd& cmd, const Args& args) {
 }
 
 Status CollaborationNode::op_record_example(const Cmd& cmd, const Args& args) {
-  auto ri = robot_index(args);
+  auto ri = parse_robot_index(session_->task(), args);
   if (!ri) return ri.error();
   return session_->record_example(session_->task().robots[*ri].robot(), cmd.step_index);
 }
 
 Status CollaborationNode::op_clear_examples(const Cmd& cmd, const Args& args) {
-  auto ri = robot_index(args);
+  auto ri = parse_robot_index(session_->task(), args);
   if (!ri) return ri.error();
   return session_->clear_examples(session_->task().robots[*ri].robot(), cmd.step_index);
 }
@@ -597,7 +510,7 @@ Status CollaborationNode::op_clear_examples(const Cmd& cmd, const Args& args) {
 // Action mode: the awaited Trigger gesture was performed and missed. The group fires now; the
 // performance located in the recent frames is stored with the task as one more example.
 Status CollaborationNode::op_teach_missed(const Cmd&, const Args& args) {
-  auto ri = robot_index(args);
+  auto ri = parse_robot_index(session_->task(), args);
   if (!ri) return ri.error();
   auto out = session_->teach_missed(session_->task().robots[*ri].robot());
   if (!out) return out.error();
@@ -609,29 +522,20 @@ Status CollaborationNode::op_teach_missed(const Cmd&, const Args& args) {
 }
 
 Status CollaborationNode::op_trim(const Cmd&, const Args& args) {
-  auto range = frame_range(args);
+  auto range = parse_frame_range(session_->task().clip, args);
   if (!range) return range.error();
   return session_->trim(range->first, range->second);
 }
 
 Status CollaborationNode::op_assign(const Cmd& cmd, const Args& args) {
-  auto ri = robot_index(args);
+  auto ri = parse_robot_index(session_->task(), args);
   if (!ri) return ri.error();
   const auto& task = session_->task();
   const auto& ts = task.robots[*ri];
   if (auto st = session_->select_group(ts.robot(), cmd.step_index); !st) return st;
-  const auto& g = ts.groups()[cmd.step_index];
-  double duration = g.type == GroupType::Synchronize ? static_cast<double>(g.size() - 1) / task.clip.rate_hz : 1.0;
-  Status st;
-  if (args.count("duration_s")) {
-    auto d = number(args, "duration_s");
-    if (d) duration = *d;
-    else st = d.error();
-  }
-  if (st) {
-    auto rc = parse_robot_clip(args, duration);
-    st = rc ? session_->assign_robot_action(std::move(*rc)) : Status(rc.error());
-  }
+  auto duration = parse_action_duration(ts.groups()[cmd.step_index], task.clip.rate_hz, args);
+  auto clip = duration ? parse_robot_clip(args, *duration) : Result<RobotClip>(duration.error());
+  const Status st = clip ? session_->assign_robot_action(std::move(*clip)) : Status(clip.error());
   if (!st) (void)session_->cancel_robot_authoring();  // back to Observation, nothing assigned
   return st;
 }
@@ -640,7 +544,7 @@ Status CollaborationNode::op_preview(const Cmd&, const Args& args) {
   if (session_->mode() != Mode::Preview)
     if (auto st = session_->preview(); !st) return st;
   if (!args.count("t")) return {};
-  auto t = number(args, "t");
+  auto t = arg_number(args, "t");
   if (!t) return t.error();
   auto pf = session_->preview_at(*t);
   if (!pf) return pf.error();

@@ -89,8 +89,6 @@ class CollaborationNode : public service::ServiceNode {
 
   /// Starts Action mode on `task` at its current_group (a fresh start if it is empty).
   Status start_action(AuthoredTask task);
-  Result<std::pair<std::size_t, std::size_t>> frame_range(const Args& args) const;
-  Result<std::size_t> robot_index(const Args& args) const;
   void publish_state(const std::string& message);
   /// SyncProgress of one robot (its latched position): the group, the progress there, and whether
   /// it waits for the human's gesture (a Trigger group). Past its last group: step_count, 1.
