@@ -18,6 +18,7 @@ hrc_add_core(collaboration
     src/core/progress_estimator.cpp
     src/core/task_sequence.cpp
     src/core/collaboration_model.cpp
+    src/core/trigger_score_sampler.cpp
     src/core/authoring_fsm.cpp
     src/core/authoring_args.cpp
     src/core/take_io.cpp

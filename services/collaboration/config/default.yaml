@@ -25,6 +25,9 @@ collaboration:
   # A MotionFrame point below this confidence, or with all three coordinates 0 (Kinect's "not tracked"),
   # makes the frame untracked (README "Beyond the paper" 17), [0, 1]. 0 = only zero or non-finite points.
   min_confidence: 0.0
+  # TriggerScore samples (collaboration/trigger_score: how near the awaited gesture is) per second
+  # and robot while a Trigger group is awaited, [0, 100]; 0 = none.
+  score_rate_hz: 10
   # Use only MotionFrames whose header.source is this (e.g. "mocap"), if several trackers publish; "" = any.
   source: ""
   # Parameters of the core (README "Parameters and why"; the template length n of DTW is the group's length).

@@ -61,6 +61,7 @@ service::CallbackReturn CollaborationNode::on_configure(config::Reader& cfg) {
   if (cfg_.robots.empty()) cfg.fail("collaboration.robots", "must name at least one robot");
   cfg.read("collaboration.clip_rate_hz", cfg_.clip_rate_hz, 10.0, 1000.0);
   cfg.read("collaboration.min_confidence", cfg_.min_confidence, 0.0, 1.0);
+  cfg.read("collaboration.score_rate_hz", cfg_.score_rate_hz, 0.0, 100.0);
   cfg.read("collaboration.source", cfg_.source);
   cfg.read("collaboration.instance", cfg_.instance);
   cfg.read("collaboration.instance_wait_s", cfg_.instance_wait_s, 0.0, 600.0);
@@ -111,15 +112,17 @@ service::CallbackReturn CollaborationNode::on_activate() {
   auto& p = participant();
   auto trig = p.create_publisher<msg::TriggerFired>("collaboration/trigger", qos::event());
   auto prog = p.create_publisher<msg::SyncProgress>("collaboration/sync_progress", qos::state_latched());
+  auto score = p.create_publisher<msg::TriggerScore>("collaboration/trigger_score", qos::event());  // no dip lost
   auto state = p.create_publisher<msg::TaskState>("collaboration/task_state", qos::state_latched());
   auto robot = p.create_publisher<hrc_robot::msg::RobotCommand>("robot/command", qos::command());
   auto event = p.create_publisher<hrc_system::msg::ServiceEvent>("system/service_event", qos::event());
-  if (!trig || !prog || !state || !robot || !event) {
+  if (!trig || !prog || !score || !state || !robot || !event) {
     report_error("cannot create the publishers");
     return CallbackReturn::Error;
   }
   trigger_pub_.emplace(std::move(*trig));
   progress_pub_.emplace(std::move(*prog));
+  score_pub_.emplace(std::move(*score));
   state_pub_.emplace(std::move(*state));
   robot_pub_.emplace(std::move(*robot));
   event_pub_.emplace(std::move(*event));
@@ -226,6 +229,7 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
   } else if (session_->mode() == Mode::Action) {
     auto ev = session_->push(f);
     if (ev) handle_events(*ev);
+    if (ev) publish_trigger_scores(f.t);
     // Frames resumed after a silence that the watchdog reported, with no gap in the frames' own
     // clock (else the model reported TrackingRestored above).
     if (tracking_lost_ && tracked && ev)
@@ -562,6 +566,23 @@ Status CollaborationNode::op_preview(const Cmd&, const Args& args) {
   return {};
 }
 
+void CollaborationNode::publish_trigger_scores(double t) {
+  for (std::size_t r = 0; r < score_samplers_.size(); ++r) {
+    const auto due = score_samplers_[r].add(t, session_->trigger_score(r));
+    if (!due) continue;
+    msg::TriggerScore out;
+    out.robot_id = static_cast<std::int32_t>(r);
+    out.header = {to_time(t), "", name()};
+    out.task_id = bounded(session_->task().name, 64);
+    out.step_index = static_cast<std::uint32_t>(due->group);
+    out.trigger_id = bounded(due->name, 64);
+    out.score = static_cast<float>(std::min(due->score, 100.0));
+    out.level = static_cast<float>(due->level);
+    out.ahead = due->ahead;
+    if (score_pub_->publish(out)) count_out();
+  }
+}
+
 Status CollaborationNode::start_action(AuthoredTask task) {
   AuthoringSession s(std::move(task));
   if (auto st = s.act(cfg_.model); !st) return st;
@@ -575,6 +596,8 @@ Status CollaborationNode::start_action(AuthoredTask task) {
   if (auto st = store_->set_meta(kMetaTask, s.task().name); !st) return st;
   if (auto st = store_->set_meta(kMetaMode, "action"); !st) return st;
   session_.emplace(std::move(s));
+  score_samplers_.assign(cfg_.score_rate_hz > 0.0 ? session_->task().robots.size() : 0,
+                         TriggerScoreSampler(std::max(cfg_.score_rate_hz, 1e-3)));
   phase_ = msg::TaskPhase::TASK_RUNNING;
   tracking_lost_ = false;
   saved_progress_.clear();

@@ -6,6 +6,7 @@
 ///   perception/motion_frame  -> record (HumanAuthoring) or push (Action)
 ///   collaboration/authoring  -> authoring operations (record, group, trim, assign, act, save, ...)
 ///   collaboration/trigger, collaboration/sync_progress, collaboration/task_state, robot/command <- events
+///   collaboration/trigger_score <- how near the awaited gesture is (TriggerScoreSampler)
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "core/authoring_fsm.hpp"
+#include "core/trigger_score_sampler.hpp"
 #include "core/store/instance_lock.hpp"
 #include "core/store/store_writer.hpp"
 #include "core/task_store.hpp"
@@ -37,6 +39,8 @@ struct NodeConfig {
   double clip_rate_hz{kDefaultClipRateHz};   ///< rate the recording is resampled to, [10, 1000]
   /// A tracked point below this confidence makes its frame untracked (core/tracking_gap.hpp), [0, 1].
   double min_confidence{0.0};
+  /// TriggerScore samples per second and robot while a Trigger group is awaited, [0, 100]; 0 = none.
+  double score_rate_hz{10.0};
   /// Only MotionFrames whose header.source is this are used (one tracker per cell); "" = any.
   std::string source;
   /// Scope of the acting position and state in the store; "" = "<namespace>/<service name>".
@@ -121,6 +125,8 @@ class CollaborationNode : public service::ServiceNode {
   /// Degraded while tracking is lost or the store fails; `why` is logged with the change.
   void refresh_degraded(const std::string& why);
   std::int32_t robot_id(const std::string& robot) const;
+  /// After a frame in Action mode: each robot's TriggerScore sample, when one is due.
+  void publish_trigger_scores(double t);
 
   NodeConfig cfg_;
   std::mutex mutex_;  // guards everything below: frames and commands arrive on vendor threads
@@ -132,6 +138,8 @@ class CollaborationNode : public service::ServiceNode {
   std::uint64_t rejected_frames_{0};
   std::optional<comm::Publisher<hrc_collaboration::msg::TriggerFired>> trigger_pub_;
   std::optional<comm::Publisher<hrc_collaboration::msg::SyncProgress>> progress_pub_;
+  std::optional<comm::Publisher<hrc_collaboration::msg::TriggerScore>> score_pub_;
+  std::vector<TriggerScoreSampler> score_samplers_;  // per robot, while acting
   std::optional<comm::Publisher<hrc_collaboration::msg::TaskState>> state_pub_;
   std::optional<comm::Publisher<hrc_robot::msg::RobotCommand>> robot_pub_;
   std::optional<comm::Publisher<hrc_system::msg::ServiceEvent>> event_pub_;

@@ -8,6 +8,7 @@
 #include <string>
 #include <tuple>
 
+#include "core/trigger_score_sampler.hpp"
 #include "trigger_test_fixtures.hpp"
 
 namespace hc = hrc::collaboration;
@@ -161,6 +162,86 @@ TEST(MultiTemplateTest, TriggerGroupExamplesAreFurtherTemplatesOfTheModel) {
   ASSERT_EQ(with.size(), 1u);
   EXPECT_NEAR(with[0], 99.0 / 90.0, 0.2);
   EXPECT_EQ(fired(task, semicircle_frames(1.0, 40)).size(), 1u);
+}
+
+TEST(TriggerScoreTest, SaysHowNearTheAwaitedGestureIsAndDipsBelowItsLevelWhenItFires) {
+  // The task of the test above (Empty 0..19, Trigger "arc" 20..79, Empty): while the first Empty
+  // group runs, "arc" is watched ahead. The user holds the start pose for 40 frames, then performs
+  // the upper semicircle: the score falls below 1 before the firing, after which no Trigger group
+  // is awaited. The lower semicircle never comes below 1.
+  hc::AuthoredTask task;
+  task.name = "score";
+  task.clip.rate_hz = 90.0;
+  const auto up = semicircle_frames(1.0, 20);
+  for (std::size_t i = 0; i < up.size(); ++i) task.clip.frames.push_back({static_cast<double>(i) / 90.0, up[i]});
+  task.robots.emplace_back("arm");
+  ASSERT_TRUE(task.robots[0].add_group({"arc", hc::GroupType::Trigger, 20, 80}, task.clip.size()));
+
+  for (const double side : {1.0, -1.0}) {
+    auto model = hc::CollaborationModel::create(task, {}).value();
+    EXPECT_FALSE(model.trigger_score(0).has_value()) << "no frame yet";
+    EXPECT_FALSE(model.trigger_score(1).has_value()) << "no robot 1";
+    const auto f = semicircle_frames(side, 40);
+    double before_gesture = hc::kInf, before_firing = hc::kInf;
+    std::optional<std::size_t> fired_at;
+    for (std::size_t i = 0; i < f.size() && !fired_at; ++i) {
+      const auto ev = model.push(hc::MotionFrame{static_cast<double>(i) / 90.0, f[i]});
+      if (std::any_of(ev.begin(), ev.end(), [](const hc::Event& e) { return std::holds_alternative<hc::TriggerFired>(e); })) {
+        fired_at = i;
+        break;
+      }
+      const auto sc = model.trigger_score(0);
+      ASSERT_TRUE(sc.has_value()) << i;
+      EXPECT_EQ(sc->group, 1u);
+      EXPECT_EQ(sc->name, "arc");
+      EXPECT_DOUBLE_EQ(sc->level, 1.0);
+      if (i == 0) { EXPECT_TRUE(sc->ahead) << "the robot starts in the Empty group before it"; }
+      EXPECT_TRUE(std::isfinite(sc->score)) << i;
+      (i < 40 ? before_gesture : before_firing) = std::min(i < 40 ? before_gesture : before_firing, sc->score);
+    }
+    EXPECT_GT(before_gesture, 1.0) << "holding the start pose is not the gesture";
+    if (side > 0) {
+      ASSERT_TRUE(fired_at.has_value());
+      EXPECT_LT(before_firing, 1.0) << "it fires at a minimum below the level";
+      EXPECT_FALSE(model.trigger_score(0).has_value()) << "after the firing no Trigger group is awaited";
+    } else {
+      EXPECT_FALSE(fired_at.has_value());
+      EXPECT_GT(before_firing, 1.0) << "the lower semicircle is far from the group";
+    }
+  }
+}
+
+TEST(TriggerScoreTest, TheSamplerKeepsEachWindowsLowestScoreAndFlushesAGroupThatEnds) {
+  // 10 Hz, frames every 0.05 s. Group 1: 3, 2, 2.5 -> at 0.10 s the window's lowest, 2. Then 0.8 at
+  // 0.15 s and the group fires (no group awaited at 0.20 s): the 0.8 comes out at once. Group 2:
+  // 5 at 0.25, 4 at 0.30, then group 3 is awaited at 0.35 s: group 2's window (4) comes out at
+  // once, and group 3's window starts with its own score.
+  auto at = [](std::size_t group, double score) { return hc::TriggerScore{group, "g" + std::to_string(group), score, 1.0, false}; };
+  hc::TriggerScoreSampler sampler(10.0);
+  EXPECT_FALSE(sampler.add(0.00, at(1, 3.0)));
+  EXPECT_FALSE(sampler.add(0.05, at(1, 2.0)));
+  auto s = sampler.add(0.10, at(1, 2.5));
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->group, 1u);
+  EXPECT_DOUBLE_EQ(s->score, 2.0);
+  EXPECT_FALSE(sampler.add(0.15, at(1, 0.8)));
+  s = sampler.add(0.20, std::nullopt);
+  ASSERT_TRUE(s);
+  EXPECT_DOUBLE_EQ(s->score, 0.8);
+  EXPECT_FALSE(sampler.add(0.22, std::nullopt));
+  EXPECT_FALSE(sampler.add(0.25, at(2, 5.0)));
+  EXPECT_FALSE(sampler.add(0.30, at(2, 4.0)));
+  s = sampler.add(0.35, at(3, 7.0));
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->group, 2u);
+  EXPECT_EQ(s->name, "g2");
+  EXPECT_DOUBLE_EQ(s->score, 4.0);
+  s = sampler.add(0.45, at(3, 6.0));
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->group, 3u);
+  EXPECT_DOUBLE_EQ(s->score, 6.0);
+  sampler.reset();
+  EXPECT_FALSE(sampler.add(0.50, at(3, 1.0))) << "a new window after reset";
 }
 
 TEST(MultiTemplateTest, AddedTemplateUsesItsOwnEpsFactor) {

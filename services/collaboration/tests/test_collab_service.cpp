@@ -37,6 +37,8 @@ namespace cm = hrc_collaboration::msg;
 namespace qos = hrc::comm::qos;
 using hrc::testing::ChildProcess;
 
+double to_s(const hrc_common::msg::Time& t) { return t.sec + t.nanosec * 1e-9; }
+
 constexpr double kSpeedUp = 6.0;        // frames are published 6x faster than recorded
 constexpr double kTriggerTolS = 0.5;    // |firing time - labelled end| in take time
 constexpr double kCutAfterS1 = 0.6;     // the takes are cut this long after the end of S1
@@ -88,6 +90,7 @@ struct CollabServiceTest : testing::Test {
   std::optional<hrc::comm::Publisher<cm::AuthoringCommand>> commands;
   std::optional<hrc::comm::Subscriber<cm::TriggerFired>> trigger_sub;
   std::optional<hrc::comm::Subscriber<cm::SyncProgress>> progress_sub;
+  std::optional<hrc::comm::Subscriber<cm::TriggerScore>> score_sub;
   std::optional<hrc::comm::Subscriber<cm::TaskState>> state_sub;
   std::optional<hrc::comm::Subscriber<hrc_robot::msg::RobotCommand>> robot_sub;
   std::optional<hrc::comm::Subscriber<hrc_system::msg::ServiceEvent>> event_sub;
@@ -96,6 +99,7 @@ struct CollabServiceTest : testing::Test {
   std::mutex m;
   std::vector<cm::TriggerFired> fired;
   std::vector<cm::SyncProgress> progress;
+  std::vector<cm::TriggerScore> scores;
   std::vector<cm::TaskState> states;
   std::vector<hrc_robot::msg::RobotCommand> robot_cmds;
   std::vector<hrc_system::msg::ServiceEvent> faults;
@@ -119,6 +123,7 @@ struct CollabServiceTest : testing::Test {
     commands.emplace(part->create_publisher<cm::AuthoringCommand>("collaboration/authoring", qos::event()).value());
     trigger_sub.emplace(part->create_subscriber<cm::TriggerFired>("collaboration/trigger", qos::event(), collect(fired)).value());
     progress_sub.emplace(part->create_subscriber<cm::SyncProgress>("collaboration/sync_progress", qos::state_latched(), collect(progress)).value());
+    score_sub.emplace(part->create_subscriber<cm::TriggerScore>("collaboration/trigger_score", qos::event(), collect(scores)).value());
     state_sub.emplace(part->create_subscriber<cm::TaskState>("collaboration/task_state", qos::state_latched(), collect(states)).value());
     robot_sub.emplace(part->create_subscriber<hrc_robot::msg::RobotCommand>("robot/command", qos::command(), collect(robot_cmds)).value());
     event_sub.emplace(part->create_subscriber<hrc_system::msg::ServiceEvent>("system/service_event", qos::event(), collect(faults)).value());
@@ -398,6 +403,29 @@ TEST_F(CollabServiceTest, AuthorOverDdsThenActFiresTriggersAndSynchronizes) {
   }
   EXPECT_TRUE(carry);
   EXPECT_TRUE(hand_over);
+
+  // TriggerScore: while each Trigger group is awaited, at most about 10 samples a second of frame
+  // time, above the level while the human does something else, and below it where it fires.
+  for (const char* g : {"G1", "G2", "G3"}) {
+    std::vector<const cm::TriggerScore*> of;
+    for (const auto& sc : scores)
+      if (sc.trigger_id == g && sc.robot_id == 0) of.push_back(&sc);
+    ASSERT_GT(of.size(), 3u) << g;
+    float lowest = 100.0f, highest = 0.0f;
+    for (std::size_t k = 0; k < of.size(); ++k) {
+      lowest = std::min(lowest, of[k]->score);
+      highest = std::max(highest, of[k]->score);
+      EXPECT_EQ(of[k]->task_id, "assembly");
+      EXPECT_EQ(of[k]->level, 1.0f);
+      if (const auto idx = step_of(g)) { EXPECT_EQ(of[k]->step_index, *idx) << g; }
+      if (k + 2 < of.size()) {  // the last sample of a group comes out when it fires
+        EXPECT_GE(to_s(of[k + 1]->header.stamp) - to_s(of[k]->header.stamp), 0.09) << g << " sample " << k;
+      }
+    }
+    std::printf("TriggerScore %s: %zu samples, lowest %.2f, highest %.2f\n", g, of.size(), lowest, highest);
+    EXPECT_LT(lowest, 1.0f) << g << " fired at a score below the level";
+    EXPECT_GT(highest, 1.0f) << g << " was not the gesture all the time";
+  }
 }
 
 TEST_F(CollabServiceTest, EachRobotsPositionIsLatchedStateOnSyncProgress) {

@@ -249,6 +249,11 @@ Result<std::vector<Event>> AuthoringSession::push(const MotionFrame& frame) {
   return ev;
 }
 
+std::optional<TriggerScore> AuthoringSession::trigger_score(std::size_t robot) const {
+  if (mode_ != Mode::Action || !model_) return std::nullopt;
+  return model_->trigger_score(robot);
+}
+
 Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot) {
   if (auto st = allow(Op::TeachMissed); !st) return st.error();
   auto ri = find_robot(task_, robot);

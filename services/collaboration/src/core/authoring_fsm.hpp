@@ -105,6 +105,8 @@ class AuthoringSession {
   Status act(const ModelConfig& cfg = {});
   /// Action mode: feeds a live frame to the collaboration model.
   Result<std::vector<Event>> push(const MotionFrame& frame);
+  /// Action mode: CollaborationModel::trigger_score of robot index `robot` (else nullopt).
+  std::optional<TriggerScore> trigger_score(std::size_t robot) const;
   /// Action mode: teaching from a miss (CollaborationModel::teach_missed). The group fires; the
   /// located performance becomes an example of the group in the task (TaskSequence::add_example)
   /// and in the running model. If none is found, it already matches the group (score at most

@@ -416,6 +416,16 @@ Status CollaborationModel::set_current_group(const std::string& robot, std::size
   return make_error(ErrorCode::NotFound, "no robot named '" + robot + "'");
 }
 
+std::optional<TriggerScore> CollaborationModel::trigger_score(std::size_t robot) const {
+  if (robot >= impl_->runners.size()) return std::nullopt;
+  const auto& r = impl_->runners[robot];
+  const auto idx = Impl::awaited_trigger(r);
+  if (!idx) return std::nullopt;
+  const auto& g = r.groups[*idx];
+  if (!g.trigger || g.trigger->frames_since_reset() == 0) return std::nullopt;
+  return TriggerScore{*idx, g.group.name, g.trigger->last_score(), g.trigger->last_acceptance(), *idx != r.current};
+}
+
 const std::vector<Group>& CollaborationModel::sequence(std::size_t robot) const {
   return impl_->runners.at(robot).seq;
 }

@@ -87,6 +87,16 @@ struct MissedPerformance {
   double score{0.0};  ///< cost / the group's threshold per sample (trigger_threshold(cfg, 1, spread))
 };
 
+/// How near the recent motion is to the Trigger group a robot waits for (beyond the paper: the
+/// paper's user learns nothing of a gesture that did not fire; this says how close it came).
+struct TriggerScore {
+  std::size_t group{0};  ///< full-sequence index of the awaited Trigger group
+  std::string name;      ///< its name
+  double score{0.0};     ///< min_k d_k / eps_k after the last frame: below `level` (held confirm_s) it fires
+  double level{1.0};     ///< the acceptance level: 1, or raised by expected-time / relative acceptance
+  bool ahead{false};     ///< watched ahead while the preceding Synchronize / Empty group runs
+};
+
 /// Online collaboration model for all robots of a task.
 class CollaborationModel {
  public:
@@ -121,6 +131,10 @@ class CollaborationModel {
   /// Jumps a robot to a group (resume after restart); resets detectors. progress: where a
   /// Synchronize / Empty group resumes, [0, 1] (ProgressEstimator::reset); ignored for a Trigger.
   Status set_current_group(const std::string& robot, std::size_t group, double progress = 0.0);
+  /// The score of the Trigger group robot `robot` (an index) waits for, after the last frame;
+  /// nullopt when it waits for none, or no frame has reached that group's detector since it was
+  /// (re-)armed.
+  std::optional<TriggerScore> trigger_score(std::size_t robot) const;
   /// Full sequence of a robot (user groups + Empty fillers).
   const std::vector<Group>& sequence(std::size_t robot) const;
   std::size_t robot_count() const;

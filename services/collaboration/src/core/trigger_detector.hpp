@@ -211,6 +211,8 @@ class TriggerDetector {
   double last_distance() const { return last_d_; }
   /// min_k d_k / eps_k after the last push (< 1: below threshold).
   double last_score() const { return last_score_; }
+  /// Frames pushed since construction or the last re-arm (0: last_score() describes no frame).
+  std::size_t frames_since_reset() const { return times_.size(); }
   std::size_t template_size() const { return templates_.front().spring.size(); }
   std::size_t template_count() const { return templates_.size(); }
   /// End gate limit of template k (mean tail cost per sample).
