@@ -104,14 +104,16 @@ endif()
 if(TARGET hrc::comm)
   hrc_add_tool(hrc-collaboration SOURCES src/main.cpp src/collaboration_node.cpp
     LINK hrc::collaboration_core hrc_collaboration_config hrc::service)
-  # hrc collab cmd: one authoring command from a shell, and its answer.
+  # hrc collab cmd: one authoring command from a shell, and its answer; hrc collab watch: the events.
   hrc_add_tool(hrc-collab-cmd SOURCES src/client/collab_cmd.cpp LINK hrc_cli_support hrc::comm hrc::idl)
+  hrc_add_tool(hrc-collab-watch SOURCES src/client/collab_watch.cpp LINK hrc_cli_support hrc::comm hrc::idl)
   hrc_add_test(test_collab_service SOURCES tests/test_collab_service.cpp
     LINK hrc::service hrc_test_support hrc::idl hrc::collaboration_core LABELS dds TIMEOUT 300)
   if(HRC_BUILD_TESTS)
     target_compile_definitions(test_collab_service PRIVATE HRC_COLLAB_SERVICE="$<TARGET_FILE:hrc-collaboration>"
-                                                           HRC_COLLAB_CMD="$<TARGET_FILE:hrc-collab-cmd>")
-    add_dependencies(test_collab_service hrc-collaboration hrc-collab-cmd)
+                                                           HRC_COLLAB_CMD="$<TARGET_FILE:hrc-collab-cmd>"
+                                                           HRC_COLLAB_WATCH="$<TARGET_FILE:hrc-collab-watch>")
+    add_dependencies(test_collab_service hrc-collaboration hrc-collab-cmd hrc-collab-watch)
     if(TARGET test_collab_store_multihost)  # the service as the lock holder on a host that vanishes
       target_compile_definitions(test_collab_store_multihost PRIVATE HRC_COLLAB_SERVICE="$<TARGET_FILE:hrc-collaboration>")
       add_dependencies(test_collab_store_multihost hrc-collaboration)

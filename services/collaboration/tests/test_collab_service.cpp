@@ -819,6 +819,11 @@ TEST_F(CollabServiceTest, TheCommandLineClientAuthorsAndActs) {
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("unknown action 'frob'"), std::string::npos) << r.output;
   EXPECT_EQ(collab_cmd("step_index=x status").code, 2);
+  // hrc collab watch: the act as it happens, how near G1 came each second, and its firing.
+  ChildProcess watch({"/bin/sh", "-c", std::string("exec '") + HRC_COLLAB_WATCH + "' --every 0.5 2>&1"},
+                     {"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
+  ASSERT_TRUE(watch.wait_for_text("watching the collaboration service on domain " + std::to_string(domain), 10s))
+      << watch.transcript();
   ASSERT_EQ(collab_cmd("act").code, 0);
   const auto& b = takes().act;
   play(b, 0, b.clip.size());
@@ -827,6 +832,15 @@ TEST_F(CollabServiceTest, TheCommandLineClientAuthorsAndActs) {
     std::lock_guard<std::mutex> lock(m);
     EXPECT_NEAR(*fired_at("G1"), label(b, "G1").end, kTriggerTolS);
   }
+  ASSERT_TRUE(watch.wait_for_text("fired 'G1' (group ", 10s)) << watch.transcript();
+  EXPECT_NE(watch.transcript().find("state: mode=Action; command "), std::string::npos) << watch.transcript();
+  EXPECT_NE(watch.transcript().find(" for 'G1' (group "), std::string::npos) << "score lines\n" << watch.transcript();
+  EXPECT_NE(watch.transcript().find("): robot=arm distance="), std::string::npos) << watch.transcript();
+  const auto fired_line = watch.transcript().find("fired 'G1'");
+  const auto lowest = watch.transcript().find("(lowest score 0.", fired_line);
+  EXPECT_NE(lowest, std::string::npos) << "it fired below the level\n" << watch.transcript();
+  watch.kill(SIGINT);
+  EXPECT_EQ(watch.wait(5s), 0) << watch.transcript();
   r = collab_cmd("status");
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("status: ok; at start: no task loaded"), std::string::npos) << r.output;
