@@ -579,6 +579,11 @@ void CollaborationNode::publish_trigger_scores(double t) {
     out.score = static_cast<float>(std::min(due->score, 100.0));
     out.level = static_cast<float>(due->level);
     out.ahead = due->ahead;
+    using Gate = TriggerDetector::Gate;
+    out.gate = due->gate == Gate::Tail       ? msg::TriggerGate::TRIGGER_GATE_END
+               : due->gate == Gate::TooShort ? msg::TriggerGate::TRIGGER_GATE_TOO_SHORT
+               : due->gate == Gate::TooLong  ? msg::TriggerGate::TRIGGER_GATE_TOO_LONG
+                                             : msg::TriggerGate::TRIGGER_GATE_NONE;
     if (score_pub_->publish(out)) count_out();
   }
 }

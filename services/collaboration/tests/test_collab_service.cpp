@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <mutex>
@@ -850,6 +851,45 @@ TEST_F(CollabServiceTest, TheCommandLineClientAuthorsAndActs) {
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("no collaboration service answers on domain " + std::to_string(empty_domain)), std::string::npos)
       << r.output;
+}
+
+TEST_F(CollabServiceTest, StatusSaysHowNearTheGestureTheRobotWaitsForIs) {
+  // Acting until the arm waits in G1, then the user stands still (frames keep coming): hrc collab
+  // cmd status says where the arm is, the latest TriggerScore of G1 and why it does not fire.
+  ASSERT_NO_FATAL_FAILURE(start_service());
+  std::size_t at = 0;
+  ASSERT_NO_FATAL_FAILURE(act_until([&] {
+    return std::any_of(progress.begin(), progress.end(), [](const cm::SyncProgress& p) { return p.waiting_for_human; });
+  }, "the arm never waited for a gesture", at));
+  const auto& still = takes().act.clip.frames[at - 1];
+  ChildProcess status({"/bin/sh", "-c", std::string("exec '") + HRC_COLLAB_CMD + "' status 2>&1"},
+                      {"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
+  double t = still.t;
+  for (const auto until = std::chrono::steady_clock::now() + 10s; !status.wait(0ms) && std::chrono::steady_clock::now() < until;) {
+    t += 1.0 / 30.0;
+    hrc_perception::msg::MotionFrame msg;
+    msg.header.stamp = to_time(t);
+    msg.header.source = frame_source;
+    hrc_perception::msg::TrackedPoint* pts[] = {&msg.head, &msg.left_hand, &msg.right_hand};
+    for (int p = 0; p < 3; ++p) pts[p]->position = {still.v(3 * p), still.v(3 * p + 1), still.v(3 * p + 2)};
+    (void)frames->publish(msg);
+    status.read_line(33ms);
+  }
+  while (status.read_line(1s)) {
+  }
+  EXPECT_EQ(status.wait(5s), 0) << status.transcript();
+  const auto& out = status.transcript();
+  const auto line = out.find("robot 0: group ");
+  ASSERT_NE(line, std::string::npos) << out;
+  const auto score_at = out.find(", waiting for the human's gesture 'G1' (score ", line);
+  ASSERT_NE(score_at, std::string::npos) << out;
+  EXPECT_NE(out.find("; it fires below 1.00)", line), std::string::npos) << out;
+  // Holding G1's first pose matches much of G1 (0.88), but not its end: the end gate says so.
+  const double score = std::stod(out.substr(score_at + std::strlen(", waiting for the human's gesture 'G1' (score ")));
+  EXPECT_LT(score, 1.0) << out;
+  EXPECT_NE(out.find(", but the end of the gesture does not match", line), std::string::npos) << out;
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_FALSE(fired_at("G1").has_value()) << "standing still is not the gesture";
 }
 
 TEST_F(CollabServiceTest, AStoreThatCannotBeReachedAtStartIsAClearExit) {

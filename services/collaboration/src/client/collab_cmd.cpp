@@ -1,6 +1,7 @@
 /// hrc-collab-cmd (`hrc collab cmd`): one authoring command to the running collaboration service,
 /// over DDS, and its answer, so that a task can be authored and acted from a shell without
 /// writing AuthoringCommand JSON by hand (README "Authoring commands").
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -35,27 +36,61 @@ constexpr const char* kUsage =
     "  hrc collab cmd act\n"
     "  hrc collab cmd teach_missed robot=arm      # the robot did not react to the gesture\n"
     "  hrc collab cmd status                      # the answer, and while acting where each robot is\n"
+    "                                             # (and how near the gesture it waits for is)\n"
     "options:\n"
     "  --timeout S  how long to wait for the service and its answer, seconds (default 10)\n"
     "environment: HRC_DDS, HRC_DOMAIN_ID, HRC_NAMESPACE, HRC_DDS_PROFILE, as for every hrc tool\n"
     "exit codes: 0 done, 1 no service or no answer, 2 bad usage or the service refused the command\n";
 
+/// Why a score below the level did not fire ("" when no gate rejected it).
+const char* gate_reason(cm::TriggerGate g) {
+  switch (g) {
+    case cm::TriggerGate::TRIGGER_GATE_END: return ", but the end of the gesture does not match";
+    case cm::TriggerGate::TRIGGER_GATE_TOO_SHORT: return ", but too short for the gesture";
+    case cm::TriggerGate::TRIGGER_GATE_TOO_LONG: return ", but too long for the gesture";
+    default: return "";
+  }
+}
+
 /// While acting, one line per robot from its latched SyncProgress (they arrive once the reader
-/// has matched the service's writer).
+/// has matched the service's writer); a robot that waits for a gesture also gets its latest
+/// TriggerScore, if frames flow (about 10 a second).
 void print_positions(hrc::comm::Subscriber<cm::SyncProgress>& sub, std::mutex& m,
-                     const std::map<std::int32_t, cm::SyncProgress>& positions, const std::string& task) {
+                     const std::map<std::int32_t, cm::SyncProgress>& positions,
+                     const std::map<std::int32_t, cm::TriggerScore>& scores, const std::string& task) {
   if (sub.wait_for_matched(1, 1s)) hrc::comm::wait_until([&] {
     std::lock_guard<std::mutex> lock(m);
     return !positions.empty();
+  }, 500ms);
+  const auto score_of = [&](const cm::SyncProgress& p) -> const cm::TriggerScore* {
+    const auto it = scores.find(p.robot_id);
+    return it != scores.end() && it->second.task_id == task && it->second.step_index == p.step_index ? &it->second : nullptr;
+  };
+  hrc::comm::wait_until([&] {  // the scores of the robots that wait
+    std::lock_guard<std::mutex> lock(m);
+    return std::all_of(positions.begin(), positions.end(), [&](const auto& kv) {
+      return kv.second.task_id != task || !kv.second.waiting_for_human || score_of(kv.second);
+    });
   }, 500ms);
   std::lock_guard<std::mutex> lock(m);
   for (const auto& [robot, p] : positions) {
     if (p.task_id != task) continue;  // an earlier task's
     std::cout << "robot " << robot << ": ";
-    if (p.step_index >= p.step_count) std::cout << "done (" << p.step_count << " groups)\n";
-    else if (p.waiting_for_human) std::cout << "group " << p.step_index << " of " << p.step_count << ", waiting for the human's gesture\n";
-    else std::cout << "group " << p.step_index << " of " << p.step_count << ", " << static_cast<int>(p.progress * 100.0f + 0.5f)
-                   << " % (following the human)\n";
+    if (p.step_index >= p.step_count) {
+      std::cout << "done (" << p.step_count << " groups)\n";
+    } else if (p.waiting_for_human) {
+      std::cout << "group " << p.step_index << " of " << p.step_count << ", waiting for the human's gesture";
+      if (const auto* sc = score_of(p)) {
+        char line[160];
+        std::snprintf(line, sizeof line, " '%s' (score %.2f%s; it fires below %.2f)", sc->trigger_id.c_str(), sc->score,
+                      gate_reason(sc->gate), sc->level);
+        std::cout << line;
+      }
+      std::cout << "\n";
+    } else {
+      std::cout << "group " << p.step_index << " of " << p.step_count << ", " << static_cast<int>(p.progress * 100.0f + 0.5f)
+                << " % (following the human)\n";
+    }
   }
 }
 
@@ -109,7 +144,9 @@ int main(int argc, char** argv) {
         if (s.message.find(head) != std::string::npos) answer = s;
       });
   std::map<std::int32_t, cm::SyncProgress> positions;  // status: each robot's latched position
+  std::map<std::int32_t, cm::TriggerScore> scores;     // and the latest score of a gesture awaited
   std::optional<hrc::comm::Subscriber<cm::SyncProgress>> position_sub;
+  std::optional<hrc::comm::Subscriber<cm::TriggerScore>> score_sub;
   if (action == "status") {
     auto sub = part->create_subscriber<cm::SyncProgress>(
         "collaboration/sync_progress", hrc::comm::qos::state_latched(), [&](const cm::SyncProgress& p, const hrc::comm::SampleInfo&) {
@@ -117,6 +154,12 @@ int main(int argc, char** argv) {
           positions[p.robot_id] = p;
         });
     if (sub) position_sub.emplace(std::move(*sub));
+    auto ssub = part->create_subscriber<cm::TriggerScore>(
+        "collaboration/trigger_score", hrc::comm::qos::event(), [&](const cm::TriggerScore& sc, const hrc::comm::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(m);
+          scores[sc.robot_id] = sc;
+        });
+    if (ssub) score_sub.emplace(std::move(*ssub));
   }
   auto commands = part->create_publisher<cm::AuthoringCommand>("collaboration/authoring", hrc::comm::qos::event());
   if (!states || !commands) {
@@ -147,6 +190,6 @@ int main(int argc, char** argv) {
   (ok ? std::cout : std::cerr) << msg.substr(msg.find(head)) << "\n";
   if (!answer->active_step.empty())
     std::cout << "task '" << answer->task_id << "', step " << answer->step_index << " '" << answer->active_step << "'\n";
-  if (position_sub && msg.rfind("mode=Action;", 0) == 0) print_positions(*position_sub, m, positions, answer->task_id);
+  if (position_sub && msg.rfind("mode=Action;", 0) == 0) print_positions(*position_sub, m, positions, scores, answer->task_id);
   return ok ? cli::kOk : cli::kUsage;
 }

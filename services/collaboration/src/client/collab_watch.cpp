@@ -31,8 +31,10 @@ constexpr const char* kUsage =
     "  fired 'G2' (group 5): robot=arm distance=0.82 (lowest score 0.42)\n"
     "  state: mode=Action; command 7 act: ok                          the service's task state\n"
     "The score is the trigger's normalised DTW distance: the group fires where it stays below 1 (the\n"
-    "bar's '|') for the confirmation time. A gesture that stops at 1.1-1.3 was nearly right: record an\n"
-    "example of it, or 'hrc collab cmd teach_missed' (service README, \"Beyond the paper\" 15, 16, 19).\n"
+    "bar's '|') for the confirmation time, unless a gate rejects the match (the line says so: the end\n"
+    "of the gesture does not match, or it is too short or long). A gesture that stops at 1.1-1.3\n"
+    "was nearly right: record an example of it, or 'hrc collab cmd teach_missed' (service README,\n"
+    "\"Beyond the paper\" 15, 16, 19).\n"
     "options:\n"
     "  --every S     one score line per robot every S seconds of frame time, [0.1, 60] (default 1)\n"
     "  --duration S  stop after S seconds, [0, 86400]; 0 (default): until Ctrl-C\n"
@@ -41,6 +43,16 @@ constexpr const char* kUsage =
     "exit codes: 0 done, 2 bad usage, 3 DDS unavailable\n";
 
 double seconds(const hrc_common::msg::Time& t) { return t.sec + t.nanosec * 1e-9; }
+
+/// Why a score below the level did not fire: a short text for people, a name for JSON.
+std::pair<const char*, const char*> gate_text(cm::TriggerGate g) {
+  switch (g) {
+    case cm::TriggerGate::TRIGGER_GATE_END: return {", but the end of the gesture does not match", "end"};
+    case cm::TriggerGate::TRIGGER_GATE_TOO_SHORT: return {", but too short for the gesture", "too_short"};
+    case cm::TriggerGate::TRIGGER_GATE_TOO_LONG: return {", but too long for the gesture", "too_long"};
+    default: return {"", "none"};
+  }
+}
 
 /// Nearness bar: 20 cells for scores 3 .. 0, filled from the left as the score falls; '|' is the level.
 std::string bar(double score, double level) {
@@ -143,14 +155,15 @@ class Watch {
     w.start.reset();
     if (json_) {
       print(nlohmann::json{{"event", "score"}, {"t", seconds(s.header.stamp)}, {"robot", robot}, {"trigger", s.trigger_id},
-                           {"group", s.step_index}, {"score", s.score}, {"level", s.level}, {"ahead", s.ahead}}
+                           {"group", s.step_index}, {"score", s.score}, {"level", s.level}, {"ahead", s.ahead},
+                           {"gate", gate_text(s.gate).second}}
                 .dump());
       return;
     }
-    char line[160];
-    std::snprintf(line, sizeof line, "robot %d: %s '%s' (group %u), score %.2f %s", robot,
+    char line[200];
+    std::snprintf(line, sizeof line, "robot %d: %s '%s' (group %u), score %.2f %s%s", robot,
                   s.ahead ? "watching ahead for" : "waiting for", s.trigger_id.c_str(), s.step_index, s.score,
-                  bar(s.score, s.level).c_str());
+                  bar(s.score, s.level).c_str(), gate_text(s.gate).first);
     print(line);
   }
 

@@ -423,7 +423,8 @@ std::optional<TriggerScore> CollaborationModel::trigger_score(std::size_t robot)
   if (!idx) return std::nullopt;
   const auto& g = r.groups[*idx];
   if (!g.trigger || g.trigger->frames_since_reset() == 0) return std::nullopt;
-  return TriggerScore{*idx, g.group.name, g.trigger->last_score(), g.trigger->last_acceptance(), *idx != r.current};
+  return TriggerScore{*idx, g.group.name, g.trigger->last_score(), g.trigger->last_acceptance(), *idx != r.current,
+                      g.trigger->last_gate()};
 }
 
 const std::vector<Group>& CollaborationModel::sequence(std::size_t robot) const {

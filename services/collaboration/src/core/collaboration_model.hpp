@@ -92,9 +92,11 @@ struct MissedPerformance {
 struct TriggerScore {
   std::size_t group{0};  ///< full-sequence index of the awaited Trigger group
   std::string name;      ///< its name
-  double score{0.0};     ///< min_k d_k / eps_k after the last frame: below `level` (held confirm_s) it fires
+  double score{0.0};     ///< min_k d_k / eps_k after the last frame: below `level`, ungated, held confirm_s, it fires
   double level{1.0};     ///< the acceptance level: 1, or raised by expected-time / relative acceptance
   bool ahead{false};     ///< watched ahead while the preceding Synchronize / Empty group runs
+  /// score < level: the gate that rejected the match (end gate, duration), else None.
+  TriggerDetector::Gate gate{TriggerDetector::Gate::None};
 };
 
 /// Online collaboration model for all robots of a task.
