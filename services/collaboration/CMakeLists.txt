@@ -22,6 +22,7 @@ hrc_add_core(collaboration
     src/core/authoring_fsm.cpp
     src/core/authoring_args.cpp
     src/core/take_io.cpp
+    src/core/take_authoring.cpp
     src/core/task_json.cpp
     src/core/task_store.cpp
     src/core/recording_draft.cpp

@@ -17,6 +17,8 @@
 #include "authored_task_fixture.hpp"
 #include "core/store/instance_lock.hpp"
 #include "core/store/sql_connection.hpp"
+#include "core/take_generator.hpp"
+#include "core/take_io.hpp"
 #include "core/task_json.hpp"
 #include "core/task_store.hpp"
 #include "postgres_server.hpp"
@@ -244,6 +246,64 @@ TEST(CollabCliTasksTest, ImportListShowExportRemove) {
   EXPECT_NE(r.output.find("no task named 'assembly' in " + d.db), std::string::npos) << r.output;
   r = d.tasks("show assembly");
   EXPECT_EQ(r.code, 2);
+}
+
+TEST(CollabCliTasksTest, AuthorStoresALabelledTakesGroupsForEachRobot) {
+  // A generated take written as CSV + labels JSON: `tasks author` stores its groups (each within a
+  // frame or two of its labelled times) for both robots; then the refusals, which change nothing.
+  namespace hc = hrc::collaboration;
+  TasksDir d;
+  hc::GeneratorConfig g;
+  g.users = 1;
+  g.takes_per_user = 2;  // the generator's least
+  g.seed = 3;
+  const hc::Take take = hc::generate_takes(g).value().front().front();
+  ASSERT_TRUE(hc::write_take(take, d.dir));
+  const std::string files = " --take '" + (d.dir / (take.name + ".csv")).string() + "' --labels '" +
+                            (d.dir / (take.name + ".json")).string() + "'";
+  auto r = d.tasks("author wave" + files + " --robots arm,cam");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("authored task 'wave' into " + d.db), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(std::to_string(take.labels.groups.size()) + " groups for 2 robots"), std::string::npos) << r.output;
+
+  auto store = hc::TaskStore::open(d.db, "hrc/collaboration");
+  ASSERT_TRUE(store) << store.error().message;
+  const auto task = store->load("wave");
+  ASSERT_TRUE(task) << task.error().message;
+  EXPECT_EQ(task->clip.size(), take.clip.size());
+  ASSERT_EQ(task->robots.size(), 2u);
+  EXPECT_EQ(task->robots[0].robot(), "arm");
+  EXPECT_EQ(task->robots[1].robot(), "cam");
+  for (const auto& seq : task->robots) {
+    ASSERT_EQ(seq.groups().size(), take.labels.groups.size()) << seq.robot();
+    for (std::size_t k = 0; k < seq.groups().size(); ++k) {
+      const auto& grp = seq.groups()[k];
+      const auto& label = take.labels.groups[k];
+      EXPECT_EQ(grp.name, label.name);
+      EXPECT_EQ(grp.type, label.type);
+      const double frame = 1.0 / task->clip.rate_hz;  // a group after an adjacent one starts a frame later
+      EXPECT_NEAR(task->clip.frames[grp.begin].t, label.start, 2 * frame + 1e-9) << label.name;
+      EXPECT_NEAR(task->clip.frames[grp.end - 1].t, label.end, frame + 1e-9) << label.name;
+    }
+  }
+
+  r = d.tasks("author wave" + files);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("task 'wave' already exists in " + d.db + " (--replace replaces it)"), std::string::npos) << r.output;
+  r = d.tasks("author other" + files + " --robots arm,arm");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("robot 'arm' is named twice (--robots)"), std::string::npos) << r.output;
+  r = d.tasks("author other --take '" + (d.dir / (take.name + ".csv")).string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("tasks author needs --take A.csv and --labels A.json"), std::string::npos) << r.output;
+  std::ofstream(d.dir / "late.json") << R"({"groups":[{"name":"wave","type":"trigger","start":1.0,"end":999.0}]})";
+  r = d.tasks("author other --take '" + (d.dir / (take.name + ".csv")).string() + "' --labels '" +
+              (d.dir / "late.json").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("late.json"), std::string::npos) << "the error names the labels file\n" << r.output;
+  r = d.tasks("list");
+  EXPECT_NE(r.output.find("1 task in "), std::string::npos) << "nothing else was stored\n" << r.output;
+  EXPECT_EQ(d.tasks("author wave" + files + " --replace").code, 0);
 }
 
 TEST(CollabCliTasksTest, ABadTaskFileIsRefusedNamingTheFileAndTheFieldAndChangesNothing) {

@@ -1,5 +1,6 @@
 #include "core/eval_metrics.hpp"
 
+#include "core/take_authoring.hpp"
 #include "core/tracking_dropouts.hpp"
 
 #include <algorithm>
@@ -69,11 +70,6 @@ struct GroupTimeline {
 };
 
 // A recorded take at `rate`, its lost frames bridged as the service records them.
-Result<MotionClip> resample_recorded(MotionClip clip, double rate) {
-  fill_untracked(clip, GapPolicy::Bridge);
-  return resample(clip, rate);
-}
-
 // Gives every Trigger group of seq one example from `take`: the frames of its labelled trigger
 // group of the same name, resampled to `rate`.
 Status add_examples(TaskSequence& seq, const Take& take, double rate) {
@@ -99,15 +95,11 @@ Status add_examples(TaskSequence& seq, const Take& take, double rate) {
 
 Result<PairEval> evaluate_pair(const Take& author, const Take& act, const ModelConfig& cfg,
                                const std::vector<const Take*>& examples) {
-  const double rate = std::round(author.clip.rate_hz);
-  auto clip = resample_recorded(author.clip, rate);
-  if (!clip) return clip.error();
-  auto seq = sequence_from_labels(*clip, author.labels, "robot");
-  if (!seq) return make_error(seq.error().code, author.name + ": " + seq.error().message);
+  auto task = task_from_take(author, author.name, {"robot"});
+  if (!task) return task.error();
   for (const Take* ex : examples)
-    if (auto st = add_examples(*seq, *ex, rate); !st) return st.error();
-  AuthoredTask task{author.name, std::move(*clip), {std::move(*seq)}, {}, std::nullopt, {}};
-  auto model = CollaborationModel::create(task, cfg);
+    if (auto st = add_examples(task->robots[0], *ex, task->clip.rate_hz); !st) return st.error();
+  auto model = CollaborationModel::create(*task, cfg);
   if (!model) return model.error();
   const auto& full = model->sequence(0);
 

@@ -10,6 +10,7 @@
 
 #include "core/store/instance_lock.hpp"
 #include "core/store/sql_connection.hpp"
+#include "core/take_authoring.hpp"
 #include "core/task_json.hpp"
 #include "core/task_store.hpp"
 #include "tools/cli_common.hpp"
@@ -29,6 +30,10 @@ constexpr const char* kTasksUsage =
     "  export NAME [--out F]    the task as JSON (standard output without --out)\n"
     "  import FILE [--replace]  store the task in FILE (a task JSON, e.g. from export); a task of\n"
     "                           that name is kept unless --replace\n"
+    "  author NAME --take A.csv --labels A.json [--robots R1,R2] [--replace]\n"
+    "                           author task NAME from a labelled recording (the take format of\n"
+    "                           'hrc collab eval'): each robot (default: robot) gets the take's\n"
+    "                           groups; robot actions are assigned later (authoring command assign)\n"
     "  copy --to LOC [NAME...]  copy tasks (all without NAME), their progress and the service's\n"
     "                           state (which task was active) to another store, e.g. from SQLite\n"
     "                           to PostgreSQL; existing tasks there are kept unless --replace\n"
@@ -196,6 +201,23 @@ int export_task(TaskStore& store, const std::string& name, const std::optional<s
   return kExitOk;
 }
 
+/// Stores a new task (`verb`: what the user asked, for the messages): one of that name is kept
+/// unless `replace`, and never replaced while a running service acts it.
+int store_new_task(TaskStore& store, const std::string& location, const AuthoredTask& t, bool replace, const char* verb) {
+  if (replace) {
+    auto busy = acted_by_running_service(location, store, t.name);
+    if (!busy) return store_error(busy.error());
+    if (!busy->empty()) return fail(*busy + "; nothing was " + verb, kExitUsage);
+  } else {
+    auto exists = has_task(store, t.name);
+    if (!exists) return store_error(exists.error());
+    if (*exists) return fail("task '" + t.name + "' already exists in " + store.location() + " (--replace replaces it)", kExitUsage);
+  }
+  if (auto s = store.save(t); !s) return store_error(s.error());
+  std::cout << verb << " task '" << t.name << "' into " << store.location() << "\n";
+  return kExitOk;
+}
+
 int import_task(TaskStore& store, const std::string& location, const std::string& file, bool replace) {
   std::ifstream in(file);
   if (!in) return fail("cannot read " + file, kExitUsage);
@@ -204,17 +226,25 @@ int import_task(TaskStore& store, const std::string& location, const std::string
   auto t = task_from_json(text.str());
   if (!t) return fail(file + ": " + t.error().message, kExitUsage);
   if (t->name.empty()) return fail(file + ": field 'name' is empty; a stored task needs a name", kExitUsage);
-  if (replace) {
-    auto busy = acted_by_running_service(location, store, t->name);
-    if (!busy) return store_error(busy.error());
-    if (!busy->empty()) return fail(*busy + "; nothing was imported", kExitUsage);
-  } else {
-    auto exists = has_task(store, t->name);
-    if (!exists) return store_error(exists.error());
-    if (*exists) return fail("task '" + t->name + "' already exists in " + store.location() + " (--replace replaces it)", kExitUsage);
-  }
-  if (auto s = store.save(*t); !s) return store_error(s.error());
-  std::cout << "imported task '" << t->name << "' into " << store.location() << "\n";
+  return store_new_task(store, location, *t, replace, "imported");
+}
+
+int author_task(TaskStore& store, const std::string& location, const std::string& name, const Args& a) {
+  const auto take = a.get("--take"), labels = a.get("--labels");
+  if (!take || !labels) return fail("tasks author needs --take A.csv and --labels A.json", kExitUsage);
+  std::vector<std::string> robots;
+  std::stringstream list(a.get("--robots").value_or("robot"));
+  for (std::string r; std::getline(list, r, ',');) robots.push_back(r);
+  auto recording = read_take(*take, *labels);
+  if (!recording) return fail(recording.error().message, kExitUsage);
+  auto t = task_from_take(*recording, name, robots);
+  if (!t) return fail(t.error().message + " (--robots)", kExitUsage);
+  if (auto st = store_new_task(store, location, *t, a.has("--replace"), "authored"); st != kExitOk) return st;
+  std::size_t groups = 0;
+  for (const auto& g : t->robots.front().groups()) groups += g.type == GroupType::Empty ? 0 : 1;
+  std::cout << "  " << t->clip.size() << " frames at " << t->clip.rate_hz << " Hz (" << t->clip.duration() << " s), "
+            << groups << " groups for " << robots.size() << " robot" << (robots.size() == 1 ? "" : "s")
+            << "; act it with 'hrc collab cmd load task_id=" << name << "' and 'hrc collab cmd act'\n";
   return kExitOk;
 }
 
@@ -272,7 +302,8 @@ int copy(TaskStore& from, const std::string& to_location, std::vector<std::strin
 }  // namespace
 
 int cmd_tasks(int argc, char** argv) {
-  auto a = parse_args(argc, argv, 2, {"--database", "--out", "--to", "--instance"}, {"--help", "--replace"});
+  auto a = parse_args(argc, argv, 2, {"--database", "--out", "--to", "--instance", "--take", "--labels", "--robots"},
+                      {"--help", "--replace"});
   if (!a) return fail(a.error().message, kExitUsage);
   if (a->has("--help") || a->positional.empty()) {
     (a->has("--help") ? std::cout : std::cerr) << kTasksUsage;
@@ -285,9 +316,9 @@ int cmd_tasks(int argc, char** argv) {
     std::cerr << "error: tasks " << action << " needs one " << what << " (see --help)\n";
     return std::nullopt;
   };
-  static const std::vector<std::string> kActions{"list", "show", "export", "import", "copy", "remove"};
+  static const std::vector<std::string> kActions{"list", "show", "export", "import", "author", "copy", "remove"};
   if (std::find(kActions.begin(), kActions.end(), action) == kActions.end())
-    return fail("unknown action '" + action + "' (list, show, export, import, copy, remove)", kExitUsage);
+    return fail("unknown action '" + action + "' (list, show, export, import, author, copy, remove)", kExitUsage);
   if (action == "copy" && !a->get("--to")) return fail("tasks copy needs --to LOC", kExitUsage);
   if (action == "list" && !rest.empty()) return fail("tasks list takes no name", kExitUsage);
 
@@ -301,6 +332,7 @@ int cmd_tasks(int argc, char** argv) {
   if (action == "show") return show(*store, location, *arg);
   if (action == "export") return export_task(*store, *arg, a->get("--out"));
   if (action == "import") return import_task(*store, location, *arg, a->has("--replace"));
+  if (action == "author") return author_task(*store, location, *arg, *a);
   auto exists = has_task(*store, *arg);  // remove: say so when there is no such task
   if (!exists) return store_error(exists.error());
   if (!*exists) return fail("no task named '" + *arg + "' in " + store->location(), kExitUsage);
