@@ -213,6 +213,19 @@ struct CollabServiceTest : testing::Test {
     EXPECT_NE(s->message.find(": ok"), std::string::npos) << what << ": " << s->message;
   }
 
+  /// One MotionFrame of pose v at take time t (all points at 0, Kinect's "not tracked", if untracked).
+  void publish_frame(double t, const hc::Vec9& v, std::size_t seq, bool untracked = false) {
+    hrc_perception::msg::MotionFrame msg;
+    msg.header.stamp = to_time(t);
+    msg.header.source = frame_source;
+    msg.frame_seq = seq;
+    hrc_perception::msg::TrackedPoint* pts[] = {&msg.head, &msg.left_hand, &msg.right_hand};
+    for (int p = 0; p < 3; ++p) pts[p]->position = {v(3 * p), v(3 * p + 1), v(3 * p + 2)};
+    if (untracked)
+      for (auto* pt : pts) pt->position = {0.0, 0.0, 0.0};
+    (void)frames->publish(msg);
+  }
+
   /// Publishes frames [from, to) of a take at kSpeedUp x real time; stops early when `stop` holds.
   /// Frames for which `untracked(t)` holds are sent as a Kinect sends them: all positions zero.
   std::size_t play(const hc::Take& take, std::size_t from, std::size_t to, const std::function<bool()>& stop = {},
@@ -222,15 +235,7 @@ struct CollabServiceTest : testing::Test {
     for (std::size_t k = from; k < to && k < take.clip.size(); ++k) {
       const auto& f = take.clip.frames[k];
       std::this_thread::sleep_until(start + std::chrono::duration<double>((f.t - t0) / kSpeedUp));
-      hrc_perception::msg::MotionFrame msg;
-      msg.header.stamp = to_time(f.t);
-      msg.header.source = frame_source;
-      msg.frame_seq = k;
-      hrc_perception::msg::TrackedPoint* pts[] = {&msg.head, &msg.left_hand, &msg.right_hand};
-      for (int p = 0; p < 3; ++p) pts[p]->position = {f.v(3 * p), f.v(3 * p + 1), f.v(3 * p + 2)};
-      if (untracked && untracked(f.t))
-        for (auto* pt : pts) pt->position = {0.0, 0.0, 0.0};
-      (void)frames->publish(msg);
+      publish_frame(f.t, f.v, k, untracked && untracked(f.t));
       if (k % 64 == 0) drain();
       if (stop) {
         std::lock_guard<std::mutex> lock(m);
@@ -867,12 +872,7 @@ TEST_F(CollabServiceTest, StatusSaysHowNearTheGestureTheRobotWaitsForIs) {
   double t = still.t;
   for (const auto until = std::chrono::steady_clock::now() + 10s; !status.wait(0ms) && std::chrono::steady_clock::now() < until;) {
     t += 1.0 / 30.0;
-    hrc_perception::msg::MotionFrame msg;
-    msg.header.stamp = to_time(t);
-    msg.header.source = frame_source;
-    hrc_perception::msg::TrackedPoint* pts[] = {&msg.head, &msg.left_hand, &msg.right_hand};
-    for (int p = 0; p < 3; ++p) pts[p]->position = {still.v(3 * p), still.v(3 * p + 1), still.v(3 * p + 2)};
-    (void)frames->publish(msg);
+    publish_frame(t, still.v, at++);
     status.read_line(33ms);
   }
   while (status.read_line(1s)) {

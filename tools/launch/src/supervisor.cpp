@@ -116,12 +116,15 @@ void Supervisor::emit_lines(Supervised& s, bool flush_partial) {
 }
 
 void Supervisor::release_held(Supervised& s, const std::string& why) {
-  if (!s.holding) return;
-  s.holding = false;
-  log(fmt::format("{} {} after {} standby attempts in {:.0f} s; its output since it started:", s.spec.name, why,
-                  s.standby_attempts, seconds(Clock::now() - s.standby_since)));
-  write_all(s.held);
-  s.held.clear();
+  if (s.holding) {
+    s.holding = false;
+    log(fmt::format("{} {} after {} standby attempts in {:.0f} s; its output since it started:", s.spec.name, why,
+                    s.standby_attempts, seconds(Clock::now() - s.standby_since)));
+    write_all(s.held);
+    s.held.clear();
+  }
+  s.standby_attempts = 0;  // the standby is over: a later refusal is shown in full again
+  s.longest_conflict = {};
 }
 
 TimePoint Supervisor::hold_deadline(const Supervised& s) const {
@@ -183,11 +186,7 @@ void Supervisor::on_exit(Supervised& s, int wait_status) {
                           how.signal ? signal_name(how.signal) : "none", seconds(now - s.started));
   s.pid = 0;
   auto d = s.tracker.on_exit(how, now);
-  if (d.action != Decision::Action::Standby || shutting_down_ || how.requested_stop) {
-    release_held(s, "ended (not in a conflict)");
-    s.standby_attempts = 0;
-    s.longest_conflict = {};
-  }
+  if (d.action != Decision::Action::Standby || shutting_down_ || how.requested_stop) release_held(s, "ended (not in a conflict)");
   if (shutting_down_ || how.requested_stop) {
     s.phase = Phase::Stopped;
     log(head + "; stopped");
@@ -265,11 +264,8 @@ void Supervisor::advance_timers() {
   auto now = Clock::now();
   for (auto& s : services_) {
     if (waiting(s) && now >= s.deadline) start(s);
-    if (s.holding && s.phase == Phase::Running && now >= hold_deadline(s)) {
+    if (s.holding && s.phase == Phase::Running && now >= hold_deadline(s))
       release_held(s, "holds its role now (it has run longer than the attempts that conflicted)");
-      s.standby_attempts = 0;
-      s.longest_conflict = {};
-    }
     if (s.phase == Phase::Stopping && !s.killed && now >= s.deadline) {
       log(fmt::format("{} did not stop within {} ms; SIGKILL", s.spec.name, options_.grace.count()));
       ::kill(-s.pid, SIGKILL);

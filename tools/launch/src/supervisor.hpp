@@ -60,6 +60,7 @@ class Supervisor {
   void reap();
   void read_output(Supervised& s, bool drain);
   void emit_lines(Supervised& s, bool flush_partial);
+  /// Ends a standby: shows the held output (if any) under a line saying `why`, and resets the count.
   void release_held(Supervised& s, const std::string& why);
   void on_standby(Supervised& s, const std::string& head, const Decision& d, TimePoint now);
   TimePoint hold_deadline(const Supervised& s) const;

@@ -81,26 +81,24 @@ std::optional<std::string> ChildProcess::read_line(std::chrono::milliseconds tim
   }
 }
 
-std::optional<std::string> ChildProcess::wait_for_line(const std::string& prefix, std::chrono::milliseconds timeout) {
+std::optional<std::string> ChildProcess::wait_for(const std::function<bool(const std::string&)>& wanted,
+                                                  std::chrono::milliseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   while (true) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
     if (left.count() <= 0) return std::nullopt;
     auto line = read_line(left);
     if (!line) return std::nullopt;
-    if (line->rfind(prefix, 0) == 0) return line;
+    if (wanted(*line)) return line;
   }
 }
 
+std::optional<std::string> ChildProcess::wait_for_line(const std::string& prefix, std::chrono::milliseconds timeout) {
+  return wait_for([&](const std::string& line) { return line.rfind(prefix, 0) == 0; }, timeout);
+}
+
 std::optional<std::string> ChildProcess::wait_for_text(const std::string& text, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (true) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
-    if (left.count() <= 0) return std::nullopt;
-    auto line = read_line(left);
-    if (!line) return std::nullopt;
-    if (line->find(text) != std::string::npos) return line;
-  }
+  return wait_for([&](const std::string& line) { return line.find(text) != std::string::npos; }, timeout);
 }
 
 void ChildProcess::kill(int sig) { ::kill(pid_, sig); }

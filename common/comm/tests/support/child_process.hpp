@@ -3,6 +3,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ class ChildProcess {
   const std::string& transcript() const { return transcript_; }
 
  private:
+  /// Reads lines until `wanted` holds for one; returns it, or nullopt on timeout / end of output.
+  std::optional<std::string> wait_for(const std::function<bool(const std::string&)>& wanted,
+                                      std::chrono::milliseconds timeout);
   pid_t pid_{-1};
   int out_fd_{-1};
   std::string buffer_;

@@ -15,6 +15,7 @@
 #include "hrc/comm/qos_profiles.hpp"
 #include "hrc/comm/wait.hpp"
 #include "hrc_idl/collaboration.hpp"
+#include "trigger_gate_text.hpp"
 
 namespace {
 
@@ -41,16 +42,6 @@ constexpr const char* kUsage =
     "  --timeout S  how long to wait for the service and its answer, seconds (default 10)\n"
     "environment: HRC_DDS, HRC_DOMAIN_ID, HRC_NAMESPACE, HRC_DDS_PROFILE, as for every hrc tool\n"
     "exit codes: 0 done, 1 no service or no answer, 2 bad usage or the service refused the command\n";
-
-/// Why a score below the level did not fire ("" when no gate rejected it).
-const char* gate_reason(cm::TriggerGate g) {
-  switch (g) {
-    case cm::TriggerGate::TRIGGER_GATE_END: return ", but the end of the gesture does not match";
-    case cm::TriggerGate::TRIGGER_GATE_TOO_SHORT: return ", but too short for the gesture";
-    case cm::TriggerGate::TRIGGER_GATE_TOO_LONG: return ", but too long for the gesture";
-    default: return "";
-  }
-}
 
 /// While acting, one line per robot from its latched SyncProgress (they arrive once the reader
 /// has matched the service's writer); a robot that waits for a gesture also gets its latest
@@ -83,7 +74,7 @@ void print_positions(hrc::comm::Subscriber<cm::SyncProgress>& sub, std::mutex& m
       if (const auto* sc = score_of(p)) {
         char line[160];
         std::snprintf(line, sizeof line, " '%s' (score %.2f%s; it fires below %.2f)", sc->trigger_id.c_str(), sc->score,
-                      gate_reason(sc->gate), sc->level);
+                      hrc::collaboration::client::gate_text(sc->gate).phrase, sc->level);
         std::cout << line;
       }
       std::cout << "\n";

@@ -16,10 +16,12 @@
 #include "cli_support.hpp"
 #include "hrc/comm/qos_profiles.hpp"
 #include "hrc_idl/collaboration.hpp"
+#include "trigger_gate_text.hpp"
 
 namespace {
 
 namespace cm = hrc_collaboration::msg;
+using hrc::collaboration::client::gate_text;
 using namespace std::chrono_literals;
 constexpr const char* kTool = "hrc-collab-watch";
 
@@ -43,16 +45,6 @@ constexpr const char* kUsage =
     "exit codes: 0 done, 2 bad usage, 3 DDS unavailable\n";
 
 double seconds(const hrc_common::msg::Time& t) { return t.sec + t.nanosec * 1e-9; }
-
-/// Why a score below the level did not fire: a short text for people, a name for JSON.
-std::pair<const char*, const char*> gate_text(cm::TriggerGate g) {
-  switch (g) {
-    case cm::TriggerGate::TRIGGER_GATE_END: return {", but the end of the gesture does not match", "end"};
-    case cm::TriggerGate::TRIGGER_GATE_TOO_SHORT: return {", but too short for the gesture", "too_short"};
-    case cm::TriggerGate::TRIGGER_GATE_TOO_LONG: return {", but too long for the gesture", "too_long"};
-    default: return {"", "none"};
-  }
-}
 
 /// Nearness bar: 20 cells for scores 3 .. 0, filled from the left as the score falls; '|' is the level.
 std::string bar(double score, double level) {
@@ -156,14 +148,14 @@ class Watch {
     if (json_) {
       print(nlohmann::json{{"event", "score"}, {"t", seconds(s.header.stamp)}, {"robot", robot}, {"trigger", s.trigger_id},
                            {"group", s.step_index}, {"score", s.score}, {"level", s.level}, {"ahead", s.ahead},
-                           {"gate", gate_text(s.gate).second}}
+                           {"gate", gate_text(s.gate).name}}
                 .dump());
       return;
     }
     char line[200];
     std::snprintf(line, sizeof line, "robot %d: %s '%s' (group %u), score %.2f %s%s", robot,
                   s.ahead ? "watching ahead for" : "waiting for", s.trigger_id.c_str(), s.step_index, s.score,
-                  bar(s.score, s.level).c_str(), gate_text(s.gate).first);
+                  bar(s.score, s.level).c_str(), gate_text(s.gate).phrase);
     print(line);
   }
 
