@@ -149,6 +149,21 @@ TEST_F(CollabCliTest, OptionErrorsNameTheOptionAndWriteNoReport) {
   EXPECT_FALSE(std::filesystem::exists(report));
 }
 
+TEST(CollabCliUsageTest, HelpListsEveryCollabCommandAndTheServiceClientsSayWhereTheyAre) {
+  auto r = run_tool("--help");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* c : {"eval ", "eval-msrc12", "generate", "eval-generated", "tasks", "author", "cmd", "watch"})
+    EXPECT_NE(r.output.find(c), std::string::npos) << c << " missing from:\n" << r.output;
+  for (const char* c : {"cmd", "watch"}) {  // DDS clients, not part of this tool
+    r = run_tool(c);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(std::string("run 'hrc collab ") + c + "'"), std::string::npos) << r.output;
+  }
+  r = run_tool("frob");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("unknown command 'frob'"), std::string::npos) << r.output;
+}
+
 TEST(CollabCliGeneratedTest, DropoutsAreReportedAndTheirOptionsChecked) {
   const auto dir = std::filesystem::temp_directory_path() / ("hrc_collab_cli_gen_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);

@@ -15,8 +15,12 @@ constexpr const char* kUsage =
     "  eval-msrc12     same metrics on the MSRC-12 head+hands data set (real Kinect)\n"
     "  generate        write generated GhostAR-protocol takes (CSV + labels JSON)\n"
     "  eval-generated  generate takes, then evaluate all author/act pairs per user\n"
-    "  tasks           list, show, export, import, copy or remove the stored authored tasks\n"
-    "Run 'hrc-collab <command> --help' for the options of a command.\n";
+    "  tasks           list, show, export, import, author, copy or remove the stored authored tasks\n"
+    "with the running collaboration service (over DDS; programs of their own):\n"
+    "  cmd             one authoring command and its answer (hrc collab cmd, hrc-collab-cmd)\n"
+    "  watch           what the service does: groups, progress, trigger scores, firings\n"
+    "                  (hrc collab watch, hrc-collab-watch)\n"
+    "Run 'hrc-collab <command> --help' (or 'hrc collab <command> --help') for the options of a command.\n";
 
 }  // namespace
 
@@ -32,6 +36,11 @@ int main(int argc, char** argv) {
   if (cmd == "generate") return cmd_generate(argc, argv);
   if (cmd == "eval-generated") return cmd_eval_generated(argc, argv);
   if (cmd == "tasks") return cmd_tasks(argc, argv);
+  if (cmd == "cmd" || cmd == "watch") {  // DDS clients: kept out of this DDS-free tool
+    std::cerr << "error: '" << cmd << "' talks to the running service: run 'hrc collab " << cmd << "' (hrc-collab-" << cmd
+              << ")\n";
+    return kExitUsage;
+  }
   std::cerr << "error: unknown command '" << cmd << "'\n" << kUsage;
   return kExitUsage;
 }
