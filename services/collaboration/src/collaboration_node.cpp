@@ -516,7 +516,9 @@ Status CollaborationNode::op_clear_examples(const Cmd& cmd, const Args& args) {
 Status CollaborationNode::op_teach_missed(const Cmd&, const Args& args) {
   auto ri = parse_robot_index(session_->task(), args);
   if (!ri) return ri.error();
-  auto out = session_->teach_missed(session_->task().robots[*ri].robot());
+  auto within = parse_teach_window(args);
+  if (!within) return within.error();
+  auto out = session_->teach_missed(session_->task().robots[*ri].robot(), *within);
   if (!out) return out.error();
   handle_events(out->events);
   HRC_LOG_INFO(log(), "teach_missed ({}): {}", session_->task().robots[*ri].robot(), out->note);

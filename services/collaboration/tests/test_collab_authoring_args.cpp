@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/authoring_args.hpp"
+#include "core/performance_locator.hpp"
 
 namespace hc = hrc::collaboration;
 using hc::AuthoringArgs;
@@ -94,6 +95,16 @@ TEST(AuthoringArgsTest, AnActionLastsAsLongAsItsSynchronizeGroupOrAsLongAsAsked)
               std::string("invalid_argument: argument 'duration_s' is ") + bad + ", allowed range (0, 3600] s");
   EXPECT_EQ(failure(hc::parse_action_duration(trigger, 10.0, {{"duration_s", "soon"}})),
             "invalid_argument: argument 'duration_s' is not a number: 'soon'");
+}
+
+TEST(AuthoringArgsTest, TeachMissedLooksBackTwoSecondsOrAsLongAsAskedUpToThirty) {
+  EXPECT_DOUBLE_EQ(hc::parse_teach_window({}).value(), hc::kTeachSearchSeconds);
+  EXPECT_DOUBLE_EQ(hc::parse_teach_window({{"within", "8"}}).value(), 8.0);
+  EXPECT_DOUBLE_EQ(hc::parse_teach_window({{"within", "30"}}).value(), 30.0);
+  for (const std::string bad : {"0", "-2", "30.5"})
+    EXPECT_EQ(failure(hc::parse_teach_window({{"within", bad}})),
+              "invalid_argument: argument 'within' is " + bad + ", allowed range (0, 30] s");
+  EXPECT_EQ(failure(hc::parse_teach_window({{"within", "nan"}})), "invalid_argument: argument 'within' is not a number: 'nan'");
 }
 
 TEST(AuthoringArgsTest, WaypointsAreEvenlySpacedJointVectorsOfOneDimension) {

@@ -618,6 +618,9 @@ TEST_F(CollabServiceTest, TeachMissedFiresTheAwaitedTriggerAndStoresThePerforman
     std::lock_guard<std::mutex> lock(m);
     ASSERT_FALSE(fired_at("G1")) << "G1 fired before the gesture's end";
   }
+  const auto too_far = command("teach_missed", {{"robot", "arm"}, {"within", "45"}});  // refused: nothing fires
+  ASSERT_TRUE(too_far);
+  EXPECT_NE(too_far->message.find("argument 'within' is 45, allowed range (0, 30] s"), std::string::npos) << too_far->message;
   expect_ok(command("teach_missed", {{"robot", "arm"}}), "teach_missed");
   ASSERT_TRUE(wait_for([&] { return fired_at("G1").has_value(); }, 5s)) << svc->transcript();
   {

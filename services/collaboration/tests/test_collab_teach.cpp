@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/authoring_fsm.hpp"
@@ -27,19 +29,32 @@ TEST(PerformanceLocatorTest, FindsTheBestStretchEndingInTheSearchedPart) {
   EXPECT_EQ(exact->begin, 3u);
   EXPECT_EQ(exact->end, 7u);
   EXPECT_NEAR(exact->cost, 0.0, 1e-12);
+  // The match ends at frame 8; frames 7 and 8 hold one pose, so the stretch returned keeps only the
+  // first of them (held ends are cut) and ends before earliest_end: frames 3..7.
   const auto late = hc::locate_performance(first_two(), curves, stream, 8, 1.0);
   ASSERT_TRUE(late);
   EXPECT_EQ(late->begin, 3u);
-  EXPECT_EQ(late->end, 9u);
+  EXPECT_EQ(late->end, 8u);
   EXPECT_NEAR(late->cost, 2.0 * std::sqrt(117.0) / 4.0, 1e-12);
   // At least 1.5 x 4 = 6 frames: the exact match is too short; the best 6-frame stretch adds the
-  // two frames either side at the same cost, so the cost is again 2 sqrt(117) / 4.
+  // two frames either side at the same cost, so the cost is again 2 sqrt(117) / 4 (the stretch
+  // returned is at least 5 frames: one of its two held frames is cut).
   const auto longer = hc::locate_performance(first_two(), curves, stream, 0, 1.5);
   ASSERT_TRUE(longer);
-  EXPECT_GE(longer->end - longer->begin, 6u);
+  EXPECT_GE(longer->end - longer->begin, 5u);
   EXPECT_NEAR(longer->cost, 2.0 * std::sqrt(117.0) / 4.0, 1e-12);
   EXPECT_FALSE(hc::locate_performance(first_two(), curves, stream, stream.size(), 1.0));
   EXPECT_FALSE(hc::locate_performance(first_two(), {}, stream, 0, 1.0));
+  // A stream that only holds poses near the template has no performance in it: a stretch of
+  // (3, 0) costs (3 + 2 + 1 + 0) / 4 = 1.5 per sample but does not move (extent 0 < kTeachMinExtent).
+  const std::vector<hc::Vec9> held(12, at(3, 0));
+  EXPECT_FALSE(hc::locate_performance(first_two(), curves, held, 0, 1.0));
+  // The template performed at half its size moves widely enough (extent 0.5) and is found.
+  std::vector<hc::Vec9> small(3, at(1.5, 0));
+  for (int x = 0; x < 4; ++x) small.push_back(at(0.5 * x, 0));
+  const auto half = hc::locate_performance(first_two(), curves, small, 0, 1.0);
+  ASSERT_TRUE(half);
+  EXPECT_NEAR(half->extent, 0.5, 1e-9);
 }
 
 namespace {
@@ -173,4 +188,46 @@ TEST(TeachMissedTest, AGroupWithTheMostExamplesFiresButTheTaskIsUnchanged) {
   EXPECT_NE(out->note.find("not stored"), std::string::npos) << out->note;
   EXPECT_NE(out->note.find("10 examples"), std::string::npos) << out->note;
   EXPECT_EQ(s.task().robots[0].groups()[0].examples.size(), hc::kMaxExamples);
+}
+
+TEST(TeachMissedTest, ALateCommandFindsThePerformanceNotThePoseHeldAfterIt) {
+  // 40 frames still, the lower semicircle (frames 40..99), then 4 s standing still at its end pose,
+  // then "missed". Before held ends were cut, the 2 s search stored the semicircle with 2 s of
+  // standing still after it (241 frames).
+  const auto down = semicircle_frames(-1.0, 40);
+  std::vector<hc::Vec9> late(down.begin(), down.begin() + 100);
+  late.insert(late.end(), 360, down.back());
+  const auto session_after = [&](double within) {
+    auto s = std::make_unique<hc::AuthoringSession>(arc_task());
+    EXPECT_TRUE(s->act());
+    for (std::size_t i = 0; i < late.size(); ++i) EXPECT_TRUE(s->push(hc::MotionFrame{static_cast<double>(i) / 90.0, late[i]}));
+    return std::make_pair(std::move(s), s->teach_missed("arm", within));
+  };
+  // The default 2 s: the group fires (the user said so), nothing is stored, and the note says when
+  // the best match ended and what to say instead.
+  auto [s2, out2] = session_after(hc::kTeachSearchSeconds);
+  ASSERT_TRUE(out2) << out2.error().message;
+  EXPECT_EQ(count_fired(out2->events, 1), 1u);
+  EXPECT_FALSE(out2->stored);
+  EXPECT_NE(out2->note.find("ended 4 s before the command"), std::string::npos) << out2->note;
+  EXPECT_NE(out2->note.find("before the last 2 s"), std::string::npos) << out2->note;
+  EXPECT_NE(out2->note.find("within=5"), std::string::npos) << out2->note;
+  EXPECT_TRUE(s2->task().robots[0].groups()[0].examples.empty());
+  // within=6: the semicircle itself is stored, without the pose held after it.
+  auto [s6, out6] = session_after(6.0);
+  ASSERT_TRUE(out6) << out6.error().message;
+  EXPECT_TRUE(out6->stored) << out6->note;
+  EXPECT_NE(out6->note.find("ended 4 s before the command"), std::string::npos) << out6->note;
+  const auto& ex = s6->task().robots[0].groups()[0].examples;
+  ASSERT_EQ(ex.size(), 1u);
+  EXPECT_GE(ex[0].size(), 55u);  // the 60 moving frames
+  EXPECT_LE(ex[0].size(), 62u);
+  // A window outside (0, 30] s is refused before anything fires.
+  for (double bad : {0.0, -1.0, 31.0, std::nan("")}) {
+    auto [sb, outb] = session_after(bad);
+    ASSERT_FALSE(outb);
+    EXPECT_EQ(outb.error().code, hc::ErrorCode::OutOfRange);
+    EXPECT_NE(outb.error().message.find("within="), std::string::npos) << outb.error().message;
+    EXPECT_EQ(sb->task().current_group, std::vector<std::size_t>{1}) << "fired for within=" << bad;  // still awaits 'arc'
+  }
 }

@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "core/performance_locator.hpp"
+
 namespace hrc::collaboration {
 
 namespace {
@@ -96,6 +98,16 @@ Result<double> parse_action_duration(const Group& group, double clip_rate_hz, co
     return arg_error("duration_s", "is " + args.at("duration_s") + ", allowed range (0, " +
                                        std::to_string(static_cast<int>(kMaxActionDurationS)) + "] s");
   return *d;
+}
+
+Result<double> parse_teach_window(const AuthoringArgs& args) {
+  if (!args.count("within")) return kTeachSearchSeconds;
+  auto w = arg_number(args, "within");
+  if (!w) return w.error();
+  if (*w <= 0 || *w > kTeachMaxSearchSeconds)
+    return arg_error("within", "is " + args.at("within") + ", allowed range (0, " +
+                                   std::to_string(static_cast<int>(kTeachMaxSearchSeconds)) + "] s");
+  return *w;
 }
 
 Result<RobotClip> parse_robot_clip(const AuthoringArgs& args, double duration_s) {

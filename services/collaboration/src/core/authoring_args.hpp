@@ -45,6 +45,10 @@ Result<Group> parse_group(const MotionClip& clip, const AuthoringArgs& args);
 /// and 1 s for a Trigger group.
 Result<double> parse_action_duration(const Group& group, double clip_rate_hz, const AuthoringArgs& args);
 
+/// teach_missed's "within": how long before the command the missed performance may have ended,
+/// seconds in (0, kTeachMaxSearchSeconds]; kTeachSearchSeconds when absent.
+Result<double> parse_teach_window(const AuthoringArgs& args);
+
 /// "waypoints" "q0,q1,..;q0,q1,.." (at least 2 joint vectors of one dimension, finite numbers),
 /// evenly spaced over `duration_s`; "command" the action's optional name.
 Result<RobotClip> parse_robot_clip(const AuthoringArgs& args, double duration_s);

@@ -1,6 +1,8 @@
 #include "core/authoring_fsm.hpp"
 
 #include <array>
+#include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "core/performance_locator.hpp"
@@ -254,22 +256,45 @@ std::optional<TriggerScore> AuthoringSession::trigger_score(std::size_t robot) c
   return model_->trigger_score(robot);
 }
 
-Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot) {
+namespace {
+
+/// "2", "7.5": a number of the teaching notes.
+std::string number_text(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+std::string seconds_text(double s) { return number_text(s) + " s"; }
+
+}  // namespace
+
+Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot, double within_s) {
   if (auto st = allow(Op::TeachMissed); !st) return st.error();
   auto ri = find_robot(task_, robot);
   if (!ri) return ri.error();
   TeachOutcome out;
-  auto found = model_->teach_missed(robot, out.events);
+  auto found = model_->teach_missed(robot, out.events, within_s);
   if (!found) return found.error();
   model_->current_position(task_.current_group, task_.current_progress);
   if (!*found) {
-    out.note = "no performance of the group in the last " + std::to_string(static_cast<int>(kTeachSearchSeconds)) +
-               " s long enough to learn from; nothing stored";
+    out.note = "no performance of the group in the last " + seconds_text(within_s) +
+               " that lasts and moves enough to learn from; nothing stored";
+    if (within_s < kTeachMaxSearchSeconds)
+      out.note += " (if the gesture ended earlier, say so with within=S, up to " + seconds_text(kTeachMaxSearchSeconds) + ")";
+    return out;
+  }
+  const double ago = (*found)->ended_s_ago;
+  const std::string when = "ended " + seconds_text(ago) + " before the command";
+  if (ago > within_s + 1.0 / task_.clip.rate_hz) {  // the user stood still after it: the match's held end was cut
+    const double reach = std::ceil(ago + 0.5);
+    out.note = "the best match of the group " + when + ", before the last " + seconds_text(within_s) + ": nothing stored";
+    if (reach <= kTeachMaxSearchSeconds) out.note += " (if that was the gesture, say so with within=" + number_text(reach) + ")";
     return out;
   }
   if ((*found)->score <= kTeachMinScore) {
-    out.note = "the performance already matches the group (score " + std::to_string((*found)->score).substr(0, 4) +
-               " <= " + std::to_string(kTeachMinScore).substr(0, 3) + "): missed for its timing, not its shape; nothing stored";
+    out.note = "the performance (" + when + ") already matches the group (score " +
+               std::to_string((*found)->score).substr(0, 4) + " <= " + std::to_string(kTeachMinScore).substr(0, 3) +
+               "): missed for its timing, not its shape; nothing stored";
     return out;
   }
   auto& ts = task_.robots[*ri];
@@ -278,7 +303,7 @@ Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot) {
   const Status added = ui < 0 ? Status(make_error(ErrorCode::OutOfRange, "not a user group"))
                               : ts.add_example(static_cast<std::size_t>(ui), frames, task_.clip.rate_hz);
   if (!added) {
-    out.note = "the performance was not stored: " + added.error().message;
+    out.note = "the performance (" + when + ") was not stored: " + added.error().message;
     return out;
   }
   const std::size_t n = frames.size();
@@ -286,7 +311,7 @@ Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot) {
   out.stored = true;
   out.note = "stored as example " + std::to_string(ts.groups()[static_cast<std::size_t>(ui)].examples.size()) +
              " of group '" + ts.groups()[static_cast<std::size_t>(ui)].name + "' (" + std::to_string(n) +
-             " frames)";
+             " frames, " + when + ")";
   return out;
 }
 

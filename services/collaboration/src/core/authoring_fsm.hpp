@@ -111,8 +111,9 @@ class AuthoringSession {
   /// located performance becomes an example of the group in the task (TaskSequence::add_example)
   /// and in the running model. If none is found, it already matches the group (score at most
   /// kTeachMinScore), or the group cannot take it (kMaxExamples, its duration), the task is
-  /// unchanged and the outcome's note says why.
-  Result<TeachOutcome> teach_missed(const std::string& robot);
+  /// unchanged and the outcome's note says why. `within_s`: how long ago the performance may have
+  /// ended, (0, kTeachMaxSearchSeconds].
+  Result<TeachOutcome> teach_missed(const std::string& robot, double within_s = kTeachSearchSeconds);
   Status stop_action();
 
  private:

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <optional>
 #include <string>
@@ -151,7 +152,7 @@ void CollaborationModel::Impl::compile_trigger(CompiledGroup& cg) {
   // One template per performance: the group and its examples (beyond the paper).
   cg.templates = project_with_examples(clip, cg.group);
   cg.trigger.emplace(cg.templates.projection, cg.templates.curves, cfg.trigger, clip.rate_hz);
-  recent_cap = std::max(recent_cap, teach_history_frames(cg.templates.curves, clip.rate_hz));
+  recent_cap = std::max(recent_cap, teach_history_frames(cg.templates.curves, clip.rate_hz, kTeachMaxSearchSeconds));
 }
 
 // Trigger group idx fired at t: the robot action starts and the next group is activated (from a
@@ -329,7 +330,12 @@ std::vector<Event> CollaborationModel::push(const MotionFrame& frame) {
 }
 
 Result<std::optional<MissedPerformance>> CollaborationModel::teach_missed(const std::string& robot,
-                                                                          std::vector<Event>& events) {
+                                                                          std::vector<Event>& events, double within_s) {
+  if (!(within_s > 0.0 && within_s <= kTeachMaxSearchSeconds)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "teach_missed: within=%g s is outside (0, %g] seconds", within_s, kTeachMaxSearchSeconds);
+    return make_error(ErrorCode::OutOfRange, buf);
+  }
   auto it = std::find_if(impl_->runners.begin(), impl_->runners.end(), [&](const Runner& r) { return r.robot == robot; });
   if (it == impl_->runners.end()) return make_error(ErrorCode::NotFound, "no robot named '" + robot + "'");
   Runner& r = *it;
@@ -346,7 +352,7 @@ Result<std::optional<MissedPerformance>> CollaborationModel::teach_missed(const 
   const std::size_t idx = *awaited;
   const CompiledGroup& tg = r.groups[idx];
   const std::vector<Vec9> stream(impl_->recent.begin(), impl_->recent.end());
-  const auto search = static_cast<std::size_t>(kTeachSearchSeconds * impl_->clip.rate_hz);
+  const auto search = static_cast<std::size_t>(std::ceil(within_s * impl_->clip.rate_hz));
   const auto loc = locate_performance(tg.templates.projection, tg.templates.curves, stream,
                                       stream.size() > search ? stream.size() - search : 0,
                                       impl_->cfg.trigger.min_duration_ratio, impl_->cfg.trigger.max_speedup);
@@ -354,7 +360,8 @@ Result<std::optional<MissedPerformance>> CollaborationModel::teach_missed(const 
   if (loc)
     out = MissedPerformance{robot, idx, std::vector<Vec9>(stream.begin() + static_cast<std::ptrdiff_t>(loc->begin),
                                                           stream.begin() + static_cast<std::ptrdiff_t>(loc->end)),
-                            loc->cost, teach_score(loc->cost, impl_->cfg.trigger, tg.templates.projection)};
+                            loc->cost, teach_score(loc->cost, impl_->cfg.trigger, tg.templates.projection),
+                            static_cast<double>(stream.size() - loc->end) / impl_->clip.rate_hz};
   impl_->fire(r, idx, impl_->last_t, loc ? loc->cost : 0.0, events);
   return out;
 }

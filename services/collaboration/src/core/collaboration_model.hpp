@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/authored_task.hpp"
+#include "core/performance_locator.hpp"
 #include "core/progress_estimator.hpp"
 #include "core/tracking_gap.hpp"
 #include "core/trigger_detector.hpp"
@@ -85,6 +86,7 @@ struct MissedPerformance {
   std::vector<Vec9> frames;
   double cost{0.0};   ///< DTW distance per template sample (performance_locator.hpp)
   double score{0.0};  ///< cost / the group's threshold per sample (trigger_threshold(cfg, 1, spread))
+  double ended_s_ago{0.0};  ///< its end, seconds of frame time before the command
 };
 
 /// How near the recent motion is to the Trigger group a robot waits for (beyond the paper: the
@@ -117,10 +119,13 @@ class CollaborationModel {
   /// the robot is waiting for (the active one, or the next one while a Synchronize / Empty group
   /// runs) was just performed and not detected. The group fires now, with the same events as a
   /// detection (the user's word starts the robot's action). Returns the best match of the group's
-  /// templates among the frames of the last kTeachSearchSeconds (nullopt if none is long enough),
-  /// for the caller to store as an example and then add_example(). Errors (no event): unknown
+  /// templates ending within the last `within_s` seconds of frames (nullopt if none is long enough
+  /// and moves enough: locate_performance), for the caller to store as an example and then
+  /// add_example(). Without its held ends it may have ended earlier (ended_s_ago > within_s: the
+  /// user stood still after it). Errors (no event): within_s outside (0, kTeachMaxSearchSeconds], unknown
   /// robot, task completed, no Trigger group waited for.
-  Result<std::optional<MissedPerformance>> teach_missed(const std::string& robot, std::vector<Event>& events);
+  Result<std::optional<MissedPerformance>> teach_missed(const std::string& robot, std::vector<Event>& events,
+                                                        double within_s = kTeachSearchSeconds);
   /// Adds a performance (at the clip's rate) to full-sequence Trigger group `group` of `robot`
   /// and recompiles its detector (one PCA over the group and its examples), as if authored.
   Status add_example(const std::string& robot, std::size_t group, std::vector<Vec9> frames);

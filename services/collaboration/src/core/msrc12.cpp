@@ -468,7 +468,7 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
       const double apt = aps[next_ap++];
       if (std::any_of(fired.begin(), fired.end(), [&](double x) { return std::abs(x - apt) <= pr.window_s; }))
         continue;  // the robot reacted
-      const std::size_t history = teach_history_frames(used.curves, act_trigger.rate_hz);  // as the model keeps
+      const std::size_t history = teach_history_frames(used.curves, act_trigger.rate_hz, kTeachMaxSearchSeconds);  // as the model keeps
       const std::size_t from = i + 1 > history ? i + 1 - history : 0;
       std::vector<Vec9> recent;
       std::size_t earliest = 0;
@@ -478,10 +478,11 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
       }
       const auto m = locate_performance(used.projection, used.curves, recent, earliest, pr.trigger.min_duration_ratio,
                                         pr.trigger.max_speedup);
-      // Learnt only if the group does not already match it (as AuthoringSession::teach_missed); the
-      // detector is then rebuilt, re-armed. A correction that teaches nothing changes nothing.
+      // Learnt only if the group does not already match it and it ended within the search (cut of
+      // its held end, it may end earlier), as AuthoringSession::teach_missed; the detector is then
+      // rebuilt, re-armed. A correction that teaches nothing changes nothing.
       const double score = m ? teach_score(m->cost, pr.trigger, used.projection) : 0.0;
-      const bool learn = m && score > kTeachMinScore;
+      const bool learn = m && m->end > earliest && score > kTeachMinScore;
       if (learn) {
         parts.push_back(to_matrix(act_trigger, from + m->begin, from + m->end));
         det = build(pca_project_joint(parts, pr.projection_consistency), act_trigger.frames[from + m->end - 1].t);
