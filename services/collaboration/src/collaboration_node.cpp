@@ -505,10 +505,21 @@ Status CollaborationNode::op_record_example(const Cmd& cmd, const Args& args) {
   return session_->record_example(session_->task().robots[*ri].robot(), cmd.step_index);
 }
 
+// Observation, or while acting (undoing a wrongly taught example): all examples of the group, or
+// only example=K (1-based, as teach_missed's note numbers them).
 Status CollaborationNode::op_clear_examples(const Cmd& cmd, const Args& args) {
   auto ri = parse_robot_index(session_->task(), args);
   if (!ri) return ri.error();
-  return session_->clear_examples(session_->task().robots[*ri].robot(), cmd.step_index);
+  std::optional<std::size_t> example;
+  if (args.count("example")) {
+    auto k = arg_index(args, "example");
+    if (!k) return k.error();
+    example = *k;
+  }
+  const auto& robot = session_->task().robots[*ri].robot();
+  if (auto st = session_->clear_examples(robot, cmd.step_index, example); !st) return st;
+  if (session_->mode() == Mode::Action) writer_->post_task(session_->task());  // as teach_missed does
+  return {};
 }
 
 // Action mode: the awaited Trigger gesture was performed and missed. The group fires now; the

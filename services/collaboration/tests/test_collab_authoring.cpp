@@ -38,7 +38,7 @@ std::optional<Mode> expected(Mode m, Op op) {
     case Mode::Preview:
       return op == Op::StopPreview ? std::optional<Mode>(Mode::Observation) : std::nullopt;
     case Mode::Action:
-      if (op == Op::TeachMissed) return Mode::Action;
+      if (op == Op::TeachMissed || op == Op::ClearExamples) return Mode::Action;
       return op == Op::StopAction ? std::optional<Mode>(Mode::Observation) : std::nullopt;
   }
   return std::nullopt;

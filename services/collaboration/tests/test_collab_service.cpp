@@ -605,7 +605,8 @@ TEST_F(CollabServiceTest, RecordedExampleOfATriggerIsStoredAndActs) {
 TEST_F(CollabServiceTest, TeachMissedFiresTheAwaitedTriggerAndStoresThePerformance) {
   // Acting, the user has performed 60 % of G1 (the detector waits for the gesture's end) and says
   // "missed": G1 fires now, the performance located in the recent frames is stored with the task
-  // as an example of G1, and the rest of the take still fires G2 and G3.
+  // as an example of G1, the user undoes it (clear_examples example=1, still acting), and the rest
+  // of the take still fires G2 and G3.
   ASSERT_NO_FATAL_FAILURE(start_service());
   ASSERT_NO_FATAL_FAILURE(author_task("assembly"));
   expect_ok(command("act", {}), "act");
@@ -643,6 +644,15 @@ TEST_F(CollabServiceTest, TeachMissedFiresTheAwaitedTriggerAndStoresThePerforman
     ASSERT_EQ(groups[0].examples.size(), 1u);
     EXPECT_GE(static_cast<double>(groups[0].examples[0].size()), 0.4 * static_cast<double>(groups[0].size()));
   }
+  // Undone while acting: example 2 does not exist, example 1 is dropped and the store follows.
+  const auto no_such = command("clear_examples", {{"robot", "arm"}, {"example", "2"}}, "", 0);
+  ASSERT_TRUE(no_such);
+  EXPECT_NE(no_such->message.find("there is no example 2"), std::string::npos) << no_such->message;
+  expect_ok(command("clear_examples", {{"robot", "arm"}, {"example", "1"}}, "", 0), "clear_examples");
+  ASSERT_TRUE(hrc::comm::wait_until([&] {
+    auto t = peek_task("assembly");
+    return t && !t->robots[0].groups().empty() && t->robots[0].groups()[0].examples.empty();
+  }, 5s)) << svc->transcript();
   play(b, cut, b.clip.size());
   ASSERT_TRUE(wait_for([&] { return fired_at("G2").has_value() && fired_at("G3").has_value(); }, 10s)) << svc->transcript();
   std::lock_guard<std::mutex> lock(m);

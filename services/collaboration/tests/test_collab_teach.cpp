@@ -231,3 +231,44 @@ TEST(TeachMissedTest, ALateCommandFindsThePerformanceNotThePoseHeldAfterIt) {
     EXPECT_EQ(sb->task().current_group, std::vector<std::size_t>{1}) << "fired for within=" << bad;  // still awaits 'arc'
   }
 }
+
+TEST(TeachMissedTest, ATaughtExampleIsUndoneWhileActingAndTheGroupMissesAgain) {
+  // The lower semicircle is taught (example 1 of 'arc'); acted again from the start, it fires by
+  // itself. Dropping example 1 while acting rebuilds the running detector without it: the lower
+  // semicircle is missed again, and the task has no example left.
+  const auto down = semicircle_frames(-1.0, 40);
+  const auto perform = [&](hc::AuthoringSession& s) {
+    std::size_t fired = 0;
+    for (std::size_t i = 0; i < down.size(); ++i) {
+      auto ev = s.push(hc::MotionFrame{static_cast<double>(i) / 90.0, down[i]});
+      EXPECT_TRUE(ev);
+      if (ev) fired += count_fired(*ev, 1);
+    }
+    return fired;
+  };
+  hc::AuthoringSession s(arc_task());
+  ASSERT_TRUE(s.act());
+  EXPECT_EQ(perform(s), 0u);
+  auto taught = s.teach_missed("arm");
+  ASSERT_TRUE(taught) << taught.error().message;
+  ASSERT_TRUE(taught->stored) << taught->note;
+  // Errors change nothing.
+  EXPECT_EQ(s.clear_examples("arm", 0, 2).error().code, hc::ErrorCode::OutOfRange);  // 'arc' has 1 example
+  EXPECT_NE(s.clear_examples("arm", 0, 2).error().message.find("has 1 examples; there is no example 2"), std::string::npos);
+  EXPECT_EQ(s.clear_examples("arm", 0, 0).error().code, hc::ErrorCode::OutOfRange);
+  EXPECT_EQ(s.clear_examples("arm", 5).error().code, hc::ErrorCode::OutOfRange);
+  EXPECT_EQ(s.clear_examples("nobody", 0).error().code, hc::ErrorCode::NotFound);
+  ASSERT_EQ(s.task().robots[0].groups()[0].examples.size(), 1u);
+  auto stored = s.task();  // as saved, acted again from its start
+  stored.current_group.clear();
+  stored.current_progress.clear();
+  hc::AuthoringSession again(stored);
+  ASSERT_TRUE(again.act());
+  EXPECT_EQ(perform(again), 1u);
+  hc::AuthoringSession undone(stored);
+  ASSERT_TRUE(undone.act());
+  ASSERT_TRUE(undone.clear_examples("arm", 0, 1));  // while acting
+  EXPECT_EQ(undone.mode(), hc::Mode::Action);
+  EXPECT_TRUE(undone.task().robots[0].groups()[0].examples.empty());
+  EXPECT_EQ(perform(undone), 0u);
+}

@@ -37,6 +37,7 @@ constexpr const char* kUsage =
     "  hrc collab cmd act\n"
     "  hrc collab cmd teach_missed robot=arm      # the robot did not react to the gesture\n"
     "  hrc collab cmd teach_missed within=8       # ... which ended up to 8 s ago (default 2, max 30)\n"
+    "  hrc collab cmd clear_examples step_index=0 example=1   # undo that example of group 0\n"
     "  hrc collab cmd status                      # the answer, and while acting where each robot is\n"
     "                                             # (and how near the gesture it waits for is)\n"
     "options:\n"

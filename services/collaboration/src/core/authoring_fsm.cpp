@@ -28,6 +28,7 @@ constexpr std::array kTable{
     Transition{M::Action, Op::StopAction, M::Observation},
     Transition{M::Observation, Op::RecordExample, M::HumanAuthoring},
     Transition{M::Observation, Op::ClearExamples, M::Observation},
+    Transition{M::Action, Op::ClearExamples, M::Action},
     Transition{M::Action, Op::TeachMissed, M::Action},
 };
 
@@ -131,11 +132,20 @@ Status AuthoringSession::record_example(const std::string& robot, std::size_t gr
   return {};
 }
 
-Status AuthoringSession::clear_examples(const std::string& robot, std::size_t group_index) {
+Status AuthoringSession::clear_examples(const std::string& robot, std::size_t group_index,
+                                        std::optional<std::size_t> example) {
   if (auto st = allow(Op::ClearExamples); !st) return st;
   auto ri = find_robot(task_, robot);
   if (!ri) return ri.error();
-  return task_.robots[*ri].clear_examples(group_index);
+  auto& ts = task_.robots[*ri];
+  if (example && *example == 0) return make_error(ErrorCode::OutOfRange, "clear_examples: examples are numbered from 1");
+  const Status st = example ? ts.remove_example(group_index, *example - 1) : ts.clear_examples(group_index);
+  if (!st || mode_ != Mode::Action) return st;
+  const auto& seq = model_->sequence(*ri);  // the group's full-sequence index in the running model
+  for (std::size_t i = 0; i < seq.size(); ++i)
+    if (ts.user_index(seq[i]) == static_cast<long>(group_index))
+      return model_->set_examples(robot, i, ts.groups()[group_index].examples);
+  return {};  // not a group of the running model (cannot happen: the task is not edited while acting)
 }
 
 Status AuthoringSession::extend() {

@@ -91,7 +91,11 @@ class AuthoringSession {
   /// (TaskSequence::add_example). If that fails the recording is dropped, the task is unchanged
   /// and the session is back in Observation.
   Status record_example(const std::string& robot, std::size_t group_index);
-  Status clear_examples(const std::string& robot, std::size_t group_index);
+  /// Drops the examples of user group `group_index` of `robot`, or only example `example`
+  /// (1-based, as the teaching notes number them). Also while acting: the running model's detector
+  /// of the group is rebuilt without them (re-armed), so a wrongly taught example is undone at once.
+  Status clear_examples(const std::string& robot, std::size_t group_index,
+                        std::optional<std::size_t> example = std::nullopt);
   Status group(const std::string& robot, Group g);
   Status ungroup(const std::string& robot, std::size_t frame);
   Status trim(std::size_t begin, std::size_t end);

@@ -381,6 +381,22 @@ Status CollaborationModel::add_example(const std::string& robot, std::size_t gro
   return make_error(ErrorCode::NotFound, "no robot named '" + robot + "'");
 }
 
+Status CollaborationModel::set_examples(const std::string& robot, std::size_t group,
+                                        std::vector<std::vector<Vec9>> examples) {
+  for (auto& r : impl_->runners) {
+    if (r.robot != robot) continue;
+    if (group >= r.groups.size())
+      return make_error(ErrorCode::OutOfRange, "set_examples: group " + std::to_string(group) + " of robot '" + robot +
+                                                   "' is out of range");
+    auto& cg = r.groups[group];
+    if (!cg.trigger) return {};
+    cg.group.examples = std::move(examples);
+    impl_->compile_trigger(cg);
+    return {};
+  }
+  return make_error(ErrorCode::NotFound, "no robot named '" + robot + "'");
+}
+
 void CollaborationModel::current_position(std::vector<std::size_t>& groups, std::vector<double>& progress) const {
   const auto& rs = impl_->runners;
   groups.resize(rs.size());

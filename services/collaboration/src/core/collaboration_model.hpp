@@ -129,6 +129,9 @@ class CollaborationModel {
   /// Adds a performance (at the clip's rate) to full-sequence Trigger group `group` of `robot`
   /// and recompiles its detector (one PCA over the group and its examples), as if authored.
   Status add_example(const std::string& robot, std::size_t group, std::vector<Vec9> frames);
+  /// Replaces the examples of full-sequence group `group` of `robot` and recompiles its detector
+  /// (re-armed) when it is a Trigger group; a Synchronize / Empty group has none to replace.
+  Status set_examples(const std::string& robot, std::size_t group, std::vector<std::vector<Vec9>> examples);
 
   /// Per robot, where it is (persist it to resume): its full-sequence group index, and the progress
   /// of that group if it is a Synchronize / Empty one (else 0). Fills the vectors in place.

@@ -134,6 +134,19 @@ Status TaskSequence::clear_examples(std::size_t index) {
   return {};
 }
 
+Status TaskSequence::remove_example(std::size_t index, std::size_t example) {
+  if (index >= groups_.size())
+    return make_error(ErrorCode::OutOfRange, "clear_examples: group index " + std::to_string(index) + " >= " +
+                                                 std::to_string(groups_.size()) + " groups");
+  auto& ex = groups_[index].examples;
+  if (example >= ex.size())
+    return make_error(ErrorCode::OutOfRange, "clear_examples: group '" + groups_[index].name + "' has " +
+                                                 std::to_string(ex.size()) + " examples; there is no example " +
+                                                 std::to_string(example + 1));
+  ex.erase(ex.begin() + static_cast<std::ptrdiff_t>(example));
+  return {};
+}
+
 void TaskSequence::on_trim(std::size_t begin, std::size_t end) {
   std::vector<Group> kept;
   std::map<std::size_t, RobotClip> acts;

@@ -76,6 +76,8 @@ class TaskSequence {
   Status add_example(std::size_t index, std::vector<Vec9> frames, double clip_rate_hz);
   /// Drops the examples of group `index`.
   Status clear_examples(std::size_t index);
+  /// Drops example `example` (0-based) of group `index`, keeping the others in order.
+  Status remove_example(std::size_t index, std::size_t example);
   /// Keeps only groups inside [begin, end) after a trim and shifts them; drops those cut.
   void on_trim(std::size_t begin, std::size_t end);
 
