@@ -302,6 +302,20 @@ TEST(CollabCliTasksTest, AuthorStoresALabelledTakesGroupsForEachRobot) {
     }
   }
 
+  // show numbers every group of the full sequence, and gives each authored one the step_index that
+  // the authoring commands (record_example, clear_examples, ungroup) take.
+  r = d.tasks("show wave");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto line_of = [&](const std::string& name) {  // the first line naming the group
+    const auto at = r.output.find(" " + name + " ");
+    return at == std::string::npos ? std::string() : r.output.substr(at, r.output.find('\n', at) - at);
+  };
+  for (std::size_t k = 0; k < take.labels.groups.size(); ++k)
+    EXPECT_NE(line_of(take.labels.groups[k].name).find(", step_index " + std::to_string(k)), std::string::npos)
+        << take.labels.groups[k].name << " in:\n" << r.output;
+  ASSERT_NE(line_of("empty1"), "") << r.output;
+  EXPECT_EQ(line_of("empty1").find("step_index"), std::string::npos) << "an Empty group has none:\n" << r.output;
+
   r = d.tasks("author wave" + files);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("task 'wave' already exists in " + d.db + " (--replace replaces it)"), std::string::npos) << r.output;

@@ -143,6 +143,7 @@ TEST(TeachMissedTest, TheSessionStoresThePerformanceWithTheTask) {
   EXPECT_TRUE(out->stored) << out->note;
   EXPECT_EQ(count_fired(out->events, 1), 1u);
   EXPECT_NE(out->note.find("example 1 of group 'arc'"), std::string::npos) << out->note;
+  EXPECT_NE(out->note.find("to undo: clear_examples step_index=0 example=1"), std::string::npos) << out->note;
   ASSERT_EQ(s.task().robots[0].groups()[0].examples.size(), 1u);
   EXPECT_EQ(s.task().current_group, std::vector<std::size_t>{2});
   EXPECT_EQ(s.mode(), hc::Mode::Action);

@@ -319,9 +319,10 @@ Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot, do
   const std::size_t n = frames.size();
   if (auto st = model_->add_example(robot, (*found)->group, std::move(frames)); !st) return st.error();
   out.stored = true;
-  out.note = "stored as example " + std::to_string(ts.groups()[static_cast<std::size_t>(ui)].examples.size()) +
-             " of group '" + ts.groups()[static_cast<std::size_t>(ui)].name + "' (" + std::to_string(n) +
-             " frames, " + when + ")";
+  const std::string k = std::to_string(ts.groups()[static_cast<std::size_t>(ui)].examples.size());
+  out.note = "stored as example " + k + " of group '" + ts.groups()[static_cast<std::size_t>(ui)].name + "' (" +
+             std::to_string(n) + " frames, " + when + "; to undo: clear_examples step_index=" + std::to_string(ui) +
+             " example=" + k + ")";
   return out;
 }
 

@@ -25,7 +25,8 @@ constexpr const char* kTasksUsage =
     "The authored tasks of the collaboration service, in its task store.\n"
     "actions:\n"
     "  list                     name, robots, groups and the current group of each robot\n"
-    "  show NAME                the groups of each robot (type, time span, examples, robot action)\n"
+    "  show NAME                the groups of each robot (type, time span, the step_index that authoring\n"
+    "                           commands take, examples, robot action)\n"
     "                           and where every instance acting it is, and whether it runs\n"
     "  export NAME [--out F]    the task as JSON (standard output without --out)\n"
     "  import FILE [--replace]  store the task in FILE (a task JSON, e.g. from export); a task of\n"
@@ -168,8 +169,9 @@ int show(TaskStore& store, const std::string& location, const std::string& name)
       std::cout << "  " << (k == cur ? "> " : "  ") << std::setw(2) << k << " " << std::left << std::setw(12)
                 << to_string(g.type) << std::setw(14) << (g.name.empty() ? "-" : g.name) << std::right
                 << std::setprecision(2) << g.begin / hz << "-" << g.end / hz << " s";
-      if (!g.examples.empty()) std::cout << ", " << g.examples.size() << " more example(s)";
       const long u = seq.user_index(g);
+      if (u >= 0) std::cout << ", step_index " << u;  // what authoring commands call the group
+      if (!g.examples.empty()) std::cout << ", " << g.examples.size() << " more example(s)";
       if (const auto act = u < 0 ? seq.actions().end() : seq.actions().find(static_cast<std::size_t>(u));
           act != seq.actions().end())
         std::cout << ", robot action " << (act->second.command.empty() ? "(unnamed)" : "'" + act->second.command + "'")
