@@ -89,25 +89,27 @@ Result<Group> parse_group(const MotionClip& clip, const AuthoringArgs& args) {
   return Group{name, *gt, range->first, range->second};
 }
 
+namespace {
+
+/// `key` in (0, max_s] seconds, or `absent` when the command does not give it.
+Result<double> arg_seconds(const AuthoringArgs& args, const std::string& key, double max_s, double absent) {
+  if (!args.count(key)) return absent;
+  auto v = arg_number(args, key);
+  if (!v) return v.error();
+  if (*v <= 0 || *v > max_s)
+    return arg_error(key, "is " + args.at(key) + ", allowed range (0, " + std::to_string(static_cast<int>(max_s)) + "] s");
+  return *v;
+}
+
+}  // namespace
+
 Result<double> parse_action_duration(const Group& group, double clip_rate_hz, const AuthoringArgs& args) {
-  if (!args.count("duration_s"))
-    return group.type == GroupType::Synchronize ? static_cast<double>(group.size() - 1) / clip_rate_hz : 1.0;
-  auto d = arg_number(args, "duration_s");
-  if (!d) return d.error();
-  if (*d <= 0 || *d > kMaxActionDurationS)
-    return arg_error("duration_s", "is " + args.at("duration_s") + ", allowed range (0, " +
-                                       std::to_string(static_cast<int>(kMaxActionDurationS)) + "] s");
-  return *d;
+  const double own = group.type == GroupType::Synchronize ? static_cast<double>(group.size() - 1) / clip_rate_hz : 1.0;
+  return arg_seconds(args, "duration_s", kMaxActionDurationS, own);
 }
 
 Result<double> parse_teach_window(const AuthoringArgs& args) {
-  if (!args.count("within")) return kTeachSearchSeconds;
-  auto w = arg_number(args, "within");
-  if (!w) return w.error();
-  if (*w <= 0 || *w > kTeachMaxSearchSeconds)
-    return arg_error("within", "is " + args.at("within") + ", allowed range (0, " +
-                                   std::to_string(static_cast<int>(kTeachMaxSearchSeconds)) + "] s");
-  return *w;
+  return arg_seconds(args, "within", kTeachMaxSearchSeconds, kTeachSearchSeconds);
 }
 
 Result<RobotClip> parse_robot_clip(const AuthoringArgs& args, double duration_s) {
