@@ -647,12 +647,14 @@ namespace {
 // A within sequence at 30 Hz: `upper` repetitions of the right hand's upper semicircle (radius
 // 0.3 m, 45 frames, then 15 still), then `lower` repetitions of the lower one; an AP at the end of
 // each semicircle.
-hc::Msrc12Sequence semicircle_sequence(int upper, int lower) {
+// `upper` upper semicircles (radius 0.3 m), then `lower` arcs below the line, `lower_height` x 0.3 m
+// deep, each ending in a pose held for 15 frames (its action point is where the pose is reached).
+hc::Msrc12Sequence semicircle_sequence(int upper, int lower, double lower_height = 1.0) {
   hc::Msrc12Sequence s{"P0_synthetic", 1, "00", {}, {}};
   s.clip.rate_hz = 30.0;
   int k = 0;
   for (int rep = 0; rep < upper + lower; ++rep) {
-    const double sign = rep < upper ? 1.0 : -1.0;
+    const double sign = rep < upper ? 1.0 : -lower_height;
     for (int i = 0; i < 60; ++i, ++k) {
       const double u = std::min(1.0, i / 44.0);
       hc::Vec9 v = hc::Vec9::Zero();
@@ -667,10 +669,12 @@ hc::Msrc12Sequence semicircle_sequence(int upper, int lower) {
 }  // namespace
 
 TEST(Msrc12Test, TeachingAMissLetsTheLaterRepetitionsOfTheNewWayFire) {
-  // Authored: four upper semicircles (templates from APs 1..3). Acted: five lower ones, which the
-  // upper templates never match. Taught at the first miss (1 s after its AP), the lower
-  // semicircle becomes a repetition of the group: the first stays missed, the other four fire.
-  const auto s = semicircle_sequence(4, 5);
+  // Authored: four upper semicircles (templates from APs 1..3). Acted: five flat arcs below the
+  // line (0.09 m deep), which the upper templates never match. Taught at the first miss (1 s after
+  // its AP), the flat arc becomes a repetition of the group: the first stays missed, the other four
+  // fire. (With full lower semicircles, which are as far from the templates as the pose held after
+  // them, the best match is that held pose and the jump to the next arc's start, not the arc.)
+  const auto s = semicircle_sequence(4, 5, 0.3);
   hc::Msrc12Protocol p;
   p.templates = 3;
   auto plain = hc::evaluate_msrc12_within(s, p);

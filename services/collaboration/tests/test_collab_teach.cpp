@@ -36,13 +36,10 @@ TEST(PerformanceLocatorTest, FindsTheBestStretchEndingInTheSearchedPart) {
   EXPECT_EQ(late->begin, 3u);
   EXPECT_EQ(late->end, 8u);
   EXPECT_NEAR(late->cost, 2.0 * std::sqrt(117.0) / 4.0, 1e-12);
-  // At least 1.5 x 4 = 6 frames: the exact match is too short; the best 6-frame stretch adds the
-  // two frames either side at the same cost, so the cost is again 2 sqrt(117) / 4 (the stretch
-  // returned is at least 5 frames: one of its two held frames is cut).
-  const auto longer = hc::locate_performance(first_two(), curves, stream, 0, 1.5);
-  ASSERT_TRUE(longer);
-  EXPECT_GE(longer->end - longer->begin, 5u);
-  EXPECT_NEAR(longer->cost, 2.0 * std::sqrt(117.0) / 4.0, 1e-12);
+  // At least 1.5 x 4 = 6 frames: the best match ending at any frame starts at the template (frame
+  // 3), and after frame 7 the stream only holds (9, 9). Without that held pose no match lasts 6
+  // frames, so there is no performance (the held frames made one before they were cut).
+  EXPECT_FALSE(hc::locate_performance(first_two(), curves, stream, 0, 1.5));
   EXPECT_FALSE(hc::locate_performance(first_two(), curves, stream, stream.size(), 1.0));
   EXPECT_FALSE(hc::locate_performance(first_two(), {}, stream, 0, 1.0));
   // A stream that only holds poses near the template has no performance in it: a stretch of

@@ -50,30 +50,25 @@ std::optional<LocatedPerformance> locate_performance(const PcaProjection& projec
     sq.push_back(sq.back() + projected.back().squaredNorm());
   }
   std::optional<LocatedPerformance> best;
-  double best_radius = 0.0;       // of the best one's template
-  const std::vector<Vec2>* best_curve = nullptr;
   for (const auto& c : curves) {
     if (c.empty()) continue;
-    const double own = curve_scale(c.data(), c.size()).radius;
+    const double own = curve_scale(c.data(), c.size()).radius, hold_r = kTeachHoldRadius * own;
+    const std::size_t own_hold = held_end(c.data(), c.size(), hold_r);  // the template's own final pose
     Spring sp(c, 0.0, max_speedup - 1);
     const double n = static_cast<double>(c.size());
     for (std::size_t j = 0; j < projected.size(); ++j) {
       const double d = sp.push(projected[j]) / n;
       const auto start = static_cast<std::size_t>(sp.match_start());
-      if (j < earliest_end || static_cast<double>(j - start + 1) < min_ratio * n) continue;
-      if (best && d >= best->cost) continue;
-      const double extent = own > 1e-12 ? rms_radius(sum, sq, start, j + 1) / own : 1.0;
+      if (j < earliest_end || (best && d >= best->cost)) continue;
+      // The performance is the match without the pose held after it (beyond the template's own):
+      // it must last min_ratio x the template and move kTeachMinExtent x as widely.
+      const std::size_t hold = held_end(projected.data() + start, j + 1 - start, hold_r);
+      const std::size_t end = j + 1 - (hold > own_hold ? hold - own_hold : 0);
+      if (static_cast<double>(end - start) < min_ratio * n) continue;
+      const double extent = own > 1e-12 ? rms_radius(sum, sq, start, end) / own : 1.0;
       if (extent < kTeachMinExtent) continue;  // a held pose, not a performance
-      best = LocatedPerformance{start, j + 1, d, extent};
-      best_radius = own;
-      best_curve = &c;
+      best = LocatedPerformance{start, end, d, extent};
     }
-  }
-  if (best) {  // cut the pose held after the performance, beyond what the template itself holds at its end
-    const double r = kTeachHoldRadius * best_radius;
-    const std::size_t own_hold = held_end(best_curve->data(), best_curve->size(), r);
-    const std::size_t hold = held_end(projected.data() + best->begin, best->end - best->begin, r);
-    if (hold > own_hold) best->end -= hold - own_hold;
   }
   return best;
 }

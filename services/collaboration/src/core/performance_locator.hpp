@@ -62,11 +62,11 @@ std::size_t teach_history_frames(const std::vector<std::vector<Vec2>>& curves, d
 double teach_score(double cost, const TriggerConfig& cfg, const PcaProjection& projection);
 
 /// Searches stream[0, size) for the stretch that best matches one of the curves (each a template
-/// projected with `projection`; SPRING on positions, distance / template length). Only stretches
-/// that end at index >= earliest_end, last at least min_ratio x their template's length and move
-/// at least kTeachMinExtent x as widely as it count. The best one is returned without its held
-/// end (kTeachHoldRadius), so its end may lie before earliest_end: the performance ended earlier
-/// and the user stood still since.
+/// projected with `projection`; SPRING on positions, distance / template length). A candidate is a
+/// match ending at index >= earliest_end; its stretch is the match without the pose held after it
+/// (kTeachHoldRadius), which must last at least min_ratio x the template's length and move at least
+/// kTeachMinExtent x as widely as it. So the stretch may end before earliest_end: the performance
+/// ended earlier and the user stood still since.
 /// Paths may be at most max_speedup x faster than the template (the slope constraint of
 /// TriggerConfig::max_speedup; 0: ceil(1 / min_ratio), at least 1), so that the best path ending
 /// at a frame is not a few frames squeezing the whole template. nullopt if there is none (too
