@@ -422,13 +422,16 @@ void CollaborationNode::on_command(const Cmd& cmd) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (failed()) return;  // stopping: another service took this one's instance
   count_in();
+  outcome_.clear();
   const Status st = dispatch(verb, cmd, args);
   const std::string head = "command " + std::to_string(cmd.command_id) + " " + (verb.empty() ? "?" : verb);
   if (st) {
     HRC_LOG_INFO(log(), "{}: ok", head);
     // A status answer also says how the service started (resumed, recovered, ...): TaskState is
     // latched state, so a client that connects after the start would not see that message.
-    publish_state(head + ": ok" + (verb == "status" && !last_result_.empty() ? "; at start: " + last_result_ : ""));
+    // teach_missed and clear_examples say what they did in the answer: hrc collab cmd prints it.
+    publish_state(head + ": ok" + (outcome_.empty() ? "" : "; " + outcome_) +
+                  (verb == "status" && !last_result_.empty() ? "; at start: " + last_result_ : ""));
   } else {
     const std::string detail = head + ": " + to_string(st.error().code) + ": " + st.error().message;
     report_error(detail);
@@ -518,6 +521,9 @@ Status CollaborationNode::op_clear_examples(const Cmd& cmd, const Args& args) {
   }
   const auto& robot = session_->task().robots[*ri].robot();
   if (auto st = session_->clear_examples(robot, cmd.step_index, example); !st) return st;
+  const auto& g = session_->task().robots[*ri].groups()[cmd.step_index];
+  outcome_ = (example ? "dropped example " + std::to_string(*example) : std::string("dropped the examples")) + " of group '" +
+             g.name + "' (" + std::to_string(g.examples.size()) + " left)";
   if (session_->mode() == Mode::Action) writer_->post_task(session_->task());  // as teach_missed does
   return {};
 }
@@ -533,7 +539,7 @@ Status CollaborationNode::op_teach_missed(const Cmd&, const Args& args) {
   if (!out) return out.error();
   handle_events(out->events);
   HRC_LOG_INFO(log(), "teach_missed ({}): {}", session_->task().robots[*ri].robot(), out->note);
-  publish_state("teach_missed: " + out->note);
+  outcome_ = out->note;
   if (out->stored) writer_->post_task(session_->task());  // acting: the robot does not wait for the store
   return {};
 }

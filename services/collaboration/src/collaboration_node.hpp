@@ -147,6 +147,7 @@ class CollaborationNode : public service::ServiceNode {
   std::optional<comm::Subscriber<hrc_collaboration::msg::AuthoringCommand>> command_sub_;
   hrc_collaboration::msg::TaskPhase phase_{hrc_collaboration::msg::TaskPhase::TASK_IDLE};
   std::string last_result_;
+  std::string outcome_;  // what the command being handled did, for its answer (teach_missed, clear_examples)
   bool tracking_lost_{false};
   bool store_failing_{false};
   bool draft_posted_{false};                        // a recording_draft is in the store (or on its way)

@@ -628,7 +628,9 @@ TEST_F(CollabServiceTest, TeachMissedFiresTheAwaitedTriggerAndStoresThePerforman
     std::lock_guard<std::mutex> lock(m);
     EXPECT_NEAR(*fired_at("G1"), b.clip.frames[cut - 1].t, 0.1);
     bool noted = false;
-    for (const auto& st : states) noted = noted || st.message.find("teach_missed: stored as example 1 of group 'G1'") != std::string::npos;
+    for (const auto& st : states)  // the command's answer says what was stored and how to undo it
+      noted = noted || (st.message.find("teach_missed: ok; stored as example 1 of group 'G1'") != std::string::npos &&
+                        st.message.find("to undo: clear_examples step_index=0 example=1") != std::string::npos);
     EXPECT_TRUE(noted) << svc->transcript();
   }
   {
@@ -648,7 +650,10 @@ TEST_F(CollabServiceTest, TeachMissedFiresTheAwaitedTriggerAndStoresThePerforman
   const auto no_such = command("clear_examples", {{"robot", "arm"}, {"example", "2"}}, "", 0);
   ASSERT_TRUE(no_such);
   EXPECT_NE(no_such->message.find("there is no example 2"), std::string::npos) << no_such->message;
-  expect_ok(command("clear_examples", {{"robot", "arm"}, {"example", "1"}}, "", 0), "clear_examples");
+  const auto dropped = command("clear_examples", {{"robot", "arm"}, {"example", "1"}}, "", 0);
+  ASSERT_TRUE(dropped);
+  EXPECT_NE(dropped->message.find("clear_examples: ok; dropped example 1 of group 'G1' (0 left)"), std::string::npos)
+      << dropped->message;
   ASSERT_TRUE(hrc::comm::wait_until([&] {
     auto t = peek_task("assembly");
     return t && !t->robots[0].groups().empty() && t->robots[0].groups()[0].examples.empty();
