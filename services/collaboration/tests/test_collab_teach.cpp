@@ -270,3 +270,43 @@ TEST(TeachMissedTest, ATaughtExampleIsUndoneWhileActingAndTheGroupMissesAgain) {
   EXPECT_TRUE(undone.task().robots[0].groups()[0].examples.empty());
   EXPECT_EQ(perform(undone), 0u);
 }
+
+TEST(TeachMissedTest, ExamplesChangedWhileActingKeepTheExpectedTimeOfTheGesture) {
+  // With expected-time acceptance (model.expect_max_score), a gesture that scores a little above 1
+  // fires when it ends at its authored time. Changing the group's examples while acting rebuilds
+  // its detector; the rebuilt one must be told the expected time again, or the gesture is missed.
+  // The user performs the authored arc 1.35x larger, at the authored timing (20 still frames, then
+  // the arc): plain, it scores above 1 and does not fire; with the prior (S 1.5) it does.
+  const auto performance = [] {
+    std::vector<hc::Vec9> f;
+    for (const auto& v : semicircle_frames(1.0, 20)) f.push_back(1.35 * v);
+    f.insert(f.end(), 60, f.back());  // held: a raised-level candidate waits relative_confirm_s (0.5 s)
+    return f;
+  }();
+  const auto fired = [&](const hc::ModelConfig& cfg, bool change_examples) {
+    auto model = hc::CollaborationModel::create(arc_task(), cfg);
+    EXPECT_TRUE(model) << model.error().message;
+    std::size_t n = 0;
+    double lowest = 1e9;
+    for (std::size_t i = 0; i < performance.size(); ++i) {
+      if (change_examples && i == 5) {  // 'arc' is watched ahead by now: its prior is armed
+        EXPECT_TRUE(model->set_examples("arm", 1, {}));
+      }
+      for (const auto& e : model->push(hc::MotionFrame{static_cast<double>(i) / 90.0, performance[i]}))
+        n += std::holds_alternative<hc::TriggerFired>(e);
+      if (const auto sc = model->trigger_score(0)) lowest = std::min(lowest, sc->score);
+    }
+    return std::make_pair(n, lowest);
+  };
+  hc::ModelConfig plain;
+  plain.trigger.a = 0.4;
+  const auto [plain_fired, plain_lowest] = fired(plain, false);
+  ASSERT_EQ(plain_fired, 0u) << "lowest score " << plain_lowest;
+  ASSERT_GT(plain_lowest, 1.0);
+  ASSERT_LT(plain_lowest, 1.5);
+  hc::ModelConfig prior = plain;
+  prior.trigger.expect_max_score = 1.5;
+  prior.trigger.expect_tolerance = 0.3;
+  EXPECT_EQ(fired(prior, false).first, 1u);
+  EXPECT_EQ(fired(prior, true).first, 1u) << "the rebuilt detector lost the expected time";
+}

@@ -152,6 +152,9 @@ void CollaborationModel::Impl::compile_trigger(CompiledGroup& cg) {
   // One template per performance: the group and its examples (beyond the paper).
   cg.templates = project_with_examples(clip, cg.group);
   cg.trigger.emplace(cg.templates.projection, cg.templates.curves, cfg.trigger, clip.rate_hz);
+  // A detector rebuilt while acting (add_example, set_examples) is told its expected time again at
+  // its next frame, from then (activation sets expect_s and re-arms it the same way).
+  cg.expect_pending = cfg.trigger.expect_max_score > 0.0;
   recent_cap = std::max(recent_cap, teach_history_frames(cg.templates.curves, clip.rate_hz, kTeachMaxSearchSeconds));
 }
 
