@@ -295,7 +295,7 @@ Result<TeachOutcome> AuthoringSession::teach_missed(const std::string& robot, do
   }
   const double ago = (*found)->ended_s_ago;
   const std::string when = "ended " + seconds_text(ago) + " before the command";
-  if (ago > within_s + 1.0 / task_.clip.rate_hz) {  // the user stood still after it: the match's held end was cut
+  if (!(*found)->ended_in_search) {  // the user stood still after it: the match's held end was cut
     const double reach = std::ceil(ago + 0.5);
     out.note = "the best match of the group " + when + ", before the last " + seconds_text(within_s) + ": nothing stored";
     if (reach <= kTeachMaxSearchSeconds) out.note += " (if that was the gesture, say so with within=" + number_text(reach) + ")";

@@ -364,7 +364,7 @@ Result<std::optional<MissedPerformance>> CollaborationModel::teach_missed(const 
     out = MissedPerformance{robot, idx, std::vector<Vec9>(stream.begin() + static_cast<std::ptrdiff_t>(loc->begin),
                                                           stream.begin() + static_cast<std::ptrdiff_t>(loc->end)),
                             loc->cost, teach_score(loc->cost, impl_->cfg.trigger, tg.templates.projection),
-                            static_cast<double>(stream.size() - loc->end) / impl_->clip.rate_hz};
+                            static_cast<double>(stream.size() - loc->end) / impl_->clip.rate_hz, loc->ended_in_search};
   impl_->fire(r, idx, impl_->last_t, loc ? loc->cost : 0.0, events);
   return out;
 }

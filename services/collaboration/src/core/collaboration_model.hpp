@@ -87,6 +87,7 @@ struct MissedPerformance {
   double cost{0.0};   ///< DTW distance per template sample (performance_locator.hpp)
   double score{0.0};  ///< cost / the group's threshold per sample (trigger_threshold(cfg, 1, spread))
   double ended_s_ago{0.0};  ///< its end, seconds of frame time before the command
+  bool ended_in_search{true};  ///< within the search; else it ended earlier and the user stood still since
 };
 
 /// How near the recent motion is to the Trigger group a robot waits for (beyond the paper: the

@@ -482,7 +482,7 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
       // its held end, it may end earlier), as AuthoringSession::teach_missed; the detector is then
       // rebuilt, re-armed. A correction that teaches nothing changes nothing.
       const double score = m ? teach_score(m->cost, pr.trigger, used.projection) : 0.0;
-      const bool learn = m && m->end > earliest && score > kTeachMinScore;
+      const bool learn = m && m->ended_in_search && score > kTeachMinScore;
       if (learn) {
         parts.push_back(to_matrix(act_trigger, from + m->begin, from + m->end));
         det = build(pca_project_joint(parts, pr.projection_consistency), act_trigger.frames[from + m->end - 1].t);

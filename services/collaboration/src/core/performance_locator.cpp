@@ -67,7 +67,7 @@ std::optional<LocatedPerformance> locate_performance(const PcaProjection& projec
       if (static_cast<double>(end - start) < min_ratio * n) continue;
       const double extent = own > 1e-12 ? rms_radius(sum, sq, start, end) / own : 1.0;
       if (extent < kTeachMinExtent) continue;  // a held pose, not a performance
-      best = LocatedPerformance{start, end, d, extent};
+      best = LocatedPerformance{start, end, d, extent, end > earliest_end};
     }
   }
   return best;

@@ -50,6 +50,7 @@ struct LocatedPerformance {
   std::size_t begin{0}, end{0};
   double cost{0.0};
   double extent{0.0};
+  bool ended_in_search{true};  ///< end > earliest_end (else the user stood still after it since)
 };
 
 /// Frames of recent stream teaching searches for a group with these templates: the last
