@@ -335,6 +335,69 @@ TEST(CollabCliTasksTest, AuthorStoresALabelledTakesGroupsForEachRobot) {
   EXPECT_EQ(d.tasks("author wave" + files + " --replace").code, 0);
 }
 
+TEST(CollabCliTasksTest, ExportWritesOneRobotsGroupsAsATakeThatAuthorsTheSameTask) {
+  // tasks export --take/--labels is the inverse of tasks author: the stored clip and one robot's
+  // groups as a labelled take, which authors the same groups again (frame for frame) and which
+  // 'hrc collab eval' and the mocap replay read.
+  namespace hc = hrc::collaboration;
+  TasksDir d;
+  hc::GeneratorConfig g;
+  g.users = 1;
+  g.takes_per_user = 2;
+  g.seed = 5;
+  const hc::Take take = hc::generate_takes(g).value().front().front();
+  ASSERT_TRUE(hc::write_take(take, d.dir));
+  const std::string files = " --take '" + (d.dir / (take.name + ".csv")).string() + "' --labels '" +
+                            (d.dir / (take.name + ".json")).string() + "'";
+  ASSERT_EQ(d.tasks("author wave" + files + " --robots arm,cam").code, 0);
+
+  const auto csv = d.dir / "out.csv", json = d.dir / "out.json";
+  const std::string out = " --take '" + csv.string() + "' --labels '" + json.string() + "'";
+  auto r = d.tasks("export wave" + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("task 'wave' has robots arm, cam: say which with --robot"), std::string::npos) << r.output;
+  r = d.tasks("export wave" + out + " --robot crane");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("no robot named 'crane' (robots: arm, cam)"), std::string::npos) << r.output;
+  r = d.tasks("export wave --take '" + csv.string() + "' --robot arm");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("tasks export needs both --take A.csv and --labels A.json"), std::string::npos) << r.output;
+  r = d.tasks("export wave" + out + " --robot arm --out '" + (d.dir / "t.json").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(std::filesystem::exists(csv) || std::filesystem::exists(json)) << "a refused export writes nothing";
+
+  r = d.tasks("export wave" + out + " --robot arm");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("exported task 'wave', robot arm: "), std::string::npos) << r.output;
+  auto store = hc::TaskStore::open(d.db, "hrc/collaboration");
+  ASSERT_TRUE(store) << store.error().message;
+  const auto task = store->load("wave");
+  ASSERT_TRUE(task) << task.error().message;
+  const auto back = hc::read_take(csv, json);
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_EQ(back->clip.size(), task->clip.size());
+  for (std::size_t i = 0; i < task->clip.size(); i += 97) {
+    EXPECT_NEAR(back->clip.frames[i].t, task->clip.frames[i].t, 1e-5) << i;
+    EXPECT_LT((back->clip.frames[i].v - task->clip.frames[i].v).cwiseAbs().maxCoeff(), 1e-5) << i;
+  }
+  ASSERT_EQ(back->labels.groups.size(), take.labels.groups.size());
+  for (std::size_t k = 0; k < take.labels.groups.size(); ++k) {
+    EXPECT_EQ(back->labels.groups[k].name, take.labels.groups[k].name);
+    EXPECT_EQ(back->labels.groups[k].type, take.labels.groups[k].type);
+  }
+
+  ASSERT_EQ(d.tasks("author again --take '" + csv.string() + "' --labels '" + json.string() + "' --robots arm").code, 0);
+  const auto again = store->load("again");
+  ASSERT_TRUE(again) << again.error().message;
+  const auto& a = task->robots[0].groups();
+  const auto& b = again->robots[0].groups();
+  ASSERT_EQ(b.size(), a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(b[k].begin, a[k].begin) << a[k].name;
+    EXPECT_EQ(b[k].end, a[k].end) << a[k].name;
+  }
+}
+
 TEST(CollabCliTasksTest, ABadTaskFileIsRefusedNamingTheFileAndTheFieldAndChangesNothing) {
   TasksDir d;
   ASSERT_EQ(d.tasks("import '" + d.task_file.string() + "'").code, 0);

@@ -30,4 +30,19 @@ Result<AuthoredTask> task_from_take(const Take& take, const std::string& name, c
   return task;
 }
 
+Result<Take> take_from_task(const AuthoredTask& task, const std::string& robot) {
+  auto r = find_robot(task, robot);
+  if (!r) return r.error();
+  if (task.clip.empty()) return make_error(ErrorCode::InvalidArgument, "task '" + task.name + "' has no recorded clip");
+  Take take;
+  take.name = task.name;
+  take.clip = task.clip;
+  for (const auto& g : task.robots[*r].groups()) {
+    if (g.type == GroupType::Empty || g.size() == 0) continue;
+    take.labels.groups.push_back(
+        LabelGroup{g.name, g.type, task.clip.frames[g.begin].t, task.clip.frames[g.end - 1].t, {}});
+  }
+  return take;
+}
+
 }  // namespace hrc::collaboration

@@ -20,4 +20,10 @@ Result<MotionClip> resample_recorded(MotionClip clip, double rate);
 /// actions are left to assign. Errors name the take, the robot or the group.
 Result<AuthoredTask> task_from_take(const Take& take, const std::string& name, const std::vector<std::string>& robots);
 
+/// The other way, for one robot: the task's clip as a take named after the task, and the robot's
+/// Trigger and Synchronize groups as its labels, from the time of a group's first frame to that of
+/// its last (Empty fillers are not labelled). task_from_take of the result gives the same groups.
+/// A Trigger group's examples and the robot actions are not part of a take. Errors name the robot.
+Result<Take> take_from_task(const AuthoredTask& task, const std::string& robot);
+
 }  // namespace hrc::collaboration

@@ -29,6 +29,11 @@ constexpr const char* kTasksUsage =
     "                           commands take, examples, robot action)\n"
     "                           and where every instance acting it is, and whether it runs\n"
     "  export NAME [--out F]    the task as JSON (standard output without --out)\n"
+    "  export NAME --take A.csv --labels A.json [--robot R]\n"
+    "                           the task's recorded clip and robot R's groups as a labelled take\n"
+    "                           (the format of 'hrc collab eval' and 'tasks author'; R may be left\n"
+    "                           out when the task has one robot); examples and robot actions stay\n"
+    "                           in the task JSON\n"
     "  import FILE [--replace]  store the task in FILE (a task JSON, e.g. from export); a task of\n"
     "                           that name is kept unless --replace\n"
     "  author NAME --take A.csv --labels A.json [--robots R1,R2] [--replace]\n"
@@ -182,23 +187,60 @@ int show(TaskStore& store, const std::string& location, const std::string& name)
   return kExitOk;
 }
 
-int export_task(TaskStore& store, const std::string& name, const std::optional<std::string>& out) {
+/// Writes `text` to `file` through `file.part`: never a half-written file under the real name.
+int write_whole_file(const std::string& file, const std::string& text) {
+  const std::string tmp = file + ".part";
+  {
+    std::ofstream f(tmp);
+    f << text;
+    if (!f) return fail("cannot write " + tmp, kExitFail);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) return fail("cannot write " + file + ": " + ec.message(), kExitFail);
+  return kExitOk;
+}
+
+std::string robot_names(const AuthoredTask& t) {
+  std::string out;
+  for (const auto& r : t.robots) out += (out.empty() ? "" : ", ") + r.robot();
+  return out;
+}
+
+/// tasks export NAME --take A.csv --labels A.json [--robot R]: the labelled take of one robot.
+int export_take(const AuthoredTask& t, const Args& a) {
+  const auto take = a.get("--take"), labels = a.get("--labels");
+  if (!take || !labels) return fail("tasks export needs both --take A.csv and --labels A.json", kExitUsage);
+  if (a.get("--out")) return fail("tasks export takes --out (task JSON) or --take/--labels (a take), not both", kExitUsage);
+  if (a.get("--robots")) return fail("tasks export writes the groups of one robot: --robot R, not --robots", kExitUsage);
+  if (!a.get("--robot") && t.robots.size() != 1)
+    return fail("task '" + t.name + "' has robots " + robot_names(t) + ": say which with --robot", kExitUsage);
+  const std::string robot = a.get("--robot").value_or(t.robots.empty() ? "" : t.robots[0].robot());
+  auto tk = take_from_task(t, robot);
+  if (!tk) return fail("task '" + t.name + "': " + tk.error().message + " (robots: " + robot_names(t) + ")", kExitUsage);
+  if (auto st = write_whole_file(*take, format_take_csv(tk->clip)); st != kExitOk) return st;
+  if (auto st = write_whole_file(*labels, format_labels_json(tk->labels)); st != kExitOk) return st;
+  std::size_t examples = 0;
+  for (const auto& g : t.robots[*find_robot(t, robot)].groups()) examples += g.examples.size();
+  std::cerr << "exported task '" << t.name << "', robot " << robot << ": " << tk->clip.size() << " frames ("
+            << std::fixed << std::setprecision(1) << tk->clip.duration() << " s) to " << *take << ", " << tk->labels.groups.size()
+            << " groups to " << *labels;
+  if (examples) std::cerr << "; its " << examples << " trigger examples are in the task JSON only";
+  std::cerr << "\n";
+  return kExitOk;
+}
+
+int export_task(TaskStore& store, const std::string& name, const Args& a) {
   auto t = store.load(name);
   if (!t) return store_error(t.error());
+  if (a.get("--take") || a.get("--labels") || a.get("--robot")) return export_take(*t, a);
   const std::string json = task_to_json(*t);
+  const auto out = a.get("--out");
   if (!out) {
     std::cout << json << "\n";
     return kExitOk;
   }
-  const std::string tmp = *out + ".part";  // never a half-written file under the real name
-  {
-    std::ofstream f(tmp);
-    f << json << "\n";
-    if (!f) return fail("cannot write " + tmp, kExitFail);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, *out, ec);
-  if (ec) return fail("cannot write " + *out + ": " + ec.message(), kExitFail);
+  if (auto st = write_whole_file(*out, json + "\n"); st != kExitOk) return st;
   std::cerr << "exported task '" << name << "' to " << *out << "\n";
   return kExitOk;
 }
@@ -304,7 +346,7 @@ int copy(TaskStore& from, const std::string& to_location, std::vector<std::strin
 }  // namespace
 
 int cmd_tasks(int argc, char** argv) {
-  auto a = parse_args(argc, argv, 2, {"--database", "--out", "--to", "--instance", "--take", "--labels", "--robots"},
+  auto a = parse_args(argc, argv, 2, {"--database", "--out", "--to", "--instance", "--take", "--labels", "--robots", "--robot"},
                       {"--help", "--replace"});
   if (!a) return fail(a.error().message, kExitUsage);
   if (a->has("--help") || a->positional.empty()) {
@@ -332,7 +374,7 @@ int cmd_tasks(int argc, char** argv) {
   const auto arg = one(action == "import" ? "FILE" : "NAME");
   if (!arg) return kExitUsage;
   if (action == "show") return show(*store, location, *arg);
-  if (action == "export") return export_task(*store, *arg, a->get("--out"));
+  if (action == "export") return export_task(*store, *arg, *a);
   if (action == "import") return import_task(*store, location, *arg, a->has("--replace"));
   if (action == "author") return author_task(*store, location, *arg, *a);
   auto exists = has_task(*store, *arg);  // remove: say so when there is no such task
