@@ -23,6 +23,7 @@ hrc_add_core(collaboration
     src/core/authoring_args.cpp
     src/core/take_io.cpp
     src/core/take_authoring.cpp
+    src/core/take_recorder.cpp
     src/core/task_json.cpp
     src/core/task_store.cpp
     src/core/recording_draft.cpp
@@ -63,7 +64,7 @@ hrc_add_tool(hrc-collab
 hrc_add_tool(hrc-collab-tasks SOURCES src/tools/tasks_main.cpp src/tools/cmd_tasks.cpp src/tools/cli_common.cpp
   LINK hrc::collaboration_core)
 
-foreach(t dtw detection acceptance rearm authoring authoring_args persistence store instance_lock msrc12 teach tracking)
+foreach(t dtw detection acceptance rearm authoring authoring_args persistence store instance_lock msrc12 teach tracking recorder)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
 
@@ -108,13 +109,17 @@ if(TARGET hrc::comm)
   # hrc collab cmd: one authoring command from a shell, and its answer; hrc collab watch: the events.
   hrc_add_tool(hrc-collab-cmd SOURCES src/client/collab_cmd.cpp LINK hrc_cli_support hrc::comm hrc::idl)
   hrc_add_tool(hrc-collab-watch SOURCES src/client/collab_watch.cpp LINK hrc_cli_support hrc::comm hrc::idl)
+  # hrc collab record: the tracker's frames into a take CSV (the core's TakeRecorder).
+  hrc_add_tool(hrc-collab-record SOURCES src/client/collab_record.cpp
+    LINK hrc_cli_support hrc::comm hrc::idl hrc::collaboration_core)
   hrc_add_test(test_collab_service SOURCES tests/test_collab_service.cpp
     LINK hrc::service hrc_test_support hrc::idl hrc::collaboration_core LABELS dds TIMEOUT 300)
   if(HRC_BUILD_TESTS)
     target_compile_definitions(test_collab_service PRIVATE HRC_COLLAB_SERVICE="$<TARGET_FILE:hrc-collaboration>"
                                                            HRC_COLLAB_CMD="$<TARGET_FILE:hrc-collab-cmd>"
-                                                           HRC_COLLAB_WATCH="$<TARGET_FILE:hrc-collab-watch>")
-    add_dependencies(test_collab_service hrc-collaboration hrc-collab-cmd hrc-collab-watch)
+                                                           HRC_COLLAB_WATCH="$<TARGET_FILE:hrc-collab-watch>"
+                                                           HRC_COLLAB_RECORD="$<TARGET_FILE:hrc-collab-record>")
+    add_dependencies(test_collab_service hrc-collaboration hrc-collab-cmd hrc-collab-watch hrc-collab-record)
     if(TARGET test_collab_store_multihost)  # the service as the lock holder on a host that vanishes
       target_compile_definitions(test_collab_store_multihost PRIVATE HRC_COLLAB_SERVICE="$<TARGET_FILE:hrc-collaboration>")
       add_dependencies(test_collab_store_multihost hrc-collaboration)

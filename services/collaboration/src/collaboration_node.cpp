@@ -11,6 +11,7 @@
 #include "core/authoring_args.hpp"
 #include "core/recording_draft.hpp"
 #include "core/store/sql_connection.hpp"
+#include "core/tracked_frame.hpp"
 #include "hrc/comm/qos_profiles.hpp"
 #include "model_config.hpp"
 
@@ -205,18 +206,11 @@ void CollaborationNode::on_frame(const hrc_perception::msg::MotionFrame& m) {
   }
   MotionFrame f;
   f.t = to_seconds(m.header.stamp);
-  const hrc_perception::msg::TrackedPoint* pts[] = {&m.head, &m.left_hand, &m.right_hand};
-  bool tracked = true;
-  for (int k = 0; k < 3; ++k) {
-    const auto& p = pts[k]->position;
-    f.v(3 * k) = p.x;
-    f.v(3 * k + 1) = p.y;
-    f.v(3 * k + 2) = p.z;
-    // Untracked: low confidence, or all zero (Kinect's "not tracked", as in MSRC-12).
-    tracked = tracked && pts[k]->confidence >= cfg_.min_confidence && !(p.x == 0.0 && p.y == 0.0 && p.z == 0.0);
-  }
-  tracked = tracked && f.v.allFinite();
-  if (!tracked) f.v.setConstant(std::numeric_limits<double>::quiet_NaN());
+  const auto point = [](const hrc_perception::msg::TrackedPoint& p) {
+    return TrackedPosition{p.position.x, p.position.y, p.position.z, p.confidence};
+  };
+  f.v = frame_from_points({point(m.head), point(m.left_hand), point(m.right_hand)}, cfg_.min_confidence);
+  const bool tracked = f.v.allFinite();
   count_in();  // every received frame, also while no task is loaded
   std::lock_guard<std::mutex> lock(mutex_);
   last_frame_wall_ = std::chrono::steady_clock::now();

@@ -152,9 +152,9 @@ TEST_F(CollabCliTest, OptionErrorsNameTheOptionAndWriteNoReport) {
 TEST(CollabCliUsageTest, HelpListsEveryCollabCommandAndTheServiceClientsSayWhereTheyAre) {
   auto r = run_tool("--help");
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* c : {"eval ", "eval-msrc12", "generate", "eval-generated", "tasks", "author", "cmd", "watch"})
+  for (const char* c : {"eval ", "eval-msrc12", "generate", "eval-generated", "tasks", "author", "cmd", "watch", "record"})
     EXPECT_NE(r.output.find(c), std::string::npos) << c << " missing from:\n" << r.output;
-  for (const char* c : {"cmd", "watch"}) {  // DDS clients, not part of this tool
+  for (const char* c : {"cmd", "watch", "record"}) {  // DDS clients, not part of this tool
     r = run_tool(c);
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find(std::string("run 'hrc collab ") + c + "'"), std::string::npos) << r.output;

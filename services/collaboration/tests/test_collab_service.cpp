@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <mutex>
 #include <stdexcept>
@@ -874,6 +875,78 @@ TEST_F(CollabServiceTest, TheCommandLineClientAuthorsAndActs) {
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("no collaboration service answers on domain " + std::to_string(empty_domain)), std::string::npos)
       << r.output;
+}
+
+TEST_F(CollabServiceTest, TheRecorderWritesTheTrackersFramesAsATakeAndKeepsThemWhenKilled) {
+  // hrc collab record: the frames published on perception/motion_frame become a take CSV that
+  // reads back as the take played (from its first frame, untracked frames untracked); a recorder
+  // killed by SIGKILL leaves a take of what it flushed; --source keeps one tracker's frames.
+  const auto& a = takes().author;
+  const auto record = [&](const std::string& args) {
+    return std::make_unique<ChildProcess>(
+        std::vector<std::string>{"/bin/sh", "-c", std::string("exec '") + HRC_COLLAB_RECORD + "' " + args + " 2>&1"},
+        std::vector<std::string>{"HRC_DOMAIN_ID=" + std::to_string(domain), "HRC_DDS=cyclonedds"});
+  };
+  const auto lost = [&](double t) { return t >= a.clip.frames[50].t && t <= a.clip.frames[59].t; };
+  const std::string file = dir.file("take.csv");
+  auto rec = record("--out '" + file + "' --frames 300");
+  ASSERT_TRUE(rec->wait_for_text("recording rt/hrc/perception/motion_frame on domain " + std::to_string(domain), 10s))
+      << rec->transcript();
+  ASSERT_TRUE(frames->wait_for_matched(1, 10s));
+  play(a, 0, 400, {}, lost);
+  EXPECT_TRUE(rec->wait_for_text("recorded " + file + ": 300 frames, ", 10s)) << rec->transcript();
+  ASSERT_EQ(rec->wait(10s), 0) << rec->transcript();
+  const auto matches_the_take = [&](const hc::MotionClip& clip) {  // each row is the take's frame at its time
+    std::size_t k0 = 0;  // the first row's frame (frame 0 unless the best-effort stream lost it)
+    while (k0 < 20 && (clip.frames[0].v - a.clip.frames[k0].v).cwiseAbs().maxCoeff() > 1e-5) ++k0;
+    std::size_t k = k0, untracked = 0;
+    for (const auto& f : clip.frames) {
+      while (k < a.clip.size() && a.clip.frames[k].t - a.clip.frames[k0].t < f.t - 1e-4) ++k;
+      if (k == a.clip.size() || std::abs(a.clip.frames[k].t - a.clip.frames[k0].t - f.t) > 1e-4) return false;
+      if (!f.v.allFinite()) {
+        ++untracked;
+        if (!lost(a.clip.frames[k].t)) return false;
+      } else if ((f.v - a.clip.frames[k].v).cwiseAbs().maxCoeff() > 1e-5) {
+        return false;
+      }
+    }
+    return untracked > 0;
+  };
+  auto clip = hc::read_take_csv(file);
+  ASSERT_TRUE(clip) << clip.error().message;
+  EXPECT_EQ(clip->size(), 300u);
+  EXPECT_TRUE(matches_the_take(*clip)) << "every row is the take's frame at that time";
+
+  rec = record("--out '" + file + "'");
+  EXPECT_TRUE(rec->wait_for_text(file + " exists; it is kept (--force overwrites it)", 10s)) << rec->transcript();
+  EXPECT_EQ(rec->wait(5s), 2) << rec->transcript();
+  rec = record("--out '" + file + "' --force");
+  ASSERT_TRUE(rec->wait_for_text("recording rt/", 10s)) << rec->transcript();
+  ASSERT_TRUE(frames->wait_for_matched(1, 10s));
+  play(a, 0, 200, {}, lost);
+  const auto rows = [&] {
+    std::ifstream in(file);
+    std::size_t n = 0;
+    for (std::string line; std::getline(in, line);) ++n;
+    return n > 0 ? n - 1 : 0;
+  };
+  ASSERT_TRUE(wait_for([&] { return rows() >= 190; }, 5s)) << "flushed while it runs: " << rows() << " rows";
+  rec->kill(SIGKILL);
+  (void)rec->wait(5s);
+  clip = hc::read_take_csv(file);
+  ASSERT_TRUE(clip) << "a killed recorder leaves a take: " << clip.error().message;
+  EXPECT_GE(clip->size(), 190u);
+  EXPECT_TRUE(matches_the_take(*clip));
+
+  frame_source = "camera";  // another tracker
+  rec = record("--out '" + dir.file("none.csv") + "' --source mocap --wait 1");
+  ASSERT_TRUE(rec->wait_for_text("recording rt/", 10s)) << rec->transcript();
+  ASSERT_TRUE(frames->wait_for_matched(1, 10s));
+  play(a, 0, 200);
+  EXPECT_TRUE(rec->wait_for_text("no frame on rt/hrc/perception/motion_frame from source 'mocap' within 1 s", 10s))
+      << rec->transcript();
+  EXPECT_EQ(rec->wait(10s), 1) << rec->transcript();
+  EXPECT_FALSE(std::filesystem::exists(dir.file("none.csv"))) << "nothing recorded, no file";
 }
 
 TEST_F(CollabServiceTest, StatusSaysHowNearTheGestureTheRobotWaitsForIs) {

@@ -88,22 +88,21 @@ Result<MotionClip> parse_take_csv(const std::string& text, const std::string& so
   return clip;
 }
 
+std::string format_take_row(const MotionFrame& f) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.5f", f.t);
+  std::string out = buf;
+  if (!f.v.allFinite()) return out + ",,,,,,,,,\n";  // untracked
+  for (int k = 0; k < 9; ++k) {
+    std::snprintf(buf, sizeof buf, ",%.5f", f.v(k));
+    out += buf;
+  }
+  return out + '\n';
+}
+
 std::string format_take_csv(const MotionClip& clip) {
   std::string out = std::string(kTakeCsvHeader) + "\n";
-  char buf[64];
-  for (const auto& f : clip.frames) {
-    std::snprintf(buf, sizeof buf, "%.5f", f.t);
-    out += buf;
-    if (!f.v.allFinite()) {  // untracked
-      out += ",,,,,,,,,\n";
-      continue;
-    }
-    for (int k = 0; k < 9; ++k) {
-      std::snprintf(buf, sizeof buf, ",%.5f", f.v(k));
-      out += buf;
-    }
-    out += '\n';
-  }
+  for (const auto& f : clip.frames) out += format_take_row(f);
   return out;
 }
 

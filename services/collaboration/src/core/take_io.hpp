@@ -44,6 +44,8 @@ inline constexpr const char* kTakeCsvHeader =
 Result<MotionClip> parse_take_csv(const std::string& text, const std::string& source = "<string>");
 Result<MotionClip> read_take_csv(const std::filesystem::path& file);
 std::string format_take_csv(const MotionClip& clip);
+/// One row of a take CSV, with its newline; an untracked frame has nine empty cells.
+std::string format_take_row(const MotionFrame& frame);
 
 /// Parses labels JSON. Errors name the field (groups[i].start ...) and the allowed range.
 /// If clip_duration is given, times must lie inside [0, clip_duration + 0.5].

@@ -16,7 +16,9 @@ constexpr const char* kUsage =
     "  generate        write generated GhostAR-protocol takes (CSV + labels JSON)\n"
     "  eval-generated  generate takes, then evaluate all author/act pairs per user\n"
     "  tasks           list, show, export, import, author, copy or remove the stored authored tasks\n"
-    "with the running collaboration service (over DDS; programs of their own):\n"
+    "over DDS (programs of their own):\n"
+    "  record          the tracker's frames (perception/motion_frame) into a take CSV, to label,\n"
+    "                  evaluate, author from or replay (hrc collab record, hrc-collab-record)\n"
     "  cmd             one authoring command and its answer (hrc collab cmd, hrc-collab-cmd)\n"
     "  watch           what the service does: groups, progress, trigger scores, firings\n"
     "                  (hrc collab watch, hrc-collab-watch)\n"
@@ -36,8 +38,8 @@ int main(int argc, char** argv) {
   if (cmd == "generate") return cmd_generate(argc, argv);
   if (cmd == "eval-generated") return cmd_eval_generated(argc, argv);
   if (cmd == "tasks") return cmd_tasks(argc, argv);
-  if (cmd == "cmd" || cmd == "watch") {  // DDS clients: kept out of this DDS-free tool
-    std::cerr << "error: '" << cmd << "' talks to the running service: run 'hrc collab " << cmd << "' (hrc-collab-" << cmd
+  if (cmd == "cmd" || cmd == "watch" || cmd == "record") {  // DDS clients: kept out of this DDS-free tool
+    std::cerr << "error: '" << cmd << "' talks over DDS: run 'hrc collab " << cmd << "' (hrc-collab-" << cmd
               << ")\n";
     return kExitUsage;
   }
