@@ -24,6 +24,7 @@ hrc_add_core(collaboration
     src/core/take_io.cpp
     src/core/take_authoring.cpp
     src/core/take_recorder.cpp
+    src/core/background_eval.cpp
     src/core/task_json.cpp
     src/core/task_store.cpp
     src/core/recording_draft.cpp
@@ -59,12 +60,13 @@ hrc_add_tool(hrc-collab
     src/tools/msrc12_fold.cpp
     src/tools/msrc12_report.cpp
     src/tools/cmd_tasks.cpp
+    src/tools/cmd_background.cpp
   LINK hrc::collaboration_core hrc_collaboration_learned)
 # The task store's command alone (hrc collab tasks): no libtorch to load at start.
 hrc_add_tool(hrc-collab-tasks SOURCES src/tools/tasks_main.cpp src/tools/cmd_tasks.cpp src/tools/cli_common.cpp
   LINK hrc::collaboration_core)
 
-foreach(t dtw detection acceptance rearm authoring authoring_args persistence store instance_lock msrc12 teach tracking recorder)
+foreach(t dtw detection acceptance rearm authoring authoring_args persistence store instance_lock msrc12 teach tracking recorder background)
   hrc_add_test(test_collab_${t} SOURCES tests/test_collab_${t}.cpp LINK hrc::collaboration_core TIMEOUT 120)
 endforeach()
 

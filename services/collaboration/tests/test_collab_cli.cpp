@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -396,6 +397,72 @@ TEST(CollabCliTasksTest, ExportWritesOneRobotsGroupsAsATakeThatAuthorsTheSameTas
     EXPECT_EQ(b[k].begin, a[k].begin) << a[k].name;
     EXPECT_EQ(b[k].end, a[k].end) << a[k].name;
   }
+}
+
+TEST(CollabCliTasksTest, EvalBackgroundAwaitsEachTriggerOfAStoredTaskOverARecording) {
+  // eval-background on a stored task and a second take of the same user: each trigger group,
+  // awaited over the whole recording, fires at its own gesture there (within 0.5 s of its
+  // labelled end); the task authored from the take file gives the same report; errors name what is wrong.
+  namespace hc = hrc::collaboration;
+  TasksDir d;
+  hc::GeneratorConfig g;
+  g.users = 1;
+  g.takes_per_user = 2;
+  g.seed = 5;
+  const auto takes = hc::generate_takes(g).value().front();
+  ASSERT_TRUE(hc::write_take(takes[0], d.dir));
+  ASSERT_TRUE(hc::write_take(takes[1], d.dir));
+  const auto file = [&](const hc::Take& t, const char* ext) { return "'" + (d.dir / (t.name + ext)).string() + "'"; };
+  ASSERT_EQ(d.tasks("author wave --take " + file(takes[0], ".csv") + " --labels " + file(takes[0], ".json") + " --robots arm").code, 0);
+
+  const std::string background = " --background " + file(takes[1], ".csv");
+  auto r = run_tool("eval-background --task wave --database '" + d.db + "'" + background + " --json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto report = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_EQ(report["task"], "wave");
+  EXPECT_EQ(report["robot"], "arm");
+  std::size_t triggers = 0;
+  for (const auto& lg : takes[1].labels.groups) {
+    if (lg.type != hc::GroupType::Trigger) continue;
+    ++triggers;
+    const nlohmann::json* group = nullptr;
+    for (const auto& j : report["groups"])
+      if (j["name"] == lg.name) group = &j;
+    ASSERT_NE(group, nullptr) << lg.name;
+    bool at_its_gesture = false;
+    for (double t : (*group)["firings_s"].get<std::vector<double>>()) at_its_gesture = at_its_gesture || std::abs(t - lg.end) < 0.5;
+    EXPECT_TRUE(at_its_gesture) << lg.name << " (end " << lg.end << "): " << group->dump();
+    EXPECT_LT((*group)["lowest_score"].get<double>(), 1.0) << lg.name;
+  }
+  EXPECT_EQ(report["groups"].size(), triggers);
+  EXPECT_GE(report["firings"].get<std::size_t>(), triggers);
+
+  r = run_tool("eval-background --author " + file(takes[0], ".csv") + " --author-labels " + file(takes[0], ".json") + background);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("background "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(", robot robot\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("  G1 (group "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" per min)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("; lowest score "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("all " + std::to_string(triggers) + " trigger groups: " + report["firings"].dump() + " firings"),
+            std::string::npos) << "the same firings as the stored task\n" << r.output;
+
+  r = run_tool("eval-background --task wave --database '" + d.db + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("missing --background B.csv"), std::string::npos) << r.output;
+  r = run_tool("eval-background --task wave --author " + file(takes[0], ".csv") + background);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("give either --task NAME or --author"), std::string::npos) << r.output;
+  r = run_tool("eval-background --task wave --database '" + (d.dir / "nothing.db").string() + "'" + background);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("no task store at "), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(d.dir / "nothing.db")) << "a store is not created to be read";
+  r = run_tool("eval-background --task wave --database '" + d.db + "' --robot crane" + background);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("no robot named 'crane'"), std::string::npos) << r.output;
+  r = run_tool("eval-background --task wave --database '" + d.db + "' --background " + file(takes[1], ".json"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find(takes[1].name + ".json:1: bad header"), std::string::npos) << r.output;
 }
 
 TEST(CollabCliTasksTest, ABadTaskFileIsRefusedNamingTheFileAndTheFieldAndChangesNothing) {

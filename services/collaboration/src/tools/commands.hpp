@@ -9,5 +9,6 @@ int cmd_eval_msrc12(int argc, char** argv);
 int cmd_generate(int argc, char** argv);
 int cmd_eval_generated(int argc, char** argv);
 int cmd_tasks(int argc, char** argv);
+int cmd_eval_background(int argc, char** argv);
 
 }  // namespace hrc::collaboration::cli

@@ -15,6 +15,8 @@ constexpr const char* kUsage =
     "  eval-msrc12     same metrics on the MSRC-12 head+hands data set (real Kinect)\n"
     "  generate        write generated GhostAR-protocol takes (CSV + labels JSON)\n"
     "  eval-generated  generate takes, then evaluate all author/act pairs per user\n"
+    "  eval-background how often each trigger of a task fires on a recording of the cell's ordinary\n"
+    "                  work (spurious robot starts per minute)\n"
     "  tasks           list, show, export, import, author, copy or remove the stored authored tasks\n"
     "over DDS (programs of their own):\n"
     "  record          the tracker's frames (perception/motion_frame) into a take CSV, to label,\n"
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
   if (cmd == "eval-msrc12") return cmd_eval_msrc12(argc, argv);
   if (cmd == "generate") return cmd_generate(argc, argv);
   if (cmd == "eval-generated") return cmd_eval_generated(argc, argv);
+  if (cmd == "eval-background") return cmd_eval_background(argc, argv);
   if (cmd == "tasks") return cmd_tasks(argc, argv);
   if (cmd == "cmd" || cmd == "watch" || cmd == "record") {  // DDS clients: kept out of this DDS-free tool
     std::cerr << "error: '" << cmd << "' talks over DDS: run 'hrc collab " << cmd << "' (hrc-collab-" << cmd

@@ -1,0 +1,94 @@
+// evaluate_background (hrc collab eval-background): each Trigger group awaited over a whole stream
+// fires at each performance of its gesture, re-armed after each firing, and never at other motion;
+// bad streams and tasks are errors that name what is wrong.
+#include <gtest/gtest.h>
+
+#include "core/background_eval.hpp"
+#include "trigger_test_fixtures.hpp"
+
+namespace hc = hrc::collaboration;
+using namespace hrc::collaboration::trigger_fixtures;
+
+namespace {
+
+/// The frames in order at 90 Hz from t = 0.
+hc::MotionClip stream_of(const std::vector<std::vector<hc::Vec9>>& parts) {
+  hc::MotionClip c;
+  c.rate_hz = 90.0;
+  for (const auto& p : parts)
+    for (const auto& v : p) c.frames.push_back({static_cast<double>(c.frames.size()) / 90.0, v});
+  return c;
+}
+
+}  // namespace
+
+TEST(BackgroundEvalTest, TheGroupFiresAtEachPerformanceOfItsGestureAndNowhereElse) {
+  // The arc task's trigger is the upper semicircle. The stream: a lower semicircle, three upper
+  // ones, a lower one (each 60 moving frames between 40 still ones, 140 frames). The upper arcs'
+  // moving frames end at frames 140 + 99, 280 + 99, 420 + 99: one firing near each, none on the
+  // lower arcs, which never come below the threshold (TeachMissedTest).
+  const auto task = semicircle_arc_task("background");
+  const auto up = semicircle_frames(1.0, 40), down = semicircle_frames(-1.0, 40);
+  const auto stream = stream_of({down, up, up, up, down});
+  const auto r = hc::evaluate_background(task, "arm", stream, {});
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->robot, "arm");
+  EXPECT_EQ(r->frames, 700u);
+  EXPECT_EQ(r->untracked, 0u);
+  EXPECT_NEAR(r->minutes, 699.0 / 90.0 / 60.0, 1e-9);
+  ASSERT_EQ(r->groups.size(), 1u);
+  const auto& g = r->groups[0];
+  EXPECT_EQ(g.name, "arc");
+  EXPECT_EQ(g.group, 1u) << "full sequence: Empty, arc, Empty";
+  ASSERT_EQ(g.firings.size(), 3u);
+  ASSERT_EQ(g.firing_scores.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(g.firings[static_cast<std::size_t>(k)], (140.0 * (k + 1) + 99.0) / 90.0, 0.2) << k;
+    EXPECT_LT(g.firing_scores[static_cast<std::size_t>(k)], 1.0) << k;
+  }
+  EXPECT_EQ(r->firings(), 3u);
+  EXPECT_NEAR(g.per_minute(r->minutes), 3.0 / r->minutes, 1e-9);
+  EXPECT_LT(g.lowest_score, 1.0);
+  EXPECT_GT(g.lowest_at, 140.0 / 90.0);
+
+  // Without the upper arcs nothing fires; the lowest score says how near the motion came.
+  const auto none = hc::evaluate_background(task, "arm", stream_of({down, down, down}), {});
+  ASSERT_TRUE(none) << none.error().message;
+  EXPECT_TRUE(none->groups[0].firings.empty());
+  EXPECT_EQ(none->firings(), 0u);
+  EXPECT_GE(none->groups[0].lowest_score, 1.0);
+}
+
+TEST(BackgroundEvalTest, AnUntrackedStretchIsCountedAndFiresNothing) {
+  const auto task = semicircle_arc_task("background");
+  auto stream = stream_of({semicircle_frames(1.0, 40), semicircle_frames(1.0, 40)});
+  for (std::size_t i = 150; i < 280; ++i)  // the second arc (moving frames 180..239) is not tracked
+    stream.frames[i].v.setConstant(std::numeric_limits<double>::quiet_NaN());
+  const auto r = hc::evaluate_background(task, "arm", stream, {});
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->untracked, 130u);
+  EXPECT_EQ(r->groups[0].firings.size(), 1u);
+}
+
+TEST(BackgroundEvalTest, ErrorsNameTheRobotTheFrameOrTheMissingTrigger) {
+  const auto task = semicircle_arc_task("background");
+  const auto stream = stream_of({semicircle_frames(1.0, 40)});
+  auto r = hc::evaluate_background(task, "crane", stream, {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("no robot named 'crane'"), std::string::npos) << r.error().message;
+  r = hc::evaluate_background(task, "arm", stream_of({{hc::Vec9::Zero()}}), {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("fewer than 2 frames"), std::string::npos) << r.error().message;
+  auto back = stream;
+  back.frames[7].t = back.frames[6].t;
+  r = hc::evaluate_background(task, "arm", back, {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("does not increase at frame 7"), std::string::npos) << r.error().message;
+  auto sync = task;
+  sync.robots[0] = hc::TaskSequence("arm");
+  ASSERT_TRUE(sync.robots[0].add_group({"carry", hc::GroupType::Synchronize, 20, 80}, sync.clip.size()));
+  r = hc::evaluate_background(sync, "arm", stream, {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("robot 'arm' of task 'background' has no Trigger group"), std::string::npos)
+      << r.error().message;
+}
