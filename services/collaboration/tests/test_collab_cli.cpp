@@ -11,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <utility>
 #include <vector>
 #include <string>
@@ -99,6 +100,46 @@ TEST_F(CollabCliTest, TwoFoldPoolsBothHeldOutHalvesAndEveryPersonOnce) {
   std::size_t errors = 0;
   for (int f = 0; f < 2; ++f) errors += j["folds"][f]["test"]["triggers"]["detected"].get<std::size_t>();
   EXPECT_EQ(j["samples"]["trigger_abs_error_ms_test"].size(), errors);
+}
+
+TEST_F(CollabCliTest, OtherGesturesRunEachHeldOutDetectorOverThePersonsOtherGestures) {
+  // --other-gestures: each held-out author's detector over the same person's sequences of the
+  // other gestures. No action points there: every firing counts, and the rate is firings / minutes.
+  const auto report = dir_ / "other.json";
+  const auto r = run_tool("eval-msrc12 '" + msrc12_dir().string() + "' --within --max-pairs 2 --other-gestures --report '" +
+                          report.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("test, other gestures ("), std::string::npos) << r.output;
+  std::ifstream in(report);
+  const auto j = nlohmann::json::parse(in);
+  const auto& o = j["test_other_gestures"];
+  std::set<std::string> authors, persons;
+  for (const auto& p : j["test_pairs"]) authors.insert(p["author"].get<std::string>());
+  ASSERT_EQ(authors.size(), 2u);
+  std::size_t others = 0;  // the other-gesture sequences of each author's person, from sequences.csv
+  {
+    std::ifstream csv(msrc12_dir() / "sequences.csv");
+    std::string line;
+    std::getline(csv, line);
+    std::vector<std::pair<std::string, std::string>> rows;  // (person, gesture)
+    while (std::getline(csv, line)) {
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+      rows.emplace_back(f[5], f[3]);
+    }
+    for (const auto& a : authors) {
+      const std::string person = a.substr(a.rfind("_p") + 2), gesture = a.substr(a.find('_', a.find('_') + 1) + 1);
+      const std::string g = gesture.substr(0, gesture.find_first_not_of("0123456789"));
+      for (const auto& [p, gg] : rows) others += p == person && gg != g;
+    }
+  }
+  EXPECT_EQ(o["pairs"].get<std::size_t>(), others);
+  EXPECT_GT(o["minutes"].get<double>(), 0.0);
+  EXPECT_NEAR(o["per_minute"].get<double>(), o["firings"].get<double>() / o["minutes"].get<double>(), 1e-9);
+  std::size_t per_gesture = 0;
+  for (const auto& [g, v] : o["per_gesture"].items()) per_gesture += v["firings"].get<std::size_t>();
+  EXPECT_EQ(per_gesture, o["firings"].get<std::size_t>());
 }
 
 TEST_F(CollabCliTest, OptionErrorsNameTheOptionAndWriteNoReport) {

@@ -22,7 +22,7 @@ namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
   const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--own", "--own-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--confirm-score", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-own", "--tune-rearm", "--tune-confirm-gain", "--tune-confirm-score", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses"});
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-own", "--tune-rearm", "--tune-confirm-gain", "--tune-confirm-score", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses", "--other-gestures"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
@@ -145,6 +145,9 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "    firing near it, the best match of the last 2 s becomes one more authored repetition if the\n"
            "    group does not already match it (score > 1; the model's teach_missed); the miss still counts.\n"
            "    Tuning runs without it, the final train and test runs with it\n"
+           "  --other-gestures: also run each held-out detector over the same person's sequences of the\n"
+           "    other gestures (no action points: every firing is spurious); the report's\n"
+           "    test_other_gestures gives the firings per minute, per gesture and the worst pairs\n"
            "Protocol (cross, default): for each person and gesture with two sequences A, B: author a\n"
            "trigger from repetitions K.. K+templates-1 of A (each ending at its action point, starting F x\n"
            "the previous action-point interval earlier) and act with all of B. --within: author from the\n"
@@ -384,6 +387,11 @@ int cmd_eval_msrc12(int argc, char** argv) {
     t << "eval-msrc12 a=" << f.protocol.trigger.a << " fraction=" << f.protocol.template_fraction << " confirm_s=" << f.protocol.trigger.confirm_s << "\n"
       << "train (" << f.train.size() << " pairs):\n" << describe(f.report["train"])
       << "test (" << f.test.size() << " pairs):\n" << describe(f.report["test"]);
+    if (f.report.contains("test_other_gestures")) {
+      const auto& o = f.report["test_other_gestures"];
+      t << "test, other gestures (" << o["pairs"] << " pairs, " << o["minutes"].get<double>() << " min): "
+        << o["firings"] << " spurious firings, " << o["per_minute"].get<double>() << " per min\n";
+    }
     return t.str();
   };
   if (!two_fold) return finish_report(*a, folds[0].report, fold_text(folds[0]));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <set>
@@ -30,6 +31,47 @@ std::vector<Msrc12PairResult> run(const std::vector<Pair>& pairs, const Msrc12Pr
   }
   if (verbose) std::cerr << "\n";
   return out;
+}
+
+/// The spurious firings on motion that holds none of the gesture (--other-gestures): the detector
+/// of each test pair's author sequence, authored as in the protocol, runs over every sequence of the
+/// same person that shows another gesture (its action points removed, so every firing is spurious).
+nlohmann::json other_gestures(const std::vector<Msrc12Sequence>& seqs, const std::vector<Pair>& test,
+                              const Msrc12Protocol& p, bool within) {
+  std::map<int, std::pair<std::size_t, double>> by_gesture;  // firings, minutes
+  std::size_t pairs = 0, firings = 0;
+  double minutes = 0.0;
+  std::vector<std::pair<double, std::string>> worst;  // firings per minute, "author -> act"
+  std::vector<const Msrc12Sequence*> authors;  // each test pair's author sequence, once
+  for (const auto& [author, act] : test)
+    if (std::find(authors.begin(), authors.end(), author) == authors.end()) authors.push_back(author);
+  for (std::size_t i = 0; i < authors.size(); ++i) {
+    const auto& author = *authors[i];
+    for (const auto& other : seqs) {
+      if (other.person != author.person || other.gesture == author.gesture) continue;
+      Msrc12Sequence act{other.id, other.gesture, other.person, other.clip, {}};
+      auto r = evaluate_msrc12_pair(within ? msrc12_authored_part(author, p, true) : author, act, p);
+      if (!r) continue;  // too few action points to author from
+      const double min = other.clip.duration() / 60.0;
+      ++pairs;
+      firings += r->false_detections;
+      minutes += min;
+      by_gesture[author.gesture].first += r->false_detections;
+      by_gesture[author.gesture].second += min;
+      if (r->false_detections) worst.emplace_back(r->false_detections / min, author.id + " -> " + other.id);
+    }
+    if (i % 20 == 0 || i + 1 == authors.size()) std::cerr << "\rother gestures: " << (i + 1) << "/" << authors.size() << std::flush;
+  }
+  std::cerr << "\n";
+  std::sort(worst.rbegin(), worst.rend());
+  nlohmann::json per = nlohmann::json::object(), top = nlohmann::json::array();
+  for (const auto& [g, fm] : by_gesture)
+    per["G" + std::to_string(g)] = {{"firings", fm.first}, {"minutes", fm.second},
+                                    {"per_minute", fm.second > 0 ? fm.first / fm.second : 0.0}};
+  for (std::size_t k = 0; k < worst.size() && k < 10; ++k) top.push_back({{"pair", worst[k].second}, {"per_minute", worst[k].first}});
+  return {{"definition", "each held-out sequence's detector over the same person's sequences of the other gestures; every firing is spurious"},
+          {"pairs", pairs}, {"minutes", minutes}, {"firings", firings},
+          {"per_minute", minutes > 0 ? firings / minutes : 0.0}, {"per_gesture", per}, {"worst_pairs", top}};
 }
 
 /// Body-centred clips of the given persons' sequences, as embedding data (clips owns the clips).
@@ -371,6 +413,7 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
   report["train_diagnostics"] = diagnostics(rtrain, proto.window_s);
   report["test_diagnostics"] = diagnostics(rtest, proto.window_s);
   report["test_progress_by_actual_pct"] = progress_by_actual(rtest);
+  if (a.has("--other-gestures")) report["test_other_gestures"] = other_gestures(seqs, test, proto, within);
   return FoldRun{std::move(report), std::move(rtrain), std::move(rtest), std::move(proto)};
 }
 
