@@ -596,6 +596,7 @@ void CollaborationNode::publish_trigger_scores(double t) {
     out.gate = due->gate == Gate::Tail       ? msg::TriggerGate::TRIGGER_GATE_END
                : due->gate == Gate::TooShort ? msg::TriggerGate::TRIGGER_GATE_TOO_SHORT
                : due->gate == Gate::TooLong  ? msg::TriggerGate::TRIGGER_GATE_TOO_LONG
+               : due->gate == Gate::OffPlane ? msg::TriggerGate::TRIGGER_GATE_OFF_PLANE
                                              : msg::TriggerGate::TRIGGER_GATE_NONE;
     if (score_pub_->publish(out)) count_out();
   }

@@ -22,6 +22,9 @@ void read_model_config(config::Reader& cfg, const std::string& prefix, ModelConf
   cfg.read(key("max_speedup"), t.max_speedup, 0, 10);
   cfg.read(key("tail_fraction"), t.tail_fraction, 0.0, 1.0);
   cfg.read(key("tail_factor"), t.tail_factor, 1e-6, 10.0);
+  // Out-of-plane gate (README "Beyond the paper" 20): 0 = off, else reject a match whose motion lies
+  // more than this share further outside the group's plane than its authored performances', [0, 1].
+  cfg.read(key("plane_max_out"), t.plane_max_out, 0.0, 1.0);
   // Expected-time acceptance (README "Beyond the paper" 13): 0 = off, else in (1, 10].
   cfg.read(key("expect_max_score"), t.expect_max_score, 0.0, 10.0);
   cfg.read(key("expect_tolerance"), t.expect_tolerance, 1e-6, 0.5);

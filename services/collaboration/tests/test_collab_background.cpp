@@ -3,6 +3,8 @@
 // bad streams and tasks are errors that name what is wrong.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/background_eval.hpp"
 #include "trigger_test_fixtures.hpp"
 
@@ -91,4 +93,25 @@ TEST(BackgroundEvalTest, ErrorsNameTheRobotTheFrameOrTheMissingTrigger) {
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("robot 'arm' of task 'background' has no Trigger group"), std::string::npos)
       << r.error().message;
+}
+
+TEST(BackgroundEvalTest, AMotionWhoseShadowOnThePlaneIsTheGestureFiresOnlyWithoutTheOutOfPlaneGate) {
+  // The arc's plane is the right hand's x-y (its authored performance lies in it: reference 0).
+  // The stream performs the arc while the left hand sweeps 1.5 m sideways: about 0.7 of its motion
+  // lies across the plane. The paper's detector sees only the plane's shadow and fires; with the
+  // gate at 0.3 (ModelConfig trigger.plane_max_out) the model does not, and the plain arc still fires.
+  const auto task = semicircle_arc_task("background");
+  auto sweep = semicircle_frames(1.0, 40);
+  for (std::size_t i = 0; i < sweep.size(); ++i)
+    sweep[i](3) = 1.5 * std::clamp((static_cast<double>(i) - 40.0) / 59.0, 0.0, 1.0);
+  const auto stream = stream_of({sweep, semicircle_frames(1.0, 40)});
+  const auto off = hc::evaluate_background(task, "arm", stream, {});
+  ASSERT_TRUE(off) << off.error().message;
+  ASSERT_EQ(off->groups[0].firings.size(), 2u);
+  hc::ModelConfig gated;
+  gated.trigger.plane_max_out = 0.3;
+  const auto on = hc::evaluate_background(task, "arm", stream, gated);
+  ASSERT_TRUE(on) << on.error().message;
+  ASSERT_EQ(on->groups[0].firings.size(), 1u) << "only the plain arc";
+  EXPECT_NEAR(on->groups[0].firings[0], (140.0 + 99.0) / 90.0, 0.2);
 }

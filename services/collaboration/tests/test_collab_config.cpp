@@ -106,3 +106,14 @@ TEST(ModelConfigTest, ConfirmScoreReferenceIsReadAndRangeChecked) {
   ASSERT_FALSE(bad.status);
   EXPECT_NE(bad.status.error().message.find("collaboration.model.confirm_score_ref"), std::string::npos) << bad.status.error().message;
 }
+
+TEST(ModelConfigTest, OutOfPlaneGateIsReadAndRangeChecked) {
+  const auto r = read_yaml("collaboration:\n  model:\n    plane_max_out: 0.3\n");
+  ASSERT_TRUE(r.status) << r.status.error().message;
+  EXPECT_DOUBLE_EQ(r.model.trigger.plane_max_out, 0.3);
+  EXPECT_TRUE(r.model.trigger.plane_relative);
+  EXPECT_DOUBLE_EQ(read_yaml("collaboration:\n  model: {}\n").model.trigger.plane_max_out, 0.0);  // off
+  const auto bad = read_yaml("collaboration:\n  model:\n    plane_max_out: 1.2\n");
+  ASSERT_FALSE(bad.status);
+  EXPECT_NE(bad.status.error().message.find("collaboration.model.plane_max_out"), std::string::npos) << bad.status.error().message;
+}

@@ -617,3 +617,55 @@ TEST(ProgressResumeTest, ResumingAtAProgressAlignsFromThereAndNeverReportsLess) 
   odd.reset(1.0, 7.0);
   EXPECT_DOUBLE_EQ(odd.progress(), 1.0);
 }
+
+namespace {
+// Template B of MultiTemplateTest in the plane of first_two(), performed with the head's z (off
+// the plane) moving dz per frame: frames far, far, (0, 0, 0), (0, 1, dz), (0, 2, 2 dz), far.
+std::vector<std::optional<hc::Detection>> feed_off_plane(hc::TriggerDetector& det, double dz) {
+  std::vector<hc::Vec9> s{at(10, 10), at(10, 10), at(0, 0), at(0, 1), at(0, 2), at(10, 10)};
+  s[3](2) = dz;
+  s[4](2) = 2 * dz;
+  std::vector<std::optional<hc::Detection>> out;
+  for (std::size_t i = 0; i < s.size(); ++i) out.push_back(det.push(0.1 * static_cast<double>(i), s[i]));
+  return out;
+}
+}  // namespace
+
+TEST(OffPlaneGateTest, AMatchWhoseMotionIsMostlyAcrossThePlaneIsRejected) {
+  // The match is frames 2..4. Its two steps move 1 in the plane and dz across it: with dz = 2 the
+  // out-of-plane share is (4 + 4) / (4 + 4 + 1 + 1) = 0.8 (the jump into frame 2 is not the match's).
+  const std::vector<hc::Vec2> b{{0, 0}, {0, 1}, {0, 2}};
+  hc::TriggerConfig c = exact_config();
+  c.a = 0.3;
+  for (double dz : {0.0, 2.0}) {
+    hc::TriggerDetector off(first_two(), b, c, 10.0);  // the gate off: the paper fires on the plane's shadow
+    const auto d = feed_off_plane(off, dz);
+    ASSERT_TRUE(d[4].has_value()) << dz;
+    EXPECT_TRUE(std::isnan(d[4]->off_plane));
+  }
+  c.plane_max_out = 0.9;
+  hc::TriggerDetector loose(first_two(), b, c, 10.0);
+  auto d = feed_off_plane(loose, 2.0);
+  ASSERT_TRUE(d[4].has_value());
+  EXPECT_NEAR(d[4]->off_plane, 0.8, 1e-12);
+  c.plane_max_out = 0.5;
+  hc::TriggerDetector strict(first_two(), b, c, 10.0);
+  d = feed_off_plane(strict, 2.0);
+  for (std::size_t i = 0; i < d.size(); ++i) EXPECT_FALSE(d[i].has_value()) << i;
+  hc::TriggerDetector in_plane(first_two(), b, c, 10.0);
+  d = feed_off_plane(in_plane, 0.0);
+  ASSERT_TRUE(d[4].has_value()) << "the gesture itself, in its plane, still fires";
+  EXPECT_NEAR(d[4]->off_plane, 0.0, 1e-12);
+  // Rejected by the gate, the match is reported as such (the watch tool's "gate").
+  hc::TriggerDetector seen(first_two(), b, c, 10.0);
+  (void)feed_off_plane(seen, 0.0);  // arms the stream history; the re-arm keeps the last frame
+  std::vector<hc::Vec9> s{at(10, 10), at(0, 0), at(0, 1), at(0, 2)};
+  s[2](2) = 2.0;
+  s[3](2) = 4.0;
+  for (std::size_t i = 0; i < s.size(); ++i) (void)seen.push(1.0 + 0.1 * static_cast<double>(i), s[i]);
+  EXPECT_EQ(seen.last_gate(), hc::TriggerDetector::Gate::OffPlane);
+  expect_validation_errors(exact_config(), {
+      {&hc::TriggerConfig::plane_max_out, -0.1, "trigger.plane_max_out must be 0 (off) or in (0, 1]"},
+      {&hc::TriggerConfig::plane_max_out, 1.5, "trigger.plane_max_out must be 0 (off) or in (0, 1]"},
+  });
+}

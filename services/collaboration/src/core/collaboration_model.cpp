@@ -67,14 +67,15 @@ struct CompiledGroup {
 };
 
 // One PCA (Algorithm 1) over the group and its examples; one template curve each.
-JointProjection project_with_examples(const MotionClip& clip, const Group& g) {
+/// The performances of a Trigger group: its stretch of the clip, then its examples (9 x n each).
+std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> performances(const MotionClip& clip, const Group& g) {
   std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> parts{to_matrix(clip, g.begin, g.end)};
   for (const auto& e : g.examples) {
     Eigen::Matrix<double, 9, Eigen::Dynamic> m(9, static_cast<Eigen::Index>(e.size()));
     for (std::size_t i = 0; i < e.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = e[i];
     parts.push_back(std::move(m));
   }
-  return pca_project_joint(parts);
+  return parts;
 }
 
 struct Runner {
@@ -150,8 +151,14 @@ void CollaborationModel::Impl::activate(Runner& r, std::size_t idx, double t, st
 
 void CollaborationModel::Impl::compile_trigger(CompiledGroup& cg) {
   // One template per performance: the group and its examples (beyond the paper).
-  cg.templates = project_with_examples(clip, cg.group);
+  const auto parts = performances(clip, cg.group);
+  cg.templates = pca_project_joint(parts);
   cg.trigger.emplace(cg.templates.projection, cg.templates.curves, cfg.trigger, clip.rate_hz);
+  if (cfg.trigger.plane_max_out > 0.0) {  // out-of-plane gate: as far across the plane as the authored performances
+    double ref = 0.0;
+    for (const auto& part : parts) ref = std::max(ref, off_plane_share(cg.templates.projection, part));
+    cg.trigger->set_plane_reference(ref);
+  }
   // A detector rebuilt while acting (add_example, set_examples) is told its expected time again at
   // its next frame, from then (activation sets expect_s and re-arms it the same way).
   cg.expect_pending = cfg.trigger.expect_max_score > 0.0;

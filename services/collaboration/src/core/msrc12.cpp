@@ -434,6 +434,11 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
     for (auto& c : extra) d->add_template(std::move(c), pr.library_eps_factor);
     for (auto& c : earlier) d->add_template(std::move(c), pr.own_eps_factor);
     if (pr.trigger.expect_max_score > 0.0) d->expect(period / static_cast<double>(ranges.size()), anchor);
+    if (pr.trigger.plane_max_out > 0.0) {  // the authored repetitions' own out-of-plane share
+      double ref = 0.0;
+      for (const auto& part : parts) ref = std::max(ref, off_plane_share(used.projection, part));
+      d->set_plane_reference(ref);
+    }
     return d;
   };
   auto det = build(std::move(fit), expect_anchor);
@@ -447,6 +452,7 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
   r.frames = act.clip.size();
   r.self_score = self_score;
   r.self_factor = self_factor;
+  r.plane_reference = det->plane_reference();
   std::vector<double> fired;
   std::vector<double> scores;  // detector score per act frame (diagnostics of misses)
   std::vector<TriggerDetector::Gate> gates;
@@ -459,6 +465,7 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
     if (auto d = det->push(f.t, f.v)) {
       fired.push_back(d->time);
       r.detection_scores.push_back(d->score);
+      r.detection_off_plane.push_back(d->off_plane);
       if (det->last_verified()) r.verified_firings.push_back(d->time);
     }
     scores.push_back(det->last_score());

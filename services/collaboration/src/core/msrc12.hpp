@@ -182,6 +182,8 @@ struct Msrc12PairResult {
   std::vector<double> errors_s;         ///< |detection - AP| of matched detections
   std::vector<double> detections;       ///< firing times (s, act clock)
   std::vector<double> detection_scores; ///< Detection::score of each firing, same order
+  std::vector<double> detection_off_plane; ///< Detection::off_plane of each firing (NaN: gate off)
+  double plane_reference{0.0};          ///< the authored repetitions' out-of-plane share (gate on)
   /// Diagnostics of each action point that no firing matched: its time, the lowest detector
   /// score min_k d_k / eps_k within window_s of it (< 1: below threshold, but gated, not a local
   /// minimum long enough, or the detector re-armed), and the signed offset of the nearest firing

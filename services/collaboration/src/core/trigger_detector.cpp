@@ -3,9 +3,20 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/LU>
+
 #include "core/dtw.hpp"
 
 namespace hrc::collaboration {
+
+namespace {
+/// Orthogonal projector onto the row space of P (its axes may be scaled); zero if P is degenerate.
+Eigen::Matrix<double, 9, 9> plane_projector(const Eigen::Matrix<double, 2, 9>& p) {
+  const Eigen::Matrix2d g = p * p.transpose();
+  if (!(std::abs(g.determinant()) > 1e-18)) return Eigen::Matrix<double, 9, 9>::Zero();
+  return p.transpose() * g.inverse() * p;
+}
+}  // namespace
 
 Status validate(const TriggerConfig& cfg) {
   if (!(cfg.a > 0.0) || cfg.a > 100.0) return make_error(ErrorCode::InvalidArgument, "trigger.a must be in (0, 100]");
@@ -32,6 +43,8 @@ Status validate(const TriggerConfig& cfg) {
   for (double sc : cfg.time_scales)
     if (!(sc >= 0.25) || sc > 4.0)
       return make_error(ErrorCode::InvalidArgument, "trigger.time_scales: each scale must be in [0.25, 4]");
+  if (!(cfg.plane_max_out >= 0.0 && cfg.plane_max_out <= 1.0))
+    return make_error(ErrorCode::InvalidArgument, "trigger.plane_max_out must be 0 (off) or in (0, 1]");
   if (cfg.adapt_max < 0 || cfg.adapt_max > 10)
     return make_error(ErrorCode::InvalidArgument, "trigger.adapt_max must be in [0, 10] (0 = off)");
   if (!(cfg.adapt_confidence > 0.0) || cfg.adapt_confidence > 1.0)
@@ -163,6 +176,7 @@ TriggerDetector::TriggerDetector(PcaProjection projection, std::vector<std::vect
     recent_.assign(static_cast<std::size_t>(cfg.velocity_lag), Vec2::Zero());
   }
   vw_ = vw;
+  if (cfg.plane_max_out > 0.0) plane_ = plane_projector(proj_.p);
   for (const auto& c : curves) templates_.push_back(make_template(c));
   authored_ = templates_.size();
   if (cfg.tail_from_templates > 0.0) learn_tail_limits(curves);
@@ -323,6 +337,8 @@ void TriggerDetector::reset() {
   times_.clear();
   frames_.clear();
   velocities_.clear();
+  cum_out_.clear();
+  cum_all_.clear();
   rearm_until_ = -kInf;
   cand_.reset();
   near_.reset();
@@ -331,8 +347,37 @@ void TriggerDetector::reset() {
   last_d_ = last_score_ = 0.0;
 }
 
+double off_plane_share(const PcaProjection& projection, const Eigen::Matrix<double, 9, Eigen::Dynamic>& frames) {
+  const auto q = plane_projector(projection.p);
+  double all = 0.0, out = 0.0;
+  for (Eigen::Index i = 1; i < frames.cols(); ++i) {
+    const Vec9 d = frames.col(i) - frames.col(i - 1);
+    all += d.squaredNorm();
+    out += (d - q * d).squaredNorm();
+  }
+  return all > 1e-12 ? out / all : 0.0;
+}
+
+void TriggerDetector::track_plane(const Vec9& v) {
+  const Vec9 d = prev_v_ ? Vec9(v - *prev_v_) : Vec9::Zero();
+  prev_v_ = v;
+  const double all = d.squaredNorm(), out = (d - plane_ * d).squaredNorm();
+  cum_all_.push_back((cum_all_.empty() ? 0.0 : cum_all_.back()) + all);
+  cum_out_.push_back((cum_out_.empty() ? 0.0 : cum_out_.back()) + out);
+}
+
+double TriggerDetector::off_plane_fraction(std::int64_t start, std::int64_t end) const {
+  if (cum_all_.empty()) return 0.0;
+  const auto e = static_cast<std::size_t>(std::clamp<std::int64_t>(end, 0, static_cast<std::int64_t>(cum_all_.size()) - 1));
+  const auto s = static_cast<std::size_t>(std::clamp<std::int64_t>(start, 0, static_cast<std::int64_t>(e)));
+  // The displacements of frames start+1..end: the step into the first frame is the motion before the match.
+  const double all = cum_all_[e] - cum_all_[s], out = cum_out_[e] - cum_out_[s];
+  return all > 1e-12 ? out / all : 0.0;
+}
+
 std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   times_.push_back(t);
+  if (cfg_.plane_max_out > 0.0) track_plane(v);
   const Vec2 x = proj_.project(v);
   if (cfg_.adapt_max > 0 || cfg_.verify_max_score > 0.0 || cfg_.rearm_overlap > 0.0) frames_.push_back(x);
   if (recent_.empty()) {
@@ -396,6 +441,9 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     if (cfg_.tail_fraction > 0.0 && tp.spring.tail_mean_cost() > level * tp.tail_limit) g = Gate::Tail;
     else if (len < cfg_.min_duration_ratio * tp.duration) g = Gate::TooShort;
     else if (len > cfg_.max_duration_ratio * tp.duration) g = Gate::TooLong;
+    else if (cfg_.plane_max_out > 0.0 && off_plane_fraction(tp.spring.match_start(), tp.spring.now()) >
+                                             (cfg_.plane_relative ? plane_ref_ : 0.0) + cfg_.plane_max_out)
+      g = Gate::OffPlane;
     if (g != Gate::None) {
       if (score < gated_score) { gated_score = score; last_gate_ = g; }
       continue;
@@ -411,6 +459,7 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     cand_template_ = best_k;
     cand_end_ = sp.now();
     cand_start_ = sp.match_start();
+    if (cfg_.plane_max_out > 0.0) cand_->off_plane = off_plane_fraction(cand_start_, cand_end_);
   }
   if (verify) {
     if (cand_) near_.reset();  // the plain rule has a candidate: it decides

@@ -7,6 +7,7 @@
 /// but compute the distance with SPRING (streaming subsequence DTW, O(n) per frame), which also
 /// lets the matched stretch be shorter or longer than n frames (speed changes, pauses).
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -137,6 +138,15 @@ struct TriggerConfig {
   /// fired match cannot fire twice. 0 = off (default): later matches start after the firing, the
   /// paper's re-arm. [0, 0.9]
   double rearm_overlap{0.0};
+  /// Out-of-plane gate (beyond the paper). Algorithm 1 matches in the group's 2-D PCA plane, so it
+  /// cannot see motion across that plane: another gesture whose shadow on the plane resembles the
+  /// group matches it. The gate measures the matched stretch's motion in 9-D (the squared
+  /// frame-to-frame displacements) and rejects the match when more than this fraction of it lies
+  /// outside the plane. With plane_relative (the default), the limit is F above the share of the
+  /// authored repetitions themselves (TriggerDetector::set_plane_reference; a group whose gesture
+  /// moves across its plane is allowed as much); else F itself. 0 = off, else (0, 1].
+  double plane_max_out{0.0};
+  bool plane_relative{true};
 };
 
 Status validate(const TriggerConfig& cfg);
@@ -168,7 +178,14 @@ struct Detection {
   double match_start{0.0}; ///< stream time of the best match start
   double distance{0.0};    ///< DTW distance at the minimum
   double score{0.0};       ///< distance / eps of the matching template (< 1 unless accepted at a raised level)
+  /// With the out-of-plane gate on: the fraction of the match's 9-D motion outside the group's
+  /// plane (TriggerConfig::plane_max_out); NaN when the gate is off.
+  double off_plane{std::numeric_limits<double>::quiet_NaN()};
 };
+
+/// Share of the motion of `frames` (9 x n, one frame per column: the squared frame-to-frame
+/// displacements) that lies outside the plane of `projection` (its rows' span); 0 for no motion.
+double off_plane_share(const PcaProjection& projection, const Eigen::Matrix<double, 9, Eigen::Dynamic>& frames);
 
 /// Streaming trigger detector for one group (O(n) per frame and template).
 ///
@@ -188,6 +205,10 @@ class TriggerDetector {
   /// (MSRC-12 gesture library). It counts as authored (never replaced by adaptation). Call before
   /// the first push; a curve of fewer than 2 samples is ignored.
   void add_template(std::vector<Vec2> curve, double eps_factor);
+  /// Out-of-plane gate, relative: the share of the authored repetitions' own motion outside the
+  /// plane (off_plane_share of each, the largest), which a match may exceed by plane_max_out.
+  void set_plane_reference(double share) { plane_ref_ = std::clamp(share, 0.0, 1.0); }
+  double plane_reference() const { return plane_ref_; }
   /// Re-arms: forgets the stream and any candidate (adapted templates are kept).
   void reset();
   /// Drops the adapted templates (TriggerConfig::adapt_max), keeping the authored ones.
@@ -221,7 +242,7 @@ class TriggerDetector {
   double last_acceptance() const { return last_accept_; }
   /// Diagnostics: why the lowest-scoring template below threshold was not admissible at the last
   /// push (None: it was, or no template was below 1).
-  enum class Gate { None, Tail, TooShort, TooLong };
+  enum class Gate { None, Tail, TooShort, TooLong, OffPlane };
   Gate last_gate() const { return last_gate_; }
   /// Template that produced the candidate or the last detection.
   std::size_t best_template() const { return cand_template_; }
@@ -246,6 +267,9 @@ class TriggerDetector {
   void adopt(std::int64_t start, std::int64_t end);
   void rearm_with_overlap(std::int64_t start, std::int64_t end);
   void learn_tail_limits(const std::vector<std::vector<Vec2>>& curves);
+  void track_plane(const Vec9& v);
+  /// Out-of-plane share of the motion of frames [start, end] since the re-arm.
+  double off_plane_fraction(std::int64_t start, std::int64_t end) const;
   void track_near_miss(double t, double score, std::size_t k);
   std::optional<Detection> verify_near_miss(double t);
 
@@ -259,6 +283,10 @@ class TriggerDetector {
   std::vector<Vec2> frames_;         // adaptation, verification or overlap on: projected frames since reset
   std::vector<Vec2> velocities_;     // overlap and velocity on: stream velocity of each frame since reset
   double rearm_until_{-kInf};        // overlap: no match may end before this (stream time)
+  Eigen::Matrix<double, 9, 9> plane_{Eigen::Matrix<double, 9, 9>::Zero()};  // projector onto the PCA plane
+  std::vector<double> cum_out_, cum_all_;  // out-of-plane gate: prefix sums of squared displacement since reset
+  std::optional<Vec9> prev_v_;             // the last tracked frame (kept across re-arms)
+  double plane_ref_{0.0};                  // relative gate: the authored repetitions' out-of-plane share
   std::vector<double> times_;  // stream time of each push since reset
   std::vector<Vec2> recent_;   // last velocity_lag projected frames (ring; kept across re-arms)
   std::size_t recent_n_{0};

@@ -42,6 +42,8 @@ nlohmann::json other_gestures(const std::vector<Msrc12Sequence>& seqs, const std
   std::size_t pairs = 0, firings = 0;
   double minutes = 0.0;
   std::vector<std::pair<double, std::string>> worst;  // firings per minute, "author -> act"
+  std::vector<double> off_plane;  // of each spurious firing, with the out-of-plane gate on
+  nlohmann::json by_author = nlohmann::json::array();
   std::vector<const Msrc12Sequence*> authors;  // each test pair's author sequence, once
   for (const auto& [author, act] : test)
     if (std::find(authors.begin(), authors.end(), author) == authors.end()) authors.push_back(author);
@@ -59,6 +61,10 @@ nlohmann::json other_gestures(const std::vector<Msrc12Sequence>& seqs, const std
       by_gesture[author.gesture].first += r->false_detections;
       by_gesture[author.gesture].second += min;
       if (r->false_detections) worst.emplace_back(r->false_detections / min, author.id + " -> " + other.id);
+      for (double f : r->detection_off_plane) off_plane.push_back(f);
+      if (!r->detection_off_plane.empty())
+        by_author.push_back({{"author", author.id}, {"act", other.id}, {"plane_reference", r->plane_reference},
+                             {"off_plane", r->detection_off_plane}});
     }
     if (i % 20 == 0 || i + 1 == authors.size()) std::cerr << "\rother gestures: " << (i + 1) << "/" << authors.size() << std::flush;
   }
@@ -71,7 +77,8 @@ nlohmann::json other_gestures(const std::vector<Msrc12Sequence>& seqs, const std
   for (std::size_t k = 0; k < worst.size() && k < 10; ++k) top.push_back({{"pair", worst[k].second}, {"per_minute", worst[k].first}});
   return {{"definition", "each held-out sequence's detector over the same person's sequences of the other gestures; every firing is spurious"},
           {"pairs", pairs}, {"minutes", minutes}, {"firings", firings},
-          {"per_minute", minutes > 0 ? firings / minutes : 0.0}, {"per_gesture", per}, {"worst_pairs", top}};
+          {"per_minute", minutes > 0 ? firings / minutes : 0.0}, {"per_gesture", per}, {"worst_pairs", top},
+          {"off_plane", off_plane}, {"off_plane_pairs", by_author}};
 }
 
 /// Body-centred clips of the given persons' sequences, as embedding data (clips owns the clips).
@@ -399,7 +406,7 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
     for (const auto& r : rs)
       per_pair.push_back({{"author", r.author}, {"act", r.act}, {"action_points", r.action_points},
                           {"matched", r.matched}, {"false_detections", r.false_detections},
-                          {"detections_s", r.detections}, {"detection_scores", r.detection_scores}, {"missed_s", r.missed_aps},
+                          {"detections_s", r.detections}, {"detection_scores", r.detection_scores}, {"detection_off_plane", r.detection_off_plane}, {"plane_reference", r.plane_reference}, {"missed_s", r.missed_aps},
                           {"missed_min_score", r.missed_min_score}, {"missed_nearest_firing_s", r.missed_nearest_firing_s},
                           {"missed_end_gate_frames", r.missed_gate_tail}, {"missed_too_short_frames", r.missed_gate_short},
                           {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s},
