@@ -695,3 +695,38 @@ TEST(Msrc12Test, TeachingAMissLetsTheLaterRepetitionsOfTheNewWayFire) {
   ASSERT_EQ(taught->missed_aps.size(), 1u);
   EXPECT_DOUBLE_EQ(taught->missed_aps[0], s.action_points[4]);
 }
+
+TEST(Msrc12Test, ACompetingGestureVetoesTheFiringsOnItsOwnPerformances) {
+  // Authored: upper semicircles (gesture 1). Acted: one more upper one, then five flat arcs below
+  // the line, which a loose a (3) lets gesture 1 fire on. The same person authored the flat arc as
+  // gesture 2 in another sequence; run beside the group (rivals, ratio 1), it matches the flat
+  // arcs better than gesture 1 does and vetoes those firings, and leaves the upper one alone.
+  const auto s = semicircle_sequence(5, 5, 0.3);
+  hc::Msrc12Protocol p;
+  p.templates = 3;
+  p.trigger.a = 3.0;
+  const auto plain = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(plain) << plain.error().message;
+  const std::size_t acted = plain->action_points;
+  ASSERT_GE(acted, 6u);
+  EXPECT_EQ(plain->matched, acted) << "gesture 1 fires on every acted arc, the flat ones too";
+  auto lib = std::make_shared<hc::Msrc12Library>();
+  hc::Msrc12LibraryEntry flat{"00", 2, {}, "P0_other"};
+  for (int i = 0; i < 45; ++i) {  // one flat arc, as semicircle_sequence draws it
+    hc::Vec9 v = hc::Vec9::Zero();
+    v(6) = -0.3 * std::cos(M_PI * i / 44.0);
+    v(7) = -0.3 * 0.3 * std::sin(M_PI * i / 44.0);
+    flat.frames.push_back(v);
+  }
+  lib->entries.push_back(flat);
+  lib->entries.push_back(hc::Msrc12LibraryEntry{"00", 2, flat.frames, s.id});  // the acted sequence's: never used
+  lib->entries.push_back(hc::Msrc12LibraryEntry{"01", 3, flat.frames, "P1_other"});  // another person's: never used
+  p.rivals = lib;
+  p.rival_ratio = 1.0;
+  const auto vetoed = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(vetoed) << vetoed.error().message;
+  EXPECT_EQ(vetoed->rival_gestures, 1u);
+  EXPECT_GE(vetoed->rival_vetoes, 5u) << "each flat arc's firing (a re-armed detector may fire again on its rest)";
+  EXPECT_EQ(vetoed->matched, acted - 5) << "the upper semicircle still fires";
+  EXPECT_EQ(vetoed->false_detections, 0u);
+}

@@ -352,6 +352,33 @@ namespace {
 
 /// evaluate_msrc12_pair; progress = false skips the progress estimate (the fusion's second
 /// detector: the fused result keeps the first one's).
+/// One detector per other gesture of the author's person, from that person's authored repetitions
+/// in one other sequence of it (the first by name; never the author's or the acted sequence).
+std::vector<std::unique_ptr<TriggerDetector>> rival_detectors(const Msrc12Library& lib, const Msrc12Sequence& author,
+                                                              const Msrc12Sequence& act, const Msrc12Protocol& pr,
+                                                              double rate_hz) {
+  std::map<int, std::map<std::string, std::vector<const Msrc12LibraryEntry*>>> by;  // gesture -> sequence -> reps
+  for (const auto& e : lib.entries)
+    if (e.person == author.person && e.gesture != author.gesture && e.sequence != act.id && e.sequence != author.id &&
+        e.frames.size() > 1)
+      by[e.gesture][e.sequence].push_back(&e);
+  std::vector<std::unique_ptr<TriggerDetector>> out;
+  for (const auto& [gesture, sequences] : by) {
+    std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> parts;
+    for (const auto* e : sequences.begin()->second) {
+      Eigen::Matrix<double, 9, Eigen::Dynamic> m(9, static_cast<Eigen::Index>(e->frames.size()));
+      for (std::size_t i = 0; i < e->frames.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = e->frames[i];
+      parts.push_back(std::move(m));
+    }
+    auto fit = pca_project_joint(parts, pr.projection_consistency);
+    TriggerConfig c = pr.trigger;
+    if (auto it = pr.a_per_gesture.find(gesture); it != pr.a_per_gesture.end()) c.a = it->second;
+    c.expect_max_score = 0.0;
+    out.push_back(std::make_unique<TriggerDetector>(fit.projection, std::move(fit.curves), c, rate_hz));
+  }
+  return out;
+}
+
 Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Msrc12Sequence& act_in,
                                        const Msrc12Protocol& pr_in, double expect_anchor, bool progress) {
   if (auto it = pr_in.trigger_map_by_sequence.find(author_in.id); it != pr_in.trigger_map_by_sequence.end()) {
@@ -453,6 +480,10 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
   r.self_score = self_score;
   r.self_factor = self_factor;
   r.plane_reference = det->plane_reference();
+  auto rivals = pr.rivals && pr.rival_ratio > 0.0 ? rival_detectors(*pr.rivals, author, act, pr, clip.rate_hz)
+                                                  : std::vector<std::unique_ptr<TriggerDetector>>{};
+  r.rival_gestures = rivals.size();
+  std::vector<double> rival_low;  // per act frame: the lowest score of the competing gestures
   std::vector<double> fired;
   std::vector<double> scores;  // detector score per act frame (diagnostics of misses)
   std::vector<TriggerDetector::Gate> gates;
@@ -462,7 +493,25 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
   std::size_t next_ap = 0;  // teaching: the next acted AP the user has not judged yet
   for (std::size_t i = 0; i < act_trigger.frames.size(); ++i) {
     const auto& f = act_trigger.frames[i];
-    if (auto d = det->push(f.t, f.v)) {
+    if (!rivals.empty()) {
+      double low = std::numeric_limits<double>::infinity();
+      for (auto& rv : rivals) {
+        (void)rv->push(f.t, f.v);
+        if (rv->frames_since_reset() > 0) low = std::min(low, rv->last_score());
+      }
+      rival_low.push_back(low);
+    }
+    auto d = det->push(f.t, f.v);
+    if (d && !rivals.empty()) {  // another gesture matched better around the match end: not this one
+      double low = std::numeric_limits<double>::infinity();
+      for (std::size_t j = i + 1; j-- > 0 && act_trigger.frames[j].t >= d->match_end - pr.rival_window_s;)
+        low = std::min(low, rival_low[j]);
+      if (low < pr.rival_ratio * d->score) {
+        ++r.rival_vetoes;
+        d.reset();
+      }
+    }
+    if (d) {
       fired.push_back(d->time);
       r.detection_scores.push_back(d->score);
       r.detection_off_plane.push_back(d->off_plane);

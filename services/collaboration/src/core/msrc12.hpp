@@ -113,6 +113,14 @@ struct Msrc12Protocol {
   std::shared_ptr<const Msrc12Library> own_library;
   std::size_t own_templates{0};  ///< at most this many of the person's other repetitions per group
   double own_eps_factor{1.0};    ///< eps (and end gate) of such a template = this x the rule's
+  /// Competing gestures (beyond the paper): the user's own authored repetitions of every other
+  /// gesture (never from the acted or the author sequence) run beside the group, one detector per
+  /// gesture, as the other Trigger groups of a task would. A firing of the group is vetoed when one
+  /// of them scored below rival_ratio x the firing's score between rival_window_s before the match
+  /// end and the firing. Off unless set and rival_ratio > 0.
+  std::shared_ptr<const Msrc12Library> rivals;
+  double rival_ratio{0.0};     ///< [0, 10]
+  double rival_window_s{0.5};  ///< [0, 5]
   /// Self-calibrated threshold (beyond the paper; needs >= 2 templates): a is multiplied by
   /// clamp(s / self_target, 1 / self_cap, self_cap), s = msrc12_self_score of the authored
   /// repetitions, so the threshold is set where a held-out authored repetition scores
@@ -183,6 +191,8 @@ struct Msrc12PairResult {
   std::vector<double> detections;       ///< firing times (s, act clock)
   std::vector<double> detection_scores; ///< Detection::score of each firing, same order
   std::vector<double> detection_off_plane; ///< Detection::off_plane of each firing (NaN: gate off)
+  std::size_t rival_vetoes{0};          ///< firings vetoed by a competing gesture (rival_ratio)
+  std::size_t rival_gestures{0};        ///< competing gestures run beside the group
   double plane_reference{0.0};          ///< the authored repetitions' out-of-plane share (gate on)
   /// Diagnostics of each action point that no firing matched: its time, the lowest detector
   /// score min_k d_k / eps_k within window_s of it (< 1: below threshold, but gated, not a local

@@ -21,7 +21,7 @@
 namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--own", "--own-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--confirm-score", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--plane-max", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--own", "--own-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--confirm-score", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--plane-max", "--rivals", "--rival-window", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-own", "--tune-rearm", "--tune-confirm-gain", "--tune-confirm-score", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses", "--other-gestures", "--plane-absolute"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
@@ -148,6 +148,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
            "  --plane-max F: the out-of-plane gate: reject a match when more than F of its 9-D motion lies\n"
            "    outside the group's PCA plane beyond the authored repetitions' own share, [0, 1] (0 = off);\n"
            "    --plane-absolute: beyond F itself\n"
+           "  --rivals R [--rival-window S]: competing gestures: the person's own authored repetitions of every\n"
+           "    other gesture (another sequence; never the acted one) run beside the group; a firing is vetoed\n"
+           "    when one scored below R x its score from S (0.5) s before the match end to the firing. The\n"
+           "    parameters are tuned without it; the final train and test runs use it\n"
            "  --other-gestures: also run each held-out detector over the same person's sequences of the\n"
            "    other gestures (no action points: every firing is spurious); the report's\n"
            "    test_other_gestures gives the firings per minute, per gesture and the worst pairs\n"
@@ -217,6 +221,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
                     NumFlag{"--min-duration", &proto.trigger.min_duration_ratio, 0, 1},
                     NumFlag{"--rearm-overlap", &proto.trigger.rearm_overlap, 0, 0.9},
                     NumFlag{"--plane-max", &proto.trigger.plane_max_out, 0, 1},
+                    NumFlag{"--rivals", &proto.rival_ratio, 0, 10}, NumFlag{"--rival-window", &proto.rival_window_s, 0, 5},
                     NumFlag{"--confirm-gain", &proto.trigger.confirm_min_gain, 0, 0.5},
                     NumFlag{"--confirm-score", &proto.trigger.confirm_score_ref, 0, 1},
                     NumFlag{"--act-after", &act_after, 0, 20}, NumFlag{"--self-target", &proto.self_target, 0, 1}, NumFlag{"--self-cap", &proto.self_cap, 1, 4}, NumFlag{"--consistency", &proto.projection_consistency, 0, 1},

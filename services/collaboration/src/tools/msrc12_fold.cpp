@@ -202,6 +202,8 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
   // and the final train and test runs use it.
   const bool teach = proto.teach_misses;
   proto.teach_misses = false;
+  const double rival_ratio = proto.rival_ratio;  // competing gestures: also the user's reaction-free final runs only
+  proto.rival_ratio = 0.0;
   std::map<std::pair<std::string, int>, std::vector<const Msrc12Sequence*>> by;
   std::set<std::string> persons;
   for (const auto& s : seqs) { by[{s.person, s.gesture}].push_back(&s); persons.insert(s.person); }
@@ -389,6 +391,19 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
   }
   std::cerr << "fold " << (train_parity + 1) << ": " << train.size() << " train pairs, " << test.size() << " test pairs\n";
   proto.teach_misses = teach;
+  proto.rival_ratio = rival_ratio;
+  if (rival_ratio > 0.0) {  // every person's authored repetitions of every gesture
+    Msrc12Protocol positions = proto;
+    positions.trigger_map.reset();
+    positions.trigger_map_by_person.clear();
+    positions.trigger_map_by_sequence.clear();
+    std::vector<const Msrc12Sequence*> all;
+    for (const auto& s : seqs) all.push_back(&s);
+    auto lib = build_msrc12_library(all, positions);
+    if (!lib) return lib.error();
+    std::cerr << "competing gestures: " << lib->entries.size() << " authored repetitions\n";
+    proto.rivals = std::make_shared<const Msrc12Library>(std::move(*lib));
+  }
   auto rtrain = run(train, proto, true);
   auto rtest = run(test, proto, true);
   nlohmann::json report{{"command", "eval-msrc12"}, {"dataset", dir.string()}, {"params", protocol_json(proto)},
@@ -406,7 +421,7 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
     for (const auto& r : rs)
       per_pair.push_back({{"author", r.author}, {"act", r.act}, {"action_points", r.action_points},
                           {"matched", r.matched}, {"false_detections", r.false_detections},
-                          {"detections_s", r.detections}, {"detection_scores", r.detection_scores}, {"detection_off_plane", r.detection_off_plane}, {"plane_reference", r.plane_reference}, {"missed_s", r.missed_aps},
+                          {"detections_s", r.detections}, {"detection_scores", r.detection_scores}, {"detection_off_plane", r.detection_off_plane}, {"plane_reference", r.plane_reference}, {"rival_vetoes", r.rival_vetoes}, {"rival_gestures", r.rival_gestures}, {"missed_s", r.missed_aps},
                           {"missed_min_score", r.missed_min_score}, {"missed_nearest_firing_s", r.missed_nearest_firing_s},
                           {"missed_end_gate_frames", r.missed_gate_tail}, {"missed_too_short_frames", r.missed_gate_short},
                           {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s},
