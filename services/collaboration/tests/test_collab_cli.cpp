@@ -60,19 +60,23 @@ class CollabCliTest : public ::testing::Test {
   void TearDown() override {
     if (!dir_.empty()) std::filesystem::remove_all(dir_);
   }
+  /// eval-msrc12 on the data with `options` and --report; its output, and the report (null if it failed).
+  std::pair<std::string, nlohmann::json> eval_msrc12(const std::string& options, const std::string& name) {
+    const auto report = dir_ / name;
+    const auto r = run_tool("eval-msrc12 '" + msrc12_dir().string() + "' " + options + " --report '" + report.string() + "'");
+    EXPECT_EQ(r.code, 0) << r.output;
+    std::ifstream in(report);
+    return {r.output, r.code == 0 ? nlohmann::json::parse(in) : nlohmann::json()};
+  }
   std::filesystem::path dir_;
 };
 
 }  // namespace
 
 TEST_F(CollabCliTest, TwoFoldPoolsBothHeldOutHalvesAndEveryPersonOnce) {
-  const auto report = dir_ / "two_fold.json";
-  const auto r = run_tool("eval-msrc12 '" + msrc12_dir().string() + "' --within --two-fold --max-pairs 3 --report '" +
-                          report.string() + "'");
-  ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("both folds, held out (6 pairs"), std::string::npos) << r.output;
-  std::ifstream in(report);
-  const auto j = nlohmann::json::parse(in);
+  const auto [output, j] = eval_msrc12("--within --two-fold --max-pairs 3", "two_fold.json");
+  ASSERT_FALSE(j.is_null());
+  EXPECT_NE(output.find("both folds, held out (6 pairs"), std::string::npos) << output;
   ASSERT_EQ(j["folds"].size(), 2u);
   std::size_t total = 0, detected = 0, fals = 0, pairs = 0;
   std::set<std::string> held_out[2], trained[2];
@@ -105,13 +109,9 @@ TEST_F(CollabCliTest, TwoFoldPoolsBothHeldOutHalvesAndEveryPersonOnce) {
 TEST_F(CollabCliTest, OtherGesturesRunEachHeldOutDetectorOverThePersonsOtherGestures) {
   // --other-gestures: each held-out author's detector over the same person's sequences of the
   // other gestures. No action points there: every firing counts, and the rate is firings / minutes.
-  const auto report = dir_ / "other.json";
-  const auto r = run_tool("eval-msrc12 '" + msrc12_dir().string() + "' --within --max-pairs 2 --other-gestures --report '" +
-                          report.string() + "'");
-  ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("test, other gestures ("), std::string::npos) << r.output;
-  std::ifstream in(report);
-  const auto j = nlohmann::json::parse(in);
+  const auto [output, j] = eval_msrc12("--within --max-pairs 2 --other-gestures", "other.json");
+  ASSERT_FALSE(j.is_null());
+  EXPECT_NE(output.find("test, other gestures ("), std::string::npos) << output;
   const auto& o = j["test_other_gestures"];
   std::set<std::string> authors, persons;
   for (const auto& p : j["test_pairs"]) authors.insert(p["author"].get<std::string>());
@@ -257,6 +257,17 @@ struct TasksDir {
 
 }  // namespace
 
+namespace {
+/// The two generated takes (the generator's least) of one user.
+std::vector<hrc::collaboration::Take> one_user_takes(std::uint64_t seed) {
+  hrc::collaboration::GeneratorConfig g;
+  g.users = 1;
+  g.takes_per_user = 2;
+  g.seed = seed;
+  return hrc::collaboration::generate_takes(g).value().front();
+}
+}  // namespace
+
 TEST(CollabCliTasksTest, ImportListShowExportRemove) {
   TasksDir d;
   auto r = run_tool("tasks list --database '" + d.db + "'");  // hrc-collab tasks is the same command
@@ -383,11 +394,7 @@ TEST(CollabCliTasksTest, ExportWritesOneRobotsGroupsAsATakeThatAuthorsTheSameTas
   // 'hrc collab eval' and the mocap replay read.
   namespace hc = hrc::collaboration;
   TasksDir d;
-  hc::GeneratorConfig g;
-  g.users = 1;
-  g.takes_per_user = 2;
-  g.seed = 5;
-  const hc::Take take = hc::generate_takes(g).value().front().front();
+  const hc::Take take = one_user_takes(5).front();
   ASSERT_TRUE(hc::write_take(take, d.dir));
   const std::string files = " --take '" + (d.dir / (take.name + ".csv")).string() + "' --labels '" +
                             (d.dir / (take.name + ".json")).string() + "'";
@@ -446,11 +453,7 @@ TEST(CollabCliTasksTest, EvalBackgroundAwaitsEachTriggerOfAStoredTaskOverARecord
   // labelled end); the task authored from the take file gives the same report; errors name what is wrong.
   namespace hc = hrc::collaboration;
   TasksDir d;
-  hc::GeneratorConfig g;
-  g.users = 1;
-  g.takes_per_user = 2;
-  g.seed = 5;
-  const auto takes = hc::generate_takes(g).value().front();
+  const auto takes = one_user_takes(5);
   ASSERT_TRUE(hc::write_take(takes[0], d.dir));
   ASSERT_TRUE(hc::write_take(takes[1], d.dir));
   const auto file = [&](const hc::Take& t, const char* ext) { return "'" + (d.dir / (t.name + ext)).string() + "'"; };

@@ -33,6 +33,23 @@ std::vector<Msrc12PairResult> run(const std::vector<Pair>& pairs, const Msrc12Pr
   return out;
 }
 
+/// The authored repetitions of the sequences that `keep` accepts (all without it), in positions:
+/// the libraries serve the positions detector (with --embed only --fusion allows them).
+Result<std::shared_ptr<const Msrc12Library>> positions_library(const std::vector<Msrc12Sequence>& seqs,
+                                                               const Msrc12Protocol& proto,
+                                                               const std::function<bool(const Msrc12Sequence&)>& keep) {
+  Msrc12Protocol positions = proto;
+  positions.trigger_map.reset();
+  positions.trigger_map_by_person.clear();
+  positions.trigger_map_by_sequence.clear();
+  std::vector<const Msrc12Sequence*> chosen;
+  for (const auto& q : seqs)
+    if (!keep || keep(q)) chosen.push_back(&q);
+  auto lib = build_msrc12_library(chosen, positions);
+  if (!lib) return lib.error();
+  return std::make_shared<const Msrc12Library>(std::move(*lib));
+}
+
 /// The spurious firings on motion that holds none of the gesture (--other-gestures): the detector
 /// of each test pair's author sequence, authored as in the protocol, runs over every sequence of the
 /// same person that shows another gesture (its action points removed, so every firing is spurious).
@@ -225,31 +242,16 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
       return st.error();
   }
   if (proto.library_templates > 0 || a.has("--tune-library")) {  // from the training persons only
-    // The library serves the positions detector (with --embed only --fusion allows it), so its
-    // repetitions are positions.
-    Msrc12Protocol positions = proto;
-    positions.trigger_map.reset();
-    positions.trigger_map_by_person.clear();
-    positions.trigger_map_by_sequence.clear();
-    std::vector<const Msrc12Sequence*> train_seqs;
-    for (const auto& s : seqs)
-      if (train_persons.count(s.person)) train_seqs.push_back(&s);
-    auto lib = build_msrc12_library(train_seqs, positions);
+    auto lib = positions_library(seqs, proto, [&](const Msrc12Sequence& q) { return train_persons.count(q.person) > 0; });
     if (!lib) return lib.error();
-    std::cerr << "gesture library: " << lib->entries.size() << " repetitions of " << train_persons.size() << " train persons\n";
-    proto.library = std::make_shared<const Msrc12Library>(std::move(*lib));
+    std::cerr << "gesture library: " << (*lib)->entries.size() << " repetitions of " << train_persons.size() << " train persons\n";
+    proto.library = *lib;
   }
   if (proto.own_templates > 0 || a.has("--tune-own")) {  // every person's authored repetitions
-    Msrc12Protocol positions = proto;
-    positions.trigger_map.reset();
-    positions.trigger_map_by_person.clear();
-    positions.trigger_map_by_sequence.clear();
-    std::vector<const Msrc12Sequence*> all;
-    for (const auto& s : seqs) all.push_back(&s);
-    auto lib = build_msrc12_library(all, positions);
+    auto lib = positions_library(seqs, proto, {});
     if (!lib) return lib.error();
-    std::cerr << "the users' other sessions: " << lib->entries.size() << " authored repetitions\n";
-    proto.own_library = std::make_shared<const Msrc12Library>(std::move(*lib));
+    std::cerr << "the users' other sessions: " << (*lib)->entries.size() << " authored repetitions\n";
+    proto.own_library = *lib;
   }
   const auto cap = static_cast<std::size_t>(max_pairs);
   if (train.size() > cap) train.resize(cap);
@@ -393,16 +395,10 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
   proto.teach_misses = teach;
   proto.rival_ratio = rival_ratio;
   if (rival_ratio > 0.0) {  // every person's authored repetitions of every gesture
-    Msrc12Protocol positions = proto;
-    positions.trigger_map.reset();
-    positions.trigger_map_by_person.clear();
-    positions.trigger_map_by_sequence.clear();
-    std::vector<const Msrc12Sequence*> all;
-    for (const auto& s : seqs) all.push_back(&s);
-    auto lib = build_msrc12_library(all, positions);
+    auto lib = positions_library(seqs, proto, {});
     if (!lib) return lib.error();
-    std::cerr << "competing gestures: " << lib->entries.size() << " authored repetitions\n";
-    proto.rivals = std::make_shared<const Msrc12Library>(std::move(*lib));
+    std::cerr << "competing gestures: " << (*lib)->entries.size() << " authored repetitions\n";
+    proto.rivals = *lib;
   }
   auto rtrain = run(train, proto, true);
   auto rtest = run(test, proto, true);
