@@ -40,6 +40,16 @@ const char* kModelFlagsHelp =
     "  --gap-policy P      bridge (default) | hold (repeat the last tracked frame) | raw (pass untracked\n"
     "                      frames to DTW unchanged: the model before tracking-loss handling)\n";
 
+int usage_error(const std::string& msg) {
+  std::cerr << "error: " << msg << "\n";
+  return kExitUsage;
+}
+
+std::vector<std::string> with(std::vector<std::string> flags, const std::vector<std::string>& more) {
+  flags.insert(flags.end(), more.begin(), more.end());
+  return flags;
+}
+
 bool Args::has(const std::string& s) const { return std::find(switches.begin(), switches.end(), s) != switches.end(); }
 
 std::optional<std::string> Args::get(const std::string& k) const {

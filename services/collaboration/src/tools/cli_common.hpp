@@ -27,6 +27,11 @@ struct Args {
   std::optional<std::string> get(const std::string& k) const;
 };
 
+/// Prints "error: msg" to stderr and returns kExitUsage.
+int usage_error(const std::string& msg);
+/// The flags of a command followed by shared ones (kModelValueFlags, ...).
+std::vector<std::string> with(std::vector<std::string> flags, const std::vector<std::string>& more);
+
 /// Parses argv; `value_flags` take a value, the others listed in `switch_flags` do not.
 Result<Args> parse_args(int argc, char** argv, int first, const std::vector<std::string>& value_flags,
                         const std::vector<std::string>& switch_flags);

@@ -34,11 +34,6 @@ constexpr const char* kUsage =
     "needs more examples, a stricter --a, or a more distinct gesture. The model options default to the\n"
     "service's (config/default.yaml, model.*); give the values your service runs with.\n";
 
-int usage_error(const std::string& msg) {
-  std::cerr << "error: " << msg << "\n";
-  return kExitUsage;
-}
-
 /// The task: stored (--task) or authored from a labelled take (--author).
 Result<AuthoredTask> task_from(const Args& a) {
   if (a.get("--task").has_value() == a.get("--author").has_value())
@@ -95,11 +90,6 @@ nlohmann::json json_of(const BackgroundEval& r) {
           {"firings", r.firings()},
           {"firings_per_minute", r.minutes > 0 ? r.firings() / r.minutes : 0.0},
           {"groups", groups}};
-}
-
-std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
 }
 
 }  // namespace

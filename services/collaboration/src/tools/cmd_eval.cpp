@@ -15,16 +15,6 @@ namespace hrc::collaboration::cli {
 
 namespace {
 
-std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
-
-int usage_error(const std::string& msg) {
-  std::cerr << "error: " << msg << "\n";
-  return kExitUsage;
-}
-
 nlohmann::json samples(const std::vector<PairEval>& pairs) {
   std::vector<double> err, perr;
   for (const auto& p : pairs) {
