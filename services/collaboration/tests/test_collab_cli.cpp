@@ -155,6 +155,12 @@ TEST_F(CollabCliTest, OptionErrorsNameTheOptionAndWriteNoReport) {
   r = run_tool("eval-msrc12 " + d + " --within --consistency 1.5 --report '" + report.string() + "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--consistency"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --trim-keep 0.5 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--trim-keep needs --trim-still"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --trim-still 0.6 --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--trim-still = '0.6' must be a number in [0, 0.5]"), std::string::npos) << r.output;
   r = run_tool("eval-msrc12 " + d + " --within --embed-epochs 5 --report '" + report.string() + "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--embed-epochs needs --embed"), std::string::npos) << r.output;

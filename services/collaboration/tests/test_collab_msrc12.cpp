@@ -394,6 +394,40 @@ hc::MotionClip clip_of(int n, double dt, const std::function<hc::Vec9(int)>& f) 
 }
 }  // namespace
 
+TEST(Msrc12Test, AnAuthoredRepetitionsMotionStartsAfterTheRestBeforeIt) {
+  // 30 Hz, coordinate 0: still at 0 (frames 0-59), a false start at 0.3 (60-69), still at 0
+  // (70-129), a ramp to 1 in steps of 1/30 (130-159), held at 1 (160-174). One template from AP 0
+  // (t 0) to AP 1 (frame 174): extent 1, so with share 0.12 a window of 30 frames (1 s) is still
+  // when they lie within 0.12 of its last frame. Back from the end, the last still window ends at
+  // frame 132 (0.1; frames 102-131 are 0-0.067): the motion part starts at 102, after the false start.
+  const auto profile = [](int i) {
+    hc::Vec9 v = hc::Vec9::Zero();
+    if (i >= 60 && i < 70) v[0] = 0.3;
+    if (i >= 130) v[0] = std::min(1.0, (i - 129) / 30.0);
+    return v;
+  };
+  const hc::MotionClip clip = clip_of(175, 1.0 / 30.0, profile);
+  const std::vector<double> ap{0.0, 174.0 / 30.0};
+  hc::Msrc12Protocol p;
+  p.template_fraction = 1.0;
+  auto ranges = hc::msrc12_template_ranges(clip, ap, p);
+  ASSERT_EQ(ranges.size(), 1u);
+  EXPECT_EQ(ranges[0].begin, 0u);
+  EXPECT_EQ(ranges[0].end, 175u);
+  EXPECT_EQ(ranges[0].motion_begin, 0u);  // off: the whole range
+  p.template_still_share = 0.12;
+  p.template_still_keep_s = 1.0;
+  ranges = hc::msrc12_template_ranges(clip, ap, p);
+  ASSERT_EQ(ranges.size(), 1u);
+  EXPECT_EQ(ranges[0].begin, 0u);  // the template itself is unchanged
+  EXPECT_EQ(ranges[0].motion_begin, 102u);
+  // A repetition that moves all along (1/174 per frame: 0.17 per second) has no rest to drop.
+  const hc::MotionClip moving = clip_of(175, 1.0 / 30.0, [](int i) { return hc::Vec9::Constant(i / 174.0); });
+  ranges = hc::msrc12_template_ranges(moving, ap, p);
+  ASSERT_EQ(ranges.size(), 1u);
+  EXPECT_EQ(ranges[0].motion_begin, 0u);
+}
+
 TEST(Msrc12Test, NormaliseScalesTheDeviationByTheCausalRmsAmplitude) {
   // The step clip of HighpassSubtracts...: EMA weight 1/2 per frame, mean 0, 0.5, 0.75, 0.875, deviation
   // 0, 0.5, 0.25, 0.125 (every coordinate, so the mean square over the 9 is the square). The mean

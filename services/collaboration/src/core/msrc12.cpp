@@ -195,6 +195,30 @@ Result<MotionClip> msrc12_trigger_features(const MotionClip& in, const Msrc12Pro
                     pr.trigger_normalise_reference_m);
 }
 
+namespace {
+/// The first frame of the motion part of [b, e). Walking back from the end: past a pose held at the end, past
+/// the motion, to the last still stretch before it (template_still_keep_s of frames within
+/// template_still_share x the range's extent of one another), where the motion part starts. A
+/// false start followed by a rest is not part of it. No still stretch: b.
+std::size_t motion_onset(const MotionClip& clip, std::size_t b, std::size_t e, const Msrc12Protocol& pr) {
+  const auto w = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(pr.template_still_keep_s * clip.rate_hz)));
+  if (e <= b + w + 1) return b;
+  const Vec9 last = clip.frames[e - 1].v;
+  double extent = 0.0;
+  for (std::size_t i = b; i < e; ++i) extent = std::max(extent, (clip.frames[i].v - last).norm());
+  const double radius = pr.template_still_share * extent;
+  auto still_until = [&](std::size_t i) {  // frames [i - w, i] within radius of frame i
+    for (std::size_t j = i - w; j < i; ++j)
+      if ((clip.frames[j].v - clip.frames[i].v).norm() > radius) return false;
+    return true;
+  };
+  std::size_t i = e - 1;
+  while (i >= b + w && still_until(i)) --i;   // the pose held at the end
+  while (i >= b + w && !still_until(i)) --i;  // the motion
+  return i >= b + w ? i - w : b;
+}
+}  // namespace
+
 std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, const std::vector<double>& ap,
                                                         const Msrc12Protocol& pr) {
   std::vector<Msrc12TemplateRange> ranges;
@@ -202,7 +226,8 @@ std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, 
   for (std::size_t j = std::max<std::size_t>(k, 1); j < k + std::max<std::size_t>(pr.templates, 1) && j < ap.size(); ++j) {
     const double t_start = ap[j] - pr.template_fraction * (ap[j] - ap[j - 1]);
     const std::size_t b = clip.index_at(t_start), e = clip.index_at(ap[j] - pr.template_lead_s) + 1;
-    if (e > b + 3 && e <= clip.size()) ranges.push_back({b, e, j});
+    if (e <= b + 3 || e > clip.size()) continue;
+    ranges.push_back({b, e, j, pr.template_still_share > 0.0 ? motion_onset(clip, b, e, pr) : b});
   }
   return ranges;
 }
@@ -456,10 +481,15 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
     if (pr.own_library && pr.own_templates > 0)
       earlier = nearest_own_curves(*pr.own_library, author.gesture, author.person, author.id, act.id, f.projection,
                                    f.curves, pr.own_templates);
+    std::vector<std::vector<Vec2>> motions;  // the authored repetitions' motion after their rest
+    for (std::size_t r = 0; r < ranges.size() && r < f.curves.size(); ++r)
+      if (const std::size_t cut = ranges[r].motion_begin - ranges[r].begin; cut > 0 && cut + 3 < f.curves[r].size())
+        motions.emplace_back(f.curves[r].begin() + static_cast<std::ptrdiff_t>(cut), f.curves[r].end());
     used = f;
     auto d = std::make_unique<TriggerDetector>(f.projection, std::move(f.curves), pr.trigger, clip.rate_hz);
     for (auto& c : extra) d->add_template(std::move(c), pr.library_eps_factor);
     for (auto& c : earlier) d->add_template(std::move(c), pr.own_eps_factor);
+    for (auto& c : motions) d->add_template(std::move(c), 1.0);
     if (pr.trigger.expect_max_score > 0.0) d->expect(period / static_cast<double>(ranges.size()), anchor);
     if (pr.trigger.plane_max_out > 0.0) {  // the authored repetitions' own out-of-plane share
       double ref = 0.0;

@@ -47,6 +47,14 @@ struct Msrc12Protocol {
   /// Anticipation: each trigger template ends this many seconds before its action point, so the
   /// detector fires about that much earlier (its confirmation wait is taken out of the latency).
   double template_lead_s{0.0};  ///< [0, 0.5]
+  /// > 0: each trigger template whose motion follows a rest gets its motion part as an extra
+  /// template. Going back from its end, past a pose held there and past the motion, the first
+  /// still stretch (template_still_keep_s of frames within this share of the template's extent of
+  /// one another) is the rest before the gesture; the extra template starts with that stretch. A
+  /// slow user rests most of a cycle; a later, faster repetition with a shorter rest cannot match
+  /// the whole template within the slope constraint, but can match its motion.
+  double template_still_share{0.0};  ///< [0, 0.5]
+  double template_still_keep_s{1.0};  ///< [0, 2]
   std::size_t author_rep{1};      ///< k: which action point of A is authored (>= 1)
   /// Number of authored repetitions k, k+1, ... of A used as trigger templates (>= 1; fewer if A
   /// has fewer). One PCA is fitted on all of them; the detector takes the best-matching one.
@@ -147,10 +155,14 @@ Result<MotionClip> msrc12_trigger_features(const MotionClip& clip, const Msrc12P
 struct Msrc12TemplateRange {
   std::size_t begin, end;  ///< frames [begin, end) of the clip
   std::size_t rep;         ///< j: the repetition ends at action point j
+  /// With template_still_share > 0: the first frame of its motion (after the rest before it);
+  /// begin when there is no such rest.
+  std::size_t motion_begin{0};
 };
 /// Frame ranges of the trigger templates of a clip with action points ap: repetitions
 /// author_rep .. author_rep + templates - 1, repetition j from AP_j - template_fraction
-/// (AP_j - AP_{j-1}) to AP_j - template_lead_s (too short ones skipped).
+/// (AP_j - AP_{j-1}) to AP_j - template_lead_s (too short ones skipped), each with the start of its
+/// motion when template_still_share > 0.
 std::vector<Msrc12TemplateRange> msrc12_template_ranges(const MotionClip& clip, const std::vector<double>& ap,
                                                         const Msrc12Protocol& protocol);
 

@@ -21,16 +21,18 @@
 namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
-  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--own", "--own-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--confirm-score", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--plane-max", "--rivals", "--rival-window", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
+  const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--trim-still", "--trim-keep", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--own", "--own-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--confirm-score", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--plane-max", "--rivals", "--rival-window", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
   auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-own", "--tune-rearm", "--tune-confirm-gain", "--tune-confirm-score", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses", "--other-gestures", "--plane-absolute"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
         << "usage: hrc-collab eval-msrc12 <dir> [--json] [--report out.json] [--png out.png] [--tune]\n"
            "  [--within] [--templates K] [--per-gesture-a] [--a X] [--threshold rel|abs] [--confirm S]\n"
-           "  [--spring-confirm] [--min-duration R] [--max-speedup R] [--fraction F] [--rep K] [--window S] [--max-pairs N]\n"
+           "  [--spring-confirm] [--min-duration R] [--max-speedup R] [--fraction F] [--trim-still F] [--trim-keep S] [--rep K] [--window S] [--max-pairs N]\n"
            "  [--no-monotonic] [--progress-exp E] [--progress-smooth T] [--progress-user-tempo W [--progress-user-cycles N]]\n"
            "  [--centre-tau S]\n"
+           "  --trim-still F: a trigger template whose motion follows a rest also gets its motion as an extra template\n"
+           "    (rest: --trim-keep S of frames within F x the template's extent, default 1 s); (0, 0.5], 0 = off\n"
            "  --progress-smooth T: alpha-beta tracking of the progress, time constant T x the cycle, [0, 2] (0 = off)\n"
            "  --progress-user-tempo W: with T > 0, each acted cycle's tracker starts at (authored cycle / U)^W x\n"
            "    the authored tempo, U the mean of the user's last N acted cycles (--progress-user-cycles, default 1,\n"
@@ -195,7 +197,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   double user_cycles = static_cast<double>(proto.progress_user_cycles);
   double act_after = static_cast<double>(proto.within_act_after);
   if (!read_numbers({NumFlag{"--a", &proto.trigger.a, 1e-6, 100}, NumFlag{"--confirm", &proto.trigger.confirm_s, 0, 2},
-                    NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--lead", &proto.template_lead_s, 0, 0.5}, NumFlag{"--rep", &rep, 1, 8},
+                    NumFlag{"--fraction", &proto.template_fraction, 0.05, 1}, NumFlag{"--lead", &proto.template_lead_s, 0, 0.5}, NumFlag{"--trim-still", &proto.template_still_share, 0, 0.5}, NumFlag{"--trim-keep", &proto.template_still_keep_s, 0, 2}, NumFlag{"--rep", &rep, 1, 8},
                     NumFlag{"--window", &proto.window_s, 0.05, 5}, NumFlag{"--max-pairs", &max_pairs, 1, 1e9}, NumFlag{"--centre-tau", &proto.centre_tau_s, 0, 600}, NumFlag{"--trigger-highpass", &proto.trigger_highpass_tau_s, 0, 600},
                     NumFlag{"--trigger-normalise", &proto.trigger_normalise_tau_s, 0, 600}, NumFlag{"--normalise-floor", &proto.trigger_normalise_floor_m, 0.001, 1}, NumFlag{"--normalise-centre", &norm_centre, 0, 1}, NumFlag{"--tail-learned", &proto.trigger.tail_from_templates, 0, 10},
                     NumFlag{"--templates", &templates, 1, 20}, NumFlag{"--max-speedup", &speedup, 0, 10},
@@ -309,6 +311,10 @@ int cmd_eval_msrc12(int argc, char** argv) {
   if ((proto.self_target > 0.0 || a->has("--tune-self")) && proto.templates < 2) {
     std::cerr << "error: option --self-target / --tune-self needs --templates >= 2 (is " << proto.templates
               << "): the calibration matches each authored repetition against the others\n";
+    return kExitUsage;
+  }
+  if (a->get("--trim-keep") && !(proto.template_still_share > 0.0)) {
+    std::cerr << "error: option --trim-keep needs --trim-still F > 0 (the rest it measures is within F of the extent)\n";
     return kExitUsage;
   }
   if (proto.projection_consistency > 0.0 && proto.templates < 2) {
