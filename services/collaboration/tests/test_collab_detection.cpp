@@ -273,6 +273,71 @@ TEST(MultiTemplateTest, AddedTemplateUsesItsOwnEpsFactor) {
   }
 }
 
+TEST(MultiTemplateTest, ATemplateInItsOwnPlaneSeesMotionTheDetectorsPlaneCannot) {
+  // The detector's plane keeps coordinates 0 and 1; the stream moves coordinate 3 along
+  // (0, 1, 2) while 0 and 1 stay at 5. A template (0, 1, 2) along coordinate 3, in a plane of its
+  // own (coordinates 3 and 4), matches it exactly: d = 0 at the third moving frame. The same
+  // curve added in the detector's plane sees (5, 5) three times: local costs >= 5.4, far above
+  // eps = 0.3 x 3 = 0.9, so it never fires.
+  hc::PcaProjection own;
+  own.p(0, 3) = own.p(1, 4) = 1.0;
+  own.spread = 1.0;
+  auto frame = [](double c01, double c3) {
+    hc::Vec9 v = hc::Vec9::Zero();
+    v(0) = v(1) = c01;
+    v(3) = c3;
+    return v;
+  };
+  const std::vector<hc::Vec9> s{frame(10, 10), frame(5, 0), frame(5, 1), frame(5, 2), frame(10, 10), frame(10, 10)};
+  const std::vector<hc::Vec2> a{{0, 0}, {1, 0}, {2, 0}}, b{{0, 0}, {1, 0}, {2, 0}};
+  hc::TriggerConfig c = exact_config();
+  c.a = 0.3;
+  for (bool own_plane : {true, false}) {
+    hc::TriggerDetector det(first_two(), a, c, 10.0);
+    if (own_plane) det.add_template(own, b, 1.0);
+    else det.add_template(b, 1.0);
+    ASSERT_EQ(det.template_count(), 2u);
+    EXPECT_EQ(det.adapted_count(), 0u);  // it counts as authored
+    std::size_t fired = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const auto d = det.push(0.1 * static_cast<double>(i), s[i]);
+      if (i == 3) { EXPECT_EQ(det.last_score() < 1e-12, own_plane) << det.last_score(); }
+      if (!d) continue;
+      ++fired;
+      EXPECT_NEAR(d->distance, 0.0, 1e-12);
+      EXPECT_EQ(det.best_template(), 1u);
+    }
+    EXPECT_EQ(fired, own_plane ? 1u : 0u) << (own_plane ? "own plane" : "the detector's plane");
+  }
+}
+
+TEST(MultiTemplateTest, ATemplateInItsOwnPlaneScoresAsADetectorBuiltOnThatPlane) {
+  // With velocity features (lag 2): the own-plane template's projected frames, velocities, eps and
+  // velocity weight must be those of a detector built on its projection alone. The detector's own
+  // template never comes close (its plane sees (5, 5)), so the score is the own-plane one's.
+  hc::PcaProjection own;
+  own.p(0, 3) = own.p(1, 4) = 1.0;
+  own.spread = 0.8;
+  hc::TriggerConfig c = exact_config();
+  c.a = 0.3;
+  c.velocity_weight = 1.0;
+  c.velocity_lag = 2;
+  const std::vector<hc::Vec2> a{{0, 0}, {1, 0}, {2, 0}}, b{{0, 0}, {0.5, 0.2}, {1.5, 0.1}, {2, 0}, {2.2, 0.3}};
+  hc::TriggerDetector alone(own, b, c, 10.0);
+  hc::TriggerDetector both(first_two(), a, c, 10.0);
+  both.add_template(own, b, 1.0);
+  for (int i = 0; i < 12; ++i) {
+    hc::Vec9 v = hc::Vec9::Zero();
+    v(0) = v(1) = 5.0;
+    v(3) = 0.3 * i;
+    v(4) = 0.1 * std::sin(i);
+    const double t = 0.1 * i;
+    const bool fired_alone = alone.push(t, v).has_value(), fired_both = both.push(t, v).has_value();
+    EXPECT_NEAR(both.last_score(), alone.last_score(), 1e-9) << "frame " << i;
+    EXPECT_EQ(fired_both, fired_alone) << "frame " << i;
+  }
+}
+
 TEST(MultiTemplateTest, ScoresAreNormalisedByEachTemplatesThreshold) {
   // Stream (i, 0.3), i = 0..5. Six-frame template (i, 0): every local cost is 0.3, d = 1.8, eps = 3,
   // score 0.6. Three-frame template (3..5, 0.7): local costs >= 0.4, d = 1.2, eps = 1.5, score 0.8.

@@ -486,9 +486,21 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
       if (const std::size_t cut = ranges[r].motion_begin - ranges[r].begin; cut > 0 && cut + 3 < f.curves[r].size())
         motions.emplace_back(f.curves[r].begin() + static_cast<std::ptrdiff_t>(cut), f.curves[r].end());
     used = f;
-    auto d = std::make_unique<TriggerDetector>(f.projection, std::move(f.curves), pr.trigger, clip.rate_hz);
-    for (auto& c : extra) d->add_template(std::move(c), pr.library_eps_factor);
-    for (auto& c : earlier) d->add_template(std::move(c), pr.own_eps_factor);
+    std::unique_ptr<TriggerDetector> d;
+    if (pr.template_planes && parts.size() >= 2) {  // each repetition in its own plane
+      auto first = pca_project(parts.front());
+      d = std::make_unique<TriggerDetector>(first.projection, std::move(first.curve), pr.trigger, clip.rate_hz);
+      for (std::size_t r = 1; r < parts.size(); ++r) {
+        auto own = pca_project(parts[r]);
+        d->add_template(std::move(own.projection), std::move(own.curve), 1.0);
+      }
+      for (auto& c : extra) d->add_template(f.projection, std::move(c), pr.library_eps_factor);
+      for (auto& c : earlier) d->add_template(f.projection, std::move(c), pr.own_eps_factor);
+    } else {
+      d = std::make_unique<TriggerDetector>(f.projection, std::move(f.curves), pr.trigger, clip.rate_hz);
+      for (auto& c : extra) d->add_template(std::move(c), pr.library_eps_factor);
+      for (auto& c : earlier) d->add_template(std::move(c), pr.own_eps_factor);
+    }
     for (auto& c : motions) d->add_template(std::move(c), 1.0);
     if (pr.trigger.expect_max_score > 0.0) d->expect(period / static_cast<double>(ranges.size()), anchor);
     if (pr.trigger.plane_max_out > 0.0) {  // the authored repetitions' own out-of-plane share

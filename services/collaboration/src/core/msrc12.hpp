@@ -55,6 +55,9 @@ struct Msrc12Protocol {
   /// the whole template within the slope constraint, but can match its motion.
   double template_still_share{0.0};  ///< [0, 0.5]
   double template_still_keep_s{1.0};  ///< [0, 2]
+  /// Each authored repetition in a plane of its own (its own Algorithm-1 PCA) instead of one PCA
+  /// fitted on all of them; library templates stay in the joint plane. Not with teach_misses.
+  bool template_planes{false};
   std::size_t author_rep{1};      ///< k: which action point of A is authored (>= 1)
   /// Number of authored repetitions k, k+1, ... of A used as trigger templates (>= 1; fewer if A
   /// has fewer). One PCA is fitted on all of them; the detector takes the best-matching one.

@@ -250,10 +250,14 @@ bool TriggerDetector::in_expected_window(double t) const {
 }
 
 TriggerDetector::Template TriggerDetector::make_template(std::vector<Vec2> c) const {
+  return make_template(std::move(c), proj_.spread, vw_);
+}
+
+TriggerDetector::Template TriggerDetector::make_template(std::vector<Vec2> c, double spread, double vw) const {
   const bool vel = cfg_.velocity_weight > 0.0;
   const double scale = 1.0 + (vel ? cfg_.velocity_weight : 0.0);
   const std::size_t n = c.size();
-  const double eps = scale * trigger_threshold(cfg_, n, proj_.spread);
+  const double eps = scale * trigger_threshold(cfg_, n, spread);
   const double tail = cfg_.tail_factor * (cfg_.velocity_tail_positions ? eps / scale : eps) /
                       static_cast<double>(std::max<std::size_t>(n, 1));
   auto velocity = vel ? curve_velocity(c, rate_hz_, cfg_.velocity_lag) : std::vector<Vec2>{};
@@ -264,7 +268,7 @@ TriggerDetector::Template TriggerDetector::make_template(std::vector<Vec2> c) co
     unit = normalised_curve(c);
   }
   Spring sp(std::move(c), cfg_.tail_fraction, cfg_.max_speedup - 1);
-  if (vel) sp.set_velocity(std::move(velocity), vw_, cfg_.velocity_tail_positions);
+  if (vel) sp.set_velocity(std::move(velocity), vw, cfg_.velocity_tail_positions);
   return {std::move(sp), eps, static_cast<double>(n) / rate_hz_, tail, std::move(unit), radius};
 }
 
@@ -288,6 +292,25 @@ void TriggerDetector::add_template(std::vector<Vec2> curve, double eps_factor) {
   auto tp = make_template(std::move(curve));
   tp.eps *= eps_factor;  // the whole path and the end gate alike
   tp.tail_limit *= eps_factor;
+  templates_.insert(templates_.begin() + static_cast<std::ptrdiff_t>(authored_), std::move(tp));
+  ++authored_;
+}
+
+void TriggerDetector::add_template(PcaProjection projection, std::vector<Vec2> curve, double eps_factor) {
+  if (curve.size() < 2) return;
+  double vw = 0.0;
+  if (cfg_.velocity_weight > 0.0) {  // relative to this curve's own RMS velocity, as in the constructor
+    double ss = 0.0;
+    const auto vel = curve_velocity(curve, rate_hz_, cfg_.velocity_lag);
+    for (const auto& v : vel) ss += v.squaredNorm();
+    const double vspread = vel.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(vel.size()));
+    vw = cfg_.velocity_weight * std::max(projection.spread, 1e-3) / std::max(vspread, 1e-6);
+  }
+  auto tp = make_template(std::move(curve), projection.spread, vw);
+  tp.eps *= eps_factor;
+  tp.tail_limit *= eps_factor;
+  planes_.push_back({std::move(projection), std::vector<Vec2>(recent_.size(), Vec2::Zero()), Vec2::Zero(), Vec2::Zero()});
+  tp.plane = planes_.size();
   templates_.insert(templates_.begin() + static_cast<std::ptrdiff_t>(authored_), std::move(tp));
   ++authored_;
 }
@@ -380,12 +403,22 @@ std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   if (cfg_.plane_max_out > 0.0) track_plane(v);
   const Vec2 x = proj_.project(v);
   if (cfg_.adapt_max > 0 || cfg_.verify_max_score > 0.0 || cfg_.rearm_overlap > 0.0) frames_.push_back(x);
+  const std::size_t seen = recent_n_;  // frames before this one (the planes' velocity rings too)
+  for (auto& pl : planes_) {
+    pl.x = pl.projection.project(v);
+    if (pl.recent.empty()) continue;
+    const std::size_t L = pl.recent.size(), slot = seen % L;
+    pl.dx = seen >= L ? Vec2((pl.x - pl.recent[slot]) * (rate_hz_ / static_cast<double>(L))) : Vec2(Vec2::Zero());
+    pl.recent[slot] = pl.x;
+  }
   if (recent_.empty()) {
-    for (auto& tp : templates_) tp.spring.push(x);
+    for (auto& tp : templates_) tp.spring.push(tp.plane ? planes_[tp.plane - 1].x : x);
   } else {
     const Vec2 dx = stream_velocity(x);
     if (cfg_.rearm_overlap > 0.0) velocities_.push_back(dx);
-    for (auto& tp : templates_) tp.spring.push(x, dx);
+    for (auto& tp : templates_)
+      if (tp.plane) tp.spring.push(planes_[tp.plane - 1].x, planes_[tp.plane - 1].dx);
+      else tp.spring.push(x, dx);
   }
   auto det = decide(t);
   if (det) {  // re-arm; last_distance()/last_score() still describe this push

@@ -205,6 +205,12 @@ class TriggerDetector {
   /// (MSRC-12 gesture library). It counts as authored (never replaced by adaptation). Call before
   /// the first push; a curve of fewer than 2 samples is ignored.
   void add_template(std::vector<Vec2> curve, double eps_factor);
+  /// Adds a template in a plane of its own: curve is a performance projected with `projection`
+  /// (e.g. its own PCA), and every frame is projected with it for this template. Its eps and
+  /// velocity weight follow that projection's spread (x eps_factor). Counts as authored. Call
+  /// before the first push. Adaptation, verification, re-arming with overlap and the out-of-plane
+  /// gate see the detector's own projection only.
+  void add_template(PcaProjection projection, std::vector<Vec2> curve, double eps_factor);
   /// Out-of-plane gate, relative: the share of the authored repetitions' own motion outside the
   /// plane (off_plane_share of each, the largest), which a match may exceed by plane_max_out.
   void set_plane_reference(double share) { plane_ref_ = std::clamp(share, 0.0, 1.0); }
@@ -258,11 +264,13 @@ class TriggerDetector {
     double eps, duration, tail_limit;
     std::vector<Vec2> unit;  // verification on: the curve normalised by its mean and radius
     double radius{0.0};      // its RMS radius about the mean
+    std::size_t plane{0};    // 0: the detector's projection, j > 0: planes_[j - 1]
   };
   Vec2 stream_velocity(const Vec2& x);
   std::optional<Detection> decide(double t);
   double acceptance_level(double best_score, double t) const;
   Template make_template(std::vector<Vec2> c) const;
+  Template make_template(std::vector<Vec2> c, double spread, double vw) const;
   void track_tempo(double match_end);  // moves the anchor (and the period, expect_tempo_gain)
   void adopt(std::int64_t start, std::int64_t end);
   void rearm_with_overlap(std::int64_t start, std::int64_t end);
@@ -290,6 +298,12 @@ class TriggerDetector {
   std::vector<double> times_;  // stream time of each push since reset
   std::vector<Vec2> recent_;   // last velocity_lag projected frames (ring; kept across re-arms)
   std::size_t recent_n_{0};
+  struct Plane {  // a template's own projection (add_template with a projection)
+    PcaProjection projection;
+    std::vector<Vec2> recent;  // as recent_, in this plane
+    Vec2 x{Vec2::Zero()}, dx{Vec2::Zero()};  // the current frame in this plane
+  };
+  std::vector<Plane> planes_;
   double last_d_{0.0}, last_score_{0.0};
   ScoreBaseline baseline_;          // relative acceptance: recent scores (kept across re-arms)
   std::size_t baseline_min_{0};     // samples needed before the baseline is used

@@ -22,17 +22,18 @@ namespace hrc::collaboration::cli {
 
 int cmd_eval_msrc12(int argc, char** argv) {
   const std::vector<std::string> vf = {"--report", "--png", "--a", "--confirm", "--threshold", "--fraction", "--lead", "--trim-still", "--trim-keep", "--rep", "--window", "--max-pairs", "--centre-tau", "--templates", "--min-duration", "--progress-exp", "--progress-smooth", "--max-speedup", "--velocity", "--velocity-lag", "--time-scales", "--tail-factor", "--adapt", "--adapt-confidence", "--adapt-eps", "--relative", "--relative-max", "--relative-window", "--relative-quantile", "--relative-confirm", "--trigger-highpass", "--trigger-normalise", "--normalise-floor", "--normalise-centre", "--tail-learned", "--verify", "--verify-a", "--verify-gain", "--verify-confirm", "--expect", "--expect-tolerance", "--expect-cycles", "--expect-tempo", "--library", "--library-eps", "--own", "--own-eps", "--progress-user-tempo", "--progress-user-cycles", "--rearm-overlap", "--confirm-gain", "--confirm-score", "--self-target", "--self-cap", "--act-after", "--consistency", "--embed-epochs", "--embed-window", "--embed-hidden", "--embed-margin", "--embed-seed", "--embed-batches", "--embed-adapt", "--embed-adapt-lr", "--embed-adapt-share", "--embed-max-interval", "--fusion-merge", "--fusion-a", "--plane-max", "--rivals", "--rival-window", "--dropout", "--dropout-min", "--dropout-max", "--gap-policy"};
-  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-own", "--tune-rearm", "--tune-confirm-gain", "--tune-confirm-score", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses", "--other-gestures", "--plane-absolute"});
+  auto a = parse_args(argc, argv, 2, vf, {"--json", "--help", "--tune", "--tune-quick", "--tune-tail", "--tune-adapt", "--tune-relative", "--tune-expect", "--tune-library", "--tune-own", "--tune-rearm", "--tune-confirm-gain", "--tune-confirm-score", "--tune-self", "--swap-split", "--two-fold", "--adapt-authored-only", "--velocity-tail-positions", "--spring-confirm", "--no-monotonic", "--within", "--per-gesture-a", "--embed", "--fusion", "--fusion-both", "--tune-fusion", "--teach-misses", "--other-gestures", "--plane-absolute", "--template-planes"});
   if (!a) { std::cerr << "error: " << a.error().message << "\n"; return kExitUsage; }
   if (a->has("--help") || a->positional.size() != 1) {
     (a->has("--help") ? std::cout : std::cerr)
         << "usage: hrc-collab eval-msrc12 <dir> [--json] [--report out.json] [--png out.png] [--tune]\n"
            "  [--within] [--templates K] [--per-gesture-a] [--a X] [--threshold rel|abs] [--confirm S]\n"
-           "  [--spring-confirm] [--min-duration R] [--max-speedup R] [--fraction F] [--trim-still F] [--trim-keep S] [--rep K] [--window S] [--max-pairs N]\n"
+           "  [--spring-confirm] [--min-duration R] [--max-speedup R] [--fraction F] [--trim-still F] [--trim-keep S] [--template-planes] [--rep K] [--window S] [--max-pairs N]\n"
            "  [--no-monotonic] [--progress-exp E] [--progress-smooth T] [--progress-user-tempo W [--progress-user-cycles N]]\n"
            "  [--centre-tau S]\n"
            "  --trim-still F: a trigger template whose motion follows a rest also gets its motion as an extra template\n"
            "    (rest: --trim-keep S of frames within F x the template's extent, default 1 s); (0, 0.5], 0 = off\n"
+           "  --template-planes: each authored repetition in its own PCA plane, not one fitted on all of them\n"
            "  --progress-smooth T: alpha-beta tracking of the progress, time constant T x the cycle, [0, 2] (0 = off)\n"
            "  --progress-user-tempo W: with T > 0, each acted cycle's tracker starts at (authored cycle / U)^W x\n"
            "    the authored tempo, U the mean of the user's last N acted cycles (--progress-user-cycles, default 1,\n"
@@ -240,6 +241,7 @@ int cmd_eval_msrc12(int argc, char** argv) {
   proto.progress_user_cycles = static_cast<std::size_t>(user_cycles);
   proto.within_act_after = static_cast<std::size_t>(act_after);
   proto.teach_misses = a->has("--teach-misses");
+  proto.template_planes = a->has("--template-planes");
   proto.trigger.plane_relative = !a->has("--plane-absolute");
   std::optional<EmbeddingConfig> embed;
   std::optional<EmbeddingAdaptConfig> embed_adapt;
