@@ -207,6 +207,43 @@ TEST(ProjectionTest, PerformanceScatterIsHalfTheCovarianceOfAlignedDifferences) 
   EXPECT_LT(hc::performance_scatter({performance(40, 1, 0.0), performance(40, 1, 0.0)}).norm(), 1e-15);
 }
 
+TEST(ProjectionTest, APriorCovarianceTurnsThePlaneTowardsItsOwnAxes) {
+  // One performance: a unit circle in coordinates 0 and 1 (variance 0.5 each over whole turns)
+  // and a small wobble in coordinate 2 (amplitude 0.1: variance 0.005), so C = diag(0.5, 0.5,
+  // 0.005), trace 1.005. The prior Q = diag(1, 0, 1) is scaled to that trace: 0.5025 on axes 0, 2.
+  // Blend (1 - w) C + w Q': w = 0.25 gives diag(0.501, 0.375, 0.129): the circle's plane;
+  // w = 0.75 gives diag(0.502, 0.125, 0.378): axes 0 and 2.
+  Eigen::Matrix<double, 9, Eigen::Dynamic> m = Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, 80);
+  for (int i = 0; i < 80; ++i) {
+    const double u = 2.0 * M_PI * i / 40.0;  // two whole turns
+    m(0, i) = std::cos(u);
+    m(1, i) = std::sin(u);
+    m(2, i) = 0.1 * std::sin(2.0 * u);
+  }
+  Eigen::Matrix<double, 9, 9> q = Eigen::Matrix<double, 9, 9>::Zero();
+  q(0, 0) = q(2, 2) = 1.0;
+  const auto share = [](const Eigen::Matrix<double, 2, 9>& p, int a, int b) {  // of span(e_a, e_b)
+    double s = 0.0;
+    for (int r = 0; r < 2; ++r) s += (p(r, a) * p(r, a) + p(r, b) * p(r, b)) / p.row(r).squaredNorm();
+    return s / 2.0;
+  };
+  const auto pca = hc::pca_project_joint({m});
+  EXPECT_EQ(hc::pca_project_joint_prior({m}, q, 0.0).projection.p, pca.projection.p);
+  EXPECT_EQ(hc::pca_project_joint_prior({m}, Eigen::Matrix<double, 9, 9>::Zero(), 0.5).projection.p, pca.projection.p);
+  EXPECT_GT(share(hc::pca_project_joint_prior({m}, q, 0.25).projection.p, 0, 1), 0.999);
+  for (double w : {0.75, 1.0}) {
+    const auto f = hc::pca_project_joint_prior({m}, q, w);
+    EXPECT_GT(share(f.projection.p, 0, 2), 0.999) << w;
+    // The mean, the curve and the spread are the performance's own in the new axes: the curve's
+    // coordinates are (+-cos, +-0.1 sin 2u), so the spread is sqrt(0.5 + 0.005).
+    EXPECT_LT(f.projection.mean.norm(), 1e-12);
+    ASSERT_EQ(f.curves.size(), 1u);
+    ASSERT_EQ(f.curves[0].size(), 80u);
+    for (int i = 0; i < 80; ++i) EXPECT_LT((f.curves[0][static_cast<std::size_t>(i)] - f.projection.project(m.col(i))).norm(), 1e-12);
+    EXPECT_NEAR(f.projection.spread, std::sqrt(0.505), 1e-9) << w;
+  }
+}
+
 TEST(ProjectionTest, ConsistencyDropsTheDirectionThePerformancesDisagreeOn) {
   // Coordinate 2 carries the largest variance (0.08 vs 0.045 per circle axis), but the two
   // performances move it in opposite directions: PCA keeps it, the consistent projection keeps

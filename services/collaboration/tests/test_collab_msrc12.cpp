@@ -730,6 +730,38 @@ TEST(Msrc12Test, TeachingAMissLetsTheLaterRepetitionsOfTheNewWayFire) {
   EXPECT_DOUBLE_EQ(taught->missed_aps[0], s.action_points[4]);
 }
 
+TEST(Msrc12Test, APlanePriorFromOtherPersonsTurnsTheGroupsPlane) {
+  // Authored: upper semicircles of the right hand (coordinates 6, 7); acted: flat arcs below the
+  // line, which the group's own plane (e6, e7) tells apart: nothing fires. Another person performed
+  // gesture 1 in coordinates 6 and 8; with the prior alone (w = 1) the plane is (e6, e8), where an
+  // arc above and one below the line are the same stroke along e6: every acted arc fires. The
+  // author's own library entry (moving e7 and e8, which would keep e7 in the plane) is never used.
+  const auto s = semicircle_sequence(4, 5, 0.3);
+  hc::Msrc12Protocol p;
+  p.templates = 3;
+  const auto plain = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(plain) << plain.error().message;
+  EXPECT_EQ(plain->matched, 0u);
+  auto lib = std::make_shared<hc::Msrc12Library>();
+  hc::Msrc12LibraryEntry other{"01", 1, {}, "P1_other"}, own{"00", 1, {}, "P0_other"};
+  for (int i = 0; i < 45; ++i) {
+    hc::Vec9 v = hc::Vec9::Zero(), w = hc::Vec9::Zero();
+    v(6) = -0.3 * std::cos(M_PI * i / 44.0);
+    v(8) = 0.3 * std::sin(M_PI * i / 44.0);
+    w(7) = std::cos(M_PI * i / 44.0);
+    w(8) = std::sin(M_PI * i / 44.0);
+    other.frames.push_back(v);
+    own.frames.push_back(w);
+  }
+  lib->entries = {other, own};
+  p.library = lib;
+  p.plane_prior_weight = 1.0;
+  const auto turned = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(turned) << turned.error().message;
+  EXPECT_EQ(turned->matched, turned->action_points);
+  EXPECT_EQ(turned->action_points, 5u);
+}
+
 TEST(Msrc12Test, ACompetingGestureVetoesTheFiringsOnItsOwnPerformances) {
   // Authored: upper semicircles (gesture 1). Acted: one more upper one, then five flat arcs below
   // the line, which a loose a (3) lets gesture 1 fire on. The same person authored the flat arc as

@@ -460,7 +460,10 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
   for (const auto& rg : ranges) period += ap[rg.rep] - ap[rg.rep - 1];
   std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> parts;
   for (const auto& rg : ranges) parts.push_back(to_matrix(clip, rg.begin, rg.end));
-  auto fit = pca_project_joint(parts, pr.projection_consistency);
+  auto fit = pr.plane_prior_weight > 0.0 && pr.library
+                 ? pca_project_joint_prior(parts, gesture_prior(*pr.library, author.gesture, author.person),
+                                           pr.plane_prior_weight)
+                 : pca_project_joint(parts, pr.projection_consistency);
   auto& curves = fit.curves;
   double self_score = std::numeric_limits<double>::quiet_NaN(), self_factor = 1.0;
   if (pr.self_target > 0.0) {  // threshold where a held-out authored repetition scores self_target

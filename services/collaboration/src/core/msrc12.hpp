@@ -58,6 +58,10 @@ struct Msrc12Protocol {
   /// Each authored repetition in a plane of its own (its own Algorithm-1 PCA) instead of one PCA
   /// fitted on all of them; library templates stay in the joint plane. Not with teach_misses.
   bool template_planes{false};
+  /// > 0 (with a library): the group's plane from a blend of the authored repetitions' covariance
+  /// and the library's other persons' performances of the gesture (gesture_prior), this weight on
+  /// the latter (pca_project_joint_prior). (0, 1], 0 = off.
+  double plane_prior_weight{0.0};
   std::size_t author_rep{1};      ///< k: which action point of A is authored (>= 1)
   /// Number of authored repetitions k, k+1, ... of A used as trigger templates (>= 1; fewer if A
   /// has fewer). One PCA is fitted on all of them; the detector takes the best-matching one.

@@ -24,6 +24,24 @@ Result<Msrc12Library> build_msrc12_library(const std::vector<const Msrc12Sequenc
   return lib;
 }
 
+Eigen::Matrix<double, 9, 9> gesture_prior(const Msrc12Library& library, int gesture, const std::string& exclude_person) {
+  const auto key = std::make_pair(gesture, exclude_person);
+  if (auto it = library.prior_memo.find(key); it != library.prior_memo.end()) return it->second;
+  Eigen::Matrix<double, 9, 9> q = Eigen::Matrix<double, 9, 9>::Zero();
+  std::size_t n = 0;
+  for (const auto& e : library.entries) {
+    if (e.gesture != gesture || e.person == exclude_person || e.frames.empty()) continue;
+    Vec9 mean = Vec9::Zero();
+    for (const auto& v : e.frames) mean += v;
+    mean /= static_cast<double>(e.frames.size());
+    for (const auto& v : e.frames) q += (v - mean) * (v - mean).transpose();
+    n += e.frames.size();
+  }
+  if (n > 0) q /= static_cast<double>(n);
+  library.prior_memo.emplace(key, q);
+  return q;
+}
+
 namespace {
 
 /// The entry projected, and its length-normalised DTW distance to the nearest own template.

@@ -7,8 +7,12 @@
 /// own templates as extra templates, with a stricter eps. The evaluation builds it from training
 /// persons only and never offers a person their own repetitions, so held-out persons stay unseen.
 
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "core/msrc12.hpp"
 
@@ -23,7 +27,14 @@ struct Msrc12LibraryEntry {
 
 struct Msrc12Library {
   std::vector<Msrc12LibraryEntry> entries;
+  /// gesture_prior memo: (gesture, excluded person) -> covariance (the evaluation is single-threaded).
+  mutable std::map<std::pair<int, std::string>, Eigen::Matrix<double, 9, 9>> prior_memo;
 };
+
+/// The covariance of the library's repetitions of `gesture` by persons other than exclude_person,
+/// each about its own mean (the gesture's shape, not where each person held it): a prior for the
+/// plane of a group (pca_project_joint_prior). Zero when there are none.
+Eigen::Matrix<double, 9, 9> gesture_prior(const Msrc12Library& library, int gesture, const std::string& exclude_person);
 
 /// The authored trigger repetitions (msrc12_template_ranges) of every sequence, body-centred and
 /// in trigger features as evaluate_msrc12_pair makes them. Fails on a feature error.

@@ -98,6 +98,39 @@ JointProjection pca_project_joint(const std::vector<Eigen::Matrix<double, 9, Eig
   return out;
 }
 
+JointProjection pca_project_joint_prior(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts,
+                                        const Eigen::Matrix<double, 9, 9>& prior, double w) {
+  JointProjection out = pca_project_joint(parts);
+  Eigen::Index total = 0;
+  for (const auto& m : parts) total += m.cols();
+  if (!(w > 0.0) || total == 0 || !(prior.trace() > 0.0)) return out;
+  Eigen::Matrix<double, 9, 9> c = Eigen::Matrix<double, 9, 9>::Zero();
+  for (const auto& m : parts) {
+    const Eigen::Matrix<double, 9, Eigen::Dynamic> d = m.colwise() - out.projection.mean;
+    c += d * d.transpose();
+  }
+  c /= static_cast<double>(total);
+  const Eigen::Matrix<double, 9, 9> blend = (1.0 - std::min(w, 1.0)) * c + std::min(w, 1.0) * (c.trace() / prior.trace()) * prior;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(blend);
+  PcaProjection& pr = out.projection;
+  pr.p.row(0) = es.eigenvectors().col(8).transpose();
+  pr.p.row(1) = es.eigenvectors().col(7).transpose();
+  double e0 = 0.0, e1 = 0.0;
+  out.curves.clear();
+  for (const auto& m : parts) {
+    std::vector<Vec2> curve;
+    for (Eigen::Index i = 0; i < m.cols(); ++i) {
+      curve.push_back(pr.project(m.col(i)));
+      e0 += curve.back()(0) * curve.back()(0);
+      e1 += curve.back()(1) * curve.back()(1);
+    }
+    out.curves.push_back(std::move(curve));
+  }
+  pr.eigenvalues = {e0, e1};
+  pr.spread = std::sqrt((e0 + e1) / static_cast<double>(total));
+  return out;
+}
+
 Result<ProjectedGroup> pca_project(const MotionClip& clip, std::size_t begin, std::size_t end) {
   if (clip.empty()) return make_error(ErrorCode::EmptyClip, "cannot project an empty clip");
   if (begin >= end || end > clip.size())

@@ -53,6 +53,14 @@ struct JointProjection {
 JointProjection pca_project_joint(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts,
                                   double consistency = 0.0);
 
+/// The joint projection with its axes taken from a blend of covariances (beyond the paper): the
+/// parts' own covariance C (about their mean) and a prior covariance Q, e.g. other persons'
+/// performances of the gesture, scaled to the same trace: (1 - w) C + w (tr C / tr Q) Q. The mean,
+/// the curves, the eigenvalues and the spread are the parts' own in those axes. w = 0 (or a Q of
+/// zero trace) is pca_project_joint(parts).
+JointProjection pca_project_joint_prior(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts,
+                                        const Eigen::Matrix<double, 9, 9>& prior, double w);
+
 /// Covariance of one performance's deviation from another (S_W above): the mean outer product of
 /// the differences along the optimal 9-D DTW path of every pair, halved. Zero with < 2 parts.
 Eigen::Matrix<double, 9, 9> performance_scatter(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& parts);

@@ -241,7 +241,7 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
     if (auto st = train_embeddings(seqs, train_persons, test_persons, *embed, adapt, within, proto, embed_log); !st)
       return st.error();
   }
-  if (proto.library_templates > 0 || a.has("--tune-library")) {  // from the training persons only
+  if (proto.library_templates > 0 || proto.plane_prior_weight > 0.0 || a.has("--tune-library")) {  // from the training persons only
     auto lib = positions_library(seqs, proto, [&](const Msrc12Sequence& q) { return train_persons.count(q.person) > 0; });
     if (!lib) return lib.error();
     std::cerr << "gesture library: " << (*lib)->entries.size() << " repetitions of " << train_persons.size() << " train persons\n";
