@@ -155,6 +155,9 @@ TEST_F(CollabCliTest, OptionErrorsNameTheOptionAndWriteNoReport) {
   r = run_tool("eval-msrc12 " + d + " --within --consistency 1.5 --report '" + report.string() + "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--consistency"), std::string::npos) << r.output;
+  r = run_tool("eval-msrc12 " + d + " --within --templates 3 --template-planes --teach-misses --report '" + report.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--template-planes needs --templates >= 2 and no --teach-misses"), std::string::npos) << r.output;
   r = run_tool("eval-msrc12 " + d + " --within --trim-keep 0.5 --report '" + report.string() + "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--trim-keep needs --trim-still"), std::string::npos) << r.output;

@@ -317,6 +317,11 @@ int cmd_eval_msrc12(int argc, char** argv) {
               << "): the calibration matches each authored repetition against the others\n";
     return kExitUsage;
   }
+  if (proto.template_planes && (proto.teach_misses || proto.templates < 2)) {
+    std::cerr << "error: option --template-planes needs --templates >= 2 and no --teach-misses (a taught performance "
+                 "joins the group's one plane)\n";
+    return kExitUsage;
+  }
   if (a->get("--trim-keep") && !(proto.template_still_share > 0.0)) {
     std::cerr << "error: option --trim-keep needs --trim-still F > 0 (the rest it measures is within F of the extent)\n";
     return kExitUsage;
