@@ -42,6 +42,7 @@ collaboration:
     max_speedup: 0            # slope constraint: a match at most R x faster than the group; 0 = off, else [1, 10]
     tail_fraction: 0.2        # end gate over the last fraction of the group, [0, 1] (0 = off)
     tail_factor: 1.0          # end gate limit in units of a*spread, (0, 10]
+    spatial_check: 0          # a group with examples fires only on a match within F x its performances' own spread of the nearest, in all 9 coordinates; 0 = off, else (0, 10]
     plane_max_out: 0          # out-of-plane gate: reject a match whose 9-D motion lies this share further outside the group's plane than its authored performances'; 0 = off, else (0, 1]
     expect_max_score: 0       # expected-time acceptance: accept score < S near the authored end time; 0 = off, else (1, 10]
     expect_tolerance: 0.15    # its window, +- this fraction of the authored delay, (0, 0.5]

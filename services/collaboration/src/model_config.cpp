@@ -25,6 +25,9 @@ void read_model_config(config::Reader& cfg, const std::string& prefix, ModelConf
   // Out-of-plane gate (README "Beyond the paper" 20): 0 = off, else reject a match whose motion lies
   // more than this share further outside the group's plane than its authored performances', [0, 1].
   cfg.read(key("plane_max_out"), t.plane_max_out, 0.0, 1.0);
+  // Spatial check (README "Beyond the paper" 21): 0 = off, else a match must lie, in all 9
+  // coordinates, within this factor x the group's performances' own spread of the nearest, [0, 10].
+  cfg.read(key("spatial_check"), t.spatial_check, 0.0, 10.0);
   // Expected-time acceptance (README "Beyond the paper" 13): 0 = off, else in (1, 10].
   cfg.read(key("expect_max_score"), t.expect_max_score, 0.0, 10.0);
   cfg.read(key("expect_tolerance"), t.expect_tolerance, 1e-6, 0.5);

@@ -95,6 +95,30 @@ TEST(BackgroundEvalTest, ErrorsNameTheRobotTheFrameOrTheMissingTrigger) {
       << r.error().message;
 }
 
+TEST(BackgroundEvalTest, WithAnExampleTheSpatialCheckKeepsTheShadowOfTheGestureFromFiring) {
+  // The stream of the out-of-plane test below: the arc while the left hand sweeps 1.5 m, then the
+  // plain arc. The group has one example, the arc 5 % larger: the performances lie about 0.01 m
+  // apart (length-normalised 9-D DTW), the swept arc far more than 3 x that from both, the plain
+  // arc at 0 from the group's own. With trigger.spatial_check 3 only the plain arc fires.
+  auto task = semicircle_arc_task("spatial");
+  auto example = semicircle_frames(1.0, 0);
+  for (auto& v : example) v *= 1.05;
+  ASSERT_TRUE(task.robots[0].add_example(0, example, task.clip.rate_hz));
+  auto sweep = semicircle_frames(1.0, 40);
+  for (std::size_t i = 0; i < sweep.size(); ++i)
+    sweep[i](3) = 1.5 * std::clamp((static_cast<double>(i) - 40.0) / 59.0, 0.0, 1.0);
+  const auto stream = stream_of({sweep, semicircle_frames(1.0, 40)});
+  const auto off = hc::evaluate_background(task, "arm", stream, {});
+  ASSERT_TRUE(off) << off.error().message;
+  ASSERT_EQ(off->groups[0].firings.size(), 2u);
+  hc::ModelConfig checked;
+  checked.trigger.spatial_check = 3.0;
+  const auto on = hc::evaluate_background(task, "arm", stream, checked);
+  ASSERT_TRUE(on) << on.error().message;
+  ASSERT_EQ(on->groups[0].firings.size(), 1u) << "only the plain arc";
+  EXPECT_NEAR(on->groups[0].firings[0], (140.0 + 99.0) / 90.0, 0.2);
+}
+
 TEST(BackgroundEvalTest, AMotionWhoseShadowOnThePlaneIsTheGestureFiresOnlyWithoutTheOutOfPlaneGate) {
   // The arc's plane is the right hand's x-y (its authored performance lies in it: reference 0).
   // The stream performs the arc while the left hand sweeps 1.5 m sideways: about 0.7 of its motion

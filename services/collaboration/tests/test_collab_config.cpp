@@ -107,6 +107,16 @@ TEST(ModelConfigTest, ConfirmScoreReferenceIsReadAndRangeChecked) {
   EXPECT_NE(bad.status.error().message.find("collaboration.model.confirm_score_ref"), std::string::npos) << bad.status.error().message;
 }
 
+TEST(ModelConfigTest, SpatialCheckIsReadAndRangeChecked) {
+  const auto r = read_yaml("collaboration:\n  model:\n    spatial_check: 4\n");
+  ASSERT_TRUE(r.status) << r.status.error().message;
+  EXPECT_DOUBLE_EQ(r.model.trigger.spatial_check, 4.0);
+  EXPECT_DOUBLE_EQ(read_yaml("collaboration:\n  model: {}\n").model.trigger.spatial_check, 0.0);  // off
+  const auto bad = read_yaml("collaboration:\n  model:\n    spatial_check: 11\n");
+  ASSERT_FALSE(bad.status);
+  EXPECT_NE(bad.status.error().message.find("collaboration.model.spatial_check"), std::string::npos) << bad.status.error().message;
+}
+
 TEST(ModelConfigTest, OutOfPlaneGateIsReadAndRangeChecked) {
   const auto r = read_yaml("collaboration:\n  model:\n    plane_max_out: 0.3\n");
   ASSERT_TRUE(r.status) << r.status.error().message;

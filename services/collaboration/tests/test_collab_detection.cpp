@@ -338,6 +338,36 @@ TEST(MultiTemplateTest, ATemplateInItsOwnPlaneScoresAsADetectorBuiltOnThatPlane)
   }
 }
 
+TEST(MultiTemplateTest, TheSpatialReferenceIsHowFarThePerformancesLieFromOneAnother) {
+  // Two 9-D performances 0.1 apart in coordinate 8 all along (10 samples): the DTW path is the
+  // diagonal, cost 10 x 0.1, normalised by 10 + 10: 0.05. A third one, 0.3 from the first: its
+  // nearest sibling is the second (0.2 away, 0.1), so the reference becomes 0.1.
+  std::vector<hc::Vec9> p0, p1, p2;
+  for (int i = 0; i < 10; ++i) {
+    hc::Vec9 v = hc::Vec9::Zero();
+    v(6) = 0.05 * i;
+    p0.push_back(v);
+    v(8) = 0.1;
+    p1.push_back(v);
+    v(8) = 0.3;
+    p2.push_back(v);
+  }
+  hc::TriggerConfig c = exact_config();
+  hc::TriggerDetector det(first_two(), std::vector<hc::Vec2>{{0, 0}, {1, 0}, {2, 0}}, c, 10.0);
+  det.set_spatial_check({p0, p1}, 2.0);
+  EXPECT_NEAR(det.spatial_reference(), 0.05, 1e-12);
+  det.set_spatial_check({p0, p1, p2}, 2.0);
+  EXPECT_NEAR(det.spatial_reference(), 0.1, 1e-12);
+  det.set_spatial_check({p0}, 2.0);  // one performance: nothing to compare, off
+  EXPECT_EQ(det.spatial_reference(), 0.0);
+  det.set_spatial_check({p0, p1}, 0.0);  // factor 0: off
+  EXPECT_EQ(det.spatial_reference(), 0.0);
+  expect_validation_errors(exact_config(), {
+      {&hc::TriggerConfig::spatial_check, -1.0, "trigger.spatial_check must be 0 (off) or in (0, 10]"},
+      {&hc::TriggerConfig::spatial_check, 10.5, "trigger.spatial_check must be 0 (off) or in (0, 10]"},
+  });
+}
+
 TEST(MultiTemplateTest, ScoresAreNormalisedByEachTemplatesThreshold) {
   // Stream (i, 0.3), i = 0..5. Six-frame template (i, 0): every local cost is 0.3, d = 1.8, eps = 3,
   // score 0.6. Three-frame template (3..5, 0.7): local costs >= 0.4, d = 1.2, eps = 1.5, score 0.8.

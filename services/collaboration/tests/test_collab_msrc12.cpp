@@ -762,6 +762,46 @@ TEST(Msrc12Test, APlanePriorFromOtherPersonsTurnsTheGroupsPlane) {
   EXPECT_EQ(turned->action_points, 5u);
 }
 
+TEST(Msrc12Test, TheSpatialCheckVetoesAFiringWhoseMotionLeavesThePlane) {
+  // Seven upper semicircles of the right hand (coordinates 6, 7; radii 0.30, 0.31, 0.29, 0.30,
+  // then 0.30 three times), as semicircle_sequence draws them; the last two also swing the hand
+  // 0.5 m forward (coordinate 8), which the group's plane (e6, e7) cannot see: all three acted
+  // repetitions fire. In 9-D the two forward swings are far from every authored repetition
+  // (further than 2 x the authored ones are from their nearest sibling), so the check keeps them
+  // from becoming candidates: they never fire.
+  hc::Msrc12Sequence s{"P0_synthetic", 1, "00", {}, {}};
+  s.clip.rate_hz = 30.0;
+  const double radius[] = {0.30, 0.31, 0.29, 0.30, 0.30, 0.30, 0.30};
+  int k = 0;
+  for (int rep = 0; rep < 7; ++rep)
+    for (int i = 0; i < 60; ++i, ++k) {
+      const double u = std::min(1.0, i / 44.0);
+      hc::Vec9 v = hc::Vec9::Zero();
+      v(6) = -radius[rep] * std::cos(M_PI * u);
+      v(7) = radius[rep] * std::sin(M_PI * u);
+      if (rep >= 5) v(8) = 0.5 * std::sin(M_PI * u);
+      s.clip.frames.push_back({k / 30.0, v});
+      if (i == 44) s.action_points.push_back(k / 30.0);
+    }
+  hc::Msrc12Protocol p;
+  p.templates = 3;
+  const auto plain = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(plain) << plain.error().message;
+  EXPECT_EQ(plain->action_points, 3u);
+  EXPECT_EQ(plain->matched, 3u);
+  EXPECT_EQ(plain->spatial_vetoes, 0u);
+  EXPECT_EQ(plain->spatial_reference, 0.0);  // off
+  p.trigger.spatial_check = 2.0;
+  const auto checked = hc::evaluate_msrc12_within(s, p);
+  ASSERT_TRUE(checked) << checked.error().message;
+  EXPECT_GT(checked->spatial_reference, 0.0);
+  EXPECT_EQ(checked->matched, 1u);
+  EXPECT_GE(checked->spatial_vetoes, 2u);  // candidate matches rejected: every frame of both swings' ends
+  ASSERT_EQ(checked->missed_aps.size(), 2u);
+  EXPECT_DOUBLE_EQ(checked->missed_aps[0], s.action_points[5]);
+  EXPECT_EQ(checked->false_detections, 0u);
+}
+
 TEST(Msrc12Test, ACompetingGestureVetoesTheFiringsOnItsOwnPerformances) {
   // Authored: upper semicircles (gesture 1). Acted: one more upper one, then five flat arcs below
   // the line, which a loose a (3) lets gesture 1 fire on. The same person authored the flat arc as

@@ -506,6 +506,15 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
     }
     for (auto& c : motions) d->add_template(std::move(c), 1.0);
     if (pr.trigger.expect_max_score > 0.0) d->expect(period / static_cast<double>(ranges.size()), anchor);
+    if (pr.trigger.spatial_check > 0.0) {  // the authored repetitions, unprojected
+      std::vector<std::vector<Vec9>> performances;
+      for (const auto& m : parts) {
+        std::vector<Vec9> c(static_cast<std::size_t>(m.cols()));
+        for (Eigen::Index i = 0; i < m.cols(); ++i) c[static_cast<std::size_t>(i)] = m.col(i);
+        performances.push_back(std::move(c));
+      }
+      d->set_spatial_check(std::move(performances), pr.trigger.spatial_check);
+    }
     if (pr.trigger.plane_max_out > 0.0) {  // the authored repetitions' own out-of-plane share
       double ref = 0.0;
       for (const auto& part : parts) ref = std::max(ref, off_plane_share(used.projection, part));
@@ -525,6 +534,7 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
   r.self_score = self_score;
   r.self_factor = self_factor;
   r.plane_reference = det->plane_reference();
+  r.spatial_reference = det->spatial_reference();
   auto rivals = pr.rivals && pr.rival_ratio > 0.0 ? rival_detectors(*pr.rivals, author, act, pr, clip.rate_hz)
                                                   : std::vector<std::unique_ptr<TriggerDetector>>{};
   r.rival_gestures = rivals.size();
@@ -586,6 +596,7 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
       const bool learn = m && m->ended_in_search && score > kTeachMinScore;
       if (learn) {
         parts.push_back(to_matrix(act_trigger, from + m->begin, from + m->end));
+        r.spatial_vetoes += det->spatial_rejections();
         det = build(pca_project_joint(parts, pr.projection_consistency), act_trigger.frames[from + m->end - 1].t);
       }
       r.taught.push_back(f.t);
@@ -594,6 +605,7 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
     }
   }
   r.update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+  r.spatial_vetoes += det->spatial_rejections();
   match_msrc12_detections(fired, act.action_points, pr.window_s, r);
   r.detections = fired;
   r.action_point_times = act.action_points;

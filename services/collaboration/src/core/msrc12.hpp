@@ -211,6 +211,8 @@ struct Msrc12PairResult {
   std::vector<double> detection_scores; ///< Detection::score of each firing, same order
   std::vector<double> detection_off_plane; ///< Detection::off_plane of each firing (NaN: gate off)
   std::size_t rival_vetoes{0};          ///< firings vetoed by a competing gesture (rival_ratio)
+  std::size_t spatial_vetoes{0};        ///< candidate matches the 9-D check rejected (trigger.spatial_check)
+  double spatial_reference{0.0};        ///< that check's reference distance (0 when off)
   std::size_t rival_gestures{0};        ///< competing gestures run beside the group
   double plane_reference{0.0};          ///< the authored repetitions' out-of-plane share (gate on)
   /// Diagnostics of each action point that no firing matched: its time, the lowest detector

@@ -43,6 +43,8 @@ Status validate(const TriggerConfig& cfg) {
   for (double sc : cfg.time_scales)
     if (!(sc >= 0.25) || sc > 4.0)
       return make_error(ErrorCode::InvalidArgument, "trigger.time_scales: each scale must be in [0.25, 4]");
+  if (!(cfg.spatial_check >= 0.0 && cfg.spatial_check <= 10.0))
+    return make_error(ErrorCode::InvalidArgument, "trigger.spatial_check must be 0 (off) or in (0, 10]");
   if (!(cfg.plane_max_out >= 0.0 && cfg.plane_max_out <= 1.0))
     return make_error(ErrorCode::InvalidArgument, "trigger.plane_max_out must be 0 (off) or in (0, 1]");
   if (cfg.adapt_max < 0 || cfg.adapt_max > 10)
@@ -315,6 +317,33 @@ void TriggerDetector::add_template(PcaProjection projection, std::vector<Vec2> c
   ++authored_;
 }
 
+void TriggerDetector::set_spatial_check(std::vector<std::vector<Vec9>> performances, double factor) {
+  spatial_.clear();
+  spatial_ref_ = 0.0;
+  if (!(factor > 0.0) || performances.size() < 2) return;
+  for (std::size_t j = 0; j < performances.size(); ++j) {
+    double nearest = kInf;
+    for (std::size_t q = 0; q < performances.size(); ++q)
+      if (q != j && !performances[j].empty() && !performances[q].empty())
+        nearest = std::min(nearest, dtw_distance(performances[j], performances[q]) /
+                                        static_cast<double>(performances[j].size() + performances[q].size()));
+    if (std::isfinite(nearest)) spatial_ref_ = std::max(spatial_ref_, nearest);
+  }
+  spatial_ = std::move(performances);
+  spatial_factor_ = factor;
+}
+
+bool TriggerDetector::spatial_ok(std::int64_t start, std::int64_t end) const {
+  if (spatial_.empty()) return true;
+  const auto e = std::clamp<std::int64_t>(end, 0, static_cast<std::int64_t>(frames9_.size()) - 1);
+  const auto b = std::clamp<std::int64_t>(start, 0, e);
+  const std::vector<Vec9> stretch(frames9_.begin() + b, frames9_.begin() + e + 1);
+  double nearest = kInf;
+  for (const auto& c : spatial_)
+    if (!c.empty()) nearest = std::min(nearest, dtw_distance(stretch, c) / static_cast<double>(stretch.size() + c.size()));
+  return nearest <= spatial_factor_ * spatial_ref_;
+}
+
 void TriggerDetector::clear_adapted() {
   templates_.erase(templates_.begin() + static_cast<std::ptrdiff_t>(authored_), templates_.end());
   adapt_next_ = 0;
@@ -359,6 +388,7 @@ void TriggerDetector::reset() {
   for (auto& tp : templates_) tp.spring.reset();
   times_.clear();
   frames_.clear();
+  frames9_.clear();
   velocities_.clear();
   cum_out_.clear();
   cum_all_.clear();
@@ -400,6 +430,7 @@ double TriggerDetector::off_plane_fraction(std::int64_t start, std::int64_t end)
 
 std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   times_.push_back(t);
+  if (!spatial_.empty()) frames9_.push_back(v);
   if (cfg_.plane_max_out > 0.0) track_plane(v);
   const Vec2 x = proj_.project(v);
   if (cfg_.adapt_max > 0 || cfg_.verify_max_score > 0.0 || cfg_.rearm_overlap > 0.0) frames_.push_back(x);
@@ -485,7 +516,12 @@ std::optional<Detection> TriggerDetector::decide(double t) {
     best_k = k;
   }
   if (best <= gated_score) last_gate_ = Gate::None;
-  if (best < level && (!cand_ || best < (1.0 - cfg_.confirm_min_gain) * cand_score_) && t >= rearm_until_) {
+  bool take = best < level && (!cand_ || best < (1.0 - cfg_.confirm_min_gain) * cand_score_) && t >= rearm_until_;
+  if (take && !spatial_ok(templates_[best_k].spring.match_start(), templates_[best_k].spring.now())) {
+    take = false;  // the match is the gesture's shadow on the plane, not the gesture
+    ++spatial_rejections_;
+  }
+  if (take) {
     const auto& sp = templates_[best_k].spring;
     cand_ = Detection{t, t, times_[static_cast<std::size_t>(sp.match_start())], sp.distance(), best};
     cand_score_ = best;

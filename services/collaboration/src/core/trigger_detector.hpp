@@ -51,6 +51,10 @@ struct TriggerConfig {
   /// Slope constraint on the SPRING path: no stretch of the match may be more than this many times
   /// faster than the template (an integer r consumes <= r template samples per frame). 0 = off.
   int max_speedup{0};  ///< 0 or [1, 10]
+  /// > 0: the spatial check (set_spatial_check, with the group's performances when it has >= 2):
+  /// a match is a candidate only if, in all 9 coordinates, it lies within this factor x the
+  /// performances' own nearest-sibling distance of the nearest one. 0 = off; (0, 10].
+  double spatial_check{0.0};
   /// End gate: the last tail_fraction of the group must match with a mean local cost below
   /// tail_factor * (eps / n). Stops early firing when only the gesture's end is missing. 0 = off.
   double tail_fraction{0.2};  ///< [0, 1]
@@ -214,6 +218,14 @@ class TriggerDetector {
   /// Out-of-plane gate, relative: the share of the authored repetitions' own motion outside the
   /// plane (off_plane_share of each, the largest), which a match may exceed by plane_max_out.
   void set_plane_reference(double share) { plane_ref_ = std::clamp(share, 0.0, 1.0); }
+  /// Spatial check (beyond the paper): a match becomes a candidate only if its stretch, in all 9
+  /// coordinates, lies within factor x the reference of the nearest of `performances` (the
+  /// authored repetitions, 9-D, unprojected), by length-normalised DTW. The reference is how far
+  /// the performances lie from one another: the largest distance of one to its nearest sibling.
+  /// Needs >= 2 performances; factor <= 0 turns it off. Call before the first push.
+  void set_spatial_check(std::vector<std::vector<Vec9>> performances, double factor);
+  double spatial_reference() const { return spatial_ref_; }
+  std::size_t spatial_rejections() const { return spatial_rejections_; }
   double plane_reference() const { return plane_ref_; }
   /// Re-arms: forgets the stream and any candidate (adapted templates are kept).
   void reset();
@@ -304,6 +316,11 @@ class TriggerDetector {
     Vec2 x{Vec2::Zero()}, dx{Vec2::Zero()};  // the current frame in this plane
   };
   std::vector<Plane> planes_;
+  std::vector<std::vector<Vec9>> spatial_;  // set_spatial_check: the performances (empty: off)
+  double spatial_factor_{0.0}, spatial_ref_{0.0};
+  std::size_t spatial_rejections_{0};
+  std::vector<Vec9> frames9_;  // spatial check on: the 9-D frames since reset
+  bool spatial_ok(std::int64_t start, std::int64_t end) const;
   double last_d_{0.0}, last_score_{0.0};
   ScoreBaseline baseline_;          // relative acceptance: recent scores (kept across re-arms)
   std::size_t baseline_min_{0};     // samples needed before the baseline is used

@@ -13,7 +13,8 @@ namespace hrc::collaboration::cli {
 
 const std::vector<std::string> kModelValueFlags = {"--a", "--confirm", "--threshold", "--sync-complete", "--progress-smooth",
                                                    "--velocity", "--max-speedup", "--adapt", "--adapt-confidence", "--expect", "--expect-tolerance",
-                                                   "--max-gap", "--max-bridge", "--gap-policy", "--confirm-score", "--plane-max"};
+                                                   "--max-gap", "--max-bridge", "--gap-policy", "--confirm-score", "--plane-max",
+                                                   "--spatial-check"};
 const std::vector<std::string> kModelSwitchFlags = {"--no-monotonic", "--spring-confirm", "--no-lookahead"};
 const char* kModelFlagsHelp =
     "  --a X               trigger threshold coefficient, eps = a*n*spread (default see README), (0, 100]\n"
@@ -29,6 +30,8 @@ const char* kModelFlagsHelp =
     "  --max-speedup R     slope constraint: a match at most R x faster than the group (0 = off), [0, 10]\n"
     "  --plane-max F       out-of-plane gate: reject a match whose 9-D motion lies F further outside the\n"
     "                      group's plane than its authored performances' (0 = off), [0, 1]\n"
+    "  --spatial-check F   a group with examples fires only on a match that lies, in all 9 coordinates,\n"
+    "                      within F x its performances' own spread of the nearest one (0 = off), [0, 10]\n"
     "  --adapt M           online template adaptation: keep up to M fired matches as extra templates (0 = off), [0, 10]\n"
     "  --adapt-confidence C  adopt a fired match only if its score d / eps <= C, (0, 1]\n"
     "  --expect S          expected-time acceptance: also accept a match with score in [1, S) that ends within\n"
@@ -140,6 +143,9 @@ Result<ModelConfig> model_config_from(const Args& a, ModelConfig cfg) {
   auto pm = number_flag(a, "--plane-max", cfg.trigger.plane_max_out, 0.0, 1.0);
   if (!pm) return pm.error();
   cfg.trigger.plane_max_out = *pm;
+  auto sc9 = number_flag(a, "--spatial-check", cfg.trigger.spatial_check, 0.0, 10.0);
+  if (!sc9) return sc9.error();
+  cfg.trigger.spatial_check = *sc9;
   auto am = number_flag(a, "--adapt", cfg.trigger.adapt_max, 0.0, 10.0);
   if (!am) return am.error();
   cfg.trigger.adapt_max = static_cast<int>(*am);
@@ -185,7 +191,7 @@ nlohmann::json to_json(const ModelConfig& c) {
           {"confirm_s", c.trigger.confirm_s}, {"confirm_score_ref", c.trigger.confirm_score_ref},
           {"min_duration_ratio", c.trigger.min_duration_ratio},
           {"max_duration_ratio", c.trigger.max_duration_ratio},
-          {"max_speedup", c.trigger.max_speedup}, {"plane_max_out", c.trigger.plane_max_out}, {"velocity_weight", c.trigger.velocity_weight},
+          {"max_speedup", c.trigger.max_speedup}, {"plane_max_out", c.trigger.plane_max_out}, {"spatial_check", c.trigger.spatial_check}, {"velocity_weight", c.trigger.velocity_weight},
           {"adapt_max", c.trigger.adapt_max}, {"adapt_confidence", c.trigger.adapt_confidence},
           {"expect_max_score", c.trigger.expect_max_score}, {"expect_tolerance", c.trigger.expect_tolerance},
           {"sync_complete", c.sync_complete},

@@ -417,7 +417,7 @@ Result<FoldRun> evaluate_fold(const Args& a, const std::filesystem::path& dir, c
     for (const auto& r : rs)
       per_pair.push_back({{"author", r.author}, {"act", r.act}, {"action_points", r.action_points},
                           {"matched", r.matched}, {"false_detections", r.false_detections},
-                          {"detections_s", r.detections}, {"detection_scores", r.detection_scores}, {"detection_off_plane", r.detection_off_plane}, {"plane_reference", r.plane_reference}, {"rival_vetoes", r.rival_vetoes}, {"rival_gestures", r.rival_gestures}, {"missed_s", r.missed_aps},
+                          {"detections_s", r.detections}, {"detection_scores", r.detection_scores}, {"detection_off_plane", r.detection_off_plane}, {"plane_reference", r.plane_reference}, {"rival_vetoes", r.rival_vetoes}, {"spatial_vetoes", r.spatial_vetoes}, {"spatial_reference", r.spatial_reference}, {"rival_gestures", r.rival_gestures}, {"missed_s", r.missed_aps},
                           {"missed_min_score", r.missed_min_score}, {"missed_nearest_firing_s", r.missed_nearest_firing_s},
                           {"missed_end_gate_frames", r.missed_gate_tail}, {"missed_too_short_frames", r.missed_gate_short},
                           {"false_s", r.false_firings}, {"false_nearest_ap_s", r.false_nearest_ap_s},
