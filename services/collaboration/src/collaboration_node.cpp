@@ -597,6 +597,7 @@ void CollaborationNode::publish_trigger_scores(double t) {
                : due->gate == Gate::TooShort ? msg::TriggerGate::TRIGGER_GATE_TOO_SHORT
                : due->gate == Gate::TooLong  ? msg::TriggerGate::TRIGGER_GATE_TOO_LONG
                : due->gate == Gate::OffPlane ? msg::TriggerGate::TRIGGER_GATE_OFF_PLANE
+               : due->gate == Gate::Spatial  ? msg::TriggerGate::TRIGGER_GATE_SPATIAL
                                              : msg::TriggerGate::TRIGGER_GATE_NONE;
     if (score_pub_->publish(out)) count_out();
   }

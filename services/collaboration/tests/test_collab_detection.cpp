@@ -362,6 +362,25 @@ TEST(MultiTemplateTest, TheSpatialReferenceIsHowFarThePerformancesLieFromOneAnot
   EXPECT_EQ(det.spatial_reference(), 0.0);
   det.set_spatial_check({p0, p1}, 0.0);  // factor 0: off
   EXPECT_EQ(det.spatial_reference(), 0.0);
+  // Performances q0 (the curve in coordinates 0, 1) and q1 (0.1 off in coordinate 8). A stream that
+  // matches the curve exactly in the plane fires when it also lies where the performances do, and
+  // never when it is 1 m off in coordinate 8 (0.45 from q1, above 2 x 0.05); that match is
+  // reported as the spatial gate's.
+  const std::vector<hc::Vec9> q0{at(0, 0), at(1, 0), at(2, 0)};
+  std::vector<hc::Vec9> q1 = q0;
+  for (auto& v : q1) v(8) = 0.1;  // reference 3 x 0.1 / 6 = 0.05
+  for (double off : {0.0, 1.0}) {
+    hc::TriggerDetector checked(first_two(), std::vector<hc::Vec2>{{0, 0}, {1, 0}, {2, 0}}, c, 10.0);
+    checked.set_spatial_check({q0, q1}, 2.0);
+    EXPECT_NEAR(checked.spatial_reference(), 0.05, 1e-12);
+    std::vector<hc::Vec9> s{at(10, 10), q0[0], q0[1], q0[2]};
+    for (std::size_t i = 1; i < s.size(); ++i) s[i](8) = off;
+    bool fired = false;
+    for (std::size_t i = 0; i < s.size(); ++i) fired = checked.push(0.1 * static_cast<double>(i), s[i]).has_value() || fired;
+    EXPECT_EQ(fired, off == 0.0) << off;
+    EXPECT_EQ(checked.last_gate() == hc::TriggerDetector::Gate::Spatial, off != 0.0) << off;
+    if (off != 0.0) { EXPECT_GT(checked.spatial_rejections(), 0u); }  // the clean stream's partial matches may be too
+  }
   expect_validation_errors(exact_config(), {
       {&hc::TriggerConfig::spatial_check, -1.0, "trigger.spatial_check must be 0 (off) or in (0, 10]"},
       {&hc::TriggerConfig::spatial_check, 10.5, "trigger.spatial_check must be 0 (off) or in (0, 10]"},

@@ -7,7 +7,7 @@ namespace hrc::collaboration::client {
 
 struct GateText {
   const char* phrase;  ///< appended to a score for people: ", but ..." ("" when no gate rejected it)
-  const char* name;    ///< for JSON: none, end, too_short, too_long, off_plane
+  const char* name;    ///< for JSON: none, end, too_short, too_long, off_plane, spatial
 };
 
 inline GateText gate_text(hrc_collaboration::msg::TriggerGate g) {
@@ -17,6 +17,7 @@ inline GateText gate_text(hrc_collaboration::msg::TriggerGate g) {
     case G::TRIGGER_GATE_TOO_SHORT: return {", but too short for the gesture", "too_short"};
     case G::TRIGGER_GATE_TOO_LONG: return {", but too long for the gesture", "too_long"};
     case G::TRIGGER_GATE_OFF_PLANE: return {", but it moves across the gesture's plane", "off_plane"};
+    case G::TRIGGER_GATE_SPATIAL: return {", but in 3-D it is unlike the gesture's performances", "spatial"};
     default: return {"", "none"};
   }
 }

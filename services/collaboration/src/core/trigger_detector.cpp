@@ -520,6 +520,7 @@ std::optional<Detection> TriggerDetector::decide(double t) {
   if (take && !spatial_ok(templates_[best_k].spring.match_start(), templates_[best_k].spring.now())) {
     take = false;  // the match is the gesture's shadow on the plane, not the gesture
     ++spatial_rejections_;
+    last_gate_ = Gate::Spatial;
   }
   if (take) {
     const auto& sp = templates_[best_k].spring;

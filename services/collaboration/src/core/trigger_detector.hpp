@@ -260,7 +260,7 @@ class TriggerDetector {
   double last_acceptance() const { return last_accept_; }
   /// Diagnostics: why the lowest-scoring template below threshold was not admissible at the last
   /// push (None: it was, or no template was below 1).
-  enum class Gate { None, Tail, TooShort, TooLong, OffPlane };
+  enum class Gate { None, Tail, TooShort, TooLong, OffPlane, Spatial };
   Gate last_gate() const { return last_gate_; }
   /// Template that produced the candidate or the last detection.
   std::size_t best_template() const { return cand_template_; }
