@@ -22,6 +22,27 @@ hc::MotionClip stream_of(const std::vector<std::vector<hc::Vec9>>& parts) {
   return c;
 }
 
+/// The arc while the left hand sweeps 1.5 m sideways (its shadow on the arc's plane is the arc),
+/// then the plain arc.
+hc::MotionClip swept_then_plain_arc() {
+  auto sweep = semicircle_frames(1.0, 40);
+  for (std::size_t i = 0; i < sweep.size(); ++i)
+    sweep[i](3) = 1.5 * std::clamp((static_cast<double>(i) - 40.0) / 59.0, 0.0, 1.0);
+  return stream_of({sweep, semicircle_frames(1.0, 40)});
+}
+
+/// On swept_then_plain_arc: both arcs fire with the default model, only the plain one with `cfg`.
+void expect_only_the_plain_arc_fires_with(const hc::AuthoredTask& task, const hc::ModelConfig& cfg) {
+  const auto stream = swept_then_plain_arc();
+  const auto off = hc::evaluate_background(task, "arm", stream, {});
+  ASSERT_TRUE(off) << off.error().message;
+  ASSERT_EQ(off->groups[0].firings.size(), 2u);
+  const auto on = hc::evaluate_background(task, "arm", stream, cfg);
+  ASSERT_TRUE(on) << on.error().message;
+  ASSERT_EQ(on->groups[0].firings.size(), 1u) << "only the plain arc";
+  EXPECT_NEAR(on->groups[0].firings[0], (140.0 + 99.0) / 90.0, 0.2);
+}
+
 }  // namespace
 
 TEST(BackgroundEvalTest, TheGroupFiresAtEachPerformanceOfItsGestureAndNowhereElse) {
@@ -104,19 +125,9 @@ TEST(BackgroundEvalTest, WithAnExampleTheSpatialCheckKeepsTheShadowOfTheGestureF
   auto example = semicircle_frames(1.0, 0);
   for (auto& v : example) v *= 1.05;
   ASSERT_TRUE(task.robots[0].add_example(0, example, task.clip.rate_hz));
-  auto sweep = semicircle_frames(1.0, 40);
-  for (std::size_t i = 0; i < sweep.size(); ++i)
-    sweep[i](3) = 1.5 * std::clamp((static_cast<double>(i) - 40.0) / 59.0, 0.0, 1.0);
-  const auto stream = stream_of({sweep, semicircle_frames(1.0, 40)});
-  const auto off = hc::evaluate_background(task, "arm", stream, {});
-  ASSERT_TRUE(off) << off.error().message;
-  ASSERT_EQ(off->groups[0].firings.size(), 2u);
   hc::ModelConfig checked;
   checked.trigger.spatial_check = 3.0;
-  const auto on = hc::evaluate_background(task, "arm", stream, checked);
-  ASSERT_TRUE(on) << on.error().message;
-  ASSERT_EQ(on->groups[0].firings.size(), 1u) << "only the plain arc";
-  EXPECT_NEAR(on->groups[0].firings[0], (140.0 + 99.0) / 90.0, 0.2);
+  expect_only_the_plain_arc_fires_with(task, checked);
 }
 
 TEST(BackgroundEvalTest, AMotionWhoseShadowOnThePlaneIsTheGestureFiresOnlyWithoutTheOutOfPlaneGate) {
@@ -124,18 +135,7 @@ TEST(BackgroundEvalTest, AMotionWhoseShadowOnThePlaneIsTheGestureFiresOnlyWithou
   // The stream performs the arc while the left hand sweeps 1.5 m sideways: about 0.7 of its motion
   // lies across the plane. The paper's detector sees only the plane's shadow and fires; with the
   // gate at 0.3 (ModelConfig trigger.plane_max_out) the model does not, and the plain arc still fires.
-  const auto task = semicircle_arc_task("background");
-  auto sweep = semicircle_frames(1.0, 40);
-  for (std::size_t i = 0; i < sweep.size(); ++i)
-    sweep[i](3) = 1.5 * std::clamp((static_cast<double>(i) - 40.0) / 59.0, 0.0, 1.0);
-  const auto stream = stream_of({sweep, semicircle_frames(1.0, 40)});
-  const auto off = hc::evaluate_background(task, "arm", stream, {});
-  ASSERT_TRUE(off) << off.error().message;
-  ASSERT_EQ(off->groups[0].firings.size(), 2u);
   hc::ModelConfig gated;
   gated.trigger.plane_max_out = 0.3;
-  const auto on = hc::evaluate_background(task, "arm", stream, gated);
-  ASSERT_TRUE(on) << on.error().message;
-  ASSERT_EQ(on->groups[0].firings.size(), 1u) << "only the plain arc";
-  EXPECT_NEAR(on->groups[0].firings[0], (140.0 + 99.0) / 90.0, 0.2);
+  expect_only_the_plain_arc_fires_with(semicircle_arc_task("background"), gated);
 }

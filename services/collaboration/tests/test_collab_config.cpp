@@ -22,6 +22,20 @@ Read read_yaml(const std::string& yaml, const std::vector<std::string>& override
   return out;
 }
 
+/// collaboration.model.<key>: `good` reads as `value`, absent reads as 0 (off), `bad` is refused
+/// with a message naming the key.
+void expect_off_by_default_and_range_checked(const std::string& key, const std::string& good, double value,
+                                             const std::string& bad, double hc::TriggerConfig::*field) {
+  const auto r = read_yaml("collaboration:\n  model:\n    " + key + ": " + good + "\n");
+  ASSERT_TRUE(r.status) << r.status.error().message;
+  EXPECT_DOUBLE_EQ(r.model.trigger.*field, value);
+  EXPECT_DOUBLE_EQ(read_yaml("collaboration:\n  model: {}\n").model.trigger.*field, 0.0);
+  const auto refused = read_yaml("collaboration:\n  model:\n    " + key + ": " + bad + "\n");
+  ASSERT_FALSE(refused.status);
+  EXPECT_NE(refused.status.error().message.find("collaboration.model." + key), std::string::npos)
+      << refused.status.error().message;
+}
+
 }  // namespace
 
 TEST(ModelConfigTest, ReadsEveryTriggerKeyIncludingMaxSpeedup) {
@@ -98,32 +112,14 @@ TEST(ModelConfigTest, TrackingLossKeysAreReadAndTheRawPolicyIsNotOffered) {
 }
 
 TEST(ModelConfigTest, ConfirmScoreReferenceIsReadAndRangeChecked) {
-  const auto r = read_yaml("collaboration:\n  model:\n    confirm_score_ref: 0.8\n");
-  ASSERT_TRUE(r.status) << r.status.error().message;
-  EXPECT_DOUBLE_EQ(r.model.trigger.confirm_score_ref, 0.8);
-  EXPECT_DOUBLE_EQ(read_yaml("collaboration:\n  model: {}\n").model.trigger.confirm_score_ref, 0.0);  // off
-  const auto bad = read_yaml("collaboration:\n  model:\n    confirm_score_ref: 1.5\n");
-  ASSERT_FALSE(bad.status);
-  EXPECT_NE(bad.status.error().message.find("collaboration.model.confirm_score_ref"), std::string::npos) << bad.status.error().message;
+  expect_off_by_default_and_range_checked("confirm_score_ref", "0.8", 0.8, "1.5", &hc::TriggerConfig::confirm_score_ref);
 }
 
 TEST(ModelConfigTest, SpatialCheckIsReadAndRangeChecked) {
-  const auto r = read_yaml("collaboration:\n  model:\n    spatial_check: 4\n");
-  ASSERT_TRUE(r.status) << r.status.error().message;
-  EXPECT_DOUBLE_EQ(r.model.trigger.spatial_check, 4.0);
-  EXPECT_DOUBLE_EQ(read_yaml("collaboration:\n  model: {}\n").model.trigger.spatial_check, 0.0);  // off
-  const auto bad = read_yaml("collaboration:\n  model:\n    spatial_check: 11\n");
-  ASSERT_FALSE(bad.status);
-  EXPECT_NE(bad.status.error().message.find("collaboration.model.spatial_check"), std::string::npos) << bad.status.error().message;
+  expect_off_by_default_and_range_checked("spatial_check", "4", 4.0, "11", &hc::TriggerConfig::spatial_check);
 }
 
 TEST(ModelConfigTest, OutOfPlaneGateIsReadAndRangeChecked) {
-  const auto r = read_yaml("collaboration:\n  model:\n    plane_max_out: 0.3\n");
-  ASSERT_TRUE(r.status) << r.status.error().message;
-  EXPECT_DOUBLE_EQ(r.model.trigger.plane_max_out, 0.3);
-  EXPECT_TRUE(r.model.trigger.plane_relative);
-  EXPECT_DOUBLE_EQ(read_yaml("collaboration:\n  model: {}\n").model.trigger.plane_max_out, 0.0);  // off
-  const auto bad = read_yaml("collaboration:\n  model:\n    plane_max_out: 1.2\n");
-  ASSERT_FALSE(bad.status);
-  EXPECT_NE(bad.status.error().message.find("collaboration.model.plane_max_out"), std::string::npos) << bad.status.error().message;
+  expect_off_by_default_and_range_checked("plane_max_out", "0.3", 0.3, "1.2", &hc::TriggerConfig::plane_max_out);
+  EXPECT_TRUE(read_yaml("collaboration:\n  model:\n    plane_max_out: 0.3\n").model.trigger.plane_relative);
 }

@@ -154,15 +154,7 @@ void CollaborationModel::Impl::compile_trigger(CompiledGroup& cg) {
   const auto parts = performances(clip, cg.group);
   cg.templates = pca_project_joint(parts);
   cg.trigger.emplace(cg.templates.projection, cg.templates.curves, cfg.trigger, clip.rate_hz);
-  if (cfg.trigger.spatial_check > 0.0 && parts.size() >= 2) {  // the performances, unprojected
-    std::vector<std::vector<Vec9>> unprojected;
-    for (const auto& m : parts) {
-      std::vector<Vec9> c(static_cast<std::size_t>(m.cols()));
-      for (Eigen::Index i = 0; i < m.cols(); ++i) c[static_cast<std::size_t>(i)] = m.col(i);
-      unprojected.push_back(std::move(c));
-    }
-    cg.trigger->set_spatial_check(std::move(unprojected), cfg.trigger.spatial_check);
-  }
+  if (cfg.trigger.spatial_check > 0.0) cg.trigger->set_spatial_check(parts, cfg.trigger.spatial_check);  // unprojected
   if (cfg.trigger.plane_max_out > 0.0) {  // out-of-plane gate: as far across the plane as the authored performances
     double ref = 0.0;
     for (const auto& part : parts) ref = std::max(ref, off_plane_share(cg.templates.projection, part));

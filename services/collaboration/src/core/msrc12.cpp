@@ -506,15 +506,7 @@ Result<Msrc12PairResult> evaluate_pair(const Msrc12Sequence& author_in, const Ms
     }
     for (auto& c : motions) d->add_template(std::move(c), 1.0);
     if (pr.trigger.expect_max_score > 0.0) d->expect(period / static_cast<double>(ranges.size()), anchor);
-    if (pr.trigger.spatial_check > 0.0) {  // the authored repetitions, unprojected
-      std::vector<std::vector<Vec9>> performances;
-      for (const auto& m : parts) {
-        std::vector<Vec9> c(static_cast<std::size_t>(m.cols()));
-        for (Eigen::Index i = 0; i < m.cols(); ++i) c[static_cast<std::size_t>(i)] = m.col(i);
-        performances.push_back(std::move(c));
-      }
-      d->set_spatial_check(std::move(performances), pr.trigger.spatial_check);
-    }
+    if (pr.trigger.spatial_check > 0.0) d->set_spatial_check(parts, pr.trigger.spatial_check);  // unprojected
     if (pr.trigger.plane_max_out > 0.0) {  // the authored repetitions' own out-of-plane share
       double ref = 0.0;
       for (const auto& part : parts) ref = std::max(ref, off_plane_share(used.projection, part));

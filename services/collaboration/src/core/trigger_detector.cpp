@@ -333,6 +333,17 @@ void TriggerDetector::set_spatial_check(std::vector<std::vector<Vec9>> performan
   spatial_factor_ = factor;
 }
 
+void TriggerDetector::set_spatial_check(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& performances,
+                                        double factor) {
+  std::vector<std::vector<Vec9>> frames;
+  for (const auto& m : performances) {
+    std::vector<Vec9> c(static_cast<std::size_t>(m.cols()));
+    for (Eigen::Index i = 0; i < m.cols(); ++i) c[static_cast<std::size_t>(i)] = m.col(i);
+    frames.push_back(std::move(c));
+  }
+  set_spatial_check(std::move(frames), factor);
+}
+
 bool TriggerDetector::spatial_ok(std::int64_t start, std::int64_t end) const {
   if (spatial_.empty()) return true;
   const auto e = std::clamp<std::int64_t>(end, 0, static_cast<std::int64_t>(frames9_.size()) - 1);

@@ -224,6 +224,8 @@ class TriggerDetector {
   /// the performances lie from one another: the largest distance of one to its nearest sibling.
   /// Needs >= 2 performances; factor <= 0 turns it off. Call before the first push.
   void set_spatial_check(std::vector<std::vector<Vec9>> performances, double factor);
+  /// The same with the performances as 9 x n matrices (one frame per column).
+  void set_spatial_check(const std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>>& performances, double factor);
   double spatial_reference() const { return spatial_ref_; }
   std::size_t spatial_rejections() const { return spatial_rejections_; }
   double plane_reference() const { return plane_ref_; }
