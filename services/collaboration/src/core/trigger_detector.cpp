@@ -360,15 +360,19 @@ void TriggerDetector::clear_adapted() {
   adapt_next_ = 0;
 }
 
-Vec2 TriggerDetector::stream_velocity(const Vec2& x) {
-  // recent_ holds the last L frames; the oldest is at recent_n_ % L. Before L frames were seen
-  // the velocity is 0.
-  const std::size_t L = recent_.size();
-  const std::size_t slot = recent_n_ % L;
-  const Vec2 v = recent_n_ >= L ? Vec2((x - recent_[slot]) * (rate_hz_ / static_cast<double>(L))) : Vec2(Vec2::Zero());
-  recent_[slot] = x;
-  ++recent_n_;
+namespace {
+/// Velocity over a ring of the last L frames (L = ring size), `seen` frames pushed before x; the
+/// oldest is at seen % L. Before L frames were seen the velocity is 0. Stores x in the ring.
+Vec2 ring_velocity(std::vector<Vec2>& ring, std::size_t seen, const Vec2& x, double rate_hz) {
+  const std::size_t L = ring.size(), slot = seen % L;
+  const Vec2 v = seen >= L ? Vec2((x - ring[slot]) * (rate_hz / static_cast<double>(L))) : Vec2(Vec2::Zero());
+  ring[slot] = x;
   return v;
+}
+}  // namespace
+
+Vec2 TriggerDetector::stream_velocity(const Vec2& x) {
+  return ring_velocity(recent_, recent_n_++, x, rate_hz_);
 }
 
 void TriggerDetector::rearm_with_overlap(std::int64_t start, std::int64_t end) {
@@ -448,10 +452,7 @@ std::optional<Detection> TriggerDetector::push(double t, const Vec9& v) {
   const std::size_t seen = recent_n_;  // frames before this one (the planes' velocity rings too)
   for (auto& pl : planes_) {
     pl.x = pl.projection.project(v);
-    if (pl.recent.empty()) continue;
-    const std::size_t L = pl.recent.size(), slot = seen % L;
-    pl.dx = seen >= L ? Vec2((pl.x - pl.recent[slot]) * (rate_hz_ / static_cast<double>(L))) : Vec2(Vec2::Zero());
-    pl.recent[slot] = pl.x;
+    if (!pl.recent.empty()) pl.dx = ring_velocity(pl.recent, seen, pl.x, rate_hz_);
   }
   if (recent_.empty()) {
     for (auto& tp : templates_) tp.spring.push(tp.plane ? planes_[tp.plane - 1].x : x);
